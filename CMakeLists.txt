@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(windfx VERSION 0.1.0 LANGUAGES CXX)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(WINDFX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(WINDFX_WERROR "Treat warnings as errors" OFF)
+option(WINDFX_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(WINDFX_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Warnings and floating-point rules shared by every target. -ffp-contract=off keeps the
+# compiler from fusing multiply-adds differently in vector and scalar loop tails, which would
+# make a particle's result depend on where its chunk boundary fell.
+add_library(windfx_warnings INTERFACE)
+target_compile_options(windfx_warnings INTERFACE -Wall -Wextra -Wpedantic -ffp-contract=off
+                       $<$<BOOL:${WINDFX_WERROR}>:-Werror>)
+if(WINDFX_SANITIZE)
+  target_compile_options(windfx_warnings INTERFACE -fsanitize=address,undefined
+                         -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(windfx_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(TBB REQUIRED)
+list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)
+find_package(OpenVDB REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(fields)
+add_subdirectory(emitters)
+add_subdirectory(engine)
+
+if(WINDFX_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(WINDFX_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

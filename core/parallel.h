@@ -1,0 +1,48 @@
+#pragma once
+// The one parallel-loop idiom of windfx: a range of fixed-size chunks handed to a lambda,
+// run by TBB or, with the same lambda, serially. Chunks always start at multiples of the
+// chunk size from 0, so which particles share a chunk never depends on the thread count;
+// together with per-particle arithmetic that reads only its own particle, results are
+// identical whatever the schedule.
+#include <cstddef>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+namespace windfx {
+
+/// False while a `SerialScope` is alive: parallel loops then run on the calling thread.
+bool parallelEnabled();
+
+/// Runs every parallel loop of this thread serially while it lives (debugging, baselines).
+class SerialScope {
+public:
+    SerialScope();
+    ~SerialScope();
+    SerialScope(const SerialScope&) = delete;
+    SerialScope& operator=(const SerialScope&) = delete;
+
+private:
+    bool mPrevious;
+};
+
+/// Calls body(begin, end) for consecutive chunks [begin, end) of [0, n), each at most
+/// `chunk` long and starting at a multiple of `chunk`.
+template <class Body>
+void forEachChunk(std::size_t n, std::size_t chunk, const Body& body)
+{
+    const std::size_t chunks = (n + chunk - 1) / chunk;
+    auto run = [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t c = r.begin(); c != r.end(); ++c) {
+            const std::size_t begin = c * chunk;
+            const std::size_t end = begin + chunk < n ? begin + chunk : n;
+            body(begin, end);
+        }
+    };
+    if (parallelEnabled() && chunks > 1) {
+        tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), run);
+    } else {
+        run(tbb::blocked_range<std::size_t>(0, chunks));
+    }
+}
+
+}  // namespace windfx

@@ -1,0 +1,107 @@
+#pragma once
+// Reading a preset (TOML) table with validation. Every value is read through one of these
+// calls, which check its type and range and remember the key as known; finish() then rejects
+// any key nobody asked for, suggesting the nearest known one. Every error names the file,
+// line, column and full key path, e.g.
+//   smoke.toml:12:3: wind.curl_noise[0].octaves: expected an integer in [1, 12], got 40
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace toml {
+inline namespace v3 {
+class table;
+class node;
+}  // namespace v3
+}  // namespace toml
+
+namespace windfx {
+
+/// An allowed closed interval for a number; infinite ends are open-ended.
+struct Range {
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+    bool minExclusive = false;  // (min, max] instead of [min, max]
+
+    static Range atLeast(double lo) { return {lo}; }
+    static Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
+    static Range between(double lo, double hi) { return {lo, hi}; }
+    bool contains(double v) const;
+    std::string describe() const;
+};
+
+class PresetTable {
+public:
+    /// `file` names the source for messages; `path` is this table's key path ("" at the root).
+    PresetTable(const toml::table& table, std::string file, std::string path);
+
+    double number(std::string_view key, double fallback, Range range) const;
+    std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t min,
+                         std::int64_t max) const;
+    bool boolean(std::string_view key, bool fallback) const;
+    std::string string(std::string_view key, std::string fallback) const;
+    /// A string that must be one of `choices`.
+    std::string choice(std::string_view key, std::string fallback,
+                       const std::vector<std::string>& choices) const;
+    /// A three-element array of numbers, each within `range`.
+    Vec3d vec3(std::string_view key, Vec3d fallback, Range range = {}) const;
+    /// A two-element array of integers [a, b] with min <= a <= b <= max.
+    std::pair<std::int64_t, std::int64_t> integerPair(std::string_view key,
+                                                      std::pair<std::int64_t, std::int64_t> fallback,
+                                                      std::int64_t min, std::int64_t max) const;
+
+    bool has(std::string_view key) const;
+    /// A sub-table, or nothing when the key is absent.
+    std::optional<PresetTable> table(std::string_view key) const;
+    /// An array of tables (`[[key]]`); empty when the key is absent.
+    std::vector<PresetTable> tableArray(std::string_view key) const;
+
+    /// Throws InputError for the first key that no call above asked for.
+    void finish() const;
+
+    /// Throws InputError located at `key` (or at the table when the key is absent).
+    [[noreturn]] void fail(std::string_view key, const std::string& message) const;
+
+    const std::string& file() const { return mFile; }
+    const std::string& path() const { return mPath; }
+
+private:
+    const toml::node* lookup(std::string_view key) const;
+    std::string keyPath(std::string_view key) const;
+    std::string location(const toml::node* node) const;
+
+    const toml::table* mTable;
+    std::string mFile;
+    std::string mPath;
+    mutable std::vector<std::string> mKnown;
+};
+
+/// Parses TOML text; malformed text throws InputError "file:line:col: malformed TOML: …".
+/// The returned table must outlive every PresetTable made from it.
+class PresetDocument {
+public:
+    PresetDocument(std::string_view text, std::string file);
+    ~PresetDocument();
+    PresetDocument(PresetDocument&&) noexcept;
+    PresetDocument& operator=(PresetDocument&&) noexcept;
+    PresetTable root() const;
+    const std::string& file() const { return mFile; }
+
+private:
+    struct Impl;
+    Impl* mImpl;
+    std::string mFile;
+};
+
+/// Edit distance, for "did you mean" suggestions.
+std::size_t editDistance(std::string_view a, std::string_view b);
+
+/// The closest of `candidates` to `word`, or "" when none is close enough to suggest.
+std::string closestMatch(std::string_view word, const std::vector<std::string>& candidates);
+
+}  // namespace windfx

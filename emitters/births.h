@@ -1,0 +1,32 @@
+#pragma once
+// Particles born during one step, as structure-of-arrays, before the engine adopts them.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+namespace windfx {
+
+struct Births {
+    std::vector<float> px, py, pz;    // m, world position at birth
+    std::vector<double> birthTime;    // s, inside the step (t0, t1]
+    std::vector<float> life;          // s
+    std::vector<float> pscale;        // m
+    std::vector<std::int64_t> id;     // unique and stable, see particleId()
+    std::vector<std::uint16_t> emitter;
+
+    std::size_t size() const { return id.size(); }
+    void clear()
+    {
+        px.clear(), py.clear(), pz.clear(), birthTime.clear(), life.clear(), pscale.clear();
+        id.clear(), emitter.clear();
+    }
+};
+
+/// Ids are (emitter, birth index) packed: unique across emitters, the same in every run and
+/// every shard of a run. 2⁴⁰ births per emitter.
+constexpr std::int64_t particleId(std::uint32_t emitter, std::uint64_t index)
+{
+    return static_cast<std::int64_t>((static_cast<std::uint64_t>(emitter) << 40) | index);
+}
+
+}  // namespace windfx

@@ -1,0 +1,34 @@
+# windfx_engine: particles, kinds, integration, the simulation loop, scenes from presets and
+# the VDB cache. The `windfx` executable (cli/) is a thin layer over it.
+file(GLOB WINDFX_PRESET_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/examples/presets/*.toml)
+set(WINDFX_PRESETS_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_presets_data.cpp)
+add_custom_command(
+  OUTPUT ${WINDFX_PRESETS_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${WINDFX_PRESETS_CPP} "-DPRESETS=${WINDFX_PRESET_FILES}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake
+  DEPENDS ${WINDFX_PRESET_FILES} ${PROJECT_SOURCE_DIR}/cmake/EmbedPresets.cmake
+  COMMENT "Embedding built-in presets"
+  VERBATIM)
+
+add_library(windfx_engine STATIC
+  builtin_presets.cpp
+  ${WINDFX_PRESETS_CPP}
+  frame_path.cpp
+  particle_set.cpp
+  scene.cpp
+  scheme.cpp
+  simulation.cpp
+  smoke_kind.cpp
+  vdb_cache.cpp
+)
+target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb)
+
+add_executable(windfx
+  cli/main.cpp
+  cli/run_command.cpp
+  cli/presets_command.cpp
+  cli/inspect_command.cpp
+  cli/progress.cpp
+)
+target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)
+set_target_properties(windfx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,31 @@
+#pragma once
+// The CLI commands. Each returns the process exit code; errors are thrown as InputError
+// (exit 2) or RuntimeError (exit 1) and reported by main().
+#include <cstdint>
+#include <optional>
+#include <string>
+
+namespace windfx::cli {
+
+struct RunOptions {
+    std::string preset;
+    std::string out;     // pattern with ####; empty = cache/<preset>.####.vdb
+    std::string frames;  // "A-B" or "A"; empty = the preset's frames
+    int threads = 0;     // 0 = all cores
+    std::optional<std::int64_t> seed;
+    bool quiet = false;
+};
+int runCommand(const RunOptions& options);
+
+struct PresetsOptions {
+    std::string name;  // empty = list them
+};
+int presetsCommand(const PresetsOptions& options);
+
+struct InspectOptions {
+    std::string file;
+    bool json = false;
+};
+int inspectCommand(const InspectOptions& options);
+
+}  // namespace windfx::cli

@@ -1,0 +1,72 @@
+// windfx: wind-driven particle effects written as OpenVDB point caches.
+// Exit codes: 0 success, 1 runtime failure, 2 bad usage or bad input; every failure prints one
+// line "windfx: error: …" on stderr.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "core/errors.h"
+#include "core/version.h"
+#include "engine/cli/commands.h"
+
+namespace {
+
+int fail(int code, const std::string& message)
+{
+    std::fprintf(stderr, "windfx: error: %s\n", message.c_str());
+    return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    using namespace windfx::cli;
+    CLI::App app{"windfx — smoke carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
+                 "Example: windfx run smoke   (writes cache/smoke.0001.vdb ...)",
+                 "windfx"};
+    app.set_version_flag("--version", std::string("windfx ") + windfx::kEngineVersion);
+    app.require_subcommand(1);
+    app.fallthrough(false);
+
+    RunOptions run;
+    CLI::App* runCmd = app.add_subcommand("run", "Simulate a preset and write one VDB point cache per frame.\n"
+                                                 "Example: windfx run smoke --frames 1-24 --out shots/a/smoke.####.vdb");
+    runCmd->add_option("preset", run.preset, "built-in preset name (see `windfx presets`) or a .toml file")->required();
+    runCmd->add_option("--out", run.out, "output pattern; #### becomes the zero-padded frame (default cache/<preset>.####.vdb)");
+    runCmd->add_option("--frames", run.frames, "frames to write, A-B or A (default: the preset's [scene] frames)");
+    runCmd->add_option("--threads", run.threads, "worker threads; 0 = all cores (default 0)");
+    runCmd->add_option("--seed", run.seed, "emission seed, overrides [scene] seed");
+    runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
+
+    PresetsOptions presets;
+    CLI::App* presetsCmd = app.add_subcommand("presets", "List the built-in presets, or print one as TOML.\n"
+                                                         "Example: windfx presets smoke > my_smoke.toml");
+    presetsCmd->add_option("name", presets.name, "preset to print");
+
+    InspectOptions inspect;
+    CLI::App* inspectCmd = app.add_subcommand("inspect", "Show the grids, points, attributes and metadata of a .vdb file.\n"
+                                                         "Example: windfx inspect cache/smoke.0001.vdb --json");
+    inspectCmd->add_option("file", inspect.file, "the .vdb file")->required();
+    inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+        return fail(2, std::string(e.what()) + " (see windfx --help)");
+    }
+
+    try {
+        if (runCmd->parsed()) return runCommand(run);
+        if (presetsCmd->parsed()) return presetsCommand(presets);
+        if (inspectCmd->parsed()) return inspectCommand(inspect);
+    } catch (const windfx::InputError& e) {
+        return fail(2, e.what());
+    } catch (const windfx::RuntimeError& e) {
+        return fail(1, e.what());
+    } catch (const std::exception& e) {
+        return fail(1, e.what());
+    }
+    return fail(2, "no command given (see windfx --help)");
+}

@@ -1,0 +1,33 @@
+#include "engine/cli/progress.h"
+
+#include <unistd.h>
+
+namespace windfx::cli {
+
+Progress::Progress(std::int64_t totalFrames, bool quiet)
+    : mTotal(totalFrames), mQuiet(quiet), mTerminal(::isatty(STDERR_FILENO) == 1),
+      mStart(std::chrono::steady_clock::now())
+{
+}
+
+void Progress::frame(std::int64_t done, std::int64_t frame, std::size_t particles, std::uint64_t substeps)
+{
+    if (mQuiet) return;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - mStart).count();
+    const double rate = elapsed > 0 ? static_cast<double>(done) / elapsed : 0.0;
+    const double eta = rate > 0 ? static_cast<double>(mTotal - done) / rate : 0.0;
+    std::fprintf(stderr, "%sframe %lld (%lld/%lld)  %zu particles  %llu substeps  %.1f frames/s  ETA %.0f s%s",
+                 mTerminal ? "\r\033[K" : "", static_cast<long long>(frame), static_cast<long long>(done),
+                 static_cast<long long>(mTotal), particles, static_cast<unsigned long long>(substeps), rate, eta,
+                 mTerminal ? "" : "\n");
+    std::fflush(stderr);
+    mLineOpen = mTerminal;
+}
+
+void Progress::finish()
+{
+    if (mLineOpen) std::fputc('\n', stderr);
+    mLineOpen = false;
+}
+
+}  // namespace windfx::cli

@@ -1,0 +1,25 @@
+#pragma once
+// Progress of a run on stderr: a line rewritten in place on a terminal, plain log lines
+// otherwise (farm logs), nothing with --quiet.
+#include <chrono>
+#include <cstdint>
+#include <cstdio>
+
+namespace windfx::cli {
+
+class Progress {
+public:
+    Progress(std::int64_t totalFrames, bool quiet);
+    /// Reports that `done` of the total frames are finished.
+    void frame(std::int64_t done, std::int64_t frame, std::size_t particles, std::uint64_t substeps);
+    void finish();
+
+private:
+    std::int64_t mTotal;
+    bool mQuiet;
+    bool mTerminal;
+    bool mLineOpen = false;
+    std::chrono::steady_clock::time_point mStart;
+};
+
+}  // namespace windfx::cli

@@ -1,0 +1,95 @@
+// windfx run: simulate a preset and write its frames as VDB point caches.
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+
+#include <charconv>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "core/errors.h"
+#include "engine/cli/commands.h"
+#include "engine/cli/progress.h"
+#include "engine/frame_path.h"
+#include "engine/simulation.h"
+#include "engine/vdb_cache.h"
+
+namespace windfx::cli {
+
+namespace {
+
+std::int64_t parseFrameNumber(std::string_view text, const std::string& whole)
+{
+    std::int64_t v = 0;
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+    if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
+        throw InputError("--frames " + whole + ": expected A-B or A, with whole frame numbers >= 1");
+    }
+    return v;
+}
+
+std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
+{
+    const std::size_t dash = text.find('-');
+    std::int64_t a, b;
+    if (dash == std::string::npos) {
+        a = b = parseFrameNumber(text, text);
+    } else {
+        a = parseFrameNumber(std::string_view(text).substr(0, dash), text);
+        b = parseFrameNumber(std::string_view(text).substr(dash + 1), text);
+    }
+    if (a < 1 || b < a || b > 1000000) {
+        throw InputError("--frames " + text + ": expected A-B with 1 <= A <= B <= 1000000");
+    }
+    return {a, b};
+}
+
+}  // namespace
+
+int runCommand(const RunOptions& options)
+{
+    // Everything the user gave is validated before the first file is touched.
+    SceneDef scene = loadScene(options.preset);
+    if (options.seed) {
+        if (*options.seed < 0) throw InputError("--seed " + std::to_string(*options.seed) + ": expected a seed >= 0");
+        scene.seed = static_cast<std::uint64_t>(*options.seed);
+    }
+    if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
+    if (options.threads < 0) throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
+    const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
+    checkFramePattern(pattern);
+    checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
+
+    const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
+    tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+
+    const auto start = std::chrono::steady_clock::now();
+    const std::string presetName = scene.name;
+    Simulation simulation(std::move(scene));
+    const SceneDef& s = simulation.scene();
+    Progress progress(s.lastFrame, options.quiet);
+    std::uint64_t substeps = 0;
+    std::int64_t written = 0;
+    while (simulation.frame() < s.lastFrame) {
+        simulation.advanceFrame();
+        substeps += static_cast<std::uint64_t>(s.substeps);
+        const std::int64_t f = simulation.frame();
+        if (f >= s.firstFrame) {
+            FrameMetadata meta{f, simulation.time(), s.fps, s.seed, presetName};
+            writeFrame(expandFramePattern(pattern, f), simulation.particles(), meta, s.cache);
+            ++written;
+        }
+        progress.frame(f, f, simulation.particles().size(), substeps);
+    }
+    progress.finish();
+    if (!options.quiet) {
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::fprintf(stderr, "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s)\n",
+                     static_cast<long long>(written), expandFramePattern(pattern, s.firstFrame).c_str(),
+                     expandFramePattern(pattern, s.lastFrame).c_str(), simulation.particles().size(), seconds, threads);
+    }
+    return 0;
+}
+
+}  // namespace windfx::cli

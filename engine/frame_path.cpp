@@ -1,0 +1,55 @@
+#include "engine/frame_path.h"
+
+#include <cstdio>
+
+#include "core/errors.h"
+
+namespace windfx {
+
+namespace {
+
+struct HashRun {
+    std::size_t begin = std::string::npos, length = 0;
+    int count = 0;
+};
+
+HashRun findHashRuns(const std::string& pattern)
+{
+    HashRun run;
+    for (std::size_t i = 0; i < pattern.size();) {
+        if (pattern[i] != '#') {
+            ++i;
+            continue;
+        }
+        std::size_t j = i;
+        while (j < pattern.size() && pattern[j] == '#') ++j;
+        if (run.count == 0) run.begin = i, run.length = j - i;
+        ++run.count;
+        i = j;
+    }
+    return run;
+}
+
+}  // namespace
+
+void checkFramePattern(const std::string& pattern)
+{
+    const HashRun run = findHashRuns(pattern);
+    if (run.count != 1) {
+        throw InputError("--out " + pattern + ": the pattern needs exactly one run of '#' for the frame number, e.g. " +
+                         "cache/smoke.####.vdb");
+    }
+    if (pattern.size() < 4 || pattern.substr(pattern.size() - 4) != ".vdb") {
+        throw InputError("--out " + pattern + ": the pattern must end in .vdb");
+    }
+}
+
+std::string expandFramePattern(const std::string& pattern, std::int64_t frame)
+{
+    const HashRun run = findHashRuns(pattern);
+    char digits[32];
+    std::snprintf(digits, sizeof digits, "%0*lld", static_cast<int>(run.length), static_cast<long long>(frame));
+    return pattern.substr(0, run.begin) + digits + pattern.substr(run.begin + run.length);
+}
+
+}  // namespace windfx

@@ -1,0 +1,52 @@
+#pragma once
+// The particles of a simulation as structure-of-arrays columns. The integrated state
+// (positions) is kept apart from per-particle data the integrator never reads (id, life,
+// pscale), so the hot loops stream only what they use.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/vec3.h"
+
+namespace windfx {
+
+class ParticleSet {
+public:
+    // Hot: integrated state.
+    std::vector<float> px, py, pz;  // m, position P
+    // Output velocity v (m/s): for smoke, the wind at P at the current time.
+    std::vector<float> vx, vy, vz;
+    // Cold: read and written once per step or per frame.
+    std::vector<float> age;            // s since birth
+    std::vector<float> life;           // s, dies when age >= life
+    std::vector<float> pscale;         // m
+    std::vector<std::int64_t> id;      // unique, stable for a particle's life
+    std::vector<std::uint16_t> emitter;
+
+    std::size_t size() const { return id.size(); }
+    bool empty() const { return id.empty(); }
+    void resize(std::size_t n);
+    void reserve(std::size_t n);
+
+    Vec3Span<float> positions() { return {px.data(), py.data(), pz.data(), size()}; }
+    Vec3Span<const float> positions() const { return {px.data(), py.data(), pz.data(), size()}; }
+    Vec3Span<float> velocities() { return {vx.data(), vy.data(), vz.data(), size()}; }
+
+    /// Removes every particle whose `dead` flag is set, keeping the others in order, so the
+    /// layout after removal depends only on which particles died, never on the schedule.
+    /// Returns the number removed.
+    std::size_t removeIf(const std::vector<std::uint8_t>& dead);
+
+    /// One line per particle, for test failures and debugging.
+    std::string describe(std::size_t maxParticles = 8) const;
+
+    /// Calls f(column) for every column, so operations on all columns cannot miss one.
+    template <class F>
+    void forEachColumn(F&& f)
+    {
+        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(id), f(emitter);
+    }
+};
+
+}  // namespace windfx

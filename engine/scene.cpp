@@ -1,0 +1,113 @@
+#include "engine/scene.h"
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/errors.h"
+#include "core/preset_table.h"
+#include "engine/builtin_presets.h"
+
+namespace windfx {
+
+namespace {
+
+bool isValidName(const std::string& name)
+{
+    if (name.empty() || name.size() > 64) return false;
+    for (char c : name) {
+        if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-')) return false;
+    }
+    return true;
+}
+
+EmitterEntry parseEmitter(const PresetTable& table)
+{
+    EmitterEntry entry;
+    table.choice("shape", "sphere", {"sphere"});
+    table.choice("kind", "smoke", {"smoke"});
+    entry.kind = ParticleKind::Smoke;
+    entry.sphere = parseSphereEmitterDef(table);
+    return entry;
+}
+
+}  // namespace
+
+SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName)
+{
+    PresetDocument document(toml, file);
+    const PresetTable root = document.root();
+    SceneDef scene;
+    scene.name = defaultName;
+
+    if (auto t = root.table("scene")) {
+        scene.name = t->string("name", scene.name);
+        if (!isValidName(scene.name)) t->fail("name", "expected 1-64 characters from A-Z a-z 0-9 _ -, got \"" + scene.name + "\"");
+        scene.fps = t->number("fps", scene.fps, Range{0.0, 1000.0, true});
+        std::tie(scene.firstFrame, scene.lastFrame) =
+            t->integerPair("frames", {scene.firstFrame, scene.lastFrame}, 1, 1000000);
+        scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
+        scene.seed = static_cast<std::uint64_t>(t->integer("seed", static_cast<std::int64_t>(scene.seed), 0,
+                                                           std::numeric_limits<std::int64_t>::max()));
+        const std::string integrator = t->choice("integrator", std::string(schemeName(scene.scheme)), schemeNames());
+        scene.scheme = *schemeFromName(integrator);
+        t->finish();
+    }
+    if (!isValidName(scene.name)) {
+        throw InputError(file + ": scene.name: \"" + scene.name +
+                         "\" is not a valid name (1-64 characters from A-Z a-z 0-9 _ -); set [scene] name");
+    }
+    if (auto t = root.table("cache")) {
+        scene.cache.voxelSize = t->number("voxel_size", scene.cache.voxelSize, Range::between(0.0, 1e4));
+        scene.cache.pointsPerVoxel = t->number("points_per_voxel", scene.cache.pointsPerVoxel, Range{0.0, 1e6, true});
+        t->finish();
+    }
+    if (auto t = root.table("wind")) scene.wind = parseWindField(*t);
+    for (const PresetTable& t : root.tableArray("emitter")) scene.emitters.push_back(parseEmitter(t));
+    if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
+    root.finish();
+    return scene;
+}
+
+SceneDef loadScene(const std::string& presetOrPath)
+{
+    if (const BuiltinPreset* builtin = findBuiltinPreset(presetOrPath)) {
+        SceneDef scene = parseScene(builtin->toml, std::string(builtin->name) + ".toml", std::string(builtin->name));
+        scene.source = "builtin:" + std::string(builtin->name);
+        return scene;
+    }
+    const std::filesystem::path path(presetOrPath);
+    const bool looksLikePath = path.has_extension() || presetOrPath.find('/') != std::string::npos;
+    if (!looksLikePath) {
+        std::vector<std::string> names;
+        for (const BuiltinPreset& p : builtinPresets()) names.emplace_back(p.name);
+        std::string list;
+        for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+        const std::string hint = closestMatch(presetOrPath, names);
+        throw InputError("unknown preset \"" + presetOrPath + "\"" + (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") +
+                         "; built-in presets: " + list + "; or give a path to a .toml file");
+    }
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        throw InputError(presetOrPath + ": preset file not found");
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(presetOrPath + ": cannot read preset file");
+    std::ostringstream text;
+    text << in.rdbuf();
+    SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string());
+    scene.source = presetOrPath;
+    return scene;
+}
+
+std::string SceneDef::describe() const
+{
+    std::ostringstream os;
+    os << "scene \"" << name << "\" from " << source << ": fps=" << fps << " frames=" << firstFrame << "-" << lastFrame
+       << " substeps=" << substeps << " seed=" << seed << " integrator=" << schemeName(scheme) << "\n"
+       << wind.describe();
+    for (const EmitterEntry& e : emitters) os << "\n  emitter \"" << e.sphere.name << "\" (sphere, smoke)";
+    return os.str();
+}
+
+}  // namespace windfx

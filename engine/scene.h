@@ -1,0 +1,71 @@
+#pragma once
+// A scene: everything a preset defines, validated. Built from TOML by parseScene().
+//
+// Preset table [scene]
+// | key        | type     | unit | default  | range        | meaning                                  |
+// |------------|----------|------|----------|--------------|------------------------------------------|
+// | name       | string   | —    | file stem| [A-Za-z0-9_-]| names the cache files and metadata       |
+// | fps        | number   | 1/s  | 24       | (0, 1000]    | frames per second                        |
+// | frames     | [int,int]| —    | [1, 48]  | 1 ≤ a ≤ b    | first and last frame written             |
+// | substeps   | integer  | —    | 4        | [1, 1000]    | integration steps per frame              |
+// | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
+// | integrator | string   | —    | "rk2"    | euler, rk2   | scheme for smoke                         |
+//
+// Preset table [cache]
+// | key              | type   | unit | default | range | meaning                                  |
+// |------------------|--------|------|---------|-------|------------------------------------------|
+// | voxel_size       | number | m    | 0       | ≥ 0   | point-grid voxel size; 0 = automatic     |
+// | points_per_voxel | number | —    | 8       | > 0   | target density for the automatic size    |
+//
+// [wind] is described in fields/wind_field.h, [[emitter]] in emitters/ (shape) and below (kind):
+// | key   | type   | default  | meaning                                  |
+// |-------|--------|----------|------------------------------------------|
+// | shape | string | "sphere" | emitter shape: sphere                    |
+// | kind  | string | "smoke"  | particle kind: smoke                     |
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "emitters/sphere_emitter.h"
+#include "engine/scheme.h"
+#include "fields/wind_field.h"
+
+namespace windfx {
+
+enum class ParticleKind { Smoke };
+
+struct EmitterEntry {
+    ParticleKind kind = ParticleKind::Smoke;
+    SphereEmitterDef sphere;
+};
+
+struct CacheOptions {
+    double voxelSize = 0.0;       // m; 0 = chosen from the particle distribution
+    double pointsPerVoxel = 8.0;  // target for the automatic voxel size
+};
+
+struct SceneDef {
+    std::string name;      // preset name, used in file names and metadata
+    std::string source;    // where it came from: "builtin:smoke" or a file path
+    double fps = 24.0;     // frames per second
+    std::int64_t firstFrame = 1;
+    std::int64_t lastFrame = 48;
+    int substeps = 4;
+    std::uint64_t seed = 1;
+    Scheme scheme = Scheme::RK2;
+    WindField wind;
+    std::vector<EmitterEntry> emitters;
+    CacheOptions cache;
+
+    std::string describe() const;
+};
+
+/// Parses and validates preset text. `file` names it in messages; `defaultName` is used
+/// when the preset sets no [scene] name.
+SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName);
+
+/// A built-in preset by name, or a .toml file by path. Throws InputError when neither exists.
+SceneDef loadScene(const std::string& presetOrPath);
+
+}  // namespace windfx

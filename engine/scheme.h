@@ -1,0 +1,20 @@
+#pragma once
+// Time-integration schemes for first-order motion dx/dt = f(x, t). Chosen at run time once,
+// then dispatched into a compile-time loop (see smoke_kind.cpp).
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace windfx {
+
+enum class Scheme {
+    Euler,  // forward Euler: x += Δt f(x, t). First order.
+    RK2,    // explicit midpoint: x += Δt f(x + ½Δt f(x,t), t + ½Δt). Second order.
+};
+
+std::string_view schemeName(Scheme scheme);
+std::optional<Scheme> schemeFromName(std::string_view name);
+std::vector<std::string> schemeNames();
+
+}  // namespace windfx

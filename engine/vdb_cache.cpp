@@ -1,0 +1,205 @@
+#include "engine/vdb_cache.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointConversion.h>
+#include <openvdb/points/PointDataGrid.h>
+#include <openvdb/tools/PointIndexGrid.h>
+
+#include "core/errors.h"
+#include "core/version.h"
+
+namespace windfx {
+
+namespace vdbp = openvdb::points;
+
+void initializeOpenVdb()
+{
+    static std::once_flag once;
+    std::call_once(once, [] { openvdb::initialize(); });
+}
+
+namespace {
+
+std::vector<openvdb::Vec3f> gatherVec3(const std::vector<float>& x, const std::vector<float>& y,
+                                       const std::vector<float>& z)
+{
+    std::vector<openvdb::Vec3f> out(x.size());
+    for (std::size_t i = 0; i < x.size(); ++i) out[i] = openvdb::Vec3f(x[i], y[i], z[i]);
+    return out;
+}
+
+template <class T>
+void addAttribute(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
+                  const std::vector<T>& values)
+{
+    vdbp::appendAttribute<T>(grid.tree(), name);
+    vdbp::populateAttribute(grid.tree(), index.tree(), name, vdbp::PointAttributeVector<T>(values));
+}
+
+std::string systemError() { return std::strerror(errno); }
+
+// Forces the file's data to disk so the rename below never exposes a file the kernel has
+// not written yet (the usual write-fsync-rename sequence).
+void syncPath(const std::filesystem::path& path, bool directory)
+{
+    const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
+    if (fd < 0) throw RuntimeError(path.string() + ": cannot open to sync: " + systemError());
+    const int rc = ::fsync(fd);
+    const std::string error = rc != 0 ? systemError() : "";
+    ::close(fd);
+    if (rc != 0 && !directory) throw RuntimeError(path.string() + ": write failed: " + error);
+}
+
+}  // namespace
+
+double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
+{
+    if (options.voxelSize > 0.0) return options.voxelSize;
+    if (particles.size() < 2) return 1.0;
+    const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
+    const vdbp::PointAttributeVector<openvdb::Vec3f> wrapper(positions);
+    const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
+    return static_cast<double>(vdbp::computeVoxelSize(wrapper, perVoxel));
+}
+
+std::filesystem::path temporaryFramePath(const std::filesystem::path& path)
+{
+    return path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
+}
+
+void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
+                const CacheOptions& options)
+{
+    initializeOpenVdb();
+    const double voxelSize = chooseVoxelSize(particles, options);
+    const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
+
+    const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
+    const vdbp::PointAttributeVector<openvdb::Vec3f> positionWrapper(positions);
+    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positionWrapper, *transform);
+    // 16-bit fixed point positions relative to the voxel centre: error ≤ voxel size / 2¹⁶.
+    auto grid = vdbp::createPointDataGrid<vdbp::FixedPointCodec</*OneByte=*/false>, vdbp::PointDataGrid>(
+        *index, positionWrapper, *transform);
+    grid->setName("points");
+
+    addAttribute(*grid, *index, "v", gatherVec3(particles.vx, particles.vy, particles.vz));
+    addAttribute(*grid, *index, "id", particles.id);
+    addAttribute(*grid, *index, "age", particles.age);
+    addAttribute(*grid, *index, "life", particles.life);
+    addAttribute(*grid, *index, "pscale", particles.pscale);
+
+    openvdb::MetaMap fileMetadata;
+    fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
+    fileMetadata.insertMeta("time", openvdb::DoubleMetadata(metadata.time));
+    fileMetadata.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
+    fileMetadata.insertMeta("seed", openvdb::Int64Metadata(static_cast<std::int64_t>(metadata.seed)));
+    fileMetadata.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
+    fileMetadata.insertMeta("up_axis", openvdb::StringMetadata("z"));
+    fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
+
+    const std::filesystem::path temporary = temporaryFramePath(path);
+    try {
+        openvdb::io::File file(temporary.string());
+        file.setCompression(openvdb::io::COMPRESS_BLOSC);
+        file.write(openvdb::GridCPtrVec{grid}, fileMetadata);
+        file.close();
+        syncPath(temporary, false);
+    } catch (const std::exception& e) {
+        std::error_code ignored;
+        std::filesystem::remove(temporary, ignored);
+        throw RuntimeError(path.string() + ": cannot write frame: " + e.what());
+    }
+    std::error_code ec;
+    std::filesystem::rename(temporary, path, ec);
+    if (ec) {
+        std::filesystem::remove(temporary, ec);
+        throw RuntimeError(path.string() + ": cannot rename the finished frame into place: " + ec.message());
+    }
+    syncPath(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(), true);
+}
+
+void checkOutputDirectory(const std::filesystem::path& directory)
+{
+    const std::filesystem::path dir = directory.empty() ? std::filesystem::path(".") : directory;
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
+        throw InputError(dir.string() + ": output folder is not a directory");
+    }
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw InputError(dir.string() + ": cannot create output folder: " + ec.message());
+    const std::filesystem::path probe = dir / (".windfx-write-test-" + std::to_string(::getpid()));
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd < 0) throw InputError(dir.string() + ": output folder is not writable: " + systemError());
+    ::close(fd);
+    std::filesystem::remove(probe, ec);
+}
+
+CacheFileInfo inspectCacheFile(const std::filesystem::path& path)
+{
+    initializeOpenVdb();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such file");
+    CacheFileInfo info;
+    info.path = path.string();
+    info.bytes = std::filesystem::file_size(path, ec);
+    try {
+        openvdb::io::File file(path.string());
+        file.open(/*delayLoad=*/false);
+        const openvdb::MetaMap::Ptr meta = file.getMetadata();
+        for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
+            info.metadata.push_back({it->first, it->second->typeName(), it->second->str()});
+        }
+        const openvdb::GridPtrVecPtr grids = file.getGrids();
+        file.close();
+        for (const openvdb::GridBase::Ptr& base : *grids) {
+            GridInfo g;
+            g.name = base->getName();
+            g.type = base->isType<vdbp::PointDataGrid>() ? "PointDataGrid" : base->valueType() + " grid";
+            g.voxelSize = base->voxelSize()[0];
+            if (auto points = openvdb::gridPtrCast<vdbp::PointDataGrid>(base)) {
+                auto leaf = points->tree().cbeginLeaf();
+                if (leaf) {
+                    const vdbp::AttributeSet::Descriptor& descriptor = leaf->attributeSet().descriptor();
+                    for (const auto& [name, pos] : descriptor.map()) {
+                        const openvdb::NamePair& type = descriptor.type(pos);
+                        g.attributes.push_back({name, type.first, type.second});
+                    }
+                    std::sort(g.attributes.begin(), g.attributes.end(),
+                              [&](const AttributeInfo& a, const AttributeInfo& b) {
+                                  return descriptor.find(a.name) < descriptor.find(b.name);
+                              });
+                    for (const auto& [name, offset] : descriptor.groupMap()) g.groups.push_back(name);
+                }
+                const openvdb::math::Transform& xform = points->transform();
+                for (auto l = points->tree().cbeginLeaf(); l; ++l) {
+                    const vdbp::AttributeHandle<openvdb::Vec3f> handle(l->constAttributeArray("P"));
+                    for (auto idx = l->beginIndexOn(); idx; ++idx) {
+                        const openvdb::Vec3d world =
+                            xform.indexToWorld(idx.getCoord().asVec3d() + openvdb::Vec3d(handle.get(*idx)));
+                        for (int a = 0; a < 3; ++a) {
+                            if (!g.hasBounds || world[a] < g.boundsMin[a]) g.boundsMin[a] = world[a];
+                            if (!g.hasBounds || world[a] > g.boundsMax[a]) g.boundsMax[a] = world[a];
+                        }
+                        g.hasBounds = true;
+                        ++g.pointCount;
+                    }
+                }
+            }
+            info.grids.push_back(std::move(g));
+        }
+    } catch (const openvdb::Exception& e) {
+        throw InputError(path.string() + ": not a readable VDB file: " + e.what());
+    } catch (const std::ios_base::failure& e) {
+        throw InputError(path.string() + ": not a readable VDB file: " + e.what());
+    }
+    return info;
+}
+
+}  // namespace windfx

@@ -1,0 +1,78 @@
+#pragma once
+// VDB point caches: one file per frame holding one PointDataGrid named "points" with the
+// Houdini attributes P (vec3s, 16-bit fixed point inside its voxel), v (vec3s), id (int64),
+// age, life, pscale (float), and file metadata frame, time, fps, seed, preset, up_axis and
+// windfx_version.
+//
+// A frame is written to a hidden temporary name in the destination folder, flushed to disk and
+// renamed over the final name: a frame file is whole or absent, whatever kills the process.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/particle_set.h"
+#include "engine/scene.h"
+
+namespace windfx {
+
+struct FrameMetadata {
+    std::int64_t frame = 0;
+    double time = 0.0;  // s
+    double fps = 24.0;
+    std::uint64_t seed = 0;
+    std::string preset;
+};
+
+/// Calls openvdb::initialize() once; every entry point below does it itself.
+void initializeOpenVdb();
+
+/// The voxel size used for a frame: options.voxelSize, or when 0 one chosen so that
+/// occupied voxels hold about options.pointsPerVoxel points.
+double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options);
+
+/// Writes one frame atomically. Throws RuntimeError naming the file on any I/O failure.
+void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
+                const CacheOptions& options);
+
+/// Checks that files can be created in `directory` (creating it if needed) before any work is
+/// done, so a bad output path fails fast. Throws InputError.
+void checkOutputDirectory(const std::filesystem::path& directory);
+
+/// The hidden temporary name a frame is written to before the rename.
+std::filesystem::path temporaryFramePath(const std::filesystem::path& path);
+
+// ---- Reading, for `windfx inspect` -------------------------------------------------------
+
+struct AttributeInfo {
+    std::string name;
+    std::string type;   // OpenVDB value type, e.g. "vec3s", "int64", "float"
+    std::string codec;  // e.g. "null", "fxpt16", "trnc"
+};
+
+struct GridInfo {
+    std::string name;
+    std::string type;  // "PointDataGrid", or "<value type> grid" for others
+    double voxelSize = 0.0;
+    std::uint64_t pointCount = 0;  // 0 for non-point grids
+    std::vector<AttributeInfo> attributes;
+    std::vector<std::string> groups;
+    bool hasBounds = false;
+    double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};  // world-space P bounds
+};
+
+struct MetadataEntry {
+    std::string name, type, value;
+};
+
+struct CacheFileInfo {
+    std::string path;
+    std::uintmax_t bytes = 0;
+    std::vector<MetadataEntry> metadata;
+    std::vector<GridInfo> grids;
+};
+
+/// Reads a .vdb file fully. A missing, unreadable or corrupt file throws InputError.
+CacheFileInfo inspectCacheFile(const std::filesystem::path& path);
+
+}  // namespace windfx

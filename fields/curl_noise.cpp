@@ -1,0 +1,47 @@
+#include "fields/curl_noise.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/preset_table.h"
+
+namespace windfx {
+
+CurlNoiseDef parseCurlNoiseDef(const PresetTable& table)
+{
+    CurlNoiseDef def;
+    def.amplitude = table.number("amplitude", def.amplitude, Range::between(0.0, 1e4));
+    def.featureSize = table.number("feature_size", def.featureSize, Range::above(0.0));
+    def.octaves = static_cast<int>(table.integer("octaves", def.octaves, 1, 12));
+    def.lacunarity = table.number("lacunarity", def.lacunarity, Range::between(1.0, 8.0));
+    def.gain = table.number("gain", def.gain, Range::between(0.0, 1.0));
+    def.drift = table.vec3("drift", def.drift, Range::between(-1e4, 1e4));
+    def.seed = static_cast<std::uint32_t>(table.integer("seed", def.seed, 0, 0xffffffffLL));
+    table.finish();
+    return def;
+}
+
+CurlNoise::CurlNoise(const CurlNoiseDef& def) : mDef(def)
+{
+    for (int o = 0; o < def.octaves; ++o) {
+        Octave octave{};
+        octave.frequency = std::pow(def.lacunarity, o) / def.featureSize;
+        octave.amplitude = def.amplitude * std::pow(def.gain, o);
+        for (int c = 0; c < 3; ++c) {
+            // A distinct, decorrelated lattice per (seed, octave, channel).
+            octave.channelSeed[c] = detail::hash32(def.seed * 0x9e3779b9U + static_cast<std::uint32_t>(o * 3 + c) * 0x85ebca6bU + 0x2545f491U);
+        }
+        mOctaves.push_back(octave);
+    }
+}
+
+std::string CurlNoise::describe() const
+{
+    std::ostringstream os;
+    os << "curl noise amplitude=" << mDef.amplitude << " m/s feature_size=" << mDef.featureSize
+       << " m octaves=" << mDef.octaves << " lacunarity=" << mDef.lacunarity << " gain=" << mDef.gain
+       << " drift=" << mDef.drift << " m/s seed=" << mDef.seed;
+    return os.str();
+}
+
+}  // namespace windfx

@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs windfx's build and test dependencies from Debian's packages (bookworm).
+# Idempotent and quiet: when every package is already installed it only checks and exits.
+# Nothing is vendored or downloaded from anywhere else.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev
+  libopenvdb-dev libboost-dev libboost-iostreams-dev   # OpenVDB's headers need Boost
+  libopenvdb-tools                                     # vdb_print, to look at the caches
+  libtbb-dev
+  libtomlplusplus-dev libcli11-dev
+  libgtest-dev libgmock-dev googletest
+  libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
