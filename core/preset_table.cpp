@@ -55,13 +55,13 @@ std::string Range::describe() const
     const bool hasMin = std::isfinite(min), hasMax = std::isfinite(max);
     std::ostringstream os;
     if (hasMin && hasMax) {
-        os << (minExclusive ? '(' : '[') << min << ", " << max << ']';
+        os << "a number in " << (minExclusive ? '(' : '[') << min << ", " << max << ']';
     } else if (hasMin) {
-        os << (minExclusive ? "> " : ">= ") << min;
+        os << "a number " << (minExclusive ? "> " : ">= ") << min;
     } else if (hasMax) {
-        os << "<= " << max;
+        os << "a number <= " << max;
     } else {
-        os << "finite";
+        os << "a finite number";
     }
     return os.str();
 }
@@ -108,8 +108,7 @@ double PresetTable::number(std::string_view key, double fallback, Range range) c
         fail(key, "expected a number, got " + describeNode(*node));
     }
     if (!range.contains(v)) {
-        fail(key, "expected a number " + std::string(std::isfinite(range.min) || std::isfinite(range.max) ? "in " : "") +
-                      range.describe() + ", got " + formatNumber(v));
+        fail(key, "expected " + range.describe() + ", got " + formatNumber(v));
     }
     return v;
 }
@@ -177,9 +176,7 @@ Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
             fail(key, "expected an array of three numbers, element " + std::to_string(i) + " is " + describeNode(e));
         }
         if (!range.contains(c)) {
-            fail(key, "element " + std::to_string(i) + " must be " +
-                          (std::isfinite(range.min) || std::isfinite(range.max) ? "in " : "") + range.describe() +
-                          ", got " + formatNumber(c));
+            fail(key, "element " + std::to_string(i) + ": expected " + range.describe() + ", got " + formatNumber(c));
         }
         v[i] = c;
     }

@@ -32,6 +32,7 @@ struct Range {
     static Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
     static Range between(double lo, double hi) { return {lo, hi}; }
     bool contains(double v) const;
+    /// "a number in [0, 1]", "a number > 0", "a finite number", …
     std::string describe() const;
 };
 

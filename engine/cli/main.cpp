@@ -2,7 +2,9 @@
 // Exit codes: 0 success, 1 runtime failure, 2 bad usage or bad input; every failure prints one
 // line "windfx: error: …" on stderr.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
+#include <vector>
 #include <exception>
 
 #include "core/errors.h"
@@ -50,6 +52,15 @@ int main(int argc, char** argv)
     inspectCmd->add_option("file", inspect.file, "the .vdb file")->required();
     inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
 
+    if (argc < 2) return fail(2, "a command is required: run, presets or inspect (see windfx --help)");
+    const std::string first = argv[1];
+    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd};
+    if (!first.empty() && first[0] != '-' &&
+        std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == first; })) {
+        std::string names;
+        for (const CLI::App* c : commands) names += (names.empty() ? "" : ", ") + c->get_name();
+        return fail(2, "unknown command \"" + first + "\" (commands: " + names + "; see windfx --help)");
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

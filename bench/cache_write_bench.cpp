@@ -1,0 +1,104 @@
+// Throughput and size of one cache frame, writeFrame (engine/vdb_cache.h): 10⁵ and 10⁶ smoke
+// particles over the built-in `smoke` preset's plume, with its cache options (automatic voxel
+// size, about 8 points per voxel), written to a fresh folder under the system's temporary
+// directory ($TMPDIR, else /tmp) that is removed afterwards.
+//
+//   BM_WriteFrame/points:N
+//
+// A write is the whole of writeFrame: choosing the voxel size, building the point-index and
+// point-data grids, Blosc compression, the fsync of the file and its folder, and the rename.
+// Counters: points_per_second (wall clock) and bytes_per_point (the finished file's size / N).
+#include <benchmark/benchmark.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <exception>
+#include <filesystem>
+#include <string>
+#include <unistd.h>
+
+#include "bench/plume_points.h"
+#include "engine/particle_set.h"
+#include "engine/scene.h"
+#include "engine/smoke_kind.h"
+#include "engine/vdb_cache.h"
+
+namespace windfx::bench {
+namespace {
+
+constexpr double kTime = 1.0;  // s: the frame's time
+
+/// A folder of its own under the temporary directory, removed with everything in it.
+class ScratchFolder {
+public:
+    ScratchFolder()
+        : mPath(std::filesystem::temp_directory_path() / ("windfx-cache-bench-" + std::to_string(::getpid())))
+    {
+        std::filesystem::create_directories(mPath);
+    }
+    ~ScratchFolder()
+    {
+        std::error_code ignored;
+        std::filesystem::remove_all(mPath, ignored);
+    }
+    ScratchFolder(const ScratchFolder&) = delete;
+    ScratchFolder& operator=(const ScratchFolder&) = delete;
+
+    const std::filesystem::path& path() const { return mPath; }
+
+private:
+    std::filesystem::path mPath;
+};
+
+/// A frame's particles as the simulation would hand them over: plume positions, v = the wind
+/// there, ids 0…n−1, ages from the plume, lifetimes and sizes from the first emitter.
+ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
+{
+    const PlumePoints<float> points = plumePoints<float>(scene, n);
+    ParticleSet particles;
+    particles.resize(n);
+    particles.px = points.x, particles.py = points.y, particles.pz = points.z;
+    sampleWind(scene.wind, particles.positions(), particles.velocities(), kTime);
+    const SphereEmitterDef& source = scene.emitters.at(0).sphere;
+    const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);
+    for (std::size_t i = 0; i < n; ++i) {
+        particles.id[i] = static_cast<std::int64_t>(i);
+        particles.age[i] = points.age[i];
+        particles.life[i] = static_cast<float>(oldest);
+        particles.pscale[i] = static_cast<float>(source.pscale);
+        particles.emitter[i] = 0;
+    }
+    return particles;
+}
+
+void BM_WriteFrame(benchmark::State& state)
+{
+    const auto n = static_cast<std::size_t>(state.range(0));
+    static const SceneDef scene = loadScene("smoke");
+    const ParticleSet particles = plumeParticles(scene, n);
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name};
+    const ScratchFolder folder;
+    const std::filesystem::path file = folder.path() / "smoke.0024.vdb";
+    try {
+        writeFrame(file, particles, metadata, scene.cache);  // initialises OpenVDB untimed
+        for (auto _ : state) writeFrame(file, particles, metadata, scene.cache);
+    } catch (const std::exception& e) {
+        state.SkipWithError(e.what());
+        return;
+    }
+    const auto bytes = static_cast<double>(std::filesystem::file_size(file));
+    state.counters["points_per_second"] =
+        benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n), benchmark::Counter::kIsRate);
+    state.counters["bytes_per_point"] = bytes / static_cast<double>(n);
+}
+
+BENCHMARK(BM_WriteFrame)
+    ->ArgName("points")
+    ->Arg(100'000)
+    ->Arg(1'000'000)
+    ->UseRealTime()
+    ->MeasureProcessCPUTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace windfx::bench

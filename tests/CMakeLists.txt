@@ -1,0 +1,39 @@
+# One test file per header, mirroring the source tree. ctest discovers every TEST.
+include(GoogleTest)
+
+function(windfx_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE windfx_engine GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endfunction()
+
+windfx_test(core_tests
+  core/preset_table_test.cpp
+  core/parallel_test.cpp
+)
+windfx_test(fields_tests
+  fields/gradient_noise_test.cpp
+  fields/uniform_flow_test.cpp
+  fields/curl_noise_test.cpp
+  fields/wind_field_test.cpp
+)
+windfx_test(emitters_tests
+  emitters/counter_rng_test.cpp
+  emitters/sphere_emitter_test.cpp
+)
+windfx_test(engine_tests
+  engine/frame_path_test.cpp
+  engine/particle_set_test.cpp
+  engine/scene_test.cpp
+  engine/smoke_kind_test.cpp
+  engine/simulation_test.cpp
+  engine/vdb_cache_test.cpp
+)
+target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb)
+target_compile_definitions(engine_tests PRIVATE
+  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")
+
+windfx_test(cli_tests cli/cli_test.cpp)
+add_dependencies(cli_tests windfx)
+target_compile_definitions(cli_tests PRIVATE WINDFX_BINARY="$<TARGET_FILE:windfx>"
+  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")

@@ -1,0 +1,198 @@
+// End-to-end tests of the windfx executable: exit codes, one-line messages, and that bad
+// input writes nothing.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+    int exitCode;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p)
+{
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+// A frame's bytes with OpenVDB's per-file random UUID blanked out: two files written from the
+// same particles are then byte-identical.
+std::string withoutUuid(std::string bytes)
+{
+    static const std::regex uuid("[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}");
+    std::smatch match;
+    if (std::regex_search(bytes, match, uuid)) bytes.replace(match.position(0), match.length(0), 36, '0');
+    return bytes;
+}
+
+std::size_t lineCount(const std::string& s)
+{
+    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
+}
+
+class Cli : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        mDir = fs::temp_directory_path() / ("windfx_cli_test_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(mDir);
+        fs::create_directories(mDir / "work");
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+
+    // Runs windfx in the work folder with stdout and stderr captured.
+    Result run(const std::string& args)
+    {
+        const std::string command = "cd '" + (mDir / "work").string() + "' && '" WINDFX_BINARY "' " + args + " > '" +
+                                    (mDir / "out.txt").string() + "' 2> '" + (mDir / "err.txt").string() + "'";
+        const int status = std::system(command.c_str());
+        return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(mDir / "out.txt"), slurp(mDir / "err.txt")};
+    }
+    void writeFile(const std::string& name, const std::string& text) { std::ofstream(mDir / "work" / name) << text; }
+    // Everything in the work folder except the files the test itself put there.
+    std::vector<std::string> outputs(const std::vector<std::string>& inputs = {})
+    {
+        std::vector<std::string> found;
+        for (const auto& e : fs::recursive_directory_iterator(mDir / "work")) {
+            const std::string name = fs::relative(e.path(), mDir / "work").string();
+            if (std::find(inputs.begin(), inputs.end(), name) == inputs.end()) found.push_back(name);
+        }
+        std::sort(found.begin(), found.end());
+        return found;
+    }
+    void expectBadInput(const Result& r, const std::string& fragment, const std::vector<std::string>& inputs = {})
+    {
+        EXPECT_EQ(r.exitCode, 2) << r.err;
+        EXPECT_EQ(lineCount(r.err), 1u) << r.err;
+        EXPECT_EQ(r.err.rfind("windfx: error: ", 0), 0u) << r.err;
+        EXPECT_NE(r.err.find(fragment), std::string::npos) << r.err;
+        EXPECT_EQ(outputs(inputs), std::vector<std::string>{}) << "bad input must write nothing";
+    }
+
+    fs::path mDir;
+};
+
+TEST_F(Cli, MissingPresetIsBadInputAndWritesNothing)
+{
+    expectBadInput(run("run smok"), "unknown preset \"smok\" (did you mean \"smoke\"?)");
+    expectBadInput(run("run shots/missing.toml"), "shots/missing.toml: preset file not found");
+}
+
+TEST_F(Cli, MalformedTomlIsBadInputWithItsLine)
+{
+    writeFile("bad.toml", "[scene]\nfps = = 24\n");
+    expectBadInput(run("run bad.toml"), "bad.toml:2:", {"bad.toml"});
+    writeFile("typo.toml", "[scene]\nsubstep = 2\n");
+    expectBadInput(run("run typo.toml"), "typo.toml:2:1: scene.substep: unknown key (did you mean \"scene.substeps\"?)",
+                   {"bad.toml", "typo.toml"});
+    writeFile("negative.toml", "[[emitter]]\nrate = -10\n");
+    expectBadInput(run("run negative.toml"), "negative.toml:2:8: emitter[0].rate: expected a number in [0, 1e+08], got -10",
+                   {"bad.toml", "typo.toml", "negative.toml"});
+}
+
+TEST_F(Cli, UnknownFlagIsBadUsage)
+{
+    expectBadInput(run("run smoke --bogus 3"), "--bogus");
+    expectBadInput(run("frobnicate"), "unknown command \"frobnicate\" (commands: run, presets, inspect;");
+    expectBadInput(run(""), "a command is required");
+}
+
+TEST_F(Cli, BadOptionValuesAreBadInput)
+{
+    expectBadInput(run("run smoke --frames 5-2"), "--frames 5-2");
+    expectBadInput(run("run smoke --frames abc"), "--frames abc");
+    expectBadInput(run("run smoke --out cache/smoke.vdb"), "exactly one run of '#'");
+    expectBadInput(run("run smoke --seed -4"), "--seed");
+    expectBadInput(run("run smoke --threads -1"), "--threads");
+    writeFile("file", "x");
+    expectBadInput(run("run smoke --out file/smoke.####.vdb"), "file", {"file"});
+}
+
+TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
+{
+    const Result r = run("run smoke --frames 2-4 --threads 2 --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/smoke.0002.vdb", "cache/smoke.0003.vdb", "cache/smoke.0004.vdb"}))
+        << "frames 2-4 only, nothing else";
+
+    const Result text = run("inspect cache/smoke.0004.vdb");
+    ASSERT_EQ(text.exitCode, 0) << text.err;
+    for (const char* fragment : {"grid \"points\" (PointDataGrid)", "attribute P", "attribute v", "attribute id",
+                                 "attribute age", "attribute life", "attribute pscale", "frame", "preset", "smoke"}) {
+        EXPECT_NE(text.out.find(fragment), std::string::npos) << fragment << "\n" << text.out;
+    }
+    const Result json = run("inspect cache/smoke.0004.vdb --json");
+    ASSERT_EQ(json.exitCode, 0) << json.err;
+    EXPECT_EQ(json.out.rfind("{\"path\":\"cache/smoke.0004.vdb\"", 0), 0u) << json.out;
+    EXPECT_NE(json.out.find("\"name\":\"points\""), std::string::npos) << json.out;
+    EXPECT_NE(json.out.find("\"frame\":{\"type\":\"int64\",\"value\":\"4\"}"), std::string::npos) << json.out;
+}
+
+TEST_F(Cli, RunReportsProgressAndASummaryUnlessQuiet)
+{
+    const Result r = run("run smoke --frames 1-2 --out out/s.####.vdb");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.err.find("frame 2 (2/2)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("wrote 2 frame(s) out/s.0001.vdb .. out/s.0002.vdb"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, SameSeedSameCacheAnyThreadCount)
+{
+    ASSERT_EQ(run("run smoke --frames 3 --threads 1 --quiet --out one/s.####.vdb").exitCode, 0);
+    ASSERT_EQ(run("run smoke --frames 3 --threads 2 --quiet --out two/s.####.vdb").exitCode, 0);
+    const std::string one = withoutUuid(slurp(mDir / "work/one/s.0003.vdb"));
+    ASSERT_GT(one.size(), 10000u);
+    // EXPECT_TRUE, not EXPECT_EQ: a mismatch must not print a binary file.
+    EXPECT_TRUE(one == withoutUuid(slurp(mDir / "work/two/s.0003.vdb"))) << "1 and 2 threads wrote different frames";
+    ASSERT_EQ(run("run smoke --frames 3 --seed 5 --quiet --out other/s.####.vdb").exitCode, 0);
+    EXPECT_FALSE(one == withoutUuid(slurp(mDir / "work/other/s.0003.vdb"))) << "--seed must change the particles";
+}
+
+TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
+{
+    const Result list = run("presets");
+    ASSERT_EQ(list.exitCode, 0);
+    EXPECT_EQ(list.out.rfind("smoke", 0), 0u) << list.out;
+    const Result smoke = run("presets smoke");
+    ASSERT_EQ(smoke.exitCode, 0);
+    EXPECT_EQ(smoke.out, slurp(fs::path(WINDFX_PRESETS_DIR) / "smoke.toml"));
+    EXPECT_NE(smoke.out.find("[scene]"), std::string::npos);
+    // What `presets smoke` prints is a preset that runs.
+    writeFile("mine.toml", smoke.out);
+    EXPECT_EQ(run("run mine.toml --frames 1 --quiet").exitCode, 0);
+    expectBadInput(run("presets smok"), "did you mean \"smoke\"", {"mine.toml", "cache", "cache/smoke.0001.vdb"});
+}
+
+TEST_F(Cli, InspectRejectsCorruptAndMissingFiles)
+{
+    writeFile("junk.vdb", "not a vdb");
+    expectBadInput(run("inspect junk.vdb"), "junk.vdb: not a readable VDB file", {"junk.vdb"});
+    expectBadInput(run("inspect nothing.vdb"), "nothing.vdb: no such file", {"junk.vdb"});
+}
+
+TEST_F(Cli, HelpExplainsEveryCommand)
+{
+    const Result help = run("--help");
+    EXPECT_EQ(help.exitCode, 0);
+    for (const char* c : {"run", "presets", "inspect"}) EXPECT_NE(help.out.find(c), std::string::npos) << c;
+    const Result runHelp = run("run --help");
+    EXPECT_EQ(runHelp.exitCode, 0);
+    for (const char* o : {"--out", "--frames", "--threads", "--seed", "--quiet", "Example"}) {
+        EXPECT_NE(runHelp.out.find(o), std::string::npos) << o << "\n" << runHelp.out;
+    }
+}
+
+}  // namespace

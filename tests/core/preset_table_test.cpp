@@ -1,0 +1,98 @@
+#include "core/preset_table.h"
+
+#include <gtest/gtest.h>
+
+#include "core/errors.h"
+
+namespace windfx {
+namespace {
+
+std::string errorOf(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const InputError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+TEST(PresetTable, ReadsTypedValuesAndDefaults)
+{
+    PresetDocument doc("a = 1\nb = 2.5\nc = \"x\"\nd = true\ne = [1, 2.0, -3]\nf = [2, 5]\n", "t.toml");
+    const PresetTable t = doc.root();
+    EXPECT_EQ(t.number("a", 0, {}), 1.0);  // integers are accepted as numbers
+    EXPECT_EQ(t.number("b", 0, {}), 2.5);
+    EXPECT_EQ(t.string("c", ""), "x");
+    EXPECT_EQ(t.boolean("d", false), true);
+    EXPECT_EQ(t.vec3("e", {}), (Vec3d{1.0, 2.0, -3.0}));
+    EXPECT_EQ(t.integerPair("f", {0, 0}, 1, 10), (std::pair<std::int64_t, std::int64_t>{2, 5}));
+    EXPECT_EQ(t.number("missing", 7.5, {}), 7.5);
+    EXPECT_NO_THROW(t.finish());
+}
+
+TEST(PresetTable, UnknownKeyNamesFileLineColumnAndSuggests)
+{
+    PresetDocument doc("[scene]\nfps = 24\n  substepz = 3\n", "shot.toml");
+    const auto scene = doc.root().table("scene");
+    ASSERT_TRUE(scene.has_value());
+    scene->number("fps", 24, Range::above(0));
+    scene->integer("substeps", 4, 1, 100);
+    EXPECT_EQ(errorOf([&] { scene->finish(); }),
+              "shot.toml:3:3: scene.substepz: unknown key (did you mean \"scene.substeps\"?)");
+}
+
+TEST(PresetTable, OutOfRangeAndWrongTypeAreLocated)
+{
+    PresetDocument doc("rate = -5\nname = 3\noctaves = 40\n", "p.toml");
+    const PresetTable t = doc.root();
+    EXPECT_EQ(errorOf([&] { t.number("rate", 1, Range::atLeast(0)); }), "p.toml:1:8: rate: expected a number >= 0, got -5");
+    EXPECT_EQ(errorOf([&] { t.string("name", ""); }), "p.toml:2:8: name: expected a string, got the integer 3");
+    EXPECT_EQ(errorOf([&] { t.integer("octaves", 3, 1, 12); }),
+              "p.toml:3:11: octaves: expected an integer in [1, 12], got 40");
+}
+
+TEST(PresetTable, NonFiniteNumbersAreRejected)
+{
+    PresetDocument doc("a = nan\nb = inf\nc = [0, -inf, 1]\n", "p.toml");
+    const PresetTable t = doc.root();
+    EXPECT_NE(errorOf([&] { t.number("a", 0, {}); }).find("p.toml:1:5: a: expected a finite number, got nan"), std::string::npos);
+    EXPECT_NE(errorOf([&] { t.number("b", 0, Range::atLeast(0)); }).find("got inf"), std::string::npos);
+    EXPECT_NE(errorOf([&] { t.vec3("c", {}); }).find("element 1"), std::string::npos);
+}
+
+TEST(PresetTable, ChoiceSuggestsTheNearest)
+{
+    PresetDocument doc("integrator = \"rk22\"\n", "p.toml");
+    EXPECT_EQ(errorOf([&] { doc.root().choice("integrator", "rk2", {"euler", "rk2"}); }),
+              "p.toml:1:14: integrator: expected one of \"euler\", \"rk2\", got \"rk22\" (did you mean \"rk2\"?)");
+}
+
+TEST(PresetTable, MalformedTomlNamesItsPosition)
+{
+    const std::string e = errorOf([] { PresetDocument("[scene]\nfps = = 3\n", "bad.toml"); });
+    EXPECT_EQ(e.rfind("bad.toml:2:", 0), 0u) << e;
+    EXPECT_NE(e.find("malformed TOML"), std::string::npos) << e;
+}
+
+TEST(PresetTable, ArraysOfTablesCarryTheirIndexInThePath)
+{
+    PresetDocument doc("[[emitter]]\nrate = 1\n[[emitter]]\nrat = 2\n", "p.toml");
+    const auto emitters = doc.root().tableArray("emitter");
+    ASSERT_EQ(emitters.size(), 2u);
+    emitters[1].number("rate", 0, {});
+    EXPECT_EQ(errorOf([&] { emitters[1].finish(); }),
+              "p.toml:4:1: emitter[1].rat: unknown key (did you mean \"emitter[1].rate\"?)");
+}
+
+TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions)
+{
+    EXPECT_EQ(editDistance("kitten", "sitting"), 3u);
+    EXPECT_EQ(editDistance("", "abc"), 3u);
+    EXPECT_EQ(editDistance("same", "same"), 0u);
+    EXPECT_EQ(closestMatch("radus", {"rate", "radius", "center"}), "radius");
+    EXPECT_EQ(closestMatch("zzzzzzzz", {"rate", "radius"}), "");
+}
+
+}  // namespace
+}  // namespace windfx

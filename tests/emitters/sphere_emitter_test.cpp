@@ -1,0 +1,120 @@
+#include "emitters/sphere_emitter.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "core/errors.h"
+#include "core/preset_table.h"
+
+namespace windfx {
+namespace {
+
+SphereEmitterDef testDef()
+{
+    SphereEmitterDef def;
+    def.center = {1.0, -2.0, 3.0};
+    def.radius = 0.5;
+    def.rate = 1234.5;
+    def.lifetime = 2.0;
+    def.lifetimeSpread = 0.25;
+    def.pscale = 0.1;
+    def.pscaleSpread = 0.5;
+    return def;
+}
+
+TEST(SphereEmitter, EmitsRateTimesTimeWithinOneParticleWhateverTheSteps)
+{
+    // Uneven steps: the fractional remainder must carry from one step to the next.
+    for (const double dt : {1.0 / 24, 1.0 / 96, 0.0137, 0.5}) {
+        SphereEmitter emitter(testDef(), 0, 1);
+        Births births;
+        double t = 0;
+        while (t < 3.0 - 1e-12) {
+            const double next = std::min(3.0, t + dt);
+            emitter.emit(t, next, births);
+            t = next;
+        }
+        const double expected = 1234.5 * 3.0;
+        EXPECT_LE(std::abs(static_cast<double>(births.size()) - expected), 1.0) << "dt=" << dt;
+        EXPECT_EQ(emitter.state().born, births.size());
+    }
+}
+
+TEST(SphereEmitter, BirthsAreIdenticalUnderAnyStepSchedule)
+{
+    SphereEmitter coarse(testDef(), 2, 99), fine(testDef(), 2, 99);
+    Births a, b;
+    coarse.emit(0.0, 1.0, a);
+    for (int i = 0; i < 10; ++i) fine.emit(i * 0.1, (i + 1) * 0.1, b);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a.id[i], b.id[i]);
+        ASSERT_EQ(a.px[i], b.px[i]);
+        ASSERT_EQ(a.life[i], b.life[i]);
+        ASSERT_NEAR(a.birthTime[i], b.birthTime[i], 1e-12) << "particle " << i;
+    }
+}
+
+TEST(SphereEmitter, BirthsLieInTheBallWithinTheirSpreads)
+{
+    const SphereEmitterDef def = testDef();
+    SphereEmitter emitter(def, 5, 3);
+    Births births;
+    emitter.emit(0.0, 4.0, births);
+    ASSERT_GT(births.size(), 4000u);
+    std::size_t inner = 0;
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        const Vec3d p{births.px[i] - def.center.x, births.py[i] - def.center.y, births.pz[i] - def.center.z};
+        const double r = length(p);
+        ASSERT_LE(r, def.radius * (1 + 1e-6)) << "particle " << i;
+        inner += r < 0.5 * def.radius;
+        ASSERT_GE(births.life[i], def.lifetime * 0.75 * (1 - 1e-6));
+        ASSERT_LE(births.life[i], def.lifetime * 1.25 * (1 + 1e-6));
+        ASSERT_GE(births.pscale[i], def.pscale * 0.5 * (1 - 1e-6));
+        ASSERT_LE(births.pscale[i], def.pscale * 1.5 * (1 + 1e-6));
+        ASSERT_EQ(births.id[i], particleId(5, i));
+        ASSERT_EQ(births.emitter[i], 5);
+    }
+    // Uniform in volume: the inner half-radius ball holds 1/8 of the births.
+    const double fraction = static_cast<double>(inner) / births.size();
+    EXPECT_NEAR(fraction, 0.125, 0.02);
+}
+
+TEST(SphereEmitter, BirthTimesAreSpreadThroughTheStepAtTheRate)
+{
+    SphereEmitterDef def = testDef();
+    def.rate = 100.0;
+    SphereEmitter emitter(def, 0, 1);
+    Births births;
+    emitter.emit(0.0, 0.5, births);
+    ASSERT_EQ(births.size(), 50u);
+    for (std::size_t k = 0; k < births.size(); ++k) {
+        EXPECT_NEAR(births.birthTime[k], (k + 1) / 100.0, 1e-12) << k;
+    }
+}
+
+TEST(SphereEmitter, ZeroRateEmitsNothing)
+{
+    SphereEmitterDef def = testDef();
+    def.rate = 0.0;
+    SphereEmitter emitter(def, 0, 1);
+    Births births;
+    emitter.emit(0.0, 10.0, births);
+    EXPECT_EQ(births.size(), 0u);
+}
+
+TEST(SphereEmitter, PresetRejectsANegativeRate)
+{
+    PresetDocument doc("radius = 1\nrate = -3\n", "e.toml");
+    try {
+        parseSphereEmitterDef(doc.root());
+        FAIL() << "expected an error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()), "e.toml:2:8: rate: expected a number in [0, 1e+08], got -3");
+    }
+}
+
+}  // namespace
+}  // namespace windfx

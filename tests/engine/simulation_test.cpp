@@ -1,0 +1,116 @@
+#include "engine/simulation.h"
+
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "emitters/counter_rng.h"
+
+namespace windfx {
+namespace {
+
+SceneDef smallSmoke()
+{
+    SceneDef scene = loadScene("smoke");
+    scene.emitters[0].sphere.rate = 3000.0;
+    scene.emitters[0].sphere.lifetime = 0.5;
+    return scene;
+}
+
+// A hash of every particle's bits: equal hashes mean bit-identical buffers, in order.
+std::uint64_t hashParticles(const ParticleSet& p)
+{
+    std::uint64_t h = 0x12345678;
+    auto mixIn = [&h](const auto& column) {
+        for (const auto& v : column) {
+            std::uint64_t bits = 0;
+            std::memcpy(&bits, &v, sizeof v);
+            h = mix64(h ^ bits);
+        }
+    };
+    mixIn(p.id), mixIn(p.px), mixIn(p.py), mixIn(p.pz), mixIn(p.vx), mixIn(p.vy), mixIn(p.vz), mixIn(p.age), mixIn(p.life),
+        mixIn(p.pscale);
+    return h;
+}
+
+std::uint64_t runWithThreads(int threads, int frames)
+{
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    Simulation sim(smallSmoke());
+    for (int f = 0; f < frames; ++f) sim.advanceFrame();
+    return hashParticles(sim.particles());
+}
+
+TEST(Simulation, IdenticalParticlesWhateverTheThreadCount)
+{
+    const std::uint64_t one = runWithThreads(1, 30);
+    for (int threads : {2, 7, 16}) {
+        EXPECT_EQ(runWithThreads(threads, 30), one) << "threads=" << threads << " observed hash " << std::hex
+                                                     << runWithThreads(threads, 30) << " vs 1 thread " << one;
+    }
+}
+
+TEST(Simulation, LandsExactlyOnEveryFrameTime)
+{
+    SceneDef scene = smallSmoke();
+    scene.fps = 30.0;
+    scene.substeps = 7;
+    Simulation sim(std::move(scene));
+    for (int f = 1; f <= 40; ++f) {
+        sim.advanceFrame();
+        EXPECT_EQ(sim.frame(), f);
+        EXPECT_DOUBLE_EQ(sim.time(), f / 30.0) << "frame " << f;
+        EXPECT_EQ(sim.clock().substepTime(f + 1, 0), sim.time()) << "frame " << f;
+    }
+}
+
+TEST(Simulation, BirthsMatchRateTimesTimeAndParticlesDieAtTheirLife)
+{
+    SceneDef scene = smallSmoke();
+    scene.emitters[0].sphere.lifetimeSpread = 0.0;
+    Simulation sim(std::move(scene));
+    for (int f = 0; f < 48; ++f) {
+        sim.advanceFrame();
+        const ParticleSet& p = sim.particles();
+        for (std::size_t i = 0; i < p.size(); ++i) ASSERT_LT(p.age[i], p.life[i]) << "frame " << sim.frame();
+    }
+    const double elapsed = sim.time();  // 2 s
+    EXPECT_LE(std::abs(static_cast<double>(sim.totalBorn()) - 3000.0 * elapsed), 1.0);
+    // All alive particles were born in the last 0.5 s: 1500 ± 1 of them.
+    EXPECT_LE(std::abs(static_cast<double>(sim.particles().size()) - 3000.0 * 0.5), 2.0);
+    EXPECT_EQ(sim.totalBorn(), sim.totalDied() + sim.particles().size());
+}
+
+TEST(Simulation, AgeIsTimeSinceBirthAndIdsAreUnique)
+{
+    Simulation sim(smallSmoke());
+    for (int f = 0; f < 6; ++f) sim.advanceFrame();
+    const ParticleSet& p = sim.particles();
+    ASSERT_GT(p.size(), 0u);
+    // Particle k of emitter 0 is born when the expected count crosses k + 1: t = (k + 1) / rate.
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double birth = static_cast<double>(p.id[i] + 1) / 3000.0;
+        ASSERT_NEAR(p.age[i], sim.time() - birth, 1e-5) << "id " << p.id[i];
+        if (i > 0) {
+            ASSERT_LT(p.id[i - 1], p.id[i]);
+        }
+    }
+}
+
+TEST(Simulation, OutputVelocityIsTheWindAtTheFrameTime)
+{
+    Simulation sim(smallSmoke());
+    for (int f = 0; f < 3; ++f) sim.advanceFrame();
+    const ParticleSet& p = sim.particles();
+    for (std::size_t i = 0; i < p.size(); i += 97) {
+        const Eigen::Vector3d u = sim.scene().wind.sampleAt({p.px[i], p.py[i], p.pz[i]}, sim.time()).velocity;
+        ASSERT_NEAR(p.vx[i], u.x(), 1e-5);
+        ASSERT_NEAR(p.vy[i], u.y(), 1e-5);
+        ASSERT_NEAR(p.vz[i], u.z(), 1e-5);
+    }
+}
+
+}  // namespace
+}  // namespace windfx

@@ -1,0 +1,121 @@
+#include "engine/smoke_kind.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "emitters/counter_rng.h"
+
+namespace windfx {
+namespace {
+
+struct Positions {
+    std::vector<float> x, y, z;
+    explicit Positions(std::size_t n, std::uint64_t seed = 5) : x(n), y(n), z(n)
+    {
+        CounterRng rng(seed, 0, 0);
+        for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-3, 3)), y[i] = float(rng.uniform(-3, 3)), z[i] = float(rng.uniform(0, 3));
+    }
+    Vec3Span<float> span() { return {x.data(), y.data(), z.data(), x.size()}; }
+};
+
+WindField turbulence(Vec3d drift = {0, 0, 0})
+{
+    CurlNoiseDef noise;
+    noise.amplitude = 1.0;
+    noise.featureSize = 2.0;
+    noise.octaves = 2;
+    noise.drift = drift;
+    noise.seed = 3;
+    return WindField({UniformFlow(UniformFlowDef{{0.5, 0.0, 0.2}}), CurlNoise(noise)});
+}
+
+Positions integrate(Scheme scheme, const WindField& wind, int steps, double duration)
+{
+    Positions p(256);
+    const double dt = duration / steps;
+    for (int s = 0; s < steps; ++s) advanceSmoke(scheme, wind, p.span(), s * dt, dt);
+    return p;
+}
+
+double rmsDifference(const Positions& a, const Positions& b)
+{
+    double sum = 0;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+        const double dx = a.x[i] - b.x[i], dy = a.y[i] - b.y[i], dz = a.z[i] - b.z[i];
+        sum += dx * dx + dy * dy + dz * dz;
+    }
+    return std::sqrt(sum / a.x.size());
+}
+
+// Observed order from three step sizes: e(h) = |x_h − x_{h/2}| ∝ h^p.
+double observedOrder(Scheme scheme)
+{
+    const WindField wind = turbulence({0.3, 0.0, 0.1});
+    const Positions p8 = integrate(scheme, wind, 8, 1.0), p16 = integrate(scheme, wind, 16, 1.0),
+                    p32 = integrate(scheme, wind, 32, 1.0);
+    return std::log2(rmsDifference(p8, p16) / rmsDifference(p16, p32));
+}
+
+TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
+{
+    const WindField wind({UniformFlow(UniformFlowDef{{2.0, -1.0, 0.5}})});
+    for (Scheme scheme : {Scheme::Euler, Scheme::RK2}) {
+        Positions p(1000), start(1000);
+        for (int s = 0; s < 10; ++s) advanceSmoke(scheme, wind, p.span(), s * 0.1, 0.1);
+        for (std::size_t i = 0; i < p.x.size(); ++i) {
+            ASSERT_NEAR(p.x[i], start.x[i] + 2.0, 1e-5) << schemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.y[i], start.y[i] - 1.0, 1e-5) << schemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.z[i], start.z[i] + 0.5, 1e-5) << schemeName(scheme) << " particle " << i;
+        }
+    }
+}
+
+TEST(SmokeKind, Rk2IsSecondOrderInTime)
+{
+    const double order = observedOrder(Scheme::RK2);
+    EXPECT_GT(order, 1.8);
+    EXPECT_LT(order, 2.3);
+}
+
+TEST(SmokeKind, EulerIsFirstOrderInTime)
+{
+    const double order = observedOrder(Scheme::Euler);
+    EXPECT_GT(order, 0.85);
+    EXPECT_LT(order, 1.2);
+}
+
+TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
+{
+    const WindField wind = turbulence();
+    Positions full(700), partial(700);
+    const std::vector<float> duration(700, 0.05f);
+    advanceSmoke(Scheme::RK2, wind, full.span(), 1.0, 0.05);
+    advanceSmokePartial(Scheme::RK2, wind, partial.span(), duration.data(), 1.025);
+    for (std::size_t i = 0; i < 700; ++i) {
+        ASSERT_EQ(full.x[i], partial.x[i]) << i;
+        ASSERT_EQ(full.z[i], partial.z[i]) << i;
+    }
+    // A zero duration leaves a particle where it is.
+    Positions still(10), start(10);
+    const std::vector<float> zero(10, 0.0f);
+    advanceSmokePartial(Scheme::RK2, wind, still.span(), zero.data(), 0.0);
+    EXPECT_EQ(still.x, start.x);
+}
+
+TEST(SmokeKind, SampleWindMatchesTheField)
+{
+    const WindField wind = turbulence();
+    Positions p(100);
+    std::vector<float> u(100), v(100), w(100);
+    sampleWind(wind, p.span(), Vec3Span<float>{u.data(), v.data(), w.data(), 100}, 0.0);
+    for (std::size_t i = 0; i < 100; ++i) {
+        const Eigen::Vector3d exact = wind.sampleAt({p.x[i], p.y[i], p.z[i]}, 0.0).velocity;
+        ASSERT_NEAR(u[i], exact.x(), 1e-5) << i;
+        ASSERT_NEAR(w[i], exact.z(), 1e-5) << i;
+    }
+}
+
+}  // namespace
+}  // namespace windfx

@@ -1,0 +1,187 @@
+#include "engine/vdb_cache.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointDataGrid.h>
+
+#include "core/errors.h"
+#include "engine/simulation.h"
+
+namespace windfx {
+namespace {
+
+namespace fs = std::filesystem;
+
+class VdbCache : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        mDir = fs::temp_directory_path() / ("windfx_vdb_cache_test_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(mDir);
+        fs::create_directories(mDir);
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+    fs::path mDir;
+};
+
+ParticleSet simulatedParticles()
+{
+    SceneDef scene = loadScene("smoke");
+    scene.emitters[0].sphere.rate = 5000.0;
+    Simulation sim(std::move(scene));
+    for (int f = 0; f < 12; ++f) sim.advanceFrame();
+    return sim.particles();
+}
+
+struct ReadPoint {
+    openvdb::Vec3f P, v;
+    float age, life, pscale;
+};
+
+// Reads a frame back with OpenVDB's own API, keyed by id.
+std::map<std::int64_t, ReadPoint> readBack(const fs::path& path, double& voxelSize, openvdb::MetaMap::Ptr& meta)
+{
+    openvdb::io::File file(path.string());
+    file.open(false);
+    meta = file.getMetadata();
+    auto grid = openvdb::gridPtrCast<openvdb::points::PointDataGrid>(file.readGrid("points"));
+    file.close();
+    voxelSize = grid->voxelSize()[0];
+    std::map<std::int64_t, ReadPoint> points;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        openvdb::points::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v"));
+        openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
+        openvdb::points::AttributeHandle<float> age(leaf->constAttributeArray("age")), life(leaf->constAttributeArray("life")),
+            pscale(leaf->constAttributeArray("pscale"));
+        for (auto index = leaf->beginIndexOn(); index; ++index) {
+            const openvdb::Vec3d world = grid->transform().indexToWorld(index.getCoord().asVec3d() + P.get(*index));
+            const bool inserted =
+                points.emplace(id.get(*index), ReadPoint{openvdb::Vec3f(world), v.get(*index), age.get(*index), life.get(*index),
+                                                         pscale.get(*index)})
+                    .second;
+            EXPECT_TRUE(inserted) << "duplicate id " << id.get(*index);
+        }
+    }
+    return points;
+}
+
+TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
+{
+    const ParticleSet particles = simulatedParticles();
+    ASSERT_GT(particles.size(), 1000u);
+    const fs::path path = mDir / "smoke.0012.vdb";
+    writeFrame(path, particles, FrameMetadata{12, 0.5, 24.0, 77, "smoke"}, CacheOptions{});
+
+    double voxelSize = 0;
+    openvdb::MetaMap::Ptr meta;
+    const auto points = readBack(path, voxelSize, meta);
+    ASSERT_EQ(points.size(), particles.size());
+    // 16-bit fixed point inside a voxel: at most half a step of voxel/65535, plus float rounding.
+    const double tolerance = voxelSize / 65535.0 + 1e-6 * 4.0;
+    double worst = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+        const auto it = points.find(particles.id[i]);
+        ASSERT_NE(it, points.end()) << "id " << particles.id[i] << " missing";
+        const ReadPoint& r = it->second;
+        const double error = std::max({std::abs(r.P.x() - particles.px[i]), std::abs(r.P.y() - particles.py[i]),
+                                       std::abs(r.P.z() - particles.pz[i])});
+        worst = std::max(worst, error);
+        ASSERT_LE(error, tolerance) << "id " << particles.id[i];
+        ASSERT_EQ(r.v, openvdb::Vec3f(particles.vx[i], particles.vy[i], particles.vz[i]));
+        ASSERT_EQ(r.age, particles.age[i]);
+        ASSERT_EQ(r.life, particles.life[i]);
+        ASSERT_EQ(r.pscale, particles.pscale[i]);
+    }
+    EXPECT_GT(worst, 0.0);  // the codec really quantises: a lossless path would make this test vacuous
+
+    EXPECT_EQ(meta->metaValue<std::int64_t>("frame"), 12);
+    EXPECT_EQ(meta->metaValue<double>("time"), 0.5);
+    EXPECT_EQ(meta->metaValue<double>("fps"), 24.0);
+    EXPECT_EQ(meta->metaValue<std::int64_t>("seed"), 77);
+    EXPECT_EQ(meta->metaValue<std::string>("preset"), "smoke");
+    EXPECT_EQ(meta->metaValue<std::string>("up_axis"), "z");
+    EXPECT_FALSE(meta->metaValue<std::string>("windfx_version").empty());
+}
+
+TEST_F(VdbCache, LeavesOnlyTheFinishedFrameInTheFolder)
+{
+    writeFrame(mDir / "a.0001.vdb", simulatedParticles(), FrameMetadata{1, 1 / 24.0, 24.0, 1, "a"}, CacheOptions{});
+    std::vector<std::string> names;
+    for (const auto& entry : fs::directory_iterator(mDir)) names.push_back(entry.path().filename().string());
+    EXPECT_EQ(names, std::vector<std::string>{"a.0001.vdb"});
+}
+
+TEST_F(VdbCache, WritesAnEmptyFrame)
+{
+    const fs::path path = mDir / "empty.0001.vdb";
+    writeFrame(path, ParticleSet{}, FrameMetadata{1, 1 / 24.0, 24.0, 1, "empty"}, CacheOptions{});
+    const CacheFileInfo info = inspectCacheFile(path);
+    ASSERT_EQ(info.grids.size(), 1u);
+    EXPECT_EQ(info.grids[0].name, "points");
+    EXPECT_EQ(info.grids[0].pointCount, 0u);
+}
+
+TEST_F(VdbCache, InspectReportsPointsAttributesAndBounds)
+{
+    const ParticleSet particles = simulatedParticles();
+    const fs::path path = mDir / "s.0001.vdb";
+    writeFrame(path, particles, FrameMetadata{1, 1 / 24.0, 24.0, 1, "s"}, CacheOptions{0.05, 8});
+    const CacheFileInfo info = inspectCacheFile(path);
+    ASSERT_EQ(info.grids.size(), 1u);
+    const GridInfo& g = info.grids[0];
+    EXPECT_EQ(g.type, "PointDataGrid");
+    EXPECT_EQ(g.pointCount, particles.size());
+    EXPECT_DOUBLE_EQ(g.voxelSize, 0.05);
+    std::vector<std::string> names;
+    for (const AttributeInfo& a : g.attributes) names.push_back(a.name + ":" + a.type + ":" + a.codec);
+    EXPECT_EQ(names, (std::vector<std::string>{"P:vec3s:fxpt16", "v:vec3s:null", "id:int64:null", "age:float:null",
+                                               "life:float:null", "pscale:float:null"}));
+    const float minX = *std::min_element(particles.px.begin(), particles.px.end());
+    const float maxZ = *std::max_element(particles.pz.begin(), particles.pz.end());
+    EXPECT_NEAR(g.boundsMin[0], minX, 1e-5);
+    EXPECT_NEAR(g.boundsMax[2], maxZ, 1e-5);
+}
+
+TEST_F(VdbCache, AutomaticVoxelSizeTracksTheDensity)
+{
+    const ParticleSet particles = simulatedParticles();
+    const double coarse = chooseVoxelSize(particles, CacheOptions{0.0, 64});
+    const double fine = chooseVoxelSize(particles, CacheOptions{0.0, 1});
+    EXPECT_GT(coarse, fine);
+    EXPECT_EQ(chooseVoxelSize(particles, CacheOptions{0.25, 8}), 0.25);
+}
+
+TEST_F(VdbCache, CorruptOrMissingFilesAreInputErrors)
+{
+    const fs::path junk = mDir / "junk.vdb";
+    std::ofstream(junk) << "this is not a vdb file";
+    EXPECT_THROW(inspectCacheFile(junk), InputError);
+    EXPECT_THROW(inspectCacheFile(mDir / "missing.vdb"), InputError);
+
+    // A truncated real frame is rejected too.
+    const fs::path good = mDir / "good.vdb";
+    writeFrame(good, simulatedParticles(), FrameMetadata{}, CacheOptions{});
+    const auto size = fs::file_size(good);
+    fs::resize_file(good, size / 2);
+    EXPECT_THROW(inspectCacheFile(good), InputError);
+}
+
+TEST_F(VdbCache, OutputFolderChecksRejectAFileInThePath)
+{
+    const fs::path file = mDir / "plain_file";
+    std::ofstream(file) << "x";
+    EXPECT_THROW(checkOutputDirectory(file), InputError);
+    EXPECT_THROW(checkOutputDirectory(file / "sub"), InputError);
+    EXPECT_NO_THROW(checkOutputDirectory(mDir / "new" / "deeper"));
+    EXPECT_TRUE(fs::is_directory(mDir / "new" / "deeper"));
+    EXPECT_TRUE(fs::is_empty(mDir / "new" / "deeper"));  // the write probe is gone
+}
+
+}  // namespace
+}  // namespace windfx

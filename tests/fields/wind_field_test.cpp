@@ -1,0 +1,76 @@
+#include "fields/wind_field.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "core/errors.h"
+#include "core/preset_table.h"
+#include "emitters/counter_rng.h"
+
+namespace windfx {
+namespace {
+
+WindField twoPrimitives()
+{
+    CurlNoiseDef noise;
+    noise.seed = 4;
+    return WindField({UniformFlow(UniformFlowDef{{1.0, 2.0, 3.0}}), CurlNoise(noise)});
+}
+
+TEST(WindField, IsTheSumOfItsPrimitives)
+{
+    CurlNoiseDef noise;
+    noise.seed = 4;
+    const WindField sum = twoPrimitives();
+    const WindField noiseOnly({CurlNoise(noise)});
+    const Vec3d x{0.3, -1.2, 2.0};
+    const Eigen::Vector3d difference = sum.sampleAt(x, 1.0).velocity - noiseOnly.sampleAt(x, 1.0).velocity;
+    EXPECT_NEAR(difference.x(), 1.0, 1e-12);
+    EXPECT_NEAR(difference.y(), 2.0, 1e-12);
+    EXPECT_NEAR(difference.z(), 3.0, 1e-12);
+}
+
+// Batches longer than one jet block, and the float path against the double one.
+TEST(WindField, BatchFloatPathAgreesWithDoublePerPointPath)
+{
+    const WindField wind = twoPrimitives();
+    const std::size_t n = 3 * kJetBlock + 17;
+    CounterRng rng(1, 2, 3);
+    std::vector<float> x(n), y(n), z(n), u(n), v(n), w(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
+    wind.sample<float>(0.5, Vec3Span<const float>{x.data(), y.data(), z.data(), n}, Vec3Span<float>{u.data(), v.data(), w.data(), n});
+    for (std::size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d exact = wind.sampleAt({x[i], y[i], z[i]}, 0.5).velocity;
+        ASSERT_NEAR(u[i], exact.x(), 1e-5 * (1 + exact.norm())) << "point " << i;
+        ASSERT_NEAR(v[i], exact.y(), 1e-5 * (1 + exact.norm())) << "point " << i;
+        ASSERT_NEAR(w[i], exact.z(), 1e-5 * (1 + exact.norm())) << "point " << i;
+    }
+}
+
+TEST(WindField, NoPrimitivesIsStillAir)
+{
+    const WindField still;
+    const WindSample s = still.sampleAt({1, 2, 3}, 0.0);
+    EXPECT_EQ(s.velocity.norm(), 0.0);
+    EXPECT_EQ(s.jacobian.norm(), 0.0);
+}
+
+TEST(WindField, ParsesPresetTablesAndRejectsUnknownPrimitives)
+{
+    PresetDocument doc("[[uniform]]\nvelocity = [1, 0, 0]\n[[curl_noise]]\namplitude = 2\noctaves = 2\n", "w.toml");
+    const WindField wind = parseWindField(doc.root());
+    ASSERT_EQ(wind.primitives().size(), 2u);
+    EXPECT_EQ(std::get<CurlNoise>(wind.primitives()[1]).def().octaves, 2);
+
+    PresetDocument bad("[[vortexx]]\nstrength = 1\n", "w.toml");
+    try {
+        parseWindField(bad.root());
+        FAIL() << "expected an error";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()), "w.toml:1:3: vortexx: unknown key");
+    }
+}
+
+}  // namespace
+}  // namespace windfx
