@@ -51,7 +51,7 @@ class CurlNoise {
 public:
     explicit CurlNoise(const CurlNoiseDef& def);
 
-    template <class T>
+    template <JetOrder Order, class T>
     void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
         const T ox = T(mDef.drift.x * time), oy = T(mDef.drift.y * time), oz = T(mDef.drift.z * time);
@@ -61,10 +61,13 @@ public:
             for (std::size_t p = 0; p < x.count; ++p) {
                 const T px = f * (x.x[p] - ox), py = f * (x.y[p] - oy), pz = f * (x.z[p] - oz);
                 for (int c = 0; c < 3; ++c) {
-                    const NoiseJet<T> n = gradientNoise(px, py, pz, octave.channelSeed[c]);
+                    const NoiseJet<T> n =
+                        gradientNoise<T, Order == JetOrder::Second>(px, py, pz, octave.channelSeed[c]);
                     jet.psi[c][p] += psiScale * n.value;
                     for (int j = 0; j < 3; ++j) jet.grad[c][j][p] += a * n.grad[j];
-                    for (int s = 0; s < 6; ++s) jet.hess[c][s][p] += hessScale * n.hess[s];
+                    if constexpr (Order == JetOrder::Second) {
+                        for (int s = 0; s < 6; ++s) jet.hess[c][s][p] += hessScale * n.hess[s];
+                    }
                 }
             }
         }

@@ -44,7 +44,8 @@ struct NoiseJet {
     T hess[6];
 };
 
-template <class T>
+/// With WithHessian = false the Hessian is left zero and not computed.
+template <class T, bool WithHessian = true>
 inline NoiseJet<T> gradientNoise(T px, T py, T pz, std::uint32_t seed)
 {
     const T p[3] = {px, py, pz};
@@ -76,15 +77,16 @@ inline NoiseJet<T> gradientNoise(T px, T py, T pz, std::uint32_t seed)
         const T dx = dw[0][c[0]], dy = dw[1][c[1]], dz = dw[2][c[2]];
         const T W = wx * wy * wz;
         const T dW[3] = {dx * wy * wz, wx * dy * wz, wx * wy * dz};
-        const T ddW[6] = {ddw[0][c[0]] * wy * wz, wx * ddw[1][c[1]] * wz, wx * wy * ddw[2][c[2]],
-                          dx * dy * wz,           dx * wy * dz,           wx * dy * dz};
-
         n.value += W * a;
         for (int j = 0; j < 3; ++j) n.grad[j] += dW[j] * a + W * g[j];
-        for (int j = 0; j < 3; ++j) n.hess[j] += ddW[j] * a + T(2) * dW[j] * g[j];
-        n.hess[3] += ddW[3] * a + dW[0] * g[1] + dW[1] * g[0];
-        n.hess[4] += ddW[4] * a + dW[0] * g[2] + dW[2] * g[0];
-        n.hess[5] += ddW[5] * a + dW[1] * g[2] + dW[2] * g[1];
+        if constexpr (WithHessian) {
+            const T ddW[6] = {ddw[0][c[0]] * wy * wz, wx * ddw[1][c[1]] * wz, wx * wy * ddw[2][c[2]],
+                              dx * dy * wz,           dx * wy * dz,           wx * dy * dz};
+            for (int j = 0; j < 3; ++j) n.hess[j] += ddW[j] * a + T(2) * dW[j] * g[j];
+            n.hess[3] += ddW[3] * a + dW[0] * g[1] + dW[1] * g[0];
+            n.hess[4] += ddW[4] * a + dW[0] * g[2] + dW[2] * g[0];
+            n.hess[5] += ddW[5] * a + dW[1] * g[2] + dW[2] * g[1];
+        }
     }
     return n;
 }

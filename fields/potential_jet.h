@@ -22,6 +22,10 @@ constexpr int hessianIndex(int a, int b)
     return table[a][b];
 }
 
+/// How many derivatives of ψ a caller needs: the velocity needs the first, its Jacobian the
+/// second. Advection asks only for First, which skips every Hessian (about half the work).
+enum class JetOrder { First, Second };
+
 /// Points per block: small enough that a block's jets (30 arrays) stay in L1/L2.
 inline constexpr std::size_t kJetBlock = 64;
 
@@ -32,7 +36,8 @@ struct PotentialJetBlock {
     T hess[3][6][kJetBlock];  // hess[l][hessianIndex(a,b)] = ∂²ψ_l/∂x_a∂x_b
     std::size_t count = 0;
 
-    void clear(std::size_t n)
+    /// Zeroes ψ, its gradient and, for JetOrder::Second, its Hessians for n points.
+    void clear(std::size_t n, JetOrder order)
     {
         count = n;
         for (auto& c : psi)
@@ -40,6 +45,7 @@ struct PotentialJetBlock {
         for (auto& row : grad)
             for (auto& c : row)
                 for (std::size_t p = 0; p < n; ++p) c[p] = T(0);
+        if (order == JetOrder::First) return;
         for (auto& row : hess)
             for (auto& c : row)
                 for (std::size_t p = 0; p < n; ++p) c[p] = T(0);
@@ -55,7 +61,7 @@ struct PositionBlock {
     std::size_t count;
 };
 
-/// Writes u = ∇×ψ, and when `jacobian` is non-null J[3i+k] = ∂u_i/∂x_k, for the block's points.
+/// Writes u = ∇×ψ, and when `jacobian` is non-null (the jet must then be JetOrder::Second) J[3i+k] = ∂u_i/∂x_k, for the block's points.
 template <class T>
 void curlOfJet(const PotentialJetBlock<T>& jet, Vec3Span<T> u, T* const* jacobian)
 {

@@ -28,8 +28,8 @@ class UniformFlow {
 public:
     explicit UniformFlow(const UniformFlowDef& def) : mDef(def) {}
 
-    /// Adds ψ = ½ U × x and its derivatives for the block's points.
-    template <class T>
+    /// Adds ψ = ½ U × x and its derivatives for the block's points (the Hessians are zero).
+    template <JetOrder Order, class T>
     void accumulate(const PositionBlock<T>& x, double /*time*/, PotentialJetBlock<T>& jet) const
     {
         const T ux = T(mDef.velocity.x) * T(0.5), uy = T(mDef.velocity.y) * T(0.5),

@@ -11,12 +11,21 @@ template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     PotentialJetBlock<T> jet;
+    const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
         const PositionBlock<T> block{x.x + begin, x.y + begin, x.z + begin, n};
-        jet.clear(n);
+        jet.clear(n, order);
         for (const WindPrimitive& primitive : mPrimitives) {
-            std::visit([&](const auto& p) { p.accumulate(block, time, jet); }, primitive);
+            std::visit(
+                [&](const auto& p) {
+                    if (order == JetOrder::Second) {
+                        p.template accumulate<JetOrder::Second>(block, time, jet);
+                    } else {
+                        p.template accumulate<JetOrder::First>(block, time, jet);
+                    }
+                },
+                primitive);
         }
         T* blockJacobian[9];
         if (jacobian) {

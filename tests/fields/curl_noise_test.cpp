@@ -87,8 +87,8 @@ TEST(CurlNoise, VelocityIsTheCurlOfItsPotential)
     const double h = 1e-5;
     auto psi = [&](Vec3d p) {
         PotentialJetBlock<double> jet;
-        jet.clear(1);
-        noise.accumulate(PositionBlock<double>{&p.x, &p.y, &p.z, 1}, 0.3, jet);
+        jet.clear(1, JetOrder::Second);
+        noise.accumulate<JetOrder::Second>(PositionBlock<double>{&p.x, &p.y, &p.z, 1}, 0.3, jet);
         return Vec3d{jet.psi[0][0], jet.psi[1][0], jet.psi[2][0]};
     };
     for (const Vec3d& x : randomPoints(200, 5.0)) {

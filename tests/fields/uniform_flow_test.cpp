@@ -24,8 +24,8 @@ TEST(UniformFlow, PotentialIsHalfUCrossX)
     const UniformFlow flow(UniformFlowDef{{2.0, -1.0, 0.5}});
     const double x[1] = {3.0}, y[1] = {-2.0}, z[1] = {1.5};
     PotentialJetBlock<double> jet;
-    jet.clear(1);
-    flow.accumulate(PositionBlock<double>{x, y, z, 1}, 0.0, jet);
+    jet.clear(1, JetOrder::Second);
+    flow.accumulate<JetOrder::Second>(PositionBlock<double>{x, y, z, 1}, 0.0, jet);
     const Vec3d expected = 0.5 * cross(Vec3d{2.0, -1.0, 0.5}, Vec3d{3.0, -2.0, 1.5});
     EXPECT_DOUBLE_EQ(jet.psi[0][0], expected.x);
     EXPECT_DOUBLE_EQ(jet.psi[1][0], expected.y);

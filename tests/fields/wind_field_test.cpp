@@ -48,6 +48,25 @@ TEST(WindField, BatchFloatPathAgreesWithDoublePerPointPath)
     }
 }
 
+// Asking for the Jacobian must not change the velocity: the first-order path skips only Hessians.
+TEST(WindField, VelocityIsTheSameWithAndWithoutTheJacobian)
+{
+    const WindField wind = twoPrimitives();
+    const std::size_t n = 2 * kJetBlock + 5;
+    CounterRng rng(9, 9, 9);
+    std::vector<float> x(n), y(n), z(n), u1(n), v1(n), w1(n), u2(n), v2(n), w2(n);
+    std::vector<std::vector<float>> j(9, std::vector<float>(n));
+    float* jacobian[9];
+    for (int e = 0; e < 9; ++e) jacobian[e] = j[e].data();
+    for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
+    const Vec3Span<const float> points{x.data(), y.data(), z.data(), n};
+    wind.sample<float>(0.25, points, Vec3Span<float>{u1.data(), v1.data(), w1.data(), n});
+    wind.sample<float>(0.25, points, Vec3Span<float>{u2.data(), v2.data(), w2.data(), n}, jacobian);
+    EXPECT_EQ(u1, u2);
+    EXPECT_EQ(v1, v2);
+    EXPECT_EQ(w1, w2);
+}
+
 TEST(WindField, NoPrimitivesIsStillAir)
 {
     const WindField still;
