@@ -43,6 +43,23 @@ void addAttribute(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGri
     vdbp::populateAttribute(grid.tree(), index.tree(), name, vdbp::PointAttributeVector<T>(values));
 }
 
+// vdb_print lists grid metadata but not point attributes: record them, with the point count,
+// as grid metadata so `vdb_print -l` shows what the grid holds.
+void describeAttributesInMetadata(vdbp::PointDataGrid& grid, std::size_t count)
+{
+    std::string attributes;
+    if (auto leaf = grid.tree().cbeginLeaf()) {
+        const vdbp::AttributeSet::Descriptor& descriptor = leaf->attributeSet().descriptor();
+        std::vector<std::string> byPosition(descriptor.size());
+        for (const auto& [name, pos] : descriptor.map()) byPosition[pos] = name + ":" + descriptor.type(pos).first;
+        for (const std::string& a : byPosition) attributes += (attributes.empty() ? "" : " ") + a;
+    } else {
+        attributes = "P:vec3s v:vec3s id:int64 age:float life:float pscale:float";
+    }
+    grid.insertMeta("point_attributes", openvdb::StringMetadata(attributes));
+    grid.insertMeta("point_count", openvdb::Int64Metadata(static_cast<std::int64_t>(count)));
+}
+
 std::string systemError() { return std::strerror(errno); }
 
 // Forces the file's data to disk so the rename below never exposes a file the kernel has
@@ -94,6 +111,7 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
     addAttribute(*grid, *index, "age", particles.age);
     addAttribute(*grid, *index, "life", particles.life);
     addAttribute(*grid, *index, "pscale", particles.pscale);
+    describeAttributesInMetadata(*grid, particles.size());
 
     openvdb::MetaMap fileMetadata;
     fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));

@@ -109,6 +109,21 @@ TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
     EXPECT_FALSE(meta->metaValue<std::string>("windfx_version").empty());
 }
 
+// vdb_print -l shows grid metadata, not point attributes: the grid carries both as metadata.
+TEST_F(VdbCache, GridMetadataListsTheAttributesAndCountForVdbPrint)
+{
+    const ParticleSet particles = simulatedParticles();
+    const fs::path path = mDir / "m.0001.vdb";
+    writeFrame(path, particles, FrameMetadata{}, CacheOptions{});
+    openvdb::io::File file(path.string());
+    file.open(false);
+    const openvdb::GridBase::Ptr grid = file.readGrid("points");
+    file.close();
+    EXPECT_EQ(grid->metaValue<std::string>("point_attributes"),
+              "P:vec3s v:vec3s id:int64 age:float life:float pscale:float");
+    EXPECT_EQ(grid->metaValue<std::int64_t>("point_count"), static_cast<std::int64_t>(particles.size()));
+}
+
 TEST_F(VdbCache, LeavesOnlyTheFinishedFrameInTheFolder)
 {
     writeFrame(mDir / "a.0001.vdb", simulatedParticles(), FrameMetadata{1, 1 / 24.0, 24.0, 1, "a"}, CacheOptions{});
