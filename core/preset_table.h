@@ -28,9 +28,9 @@ struct Range {
     double max = std::numeric_limits<double>::infinity();
     bool minExclusive = false;  // (min, max] instead of [min, max]
 
-    static Range atLeast(double lo) { return {lo}; }
-    static Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
-    static Range between(double lo, double hi) { return {lo, hi}; }
+    static constexpr Range atLeast(double lo) { return {lo}; }
+    static constexpr Range above(double lo) { return {lo, std::numeric_limits<double>::infinity(), true}; }
+    static constexpr Range between(double lo, double hi) { return {lo, hi}; }
     bool contains(double v) const;
     /// "a number in [0, 1]", "a number > 0", "a finite number", …
     std::string describe() const;

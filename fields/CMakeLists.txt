@@ -1,7 +1,14 @@
-# windfx_fields: the wind. Pure math over arrays; knows nothing of particles or files.
+# windfx_fields: the wind. Pure math over arrays; knows nothing of particles or files, except
+# that a level-set obstacle reads its grid with OpenVDB (privately, in one file).
 add_library(windfx_fields STATIC
-  uniform_flow.cpp
+  axisymmetric_potential.cpp
   curl_noise.cpp
+  level_set_obstacle.cpp
+  obstacles.cpp
+  region_mask.cpp
+  time_window.cpp
+  uniform_flow.cpp
+  vortices.cpp
   wind_field.cpp
 )
-target_link_libraries(windfx_fields PUBLIC windfx_core Eigen3::Eigen)
+target_link_libraries(windfx_fields PUBLIC windfx_core Eigen3::Eigen PRIVATE OpenVDB::openvdb)

@@ -1,7 +1,17 @@
 #pragma once
 // Curl noise (Bridson, Hourihan & Nordenstam, SIGGRAPH 2007): three independent channels of
 // gradient noise form a vector potential ψ, summed over octaves; u = ∇×ψ is turbulent and
-// exactly divergence-free. The pattern can drift with a constant velocity (ψ(x − d t)).
+// exactly divergence-free.
+//
+// In time the pattern drifts, ψ(x − d t) — with `advect_with_wind` d also includes the mean of
+// the uniform flows, so the eddies ride the breeze — and, with `evolution` T > 0, it changes
+// shape: time is cut into slots of length T and each slot k has its own independent pattern
+// ψ_k; within a slot the wind is cos θ ψ_k + sin θ ψ_{k+1}, θ = π/2 · smootherstep(t/T − k).
+// The weights keep the variance constant (cos² + sin² = 1) and are C² in t, and a linear
+// combination of potentials is a potential: still exactly divergence-free.
+//
+// `scale` stretches the pattern per axis (anisotropy): n is evaluated at f (x − d t) / scale,
+// so scale = [1, 1, 0.3] gives flat, pancake-like eddies.
 //
 // Octave o has spatial frequency f_o = lacunarity^o / feature_size and velocity scale
 // A_o = amplitude · gain^o. Scaling ψ_o by A_o / f_o makes ∇×ψ_o of order A_o whatever the
@@ -18,6 +28,9 @@
 // | gain         | number  | —    | 0.5       | [0, 1]    | amplitude ratio between octaves          |
 // | drift        | vec3    | m/s  | [0, 0, 0] |           | velocity the pattern is carried with     |
 // | seed         | integer | —    | 0         | [0, 2³²)  | picks the pattern (independent of --seed)|
+// | scale        | vec3    | —    | [1, 1, 1] | > 0       | per-axis stretch of the pattern          |
+// | evolution    | number  | s    | 0         | ≥ 0       | time for the pattern to renew; 0 = frozen|
+// | advect_with_wind | bool | —   | false     |           | add the mean uniform wind to the drift   |
 //
 //   [[wind.curl_noise]]
 //   amplitude = 1.2
@@ -43,6 +56,9 @@ struct CurlNoiseDef {
     double gain = 0.5;
     Vec3d drift{0.0, 0.0, 0.0};  // m/s
     std::uint32_t seed = 0;
+    Vec3d scale{1.0, 1.0, 1.0};
+    double evolution = 0.0;  // s; 0 = frozen pattern
+    bool advectWithWind = false;
 };
 
 CurlNoiseDef parseCurlNoiseDef(const PresetTable& table);
@@ -51,22 +67,37 @@ class CurlNoise {
 public:
     explicit CurlNoise(const CurlNoiseDef& def);
 
+    /// The mean wind added to the drift when advect_with_wind is set (WindField sets it).
+    void setMeanWind(const Vec3d& wind) { mMeanWind = wind; }
+
     template <JetOrder Order, class T>
     void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
-        const T ox = T(mDef.drift.x * time), oy = T(mDef.drift.y * time), oz = T(mDef.drift.z * time);
-        for (const Octave& octave : mOctaves) {
-            const T f = T(octave.frequency), a = T(octave.amplitude);
-            const T psiScale = a / f, hessScale = a * f;
-            for (std::size_t p = 0; p < x.count; ++p) {
-                const T px = f * (x.x[p] - ox), py = f * (x.y[p] - oy), pz = f * (x.z[p] - oz);
-                for (int c = 0; c < 3; ++c) {
-                    const NoiseJet<T> n =
-                        gradientNoise<T, Order == JetOrder::Second>(px, py, pz, octave.channelSeed[c]);
-                    jet.psi[c][p] += psiScale * n.value;
-                    for (int j = 0; j < 3; ++j) jet.grad[c][j][p] += a * n.grad[j];
-                    if constexpr (Order == JetOrder::Second) {
-                        for (int s = 0; s < 6; ++s) jet.hess[c][s][p] += hessScale * n.hess[s];
+        const Vec3d drift = mDef.advectWithWind ? mDef.drift + mMeanWind : mDef.drift;
+        const T ox = T(drift.x * time), oy = T(drift.y * time), oz = T(drift.z * time);
+        const T inv[3] = {T(1.0 / mDef.scale.x), T(1.0 / mDef.scale.y), T(1.0 / mDef.scale.z)};
+        Layer layers[2];
+        const int layerCount = layersAt(time, layers);
+        for (int l = 0; l < layerCount; ++l) {
+            for (const Octave& octave : mOctaves) {
+                std::uint32_t seeds[3];
+                for (int c = 0; c < 3; ++c) seeds[c] = layerSeed(octave.channelSeed[c], layers[l].slot);
+                const T f = T(octave.frequency), a = T(octave.amplitude * layers[l].weight);
+                const T psiScale = a / f, hessScale = a * f;
+                const T fx = f * inv[0], fy = f * inv[1], fz = f * inv[2];
+                for (std::size_t p = 0; p < x.count; ++p) {
+                    const T px = fx * (x.x[p] - ox), py = fy * (x.y[p] - oy), pz = fz * (x.z[p] - oz);
+                    for (int c = 0; c < 3; ++c) {
+                        const NoiseJet<T> n = gradientNoise<T, Order == JetOrder::Second>(px, py, pz, seeds[c]);
+                        jet.psi[c][p] += psiScale * n.value;
+                        for (int j = 0; j < 3; ++j) jet.grad[c][j][p] += a * n.grad[j] * inv[j];
+                        if constexpr (Order == JetOrder::Second) {
+                            for (int j = 0; j < 3; ++j)
+                                for (int k = j; k < 3; ++k) {
+                                    const int h = hessianIndex(j, k);
+                                    jet.hess[c][h][p] += hessScale * n.hess[h] * inv[j] * inv[k];
+                                }
+                        }
                     }
                 }
             }
@@ -82,8 +113,21 @@ private:
         double amplitude;  // m/s
         std::uint32_t channelSeed[3];
     };
+    struct Layer {
+        std::int64_t slot;  // which time slot's pattern; 0 when the pattern is frozen
+        double weight;
+    };
+    /// The one or two patterns active at `time` and their weights.
+    int layersAt(double time, Layer layers[2]) const;
+    static std::uint32_t layerSeed(std::uint32_t channelSeed, std::int64_t slot)
+    {
+        if (slot == 0) return channelSeed;
+        return detail::hash32(channelSeed ^ detail::hash32(static_cast<std::uint32_t>(slot) * 0x9e3779b9U + 0x632be5abU));
+    }
+
     CurlNoiseDef mDef;
     std::vector<Octave> mOctaves;
+    Vec3d mMeanWind{0.0, 0.0, 0.0};
 };
 
 }  // namespace windfx

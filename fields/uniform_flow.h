@@ -1,14 +1,27 @@
 #pragma once
-// Uniform flow: the same wind velocity U everywhere, from the potential ψ = ½ U × x
-// (∇×(½ U×x) = U). ψ grows linearly with x; its second derivatives vanish.
+// Uniform flow: the same wind velocity U(t) everywhere, from the potential ψ = ½ U × (x − o)
+// (∇×(½ U×(x − o)) = U for any origin o). The origin does not change the free wind, but
+// obstacles multiply ψ by their ramp, so WindField puts o at the obstacles (see obstacles.h).
+//
+// Gusts vary U smoothly in time with two channels of 1-D noise n₁, n₂ ∈ [−1, 1] of period T:
+//   U(t) = (1 + strength · n₁(t/T)) · R_z(angle · n₂(t/T)) U₀
+// (R_z turns about the vertical). U(t) is the same everywhere, so the wind stays exactly
+// divergence-free at every instant.
 //
 // Preset table [[wind.uniform]]
-// | key      | type  | unit | default   | meaning               |
-// |----------|-------|------|-----------|-----------------------|
-// | velocity | vec3  | m/s  | [1, 0, 0] | the wind everywhere   |
+// | key           | type    | unit | default   | range      | meaning                              |
+// |---------------|---------|------|-----------|------------|--------------------------------------|
+// | velocity      | vec3    | m/s  | [1, 0, 0] |            | the mean wind U₀                     |
+// | gust_strength | number  | —    | 0         | [0, 1]     | relative speed variation             |
+// | gust_angle    | number  | deg  | 0         | [0, 180]   | direction variation about z          |
+// | gust_period   | number  | s    | 3         | > 0        | time scale of the gusts              |
+// | gust_seed     | integer | —    | 0         | [0, 2³²)   | picks the gust sequence              |
 //
 //   [[wind.uniform]]
 //   velocity = [2.0, 0.0, 0.3]
+//   gust_strength = 0.3
+//   gust_angle = 15
+#include <cstdint>
 #include <string>
 
 #include "core/vec3.h"
@@ -20,6 +33,10 @@ class PresetTable;
 
 struct UniformFlowDef {
     Vec3d velocity{1.0, 0.0, 0.0};  // m/s
+    double gustStrength = 0.0;      // fraction of the speed
+    double gustAngle = 0.0;         // degrees
+    double gustPeriod = 3.0;        // s
+    std::uint32_t gustSeed = 0;
 };
 
 UniformFlowDef parseUniformFlowDef(const PresetTable& table);
@@ -28,16 +45,24 @@ class UniformFlow {
 public:
     explicit UniformFlow(const UniformFlowDef& def) : mDef(def) {}
 
-    /// Adds ψ = ½ U × x and its derivatives for the block's points (the Hessians are zero).
+    /// The wind at time t, U(t).
+    Vec3d velocityAt(double time) const;
+
+    /// The point o of ψ = ½ U × (x − o).
+    void setGaugeOrigin(const Vec3d& origin) { mOrigin = origin; }
+
+    /// Adds ψ = ½ U × (x − o) and its derivatives for the block's points (the Hessians are zero).
     template <JetOrder Order, class T>
-    void accumulate(const PositionBlock<T>& x, double /*time*/, PotentialJetBlock<T>& jet) const
+    void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
-        const T ux = T(mDef.velocity.x) * T(0.5), uy = T(mDef.velocity.y) * T(0.5),
-                uz = T(mDef.velocity.z) * T(0.5);
+        const Vec3d U = velocityAt(time);
+        const T ux = T(U.x) * T(0.5), uy = T(U.y) * T(0.5), uz = T(U.z) * T(0.5);
+        const T ox = T(mOrigin.x), oy = T(mOrigin.y), oz = T(mOrigin.z);
         for (std::size_t p = 0; p < x.count; ++p) {
-            jet.psi[0][p] += uy * x.z[p] - uz * x.y[p];
-            jet.psi[1][p] += uz * x.x[p] - ux * x.z[p];
-            jet.psi[2][p] += ux * x.y[p] - uy * x.x[p];
+            const T rx = x.x[p] - ox, ry = x.y[p] - oy, rz = x.z[p] - oz;
+            jet.psi[0][p] += uy * rz - uz * ry;
+            jet.psi[1][p] += uz * rx - ux * rz;
+            jet.psi[2][p] += ux * ry - uy * rx;
             jet.grad[0][1][p] -= uz;
             jet.grad[0][2][p] += uy;
             jet.grad[1][0][p] += uz;
@@ -52,6 +77,7 @@ public:
 
 private:
     UniformFlowDef mDef;
+    Vec3d mOrigin{0.0, 0.0, 0.0};
 };
 
 }  // namespace windfx

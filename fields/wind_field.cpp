@@ -1,31 +1,113 @@
 #include "fields/wind_field.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "core/preset_table.h"
 
 namespace windfx {
 
+WindField::WindField(std::vector<WindPrimitive> primitives)
+{
+    for (WindPrimitive& p : primitives) mTerms.push_back(WindTerm{std::move(p), TimeWindow{}, std::nullopt});
+    chooseGauges();
+}
+
+WindField::WindField(std::vector<WindTerm> terms, std::vector<Obstacle> obstacles)
+    : mTerms(std::move(terms)), mObstacles(std::move(obstacles))
+{
+    chooseGauges();
+}
+
+// ψ = ½ U × (x − o) gives the same free wind for any o, but a mask or an obstacle ramp
+// multiplies ψ, and then o matters: the masked wind is A U + ∇A × ½ U × (x − o). Putting o at
+// the centre of what bends the flow makes that term a flow around it rather than a spurious
+// circulation. A bounded uniform flow uses its region's centre; otherwise the obstacles decide:
+// the first sphere, box or level set for x and y (and z), the ground plane's height for z.
+void WindField::chooseGauges()
+{
+    Vec3d origin{0.0, 0.0, 0.0};
+    bool haveCenter = false, haveGround = false;
+    for (const Obstacle& o : mObstacles) {
+        std::visit(
+            [&](const auto& s) {
+                using S = std::decay_t<decltype(s)>;
+                if constexpr (std::is_same_v<S, GroundObstacle>) {
+                    if (!haveGround) origin.z = s.height;
+                    haveGround = true;
+                } else if (!haveCenter) {
+                    Vec3d center;
+                    if constexpr (std::is_same_v<S, LevelSetObstacle>) {
+                        Vec3d lo, hi;
+                        s.bounds(lo, hi);
+                        center = 0.5 * (lo + hi);
+                    } else {
+                        center = s.center;
+                    }
+                    origin.x = center.x, origin.y = center.y;
+                    if (!haveGround) origin.z = center.z;
+                    haveCenter = true;
+                }
+            },
+            o.shape);
+    }
+    Vec3d meanWind{0.0, 0.0, 0.0};
+    for (WindTerm& term : mTerms) {
+        if (auto* uniform = std::get_if<UniformFlow>(&term.primitive)) {
+            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : origin);
+            meanWind = meanWind + uniform->def().velocity;
+        }
+    }
+    for (WindTerm& term : mTerms) {
+        if (auto* noise = std::get_if<CurlNoise>(&term.primitive)) noise->setMeanWind(meanWind);
+    }
+}
+
 template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
-    PotentialJetBlock<T> jet;
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
+    PotentialJetBlock<T> jet, term;
+    ScalarJetBlock<T> mask, factor;
+    auto accumulate = [&](const WindPrimitive& primitive, const PositionBlock<T>& block, PotentialJetBlock<T>& into) {
+        std::visit(
+            [&](const auto& p) {
+                if (order == JetOrder::Second) {
+                    p.template accumulate<JetOrder::Second>(block, time, into);
+                } else {
+                    p.template accumulate<JetOrder::First>(block, time, into);
+                }
+            },
+            primitive);
+    };
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
         const PositionBlock<T> block{x.x + begin, x.y + begin, x.z + begin, n};
         jet.clear(n, order);
-        for (const WindPrimitive& primitive : mPrimitives) {
-            std::visit(
-                [&](const auto& p) {
-                    if (order == JetOrder::Second) {
-                        p.template accumulate<JetOrder::Second>(block, time, jet);
-                    } else {
-                        p.template accumulate<JetOrder::First>(block, time, jet);
-                    }
-                },
-                primitive);
+        for (const WindTerm& t : mTerms) {
+            const double w = t.window.weight(time);
+            if (w == 0.0) continue;
+            if (w == 1.0 && !t.bounds) {
+                accumulate(t.primitive, block, jet);
+                continue;
+            }
+            term.clear(n, order);
+            accumulate(t.primitive, block, term);
+            if (t.bounds) {
+                t.bounds->evaluate(block, order, mask);
+                multiplyJet(term, mask, order);
+            }
+            addScaledJet(jet, term, T(w), order);
+        }
+        if (!mObstacles.empty()) {
+            mask.setOne(n);
+            for (const Obstacle& o : mObstacles) {
+                o.ramp(block, order, factor);
+                multiplyScalarJet(mask, factor, n, order);
+            }
+            multiplyJet(jet, mask, order);
         }
         T* blockJacobian[9];
         if (jacobian) {
@@ -52,23 +134,62 @@ WindSample WindField::sampleAt(const Vec3d& x, double time) const
     return s;
 }
 
+double WindField::smallestFeature() const
+{
+    double smallest = std::numeric_limits<double>::infinity();
+    for (const WindTerm& t : mTerms) {
+        std::visit(
+            [&](const auto& p) {
+                using P = std::decay_t<decltype(p)>;
+                if constexpr (std::is_same_v<P, CurlNoise>) {
+                    const CurlNoiseDef& d = p.def();
+                    const double finest = d.featureSize / std::pow(d.lacunarity, d.octaves - 1);
+                    smallest = std::min(smallest, finest * std::min({d.scale.x, d.scale.y, d.scale.z}));
+                } else if constexpr (std::is_same_v<P, LineVortex> || std::is_same_v<P, VortexRing> ||
+                                     std::is_same_v<P, DustDevil>) {
+                    smallest = std::min(smallest, p.def().coreRadius);
+                }
+            },
+            t.primitive);
+        if (t.bounds) smallest = std::min(smallest, t.bounds->def().falloff);
+    }
+    for (const Obstacle& o : mObstacles) smallest = std::min(smallest, o.influence);
+    return smallest;
+}
+
 std::string WindField::describe() const
 {
     std::ostringstream os;
-    os << "wind of " << mPrimitives.size() << " primitive(s)";
-    for (const WindPrimitive& p : mPrimitives) {
-        os << "\n  " << std::visit([](const auto& q) { return q.describe(); }, p);
+    os << "wind of " << mTerms.size() << " primitive(s) and " << mObstacles.size() << " obstacle(s)";
+    for (const WindTerm& t : mTerms) {
+        os << "\n  " << std::visit([](const auto& q) { return q.describe(); }, t.primitive);
+        if (!t.window.isAlways()) os << ", " << t.window.describe();
+        if (t.bounds) os << ", " << t.bounds->describe();
     }
+    for (const Obstacle& o : mObstacles) os << "\n  " << o.describe();
     return os.str();
 }
 
-WindField parseWindField(const PresetTable& wind)
+WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory)
 {
-    std::vector<WindPrimitive> primitives;
-    for (const PresetTable& t : wind.tableArray("uniform")) primitives.emplace_back(UniformFlow(parseUniformFlowDef(t)));
-    for (const PresetTable& t : wind.tableArray("curl_noise")) primitives.emplace_back(CurlNoise(parseCurlNoiseDef(t)));
+    std::vector<WindTerm> terms;
+    auto add = [&](std::string_view key, auto parsePrimitive) {
+        for (const PresetTable& t : wind.tableArray(key)) {
+            const TimeWindow window = parseTimeWindow(t);
+            std::optional<RegionMask> bounds;
+            if (auto b = t.table("bounds")) bounds = RegionMask(parseRegionMaskDef(*b));
+            terms.push_back(WindTerm{parsePrimitive(t), window, bounds});
+        }
+    };
+    add("uniform", [](const PresetTable& t) { return WindPrimitive(UniformFlow(parseUniformFlowDef(t))); });
+    add("curl_noise", [](const PresetTable& t) { return WindPrimitive(CurlNoise(parseCurlNoiseDef(t))); });
+    add("vortex", [](const PresetTable& t) { return WindPrimitive(LineVortex(parseLineVortexDef(t))); });
+    add("vortex_ring", [](const PresetTable& t) { return WindPrimitive(VortexRing(parseVortexRingDef(t))); });
+    add("dust_devil", [](const PresetTable& t) { return WindPrimitive(DustDevil(parseDustDevilDef(t))); });
+    std::vector<Obstacle> obstacles;
+    for (const PresetTable& t : wind.tableArray("obstacle")) obstacles.push_back(parseObstacle(t, presetDirectory));
     wind.finish();
-    return WindField(std::move(primitives));
+    return WindField(std::move(terms), std::move(obstacles));
 }
 
 }  // namespace windfx

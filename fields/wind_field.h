@@ -1,26 +1,48 @@
 #pragma once
-// The wind: a sum of vector-potential primitives, u(x,t) = ∇×Σψ_k(x,t), evaluated for a batch
-// of points at one time. The primitive set is closed (a std::variant), dispatched once per
-// block of points rather than once per point.
+// The wind: u(x,t) = ∇×ψ, ψ = A(x) · Σ_k w_k(t) m_k(x) ψ_k(x,t), where each term k is a
+// primitive potential ψ_k with a time window w_k (time_window.h) and an optional region mask m_k
+// (region_mask.h), and A is the product of the obstacles' distance ramps (obstacles.h). Every
+// factor is a scalar, so the sum stays a vector potential and the wind is divergence-free by
+// construction. The primitive set is closed (a std::variant) and dispatched once per block of
+// points, not once per point.
 //
-// Preset table [wind] holds arrays of primitive tables:
-//   [[wind.uniform]]      uniform flow          (fields/uniform_flow.h)
-//   [[wind.curl_noise]]   curl noise            (fields/curl_noise.h)
-// With no primitive at all the air is still (u = 0).
+// Preset table [wind] holds arrays of tables, one per primitive or obstacle:
+//   [[wind.uniform]]      uniform flow with gusts     (fields/uniform_flow.h)
+//   [[wind.curl_noise]]   curl noise                  (fields/curl_noise.h)
+//   [[wind.vortex]]       line vortex                 (fields/line_vortex.h)
+//   [[wind.vortex_ring]]  vortex ring                 (fields/vortex_ring.h)
+//   [[wind.dust_devil]]   dust-devil column           (fields/dust_devil.h)
+//   [[wind.obstacle]]     sphere, box, ground, level set (fields/obstacles.h)
+// Every primitive table also takes start, end, fade (time_window.h) and a `bounds` table
+// (region_mask.h). With no primitive at all the air is still (u = 0).
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "core/vec3.h"
 #include "fields/curl_noise.h"
+#include "fields/dust_devil.h"
+#include "fields/line_vortex.h"
+#include "fields/obstacles.h"
+#include "fields/region_mask.h"
+#include "fields/time_window.h"
 #include "fields/uniform_flow.h"
+#include "fields/vortex_ring.h"
 
 namespace windfx {
 
 class PresetTable;
 
-using WindPrimitive = std::variant<UniformFlow, CurlNoise>;
+using WindPrimitive = std::variant<UniformFlow, CurlNoise, LineVortex, VortexRing, DustDevil>;
+
+/// One primitive with when and where it acts.
+struct WindTerm {
+    WindPrimitive primitive;
+    TimeWindow window;
+    std::optional<RegionMask> bounds;
+};
 
 /// The velocity and its Jacobian J(i,k) = ∂u_i/∂x_k at one point.
 struct WindSample {
@@ -31,7 +53,9 @@ struct WindSample {
 class WindField {
 public:
     WindField() = default;
-    explicit WindField(std::vector<WindPrimitive> primitives) : mPrimitives(std::move(primitives)) {}
+    /// Primitives that act always and everywhere, without obstacles.
+    explicit WindField(std::vector<WindPrimitive> primitives);
+    WindField(std::vector<WindTerm> terms, std::vector<Obstacle> obstacles);
 
     /// u(x, t) for every point of `x`, written to `u`. When `jacobian` is non-null it holds nine
     /// arrays, jacobian[3i+k][p] = ∂u_i/∂x_k at point p. Instantiated for float and double.
@@ -41,14 +65,22 @@ public:
     /// One point in double precision: for verification, tests and tools, not for hot loops.
     WindSample sampleAt(const Vec3d& x, double time) const;
 
-    const std::vector<WindPrimitive>& primitives() const { return mPrimitives; }
+    const std::vector<WindTerm>& terms() const { return mTerms; }
+    const std::vector<Obstacle>& obstacles() const { return mObstacles; }
+    /// The smallest length over which the wind changes (core radii, noise octaves, ramps), for
+    /// step-size limits and verification spacing; +∞ for a uniform wind.
+    double smallestFeature() const;
     std::string describe() const;
 
 private:
-    std::vector<WindPrimitive> mPrimitives;
+    void chooseGauges();
+
+    std::vector<WindTerm> mTerms;
+    std::vector<Obstacle> mObstacles;
 };
 
 /// Builds the wind from a preset's [wind] table; throws InputError on a bad key or value.
-WindField parseWindField(const PresetTable& wind);
+/// `presetDirectory` resolves relative file paths (level sets).
+WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory = "");
 
 }  // namespace windfx

@@ -79,15 +79,15 @@ TEST(WindField, ParsesPresetTablesAndRejectsUnknownPrimitives)
 {
     PresetDocument doc("[[uniform]]\nvelocity = [1, 0, 0]\n[[curl_noise]]\namplitude = 2\noctaves = 2\n", "w.toml");
     const WindField wind = parseWindField(doc.root());
-    ASSERT_EQ(wind.primitives().size(), 2u);
-    EXPECT_EQ(std::get<CurlNoise>(wind.primitives()[1]).def().octaves, 2);
+    ASSERT_EQ(wind.terms().size(), 2u);
+    EXPECT_EQ(std::get<CurlNoise>(wind.terms()[1].primitive).def().octaves, 2);
 
     PresetDocument bad("[[vortexx]]\nstrength = 1\n", "w.toml");
     try {
         parseWindField(bad.root());
         FAIL() << "expected an error";
     } catch (const InputError& e) {
-        EXPECT_EQ(std::string(e.what()), "w.toml:1:3: vortexx: unknown key");
+        EXPECT_EQ(std::string(e.what()), "w.toml:1:3: vortexx: unknown key (did you mean \"vortex\"?)");
     }
 }
 

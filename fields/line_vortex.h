@@ -1,0 +1,68 @@
+#pragma once
+// A straight vortex about an axis with a finite Kaufmann–Scully core: tangential speed
+// v(ρ) = 2 v_c r_c ρ / (r_c² + ρ²), which peaks at `speed` v_c at ρ = r_c and decays as 1/ρ,
+// optionally fading along the axis as g(s) = exp(−s²/L²). The potential is ψ = a Φ(ρ²) g(s)
+// (axisymmetric_potential.h); u = g ∇Φ × a is pure swirl, so the fade does not add any
+// radial or axial flow. Positive speed turns right-handed about the axis.
+//
+// Preset table [[wind.vortex]]
+// | key         | type   | unit | default   | range   | meaning                                     |
+// |-------------|--------|------|-----------|---------|---------------------------------------------|
+// | center      | vec3   | m    | [0, 0, 0] |         | a point on the axis                         |
+// | axis        | vec3   | —    | [0, 0, 1] | ≠ 0     | axis direction (normalised)                 |
+// | speed       | number | m/s  | 2.0       | finite  | peak tangential speed, at the core radius   |
+// | core_radius | number | m    | 0.5       | > 0     | radius of the core                          |
+// | length      | number | m    | 0         | ≥ 0     | axial fade length L; 0 = infinite vortex    |
+//
+//   [[wind.vortex]]
+//   center = [3, 0, 0]
+//   speed = 2.5
+//   core_radius = 0.6
+#include <string>
+
+#include "fields/axisymmetric_potential.h"
+
+namespace windfx {
+
+class PresetTable;
+
+struct LineVortexDef {
+    Axis axis;
+    double speed = 2.0;       // m/s at the core radius
+    double coreRadius = 0.5;  // m
+    double length = 0.0;      // m; 0 = no axial fade
+};
+
+LineVortexDef parseLineVortexDef(const PresetTable& table);
+
+class LineVortex {
+public:
+    explicit LineVortex(const LineVortexDef& def) : mDef(def) {}
+
+    template <JetOrder Order, class T>
+    void accumulate(const PositionBlock<T>& x, double /*time*/, PotentialJetBlock<T>& jet) const
+    {
+        const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * mDef.speed);
+        const T rc = T(mDef.coreRadius);
+        const T invL2 = mDef.length > 0 ? T(1) / T(mDef.length * mDef.length) : T(0);
+        accumulateAxisymmetric<Order, true, false>(
+            x, mDef.axis,
+            [&](T w, T s, AxialProfile<T>& F, AxialProfile<T>&) {
+                T phi, phiW, phiWW;
+                kaufmannScully(w, circulation, rc, phi, phiW, phiWW);
+                const T g = std::exp(-s * s * invL2);
+                const T gs = T(-2) * s * invL2 * g;
+                const T gss = (T(4) * s * s * invL2 * invL2 - T(2) * invL2) * g;
+                F = {phi * g, phiW * g, phi * gs, phiWW * g, phiW * gs, phi * gss};
+            },
+            jet);
+    }
+
+    const LineVortexDef& def() const { return mDef; }
+    std::string describe() const;
+
+private:
+    LineVortexDef mDef;
+};
+
+}  // namespace windfx

@@ -1,0 +1,63 @@
+#include "fields/obstacles.h"
+
+#include <filesystem>
+#include <sstream>
+
+#include "core/preset_table.h"
+
+namespace windfx {
+
+Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory)
+{
+    Obstacle obstacle;
+    const std::string shape = table.choice("shape", "sphere", {"sphere", "box", "ground", "level_set"});
+    obstacle.influence = table.number("influence", obstacle.influence, Range{0.0, 1e6, true});
+    if (shape == "sphere") {
+        SphereObstacle s;
+        s.center = table.vec3("center", s.center, Range::between(-1e6, 1e6));
+        s.radius = table.number("radius", s.radius, Range{0.0, 1e6, true});
+        obstacle.shape = s;
+    } else if (shape == "box") {
+        BoxObstacle b;
+        b.center = table.vec3("center", b.center, Range::between(-1e6, 1e6));
+        b.halfSize = table.vec3("half_size", b.halfSize, Range{0.0, 1e6, true});
+        obstacle.shape = b;
+    } else if (shape == "ground") {
+        GroundObstacle g;
+        g.height = table.number("height", g.height, Range::between(-1e6, 1e6));
+        obstacle.shape = g;
+    } else {
+        const std::string file = table.string("file", "");
+        if (file.empty()) table.fail("file", "a level_set obstacle needs file = \"path/to/level_set.vdb\"");
+        std::filesystem::path path(file);
+        if (path.is_relative() && !presetDirectory.empty()) path = std::filesystem::path(presetDirectory) / path;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(path, ec)) table.fail("file", "no such file: " + path.string());
+        obstacle.shape = LevelSetObstacle(path.string(), table.string("grid", ""), obstacle.influence);
+    }
+    table.finish();
+    return obstacle;
+}
+
+std::string Obstacle::describe() const
+{
+    std::ostringstream os;
+    std::visit(
+        [&](const auto& s) {
+            using S = std::decay_t<decltype(s)>;
+            if constexpr (std::is_same_v<S, SphereObstacle>) {
+                os << "sphere obstacle center=" << s.center << " radius=" << s.radius << " m";
+            } else if constexpr (std::is_same_v<S, BoxObstacle>) {
+                os << "box obstacle center=" << s.center << " half_size=" << s.halfSize << " m";
+            } else if constexpr (std::is_same_v<S, GroundObstacle>) {
+                os << "ground plane z=" << s.height << " m";
+            } else {
+                os << "level-set obstacle " << s.file() << " (voxel " << s.voxelSize() << " m)";
+            }
+        },
+        shape);
+    os << " influence=" << influence << " m";
+    return os.str();
+}
+
+}  // namespace windfx

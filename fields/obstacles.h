@@ -1,0 +1,220 @@
+#pragma once
+// Obstacles the wind flows around and never through (Bridson, Hourihan & Nordenstam 2007,
+// §2.4). Each obstacle has a signed distance d(x) (negative inside). The summed potential is
+// multiplied by A(x) = Π_i ramp(d_i(x) / d0_i) with Bridson's C² ramp (smooth_step.h): A = 0 on
+// every surface, so there ψ' = Aψ = 0, and the normal velocity n·∇×ψ' — which depends only on
+// ψ' tangent to the surface — vanishes: no wind through solids. Beyond the influence distance d0
+// of every obstacle A = 1 and the wind is untouched. A product rather than Bridson's min of
+// distances keeps A smooth where two obstacles' influence regions meet. Inside a solid the
+// ramp is odd, so the field there is a mirror image with no physical meaning.
+//
+// Preset table [[wind.obstacle]]
+// | key       | type   | unit | default   | range                          | meaning                         |
+// |-----------|--------|------|-----------|--------------------------------|---------------------------------|
+// | shape     | string | —    | "sphere"  | sphere, box, ground, level_set | obstacle kind                   |
+// | influence | number | m    | 1.0       | > 0                            | ramp distance d0                |
+// | center    | vec3   | m    | [0, 0, 0] |                                | sphere or box centre            |
+// | radius    | number | m    | 1.0       | > 0                            | sphere radius                   |
+// | half_size | vec3   | m    | [1, 1, 1] | > 0                            | box half extents (axis-aligned) |
+// | height    | number | m    | 0.0       |                                | ground plane height (z)         |
+// | file      | string | —    | —         | a .vdb path                    | level set file (relative to the preset) |
+// | grid      | string | —    | first float grid |                         | level set grid name             |
+//
+//   [[wind.obstacle]]
+//   shape = "sphere"
+//   center = [2, 0, 1]
+//   radius = 0.8
+#include <memory>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "core/vec3.h"
+#include "fields/scalar_jet.h"
+#include "fields/smooth_step.h"
+
+namespace windfx {
+
+class PresetTable;
+
+struct SphereObstacle {
+    Vec3d center{0.0, 0.0, 0.0};  // m
+    double radius = 1.0;          // m
+
+    /// d = |x − c| − R,  ∇d = n,  ∇²d = (I − n nᵀ)/|x − c|.
+    template <class T>
+    void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
+};
+
+struct BoxObstacle {
+    Vec3d center{0.0, 0.0, 0.0};    // m
+    Vec3d halfSize{1.0, 1.0, 1.0};  // m
+
+    /// The exact box distance: outside, the distance to the nearest face, edge or corner;
+    /// inside, minus the distance to the nearest face. C¹ outside (its Hessian jumps where the
+    /// nearest feature changes), which the ramp carries into a continuous wind.
+    template <class T>
+    void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
+};
+
+struct GroundObstacle {
+    double height = 0.0;  // m, the plane z = height; the air is above
+
+    template <class T>
+    void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
+};
+
+/// A signed-distance level set from a .vdb file (an OpenVDB FloatGrid), sampled with a cubic
+/// B-spline so that d, ∇d and ∇²d are exact derivatives of one C² interpolant; the band is
+/// widened on load to cover the influence distance. Its surface is the interpolant's zero set.
+class LevelSetObstacle {
+public:
+    /// Loads `grid` (or the first float grid) from `file`; throws InputError naming the file.
+    LevelSetObstacle(const std::string& file, const std::string& grid, double influence);
+    ~LevelSetObstacle();
+    LevelSetObstacle(const LevelSetObstacle&);
+    LevelSetObstacle& operator=(const LevelSetObstacle&);
+
+    struct Grid;  // the loaded grid, shared (read-only) by copies
+
+    void signedDistance(const PositionBlock<float>& x, JetOrder order, ScalarJetBlock<float>& d) const;
+    void signedDistance(const PositionBlock<double>& x, JetOrder order, ScalarJetBlock<double>& d) const;
+
+    const std::string& file() const { return mFile; }
+    double voxelSize() const;
+    /// World-space bounds of the grid's active voxels.
+    void bounds(Vec3d& min, Vec3d& max) const;
+
+private:
+    std::string mFile;
+    std::shared_ptr<const Grid> mGrid;
+};
+
+using ObstacleShape = std::variant<SphereObstacle, BoxObstacle, GroundObstacle, LevelSetObstacle>;
+
+struct Obstacle {
+    ObstacleShape shape;
+    double influence = 1.0;  // m, the ramp distance d0
+
+    /// A = ramp(d/d0) and its derivatives at the block's points.
+    template <class T>
+    void ramp(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& a) const;
+    std::string describe() const;
+};
+
+/// `presetDirectory` resolves relative level-set paths.
+Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory);
+
+/// a ← a · b, by the product rule.
+template <class T>
+void multiplyScalarJet(ScalarJetBlock<T>& a, const ScalarJetBlock<T>& b, std::size_t n, JetOrder order)
+{
+    for (std::size_t p = 0; p < n; ++p) {
+        if (order == JetOrder::Second) {
+            for (int i = 0; i < 3; ++i) {
+                for (int j = i; j < 3; ++j) {
+                    const int h = hessianIndex(i, j);
+                    a.hess[h][p] = a.value[p] * b.hess[h][p] + b.value[p] * a.hess[h][p] + a.grad[i][p] * b.grad[j][p] +
+                                   b.grad[i][p] * a.grad[j][p];
+                }
+            }
+        }
+        for (int i = 0; i < 3; ++i) a.grad[i][p] = a.value[p] * b.grad[i][p] + b.value[p] * a.grad[i][p];
+        a.value[p] *= b.value[p];
+    }
+}
+
+// ---- inline definitions --------------------------------------------------------------------
+
+template <class T>
+void SphereObstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const
+{
+    const T cx = T(center.x), cy = T(center.y), cz = T(center.z), R = T(radius);
+    for (std::size_t p = 0; p < x.count; ++p) {
+        const T y[3] = {x.x[p] - cx, x.y[p] - cy, x.z[p] - cz};
+        const T r = std::sqrt(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+        const T safe = r > T(0) ? r : T(1);
+        const T n[3] = {y[0] / safe, y[1] / safe, y[2] / safe};
+        d.value[p] = r - R;
+        for (int a = 0; a < 3; ++a) d.grad[a][p] = n[a];
+        if (order == JetOrder::Second) {
+            for (int a = 0; a < 3; ++a)
+                for (int b = a; b < 3; ++b) d.hess[hessianIndex(a, b)][p] = ((a == b ? T(1) : T(0)) - n[a] * n[b]) / safe;
+        }
+    }
+}
+
+template <class T>
+void BoxObstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const
+{
+    const T c[3] = {T(center.x), T(center.y), T(center.z)};
+    const T h[3] = {T(halfSize.x), T(halfSize.y), T(halfSize.z)};
+    for (std::size_t p = 0; p < x.count; ++p) {
+        const T y[3] = {x.x[p] - c[0], x.y[p] - c[1], x.z[p] - c[2]};
+        T q[3], sign[3];
+        for (int a = 0; a < 3; ++a) {
+            sign[a] = y[a] < T(0) ? T(-1) : T(1);
+            q[a] = std::abs(y[a]) - h[a];
+        }
+        for (int s = 0; s < 6; ++s) d.hess[s][p] = T(0);
+        const bool outside = q[0] > T(0) || q[1] > T(0) || q[2] > T(0);
+        if (outside) {
+            // d = |q⁺|, ∂_j d = s_j q_j / d (j with q_j > 0), ∂_j∂_k d = (δ_jk − n_j n_k)/d there.
+            T qp[3];
+            for (int a = 0; a < 3; ++a) qp[a] = q[a] > T(0) ? q[a] : T(0);
+            const T dist = std::sqrt(qp[0] * qp[0] + qp[1] * qp[1] + qp[2] * qp[2]);
+            d.value[p] = dist;
+            T n[3];
+            for (int a = 0; a < 3; ++a) n[a] = sign[a] * qp[a] / dist;
+            for (int a = 0; a < 3; ++a) d.grad[a][p] = n[a];
+            if (order == JetOrder::Second) {
+                for (int a = 0; a < 3; ++a) {
+                    for (int b = a; b < 3; ++b) {
+                        if (qp[a] > T(0) && qp[b] > T(0)) {
+                            d.hess[hessianIndex(a, b)][p] = ((a == b ? T(1) : T(0)) - n[a] * n[b]) / dist;
+                        }
+                    }
+                }
+            }
+        } else {
+            int m = 0;
+            for (int a = 1; a < 3; ++a)
+                if (q[a] > q[m]) m = a;
+            d.value[p] = q[m];
+            for (int a = 0; a < 3; ++a) d.grad[a][p] = a == m ? sign[a] : T(0);
+        }
+    }
+}
+
+template <class T>
+void GroundObstacle::signedDistance(const PositionBlock<T>& x, JetOrder, ScalarJetBlock<T>& d) const
+{
+    for (std::size_t p = 0; p < x.count; ++p) {
+        d.value[p] = x.z[p] - T(height);
+        d.grad[0][p] = T(0), d.grad[1][p] = T(0), d.grad[2][p] = T(1);
+        for (int s = 0; s < 6; ++s) d.hess[s][p] = T(0);
+    }
+}
+
+template <class T>
+void Obstacle::ramp(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& a) const
+{
+    ScalarJetBlock<T> d;
+    std::visit([&](const auto& s) { s.signedDistance(x, order, d); }, shape);
+    // A = ramp(d/d0):  ∇A = ramp'/d0 ∇d,  ∇²A = ramp''/d0² ∇d ∇dᵀ + ramp'/d0 ∇²d
+    const T inv = T(1) / T(influence);
+    for (std::size_t p = 0; p < x.count; ++p) {
+        const Profile<T> r = distanceRamp(d.value[p] * inv);
+        a.value[p] = r.f;
+        for (int i = 0; i < 3; ++i) a.grad[i][p] = r.df * inv * d.grad[i][p];
+        if (order == JetOrder::Second) {
+            for (int i = 0; i < 3; ++i)
+                for (int j = i; j < 3; ++j) {
+                    const int h = hessianIndex(i, j);
+                    a.hess[h][p] = r.ddf * inv * inv * d.grad[i][p] * d.grad[j][p] + r.df * inv * d.hess[h][p];
+                }
+        }
+    }
+}
+
+}  // namespace windfx
