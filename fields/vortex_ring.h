@@ -5,8 +5,9 @@
 // A closed-form potential with a finite core and a decaying far field: ψ = (a × y) G with
 //   G = Φ(q) / R,   Φ(q) = −Γ/(4π) ln((r_c² + q) / (R² + q)),   q = (ρ² − R²)²/(4R²) + s².
 // Near the core circle, (a × y) ≈ R e_θ and q ≈ (distance to the core)², so ψ ≈ e_θ Φ is a
-// Kaufmann–Scully line vortex along the ring with peak speed `speed` at r_c; the R² + q term
-// removes the logarithm's growth so the induced flow decays far from the ring. q is a
+// Kaufmann–Scully line vortex along the ring whose swirl peaks near `speed` at r_c (the ring's
+// own flow through its middle adds to it on the inner side and takes from it on the outer);
+// the R² + q term removes the logarithm's growth so the induced flow decays far from the ring. q is a
 // polynomial in ρ², so ψ is smooth on the axis too. Γ = 4π r_c · speed.
 //
 // Preset table [[wind.vortex_ring]]

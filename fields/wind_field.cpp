@@ -66,12 +66,12 @@ void WindField::chooseGauges()
 }
 
 template <class T>
-void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
+void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet) const
 {
-    const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
-    PotentialJetBlock<T> jet, term;
+    const std::size_t n = block.count;
+    PotentialJetBlock<T> term;
     ScalarJetBlock<T> mask, factor;
-    auto accumulate = [&](const WindPrimitive& primitive, const PositionBlock<T>& block, PotentialJetBlock<T>& into) {
+    auto accumulate = [&](const WindPrimitive& primitive, PotentialJetBlock<T>& into) {
         std::visit(
             [&](const auto& p) {
                 if (order == JetOrder::Second) {
@@ -82,33 +82,40 @@ void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const
             },
             primitive);
     };
+    jet.clear(n, order);
+    for (const WindTerm& t : mTerms) {
+        const double w = t.window.weight(time);
+        if (w == 0.0) continue;
+        if (w == 1.0 && !t.bounds) {
+            accumulate(t.primitive, jet);
+            continue;
+        }
+        term.clear(n, order);
+        accumulate(t.primitive, term);
+        if (t.bounds) {
+            t.bounds->evaluate(block, order, mask);
+            multiplyJet(term, mask, order);
+        }
+        addScaledJet(jet, term, T(w), order);
+    }
+    if (!mObstacles.empty()) {
+        mask.setOne(n);
+        for (const Obstacle& o : mObstacles) {
+            o.ramp(block, order, factor);
+            multiplyScalarJet(mask, factor, n, order);
+        }
+        multiplyJet(jet, mask, order);
+    }
+}
+
+template <class T>
+void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
+{
+    const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
+    PotentialJetBlock<T> jet;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
-        const PositionBlock<T> block{x.x + begin, x.y + begin, x.z + begin, n};
-        jet.clear(n, order);
-        for (const WindTerm& t : mTerms) {
-            const double w = t.window.weight(time);
-            if (w == 0.0) continue;
-            if (w == 1.0 && !t.bounds) {
-                accumulate(t.primitive, block, jet);
-                continue;
-            }
-            term.clear(n, order);
-            accumulate(t.primitive, block, term);
-            if (t.bounds) {
-                t.bounds->evaluate(block, order, mask);
-                multiplyJet(term, mask, order);
-            }
-            addScaledJet(jet, term, T(w), order);
-        }
-        if (!mObstacles.empty()) {
-            mask.setOne(n);
-            for (const Obstacle& o : mObstacles) {
-                o.ramp(block, order, factor);
-                multiplyScalarJet(mask, factor, n, order);
-            }
-            multiplyJet(jet, mask, order);
-        }
+        evaluateJet(time, PositionBlock<T>{x.x + begin, x.y + begin, x.z + begin, n}, order, jet);
         T* blockJacobian[9];
         if (jacobian) {
             for (int e = 0; e < 9; ++e) blockJacobian[e] = jacobian[e] + begin;
@@ -132,6 +139,13 @@ WindSample WindField::sampleAt(const Vec3d& x, double time) const
     for (int i = 0; i < 3; ++i)
         for (int k = 0; k < 3; ++k) s.jacobian(i, k) = j[3 * i + k];
     return s;
+}
+
+Vec3d WindField::potentialAt(const Vec3d& x, double time) const
+{
+    PotentialJetBlock<double> jet;
+    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, jet);
+    return {jet.psi[0][0], jet.psi[1][0], jet.psi[2][0]};
 }
 
 double WindField::smallestFeature() const

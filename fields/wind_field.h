@@ -65,6 +65,9 @@ public:
     /// One point in double precision: for verification, tests and tools, not for hot loops.
     WindSample sampleAt(const Vec3d& x, double time) const;
 
+    /// The summed, masked potential ψ at one point (u = ∇×ψ): for tests and verification.
+    Vec3d potentialAt(const Vec3d& x, double time) const;
+
     const std::vector<WindTerm>& terms() const { return mTerms; }
     const std::vector<Obstacle>& obstacles() const { return mObstacles; }
     /// The smallest length over which the wind changes (core radii, noise octaves, ramps), for
@@ -74,6 +77,9 @@ public:
 
 private:
     void chooseGauges();
+    /// The summed, masked potential jet of one block (n ≤ kJetBlock).
+    template <class T>
+    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet) const;
 
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;

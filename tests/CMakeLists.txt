@@ -12,11 +12,18 @@ windfx_test(core_tests
   core/parallel_test.cpp
 )
 windfx_test(fields_tests
+  fields/field_test_support.cpp
   fields/gradient_noise_test.cpp
   fields/uniform_flow_test.cpp
   fields/curl_noise_test.cpp
+  fields/vortices_test.cpp
+  fields/region_mask_test.cpp
+  fields/time_window_test.cpp
+  fields/obstacles_test.cpp
   fields/wind_field_test.cpp
+  fields/wind_properties_test.cpp
 )
+target_link_libraries(fields_tests PRIVATE OpenVDB::openvdb)
 windfx_test(emitters_tests
   emitters/counter_rng_test.cpp
   emitters/sphere_emitter_test.cpp

@@ -1,0 +1,169 @@
+#include "fields/obstacles.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/errors.h"
+#include "core/preset_table.h"
+#include "field_test_support.h"
+
+namespace windfx {
+namespace {
+
+WindTerm always(WindPrimitive p) { return WindTerm{std::move(p), TimeWindow{}, std::nullopt}; }
+
+std::vector<WindTerm> breezeAndNoise()
+{
+    CurlNoiseDef noise;
+    noise.amplitude = 1.0;
+    noise.featureSize = 2.0;
+    noise.seed = 11;
+    return {always(UniformFlow(UniformFlowDef{{2.0, 0.7, 0.3}})), always(CurlNoise(noise))};
+}
+
+ScalarJetBlock<double> distanceAt(const Obstacle& o, const Vec3d& x)
+{
+    ScalarJetBlock<double> d;
+    std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::Second, d); },
+               o.shape);
+    return d;
+}
+
+// Newton steps onto the zero set of the obstacle's own distance function.
+Vec3d projectToSurface(const Obstacle& o, Vec3d x)
+{
+    for (int i = 0; i < 30; ++i) {
+        const ScalarJetBlock<double> d = distanceAt(o, x);
+        const Vec3d g{d.grad[0][0], d.grad[1][0], d.grad[2][0]};
+        x = x - (d.value[0] / dot(g, g)) * g;
+    }
+    return x;
+}
+
+// Samples surface points, checks |u·n| there relative to the free wind's speed.
+double worstNormalFlow(const WindField& wind, const Obstacle& o, const std::vector<Vec3d>& near)
+{
+    double worst = 0;
+    for (const Vec3d& start : near) {
+        const Vec3d x = projectToSurface(o, start);
+        const ScalarJetBlock<double> d = distanceAt(o, x);
+        EXPECT_LT(std::abs(d.value[0]), 1e-9) << "projection failed from " << start;
+        Eigen::Vector3d n(d.grad[0][0], d.grad[1][0], d.grad[2][0]);
+        n.normalize();
+        worst = std::max(worst, std::abs(wind.sampleAt(x, 0.4).velocity.dot(n)));
+    }
+    return worst;
+}
+
+TEST(Obstacles, NoWindThroughASphere)
+{
+    const Obstacle sphere{SphereObstacle{{0.5, 0.0, 1.0}, 1.2}, 0.8};
+    const WindField wind(breezeAndNoise(), {sphere});
+    EXPECT_LT(worstNormalFlow(wind, sphere, test::randomPoints(400, {-1, -1.5, -0.5}, {2, 1.5, 2.5})), 1e-12);
+}
+
+TEST(Obstacles, NoWindThroughABoxFace)
+{
+    const Obstacle box{BoxObstacle{{0.0, 0.0, 0.0}, {1.0, 0.6, 0.8}}, 0.5};
+    const WindField wind(breezeAndNoise(), {box});
+    // Points on each face, away from edges.
+    double worst = 0;
+    for (const Vec3d& p : test::randomPoints(300, {-0.9, -0.5, -0.7}, {0.9, 0.5, 0.7})) {
+        for (int axis = 0; axis < 3; ++axis) {
+            for (double side : {-1.0, 1.0}) {
+                Vec3d x = p;
+                x[axis] = side * BoxObstacle{{0, 0, 0}, {1.0, 0.6, 0.8}}.halfSize[axis];
+                Eigen::Vector3d n = Eigen::Vector3d::Zero();
+                n[axis] = side;
+                worst = std::max(worst, std::abs(wind.sampleAt(x, 0.4).velocity.dot(n)));
+            }
+        }
+    }
+    EXPECT_LT(worst, 1e-12);
+}
+
+TEST(Obstacles, NoWindThroughTheGroundAndNoSlipForTheBreezeAtIt)
+{
+    const Obstacle ground{GroundObstacle{0.5}, 1.0};
+    const WindField noisy(breezeAndNoise(), {ground});
+    double worst = 0;
+    for (const Vec3d& p : test::randomPoints(500, {-10, -10, 0}, {10, 10, 0})) {
+        worst = std::max(worst, std::abs(noisy.sampleAt({p.x, p.y, 0.5}, 0.4).velocity.z()));
+    }
+    EXPECT_LT(worst, 1e-12);
+    // The breeze's potential is referenced to the ground, so it ramps from 0 at the ground to
+    // its full value one influence distance above it: a smooth boundary layer.
+    const WindField breeze({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}))}, {ground});
+    EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 0.5}, 0.0).velocity.norm(), 0.0, 1e-12);
+    EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 1.6}, 0.0).velocity.x(), 2.0, 1e-12);
+    // In between, u = U (ramp(r) + ramp'(r) r/2) with r = height / influence: from
+    // u = A U + ∇A × ½ U × (x − o) with A = ramp(z/d0), ∇A = ramp'/d0 ẑ and o on the ground.
+    for (double r : {0.1, 0.5, 0.9}) {
+        const Profile<double> ramp = distanceRamp(r);
+        EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 0.5 + r}, 0.0).velocity.x(), 2.0 * (ramp.f + 0.5 * ramp.df * r), 1e-12);
+    }
+}
+
+TEST(Obstacles, NoWindThroughALevelSetSurfaceWhichMatchesTheAnalyticSphere)
+{
+    const auto file = test::writeSphereLevelSet("windfx_obstacle_sphere", 1.0, {0.2, 0.0, 0.5}, 0.04);
+    const Obstacle levelSet{LevelSetObstacle(file.string(), "surface", 0.6), 0.6};
+    const Obstacle analytic{SphereObstacle{{0.2, 0.0, 0.5}, 1.0}, 0.6};
+    const WindField wind(breezeAndNoise(), {levelSet});
+    // Start the projections near the surface: deep inside, the widened band saturates.
+    std::vector<Vec3d> near;
+    for (const Vec3d& p : test::randomPoints(400, {-1.1, -1.1, -1.1}, {1.1, 1.1, 1.1})) {
+        const double r = length(p);
+        if (r > 0.8 && r < 1.1) near.push_back(Vec3d{0.2, 0.0, 0.5} + p);
+    }
+    ASSERT_GT(near.size(), 50u);
+    EXPECT_LT(worstNormalFlow(wind, levelSet, near), 1e-9);
+    // Away from the surface the interpolated distance is the true one to within a small
+    // fraction of a voxel, so the two winds agree closely.
+    const WindField exact(breezeAndNoise(), {analytic});
+    for (const Vec3d& x : test::randomPoints(200, {-1.5, -1.5, -1}, {1.9, 1.5, 2})) {
+        const double r = length(x - Vec3d{0.2, 0.0, 0.5});
+        if (r < 1.1) continue;
+        const Eigen::Vector3d a = wind.sampleAt(x, 0.4).velocity, b = exact.sampleAt(x, 0.4).velocity;
+        ASSERT_LT((a - b).norm(), 0.02 * (1 + b.norm())) << "at " << x;
+    }
+    std::filesystem::remove(file);
+}
+
+TEST(Obstacles, BeyondTheInfluenceTheWindIsUntouched)
+{
+    const WindField free(breezeAndNoise(), {});
+    const WindField blocked(breezeAndNoise(), {Obstacle{SphereObstacle{{0, 0, 0}, 1.0}, 0.5}});
+    for (const Vec3d& x : test::randomPoints(200, {-4, -4, -4}, {4, 4, 4})) {
+        if (length(x) < 1.5) continue;
+        ASSERT_LT((free.sampleAt(x, 0.2).velocity - blocked.sampleAt(x, 0.2).velocity).norm(), 1e-12) << x;
+    }
+}
+
+TEST(Obstacles, SeveralObstaclesEachBlockTheFlow)
+{
+    const Obstacle a{SphereObstacle{{-1.0, 0.0, 1.0}, 0.7}, 0.6}, b{SphereObstacle{{0.6, 0.2, 1.0}, 0.6}, 0.6},
+        ground{GroundObstacle{0.0}, 0.5};
+    const WindField wind(breezeAndNoise(), {a, b, ground});
+    EXPECT_LT(worstNormalFlow(wind, a, test::randomPoints(200, {-2, -1, 0.2}, {0, 1, 2})), 1e-12);
+    EXPECT_LT(worstNormalFlow(wind, b, test::randomPoints(200, {0, -1, 0.2}, {1.5, 1, 2})), 1e-12);
+}
+
+TEST(Obstacles, LevelSetErrorsNameTheFile)
+{
+    EXPECT_THROW(LevelSetObstacle("/no/such.vdb", "", 1.0), InputError);
+    const auto file = test::writeSphereLevelSet("windfx_obstacle_named", 1.0, {0, 0, 0}, 0.1);
+    try {
+        LevelSetObstacle(file.string(), "nothing", 1.0);
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("no grid \"nothing\""), std::string::npos) << e.what();
+    }
+    PresetDocument doc("shape = \"level_set\"\n", "o.toml");
+    EXPECT_THROW(parseObstacle(doc.root(), ""), InputError);
+    std::filesystem::remove(file);
+}
+
+}  // namespace
+}  // namespace windfx
