@@ -20,6 +20,7 @@ add_library(windfx_engine STATIC
   simulation.cpp
   smoke_kind.cpp
   vdb_cache.cpp
+  wind_grid.cpp
 )
 target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb)
 
@@ -28,6 +29,8 @@ add_executable(windfx
   cli/run_command.cpp
   cli/presets_command.cpp
   cli/inspect_command.cpp
+  cli/verify_command.cpp
+  cli/field_command.cpp
   cli/progress.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)

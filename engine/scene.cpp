@@ -33,7 +33,8 @@ EmitterEntry parseEmitter(const PresetTable& table)
 
 }  // namespace
 
-SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName)
+SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
+                    const std::string& presetDirectory)
 {
     PresetDocument document(toml, file);
     const PresetTable root = document.root();
@@ -62,7 +63,15 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         scene.cache.pointsPerVoxel = t->number("points_per_voxel", scene.cache.pointsPerVoxel, Range{0.0, 1e6, true});
         t->finish();
     }
-    if (auto t = root.table("wind")) scene.wind = parseWindField(*t);
+    if (auto t = root.table("domain")) {
+        scene.domainMin = t->vec3("min", scene.domainMin, Range::between(-1e6, 1e6));
+        scene.domainMax = t->vec3("max", scene.domainMax, Range::between(-1e6, 1e6));
+        for (int a = 0; a < 3; ++a) {
+            if (!(scene.domainMax[a] > scene.domainMin[a])) t->fail("max", "every component of max must exceed min");
+        }
+        t->finish();
+    }
+    if (auto t = root.table("wind")) scene.wind = parseWindField(*t, presetDirectory);
     for (const PresetTable& t : root.tableArray("emitter")) scene.emitters.push_back(parseEmitter(t));
     if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
     root.finish();
@@ -95,7 +104,7 @@ SceneDef loadScene(const std::string& presetOrPath)
     if (!in) throw InputError(presetOrPath + ": cannot read preset file");
     std::ostringstream text;
     text << in.rdbuf();
-    SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string());
+    SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string(), path.parent_path().string());
     scene.source = presetOrPath;
     return scene;
 }

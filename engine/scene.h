@@ -11,6 +11,12 @@
 // | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
 // | integrator | string   | —    | "rk2"    | euler, rk2   | scheme for smoke                         |
 //
+// Preset table [domain]: the region the effect lives in (verification and wind grids sample it)
+// | key | type | unit | default       | meaning          |
+// |-----|------|------|---------------|------------------|
+// | min | vec3 | m    | [-10, -10, 0] | lower corner     |
+// | max | vec3 | m    | [10, 10, 10]  | upper corner     |
+//
 // Preset table [cache]
 // | key              | type   | unit | default | range | meaning                                  |
 // |------------------|--------|------|---------|-------|------------------------------------------|
@@ -57,13 +63,17 @@ struct SceneDef {
     WindField wind;
     std::vector<EmitterEntry> emitters;
     CacheOptions cache;
+    Vec3d domainMin{-10.0, -10.0, 0.0};  // m
+    Vec3d domainMax{10.0, 10.0, 10.0};   // m
 
     std::string describe() const;
 };
 
 /// Parses and validates preset text. `file` names it in messages; `defaultName` is used
-/// when the preset sets no [scene] name.
-SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName);
+/// when the preset sets no [scene] name; relative file paths in it (level sets) are resolved
+/// against `presetDirectory`.
+SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
+                    const std::string& presetDirectory = "");
 
 /// A built-in preset by name, or a .toml file by path. Throws InputError when neither exists.
 SceneDef loadScene(const std::string& presetOrPath);

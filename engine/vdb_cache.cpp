@@ -14,6 +14,7 @@
 
 #include "core/errors.h"
 #include "core/version.h"
+#include "engine/vdb_file.h"
 
 namespace windfx {
 
@@ -122,23 +123,30 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
     fileMetadata.insertMeta("up_axis", openvdb::StringMetadata("z"));
     fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
 
+    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, fileMetadata);
+}
+
+void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,
+                            const openvdb::MetaMap& metadata)
+{
+    initializeOpenVdb();
     const std::filesystem::path temporary = temporaryFramePath(path);
     try {
         openvdb::io::File file(temporary.string());
         file.setCompression(openvdb::io::COMPRESS_BLOSC);
-        file.write(openvdb::GridCPtrVec{grid}, fileMetadata);
+        file.write(grids, metadata);
         file.close();
         syncPath(temporary, false);
     } catch (const std::exception& e) {
         std::error_code ignored;
         std::filesystem::remove(temporary, ignored);
-        throw RuntimeError(path.string() + ": cannot write frame: " + e.what());
+        throw RuntimeError(path.string() + ": cannot write: " + e.what());
     }
     std::error_code ec;
     std::filesystem::rename(temporary, path, ec);
     if (ec) {
         std::filesystem::remove(temporary, ec);
-        throw RuntimeError(path.string() + ": cannot rename the finished frame into place: " + ec.message());
+        throw RuntimeError(path.string() + ": cannot rename the finished file into place: " + ec.message());
     }
     syncPath(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(), true);
 }

@@ -8,7 +8,8 @@ add_library(windfx_fields STATIC
   region_mask.cpp
   time_window.cpp
   uniform_flow.cpp
+  verification.cpp
   vortices.cpp
   wind_field.cpp
 )
-target_link_libraries(windfx_fields PUBLIC windfx_core Eigen3::Eigen PRIVATE OpenVDB::openvdb)
+target_link_libraries(windfx_fields PUBLIC windfx_core Eigen3::Eigen TBB::tbb PRIVATE OpenVDB::openvdb)

@@ -15,7 +15,7 @@
 // | influence | number | m    | 1.0       | > 0                            | ramp distance d0                |
 // | center    | vec3   | m    | [0, 0, 0] |                                | sphere or box centre            |
 // | radius    | number | m    | 1.0       | > 0                            | sphere radius                   |
-// | half_size | vec3   | m    | [1, 1, 1] | > 0                            | box half extents (axis-aligned) |
+// | half_size | vec3   | m    | [1, 1, 1] | > 0                            | box half extents (axis-aligned; edges rounded by the smooth distance) |
 // | height    | number | m    | 0.0       |                                | ground plane height (z)         |
 // | file      | string | —    | —         | a .vdb path                    | level set file (relative to the preset) |
 // | grid      | string | —    | first float grid |                         | level set grid name             |
@@ -50,9 +50,12 @@ struct BoxObstacle {
     Vec3d center{0.0, 0.0, 0.0};    // m
     Vec3d halfSize{1.0, 1.0, 1.0};  // m
 
-    /// The exact box distance: outside, the distance to the nearest face, edge or corner;
-    /// inside, minus the distance to the nearest face. C¹ outside (its Hessian jumps where the
-    /// nearest feature changes), which the ramp carries into a continuous wind.
+    /// A C² distance to the box. With q = |x − c| − h per axis and q⁺ = max(q, 0), outside
+    /// d = (Σ q⁺⁴)^(1/4): exactly the distance in front of a face, rounded near edges and
+    /// corners. (The exact box distance is only C¹ — its Hessian jumps where the nearest
+    /// feature changes — which would make the wind's Jacobian jump there too.) Inside,
+    /// d = max q, minus the distance to the nearest face.
+    ///   ∂_j d = σ_j q⁺_j³ / d³ = n_j,   ∂_j∂_k d = 3 (δ_jk q⁺_j² / d² − n_j n_k) / d.
     template <class T>
     void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
 };
@@ -159,20 +162,22 @@ void BoxObstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, Scal
         for (int s = 0; s < 6; ++s) d.hess[s][p] = T(0);
         const bool outside = q[0] > T(0) || q[1] > T(0) || q[2] > T(0);
         if (outside) {
-            // d = |q⁺|, ∂_j d = s_j q_j / d (j with q_j > 0), ∂_j∂_k d = (δ_jk − n_j n_k)/d there.
-            T qp[3];
-            for (int a = 0; a < 3; ++a) qp[a] = q[a] > T(0) ? q[a] : T(0);
-            const T dist = std::sqrt(qp[0] * qp[0] + qp[1] * qp[1] + qp[2] * qp[2]);
+            T qp[3], q4 = T(0);
+            for (int a = 0; a < 3; ++a) {
+                qp[a] = q[a] > T(0) ? q[a] : T(0);
+                q4 += qp[a] * qp[a] * qp[a] * qp[a];
+            }
+            const T dist = std::sqrt(std::sqrt(q4));
+            const T inv = T(1) / dist, inv3 = inv * inv * inv;
             d.value[p] = dist;
             T n[3];
-            for (int a = 0; a < 3; ++a) n[a] = sign[a] * qp[a] / dist;
+            for (int a = 0; a < 3; ++a) n[a] = sign[a] * qp[a] * qp[a] * qp[a] * inv3;
             for (int a = 0; a < 3; ++a) d.grad[a][p] = n[a];
             if (order == JetOrder::Second) {
                 for (int a = 0; a < 3; ++a) {
                     for (int b = a; b < 3; ++b) {
-                        if (qp[a] > T(0) && qp[b] > T(0)) {
-                            d.hess[hessianIndex(a, b)][p] = ((a == b ? T(1) : T(0)) - n[a] * n[b]) / dist;
-                        }
+                        const T diagonal = a == b ? qp[a] * qp[a] * inv * inv : T(0);
+                        d.hess[hessianIndex(a, b)][p] = T(3) * (diagonal - n[a] * n[b]) * inv;
                     }
                 }
             }

@@ -22,6 +22,7 @@ windfx_test(fields_tests
   fields/obstacles_test.cpp
   fields/wind_field_test.cpp
   fields/wind_properties_test.cpp
+  fields/verification_test.cpp
 )
 target_link_libraries(fields_tests PRIVATE OpenVDB::openvdb)
 windfx_test(emitters_tests
@@ -35,6 +36,7 @@ windfx_test(engine_tests
   engine/smoke_kind_test.cpp
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp
+  engine/wind_grid_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb)
 target_compile_definitions(engine_tests PRIVATE

@@ -28,4 +28,22 @@ struct InspectOptions {
 };
 int inspectCommand(const InspectOptions& options);
 
+struct VerifyCommandOptions {
+    std::string preset;
+    std::optional<std::int64_t> frame;  // default: the preset's first frame
+    int resolution = 32;
+    bool json = false;
+};
+/// Exit 0 when every check passes, 1 when one fails.
+int verifyCommand(const VerifyCommandOptions& options);
+
+struct FieldOptions {
+    std::string preset;
+    std::int64_t frame = 1;
+    std::string out;
+    double voxelSize = 0.0;  // 0 = the domain's longest side / 64
+    bool quiet = false;
+};
+int fieldCommand(const FieldOptions& options);
+
 }  // namespace windfx::cli

@@ -52,9 +52,27 @@ int main(int argc, char** argv)
     inspectCmd->add_option("file", inspect.file, "the .vdb file")->required();
     inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
 
-    if (argc < 2) return fail(2, "a command is required: run, presets or inspect (see windfx --help)");
+    VerifyCommandOptions verify;
+    CLI::App* verifyCmd = app.add_subcommand(
+        "verify", "Measure that a preset's wind is divergence-free and never crosses an obstacle; exit 1 on failure.\n"
+                  "Example: windfx verify smoke --resolution 48 --json");
+    verifyCmd->add_option("preset", verify.preset, "built-in preset name or a .toml file")->required();
+    verifyCmd->add_option("--frame", verify.frame, "frame whose time the wind is sampled at (default: the first frame)");
+    verifyCmd->add_option("--resolution", verify.resolution, "lattice points per axis over the preset's [domain] (default 32)");
+    verifyCmd->add_flag("--json", verify.json, "machine-readable report on stdout");
+
+    FieldOptions field;
+    CLI::App* fieldCmd = app.add_subcommand("field", "Write a preset's wind at one frame as a Vec3SGrid named \"vel\".\n"
+                                                     "Example: windfx field smoke --frame 24 --out smoke_wind.vdb");
+    fieldCmd->add_option("preset", field.preset, "built-in preset name or a .toml file")->required();
+    fieldCmd->add_option("--frame", field.frame, "frame whose time the wind is sampled at (default 1)");
+    fieldCmd->add_option("--out", field.out, "the .vdb file to write")->required();
+    fieldCmd->add_option("--voxel-size", field.voxelSize, "voxel size in metres (default: the domain's longest side / 64)");
+    fieldCmd->add_flag("--quiet,-q", field.quiet, "no summary on stderr");
+
+    if (argc < 2) return fail(2, "a command is required: run, presets, inspect, verify or field (see windfx --help)");
     const std::string first = argv[1];
-    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd};
+    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd, verifyCmd, fieldCmd};
     if (!first.empty() && first[0] != '-' &&
         std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == first; })) {
         std::string names;
@@ -72,6 +90,8 @@ int main(int argc, char** argv)
         if (runCmd->parsed()) return runCommand(run);
         if (presetsCmd->parsed()) return presetsCommand(presets);
         if (inspectCmd->parsed()) return inspectCommand(inspect);
+        if (verifyCmd->parsed()) return verifyCommand(verify);
+        if (fieldCmd->parsed()) return fieldCommand(field);
     } catch (const windfx::InputError& e) {
         return fail(2, e.what());
     } catch (const windfx::RuntimeError& e) {

@@ -105,7 +105,7 @@ TEST_F(Cli, MalformedTomlIsBadInputWithItsLine)
 TEST_F(Cli, UnknownFlagIsBadUsage)
 {
     expectBadInput(run("run smoke --bogus 3"), "--bogus");
-    expectBadInput(run("frobnicate"), "unknown command \"frobnicate\" (commands: run, presets, inspect;");
+    expectBadInput(run("frobnicate"), "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field;");
     expectBadInput(run(""), "a command is required");
 }
 
@@ -165,7 +165,8 @@ TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
 {
     const Result list = run("presets");
     ASSERT_EQ(list.exitCode, 0);
-    EXPECT_EQ(list.out.rfind("smoke", 0), 0u) << list.out;
+    EXPECT_NE(list.out.find("\nsmoke "), std::string::npos) << list.out;
+    EXPECT_EQ(list.out.rfind("courtyard ", 0), 0u) << list.out;
     const Result smoke = run("presets smoke");
     ASSERT_EQ(smoke.exitCode, 0);
     EXPECT_EQ(smoke.out, slurp(fs::path(WINDFX_PRESETS_DIR) / "smoke.toml"));
@@ -193,6 +194,58 @@ TEST_F(Cli, HelpExplainsEveryCommand)
     for (const char* o : {"--out", "--frames", "--threads", "--seed", "--quiet", "Example"}) {
         EXPECT_NE(runHelp.out.find(o), std::string::npos) << o << "\n" << runHelp.out;
     }
+}
+
+}  // namespace
+
+namespace {
+
+TEST_F(Cli, VerifyPassesOnEveryBuiltinPresetAndReportsJson)
+{
+    const Result list = run("presets");
+    ASSERT_EQ(list.exitCode, 0);
+    std::istringstream lines(list.out);
+    std::string line;
+    int checked = 0;
+    while (std::getline(lines, line)) {
+        const std::string name = line.substr(0, line.find(' '));
+        const Result r = run("verify " + name + " --resolution 16");
+        EXPECT_EQ(r.exitCode, 0) << name << "\n" << r.out << r.err;
+        EXPECT_NE(r.out.find("PASS"), std::string::npos) << r.out;
+        ++checked;
+    }
+    EXPECT_GE(checked, 2);
+    const Result json = run("verify smoke --resolution 12 --json --frame 10");
+    ASSERT_EQ(json.exitCode, 0) << json.err;
+    EXPECT_NE(json.out.find("\"passed\":true"), std::string::npos) << json.out;
+    EXPECT_NE(json.out.find("\"frame\":10"), std::string::npos) << json.out;
+    expectBadInput(run("verify smoke --resolution 2"), "--resolution 2");
+}
+
+// Compressible and leaking fields cannot be written as presets (every primitive is a
+// potential); the library tests feed those to verifyWind and see it fail. Here a custom preset
+// with obstacles passes, surfaces checked.
+TEST_F(Cli, VerifyChecksTheObstacleSurfacesOfACustomPreset)
+{
+    writeFile("blocked.toml",
+              "[domain]\nmin = [-2, -2, 0]\nmax = [2, 2, 3]\n[[wind.uniform]]\nvelocity = [2, 0, 0]\n"
+              "[[wind.obstacle]]\nshape = \"box\"\ncenter = [0, 0, 0.5]\nhalf_size = [0.5, 0.5, 0.5]\ninfluence = 0.5\n"
+              "[[wind.obstacle]]\nshape = \"ground\"\n");
+    const Result r = run("verify blocked.toml --resolution 16");
+    EXPECT_EQ(r.exitCode, 0) << r.out << r.err;
+    EXPECT_NE(r.out.find("obstacle surfaces"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, FieldWritesAVelGrid)
+{
+    const Result r = run("field smoke --frame 12 --out wind/smoke.0012.vdb --voxel-size 0.5");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Result info = run("inspect wind/smoke.0012.vdb");
+    ASSERT_EQ(info.exitCode, 0) << info.err;
+    EXPECT_NE(info.out.find("grid \"vel\" (vec3s grid), voxel size 0.5 m"), std::string::npos) << info.out;
+    expectBadInput(run("field smoke --frame 1 --out wind.txt"), "must end in .vdb", {"wind", "wind/smoke.0012.vdb"});
+    expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size -1"), "--voxel-size", {"wind", "wind/smoke.0012.vdb"});
+    expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size 0.001"), "512", {"wind", "wind/smoke.0012.vdb"});
 }
 
 }  // namespace

@@ -1,0 +1,214 @@
+#include "fields/verification.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/blocked_range.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <sstream>
+
+namespace windfx {
+
+namespace {
+
+ScalarJetBlock<double> distanceJet(const Obstacle& o, const Vec3d& x)
+{
+    ScalarJetBlock<double> d;
+    std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
+               o.shape);
+    return d;
+}
+
+double minimumDistance(const std::vector<Obstacle>& obstacles, const Vec3d& x)
+{
+    double d = std::numeric_limits<double>::infinity();
+    for (const Obstacle& o : obstacles) d = std::min(d, distanceJet(o, x).value[0]);
+    return d;
+}
+
+bool inside(const Vec3d& x, const VerifyOptions& o)
+{
+    return x.x >= o.min.x && x.x <= o.max.x && x.y >= o.min.y && x.y <= o.max.y && x.z >= o.min.z && x.z <= o.max.z;
+}
+
+double finiteDifferenceDivergence(const VelocitySampler& sampler, const Vec3d& x, double step)
+{
+    double div = 0.0;
+    for (int a = 0; a < 3; ++a) {
+        Vec3d plus = x, minus = x;
+        plus[a] += step, minus[a] -= step;
+        div += (sampler(plus).velocity[a] - sampler(minus).velocity[a]) / (2.0 * step);
+    }
+    return div;
+}
+
+// Points on an obstacle's surface inside the box: analytic placements for spheres, boxes and
+// the ground; for a level set, lattice points near it projected onto its zero set by Newton.
+std::vector<Vec3d> surfacePoints(const Obstacle& o, const VerifyOptions& options, int n)
+{
+    std::vector<Vec3d> points;
+    std::visit(
+        [&](const auto& s) {
+            using S = std::decay_t<decltype(s)>;
+            if constexpr (std::is_same_v<S, SphereObstacle>) {
+                const int count = 4 * n * n;  // Fibonacci sphere
+                for (int i = 0; i < count; ++i) {
+                    const double z = 1.0 - (2.0 * i + 1.0) / count, r = std::sqrt(1.0 - z * z);
+                    const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
+                    points.push_back(s.center + s.radius * Vec3d{r * std::cos(phi), r * std::sin(phi), z});
+                }
+            } else if constexpr (std::is_same_v<S, BoxObstacle>) {
+                for (int axis = 0; axis < 3; ++axis) {
+                    const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+                    for (double side : {-1.0, 1.0}) {
+                        for (int i = 0; i < n; ++i) {
+                            for (int j = 0; j < n; ++j) {
+                                Vec3d p = s.center;
+                                p[axis] += side * s.halfSize[axis];
+                                p[u] += s.halfSize[u] * (2.0 * (i + 0.5) / n - 1.0);
+                                p[v] += s.halfSize[v] * (2.0 * (j + 0.5) / n - 1.0);
+                                points.push_back(p);
+                            }
+                        }
+                    }
+                }
+            } else if constexpr (std::is_same_v<S, GroundObstacle>) {
+                for (int i = 0; i < n; ++i) {
+                    for (int j = 0; j < n; ++j) {
+                        points.push_back({options.min.x + (options.max.x - options.min.x) * (i + 0.5) / n,
+                                          options.min.y + (options.max.y - options.min.y) * (j + 0.5) / n, s.height});
+                    }
+                }
+            } else {
+                Vec3d lo, hi;
+                s.bounds(lo, hi);
+                for (int i = 0; i < n; ++i) {
+                    for (int j = 0; j < n; ++j) {
+                        for (int k = 0; k < n; ++k) {
+                            Vec3d p{lo.x + (hi.x - lo.x) * (i + 0.5) / n, lo.y + (hi.y - lo.y) * (j + 0.5) / n,
+                                    lo.z + (hi.z - lo.z) * (k + 0.5) / n};
+                            const double reach = 2.0 * length(hi - lo) / n;
+                            if (std::abs(distanceJet(o, p).value[0]) > reach) continue;
+                            for (int step = 0; step < 30; ++step) {
+                                const ScalarJetBlock<double> d = distanceJet(o, p);
+                                const Vec3d g{d.grad[0][0], d.grad[1][0], d.grad[2][0]};
+                                const double g2 = dot(g, g);
+                                if (!(g2 > 1e-12)) break;
+                                p = p - (d.value[0] / g2) * g;
+                            }
+                            if (std::abs(distanceJet(o, p).value[0]) < 1e-9) points.push_back(p);
+                        }
+                    }
+                }
+            }
+        },
+        o.shape);
+    return points;
+}
+
+std::string format(const char* what, double value, const char* comparison, double limit)
+{
+    std::ostringstream os;
+    os << what << " " << value << " " << comparison << " " << limit;
+    return os.str();
+}
+
+}  // namespace
+
+VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstacle>& obstacles,
+                        const VerifyOptions& options, double smallestFeature)
+{
+    VerifyReport report;
+    const int n = std::max(2, options.resolution);
+    const Vec3d extent = options.max - options.min;
+    const double spacing = std::max({extent.x, extent.y, extent.z}) / (n - 1);
+    // The difference step: the lattice spacing, or finer where the wind has finer features,
+    // so the measured order is the asymptotic one.
+    report.step = std::min(spacing, std::isfinite(smallestFeature) ? smallestFeature / 8.0 : spacing);
+
+    std::vector<Vec3d> lattice;
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) {
+                const Vec3d x{options.min.x + extent.x * i / (n - 1), options.min.y + extent.y * j / (n - 1),
+                              options.min.z + extent.z * k / (n - 1)};
+                // Leave out solids and a thin shell round them (the field inside has no meaning).
+                if (minimumDistance(obstacles, x) > 2.0 * report.step) lattice.push_back(x);
+            }
+    report.samples = static_cast<int>(lattice.size());
+    if (lattice.empty()) {
+        report.failures.push_back("no lattice point lies in the air: the domain is inside the obstacles");
+        return report;
+    }
+
+    struct PointResult {
+        double analytic, curl, speed, fd, fdHalf;
+    };
+    std::vector<PointResult> results(lattice.size());
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lattice.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+        for (std::size_t p = r.begin(); p != r.end(); ++p) {
+            const WindSample s = sampler(lattice[p]);
+            const Eigen::Matrix3d& J = s.jacobian;
+            const Eigen::Vector3d curl(J(2, 1) - J(1, 2), J(0, 2) - J(2, 0), J(1, 0) - J(0, 1));
+            results[p] = {std::abs(J.trace()), curl.norm(), s.velocity.norm(),
+                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], report.step)),
+                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
+        }
+    });
+    double sumAnalytic = 0, sumFd = 0, sumFdHalf = 0;
+    for (const PointResult& r : results) {
+        report.meanCurl += r.curl, report.meanSpeed += r.speed;
+        sumAnalytic += r.analytic, sumFd += r.fd, sumFdHalf += r.fdHalf;
+        report.analyticMax = std::max(report.analyticMax, r.analytic);
+        report.fdMax = std::max(report.fdMax, r.fd);
+    }
+    const double count = static_cast<double>(results.size());
+    report.meanCurl /= count, report.meanSpeed /= count;
+    report.normaliser = std::max(report.meanCurl, report.meanSpeed / std::max({extent.x, extent.y, extent.z}));
+    if (!(report.normaliser > 0)) report.normaliser = 1.0;  // still air: nothing to divide by
+    report.analyticMax /= report.normaliser, report.analyticMean = sumAnalytic / count / report.normaliser;
+    report.fdMax /= report.normaliser, report.fdMean = sumFd / count / report.normaliser;
+    report.fdMeanHalf = sumFdHalf / count / report.normaliser;
+    if (report.fdMean > 1e-12 && report.fdMeanHalf > 1e-12) report.order = std::log2(report.fdMean / report.fdMeanHalf);
+
+    for (const Obstacle& o : obstacles) {
+        for (const Vec3d& x : surfacePoints(o, options, 24)) {
+            if (!inside(x, options)) continue;
+            // A surface point inside another obstacle is not a surface of the air.
+            bool covered = false;
+            for (const Obstacle& other : obstacles) covered |= &other != &o && distanceJet(other, x).value[0] < 0.0;
+            if (covered) continue;
+            ScalarJetBlock<double> d;
+            std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
+                       o.shape);
+            Eigen::Vector3d normal(d.grad[0][0], d.grad[1][0], d.grad[2][0]);
+            if (normal.norm() == 0) continue;
+            normal.normalize();
+            const double flow = std::abs(sampler(x).velocity.dot(normal)) / std::max(report.meanSpeed, 1e-300);
+            report.normalFlowMax = std::max(report.normalFlowMax, flow);
+            ++report.surfaceSamples;
+        }
+    }
+
+    const VerifyTolerances& tol = report.tolerances;
+    if (!(report.analyticMax <= tol.analyticDivergence)) {
+        report.failures.push_back(format("analytic divergence: max |div u| / mean |curl u| =", report.analyticMax, ">", tol.analyticDivergence));
+    }
+    if (report.order && !(*report.order >= tol.minimumOrder)) {
+        report.failures.push_back(format("finite-difference divergence does not vanish as the step halves: observed order",
+                                         *report.order, "<", tol.minimumOrder));
+    }
+    if (!(report.normalFlowMax <= tol.normalFlow)) {
+        report.failures.push_back(format("wind through an obstacle surface: max |u.n| / mean |u| =", report.normalFlowMax, ">", tol.normalFlow));
+    }
+    return report;
+}
+
+VerifyReport verifyWind(const WindField& wind, const VerifyOptions& options)
+{
+    return verifyWind([&](const Vec3d& x) { return wind.sampleAt(x, options.time); }, wind.obstacles(), options,
+                      wind.smallestFeature());
+}
+
+}  // namespace windfx
