@@ -38,6 +38,7 @@ add_subdirectory(core)
 add_subdirectory(fields)
 add_subdirectory(emitters)
 add_subdirectory(engine)
+add_subdirectory(examples)
 
 if(WINDFX_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -15,12 +15,14 @@ add_library(windfx_engine STATIC
   ${WINDFX_PRESETS_CPP}
   frame_path.cpp
   particle_set.cpp
+  png_image.cpp
   scene.cpp
   scheme.cpp
   simulation.cpp
   smoke_kind.cpp
   vdb_cache.cpp
   wind_grid.cpp
+  wind_slice.cpp
 )
 target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb)
 

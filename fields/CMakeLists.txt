@@ -4,6 +4,7 @@ add_library(windfx_fields STATIC
   axisymmetric_potential.cpp
   curl_noise.cpp
   level_set_obstacle.cpp
+  obstacle_gauge.cpp
   obstacles.cpp
   region_mask.cpp
   time_window.cpp

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "core/preset_table.h"
+#include "fields/obstacle_gauge.h"
 
 namespace windfx {
 
@@ -21,42 +22,26 @@ WindField::WindField(std::vector<WindTerm> terms, std::vector<Obstacle> obstacle
     chooseGauges();
 }
 
-// ψ = ½ U × (x − o) gives the same free wind for any o, but a mask or an obstacle ramp
-// multiplies ψ, and then o matters: the masked wind is A U + ∇A × ½ U × (x − o). Putting o at
-// the centre of what bends the flow makes that term a flow around it rather than a spurious
-// circulation. A bounded uniform flow uses its region's centre; otherwise the obstacles decide:
-// the first sphere, box or level set for x and y (and z), the ground plane's height for z.
+// The uniform flows' potentials ψ = ½ U × (x − o): o on the ground plane when there is one
+// (the breeze then has a boundary layer over it), and each obstacle re-centred by the gauge
+// field of obstacle_gauge.h. A bounded uniform flow is referenced to its region's centre.
 void WindField::chooseGauges()
 {
-    Vec3d origin{0.0, 0.0, 0.0};
-    bool haveCenter = false, haveGround = false;
+    bool hasGround = false;
+    double groundHeight = 0.0, groundInfluence = 0.0;
     for (const Obstacle& o : mObstacles) {
-        std::visit(
-            [&](const auto& s) {
-                using S = std::decay_t<decltype(s)>;
-                if constexpr (std::is_same_v<S, GroundObstacle>) {
-                    if (!haveGround) origin.z = s.height;
-                    haveGround = true;
-                } else if (!haveCenter) {
-                    Vec3d center;
-                    if constexpr (std::is_same_v<S, LevelSetObstacle>) {
-                        Vec3d lo, hi;
-                        s.bounds(lo, hi);
-                        center = 0.5 * (lo + hi);
-                    } else {
-                        center = s.center;
-                    }
-                    origin.x = center.x, origin.y = center.y;
-                    if (!haveGround) origin.z = center.z;
-                    haveCenter = true;
-                }
-            },
-            o.shape);
+        if (const auto* g = std::get_if<GroundObstacle>(&o.shape); g && !hasGround) {
+            hasGround = true;
+            groundHeight = g->height;
+            groundInfluence = o.influence;
+        }
     }
+    mGaugeOrigin = {0.0, 0.0, groundHeight};
+    mGaugeCentres = gaugeCentres(mObstacles, hasGround, groundHeight, groundInfluence);
     Vec3d meanWind{0.0, 0.0, 0.0};
     for (WindTerm& term : mTerms) {
         if (auto* uniform = std::get_if<UniformFlow>(&term.primitive)) {
-            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : origin);
+            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : mGaugeOrigin);
             meanWind = meanWind + uniform->def().velocity;
         }
     }
@@ -99,6 +84,15 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
         addScaledJet(jet, term, T(w), order);
     }
     if (!mObstacles.empty()) {
+        if (!mGaugeCentres.empty()) {
+            Vec3d wind{0.0, 0.0, 0.0};  // the unbounded uniform flows' total at this time
+            for (const WindTerm& t : mTerms) {
+                if (const auto* uniform = std::get_if<UniformFlow>(&t.primitive); uniform && !t.bounds) {
+                    wind = wind + t.window.weight(time) * uniform->velocityAt(time);
+                }
+            }
+            if (wind != Vec3d{0.0, 0.0, 0.0}) subtractGauge(jet, block, mGaugeCentres, wind, mGaugeOrigin, order);
+        }
         mask.setOne(n);
         for (const Obstacle& o : mObstacles) {
             o.ramp(block, order, factor);

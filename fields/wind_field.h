@@ -25,6 +25,7 @@
 #include "fields/curl_noise.h"
 #include "fields/dust_devil.h"
 #include "fields/line_vortex.h"
+#include "fields/obstacle_gauge.h"
 #include "fields/obstacles.h"
 #include "fields/region_mask.h"
 #include "fields/time_window.h"
@@ -83,6 +84,8 @@ private:
 
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;
+    Vec3d mGaugeOrigin{0.0, 0.0, 0.0};         // o of the uniform flows' ψ = ½ U × (x − o)
+    std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre it
 };
 
 /// Builds the wind from a preset's [wind] table; throws InputError on a bad key or value.

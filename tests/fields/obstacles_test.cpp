@@ -167,3 +167,31 @@ TEST(Obstacles, LevelSetErrorsNameTheFile)
 
 }  // namespace
 }  // namespace windfx
+
+namespace windfx {
+namespace {
+
+// Far from the world origin, the breeze still splits symmetrically round a sphere: stagnation
+// points front and back, equal speeds over the top and under the bottom. Without the gauge
+// re-centring (obstacle_gauge.h) the sphere would sit in a spurious circulation.
+TEST(Obstacles, ABreezeFlowsSymmetricallyRoundAFarAwaySphere)
+{
+    const Vec3d c{40.0, -25.0, 12.0};
+    const double R = 1.5;
+    const WindField wind({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}))}, {Obstacle{SphereObstacle{c, R}, 1.0}});
+    EXPECT_LT(wind.sampleAt(c + Vec3d{-R, 0, 0}, 0.0).velocity.norm(), 1e-9);
+    EXPECT_LT(wind.sampleAt(c + Vec3d{R, 0, 0}, 0.0).velocity.norm(), 1e-9);
+    const Eigen::Vector3d top = wind.sampleAt(c + Vec3d{0, 0, R}, 0.0).velocity;
+    const Eigen::Vector3d bottom = wind.sampleAt(c + Vec3d{0, 0, -R}, 0.0).velocity;
+    const Eigen::Vector3d side = wind.sampleAt(c + Vec3d{0, R, 0}, 0.0).velocity;
+    EXPECT_NEAR(top.x(), bottom.x(), 1e-9);
+    EXPECT_NEAR(top.x(), side.x(), 1e-9);
+    // Faster over the top than the free breeze, as round a real sphere (potential flow: 1.5 U).
+    EXPECT_GT(top.x(), 2.0);
+    EXPECT_LT(top.x(), 4.0);
+    // And far away, exactly the breeze.
+    EXPECT_LT((wind.sampleAt(c + Vec3d{0, 0, 9}, 0.0).velocity - Eigen::Vector3d(2, 0, 0)).norm(), 1e-12);
+}
+
+}  // namespace
+}  // namespace windfx
