@@ -1,14 +1,19 @@
 # Google Benchmark programs, one per concept. Built by default with the rest (WINDFX_BUILD_BENCH)
 # so they keep compiling, but never run by CI: their numbers depend on the machine. Run them by
 # hand and record the figures in docs/PERFORMANCE.md.
-#   windfx_field_bench        WindField::sample on the smoke preset, serial, parallel, vs scalar
-#   windfx_smoke_step_bench   advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
-#   windfx_cache_write_bench  writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
+#   field_bench         WindField::sample on the smoke preset, serial, parallel, vs scalar
+#   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
+#   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark benchmark::benchmark_main)
+  target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
+                        benchmark::benchmark_main)
 endfunction()
 
-windfx_add_bench(windfx_field_bench field_bench.cpp plume_points.h)
-windfx_add_bench(windfx_smoke_step_bench smoke_step_bench.cpp plume_points.h)
-windfx_add_bench(windfx_cache_write_bench cache_write_bench.cpp plume_points.h)
+windfx_add_bench(field_bench field_bench.cpp plume_points.h)
+windfx_add_bench(smoke_step_bench smoke_step_bench.cpp plume_points.h)
+windfx_add_bench(cache_write_bench cache_write_bench.cpp plume_points.h)
+
+# Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
+windfx_add_bench(windfx_primitives_bench primitives_bench.cpp)
+target_link_libraries(windfx_primitives_bench PRIVATE OpenVDB::openvdb)

@@ -3,21 +3,25 @@
 // size, about 8 points per voxel), written to a fresh folder under the system's temporary
 // directory ($TMPDIR, else /tmp) that is removed afterwards.
 //
-//   BM_WriteFrame/points:N
+//   BM_WriteFrame/auto_voxel/points:N   the preset's options: the voxel size chosen per frame
+//   BM_WriteFrame/fixed_voxel/points:N  that same voxel size given up front, so the difference is
+//                                       the cost of choosing it (chooseVoxelSize)
 //
 // A write is the whole of writeFrame: choosing the voxel size, building the point-index and
 // point-data grids, Blosc compression, the fsync of the file and its folder, and the rename.
-// Counters: points_per_second (wall clock) and bytes_per_point (the finished file's size / N).
+// Counters: points_per_second (wall clock), bytes_per_point (the finished file's size / N) and
+// voxel_size_m (the automatic voxel size, m).
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
 #include <string>
-#include <unistd.h>
 
 #include "bench/plume_points.h"
+#include "emitters/counter_rng.h"
 #include "engine/particle_set.h"
 #include "engine/scene.h"
 #include "engine/smoke_kind.h"
@@ -30,9 +34,10 @@ constexpr double kTime = 1.0;  // s: the frame's time
 
 /// A folder of its own under the temporary directory, removed with everything in it.
 class ScratchFolder {
-public:
+  public:
     ScratchFolder()
-        : mPath(std::filesystem::temp_directory_path() / ("windfx-cache-bench-" + std::to_string(::getpid())))
+        : mPath(std::filesystem::temp_directory_path() /
+                ("windfx-cache-bench-" + std::to_string(::getpid())))
     {
         std::filesystem::create_directories(mPath);
     }
@@ -46,12 +51,14 @@ public:
 
     const std::filesystem::path& path() const { return mPath; }
 
-private:
+  private:
     std::filesystem::path mPath;
 };
 
 /// A frame's particles as the simulation would hand them over: plume positions, v = the wind
-/// there, ids 0…n−1, ages from the plume, lifetimes and sizes from the first emitter.
+/// there, ids 0…n−1, and lifetimes and sizes spread like the first emitter's, each particle's
+/// age the same fraction of its life as its plume age is of the longest life. (Constant
+/// columns would compress unrealistically well.)
 ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
 {
     const PlumePoints<float> points = plumePoints<float>(scene, n);
@@ -60,45 +67,63 @@ ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
     particles.px = points.x, particles.py = points.y, particles.pz = points.z;
     sampleWind(scene.wind, particles.positions(), particles.velocities(), kTime);
     const SphereEmitterDef& source = scene.emitters.at(0).sphere;
-    const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);
+    const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
     for (std::size_t i = 0; i < n; ++i) {
+        CounterRng rng(/*seed=*/2, /*emitter=*/0, i);
+        const double life =
+            source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
         particles.id[i] = static_cast<std::int64_t>(i);
-        particles.age[i] = points.age[i];
-        particles.life[i] = static_cast<float>(oldest);
-        particles.pscale[i] = static_cast<float>(source.pscale);
+        particles.life[i] = static_cast<float>(life);
+        particles.age[i] = static_cast<float>(points.age[i] / oldest * life);
+        particles.pscale[i] = static_cast<float>(
+            source.pscale * rng.uniform(1.0 - source.pscaleSpread, 1.0 + source.pscaleSpread));
         particles.emitter[i] = 0;
     }
     return particles;
 }
 
-void BM_WriteFrame(benchmark::State& state)
+void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
     const ParticleSet particles = plumeParticles(scene, n);
     const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name};
+    initializeOpenVdb();
+    const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
+    CacheOptions options = scene.cache;
+    if (fixedVoxel)
+        options.voxelSize = voxelSize;
     const ScratchFolder folder;
     const std::filesystem::path file = folder.path() / "smoke.0024.vdb";
     try {
-        writeFrame(file, particles, metadata, scene.cache);  // initialises OpenVDB untimed
-        for (auto _ : state) writeFrame(file, particles, metadata, scene.cache);
+        writeFrame(file, particles, metadata,
+                   options);  // first touch of the file and folder, untimed
+        for (auto _ : state)
+            writeFrame(file, particles, metadata, options);
     } catch (const std::exception& e) {
         state.SkipWithError(e.what());
         return;
     }
     const auto bytes = static_cast<double>(std::filesystem::file_size(file));
     state.counters["points_per_second"] =
-        benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n), benchmark::Counter::kIsRate);
+        benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
+                           benchmark::Counter::kIsRate);
     state.counters["bytes_per_point"] = bytes / static_cast<double>(n);
+    state.counters["voxel_size_m"] = voxelSize;
 }
 
-BENCHMARK(BM_WriteFrame)
-    ->ArgName("points")
-    ->Arg(100'000)
-    ->Arg(1'000'000)
-    ->UseRealTime()
-    ->MeasureProcessCPUTime()
-    ->Unit(benchmark::kMillisecond);
+void pointCounts(benchmark::internal::Benchmark* b)
+{
+    b->ArgName("points")
+        ->Arg(100'000)
+        ->Arg(1'000'000)
+        ->UseRealTime()
+        ->MeasureProcessCPUTime()
+        ->Unit(benchmark::kMillisecond);
+}
+
+BENCHMARK_CAPTURE(BM_WriteFrame, auto_voxel, false)->Apply(pointCounts);
+BENCHMARK_CAPTURE(BM_WriteFrame, fixed_voxel, true)->Apply(pointCounts);
 
 }  // namespace
 }  // namespace windfx::bench

@@ -11,9 +11,9 @@
 // docs/PERFORMANCE.md holds the figures and the command that produced them.
 #include <benchmark/benchmark.h>
 
+#include <tbb/info.h>
 #include <array>
 #include <cstddef>
-#include <tbb/info.h>
 #include <vector>
 
 #include "bench/plume_points.h"
@@ -41,7 +41,8 @@ struct Outputs {
 
     Outputs(std::size_t n, bool withJacobian) : ux(n), uy(n), uz(n)
     {
-        if (!withJacobian) return;
+        if (!withJacobian)
+            return;
         for (int e = 0; e < 9; ++e) {
             j[e].resize(n);
             jPointers[e] = j[e].data();
@@ -66,9 +67,15 @@ void sampleBatch(benchmark::State& state, bool withJacobian)
     state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
-void BM_SampleFloat(benchmark::State& state, bool withJacobian) { sampleBatch<float>(state, withJacobian); }
+void BM_SampleFloat(benchmark::State& state, bool withJacobian)
+{
+    sampleBatch<float>(state, withJacobian);
+}
 
-void BM_SampleDouble(benchmark::State& state, bool withJacobian) { sampleBatch<double>(state, withJacobian); }
+void BM_SampleDouble(benchmark::State& state, bool withJacobian)
+{
+    sampleBatch<double>(state, withJacobian);
+}
 
 void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
 {
@@ -81,10 +88,11 @@ void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
             const std::size_t count = end - begin;
             float* jacobian[9];
             if (withJacobian) {
-                for (int e = 0; e < 9; ++e) jacobian[e] = out.jPointers[e] + begin;
+                for (int e = 0; e < 9; ++e)
+                    jacobian[e] = out.jPointers[e] + begin;
             }
-            wind.sample<float>(kTime, points.span().subspan(begin, count), out.u().subspan(begin, count),
-                               withJacobian ? jacobian : nullptr);
+            wind.sample<float>(kTime, points.span().subspan(begin, count),
+                               out.u().subspan(begin, count), withJacobian ? jacobian : nullptr);
         });
     };
     run();  // starts TBB's worker threads outside the timed loop
@@ -116,17 +124,22 @@ void BM_SampleAtScalar(benchmark::State& state)
     state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
-// 10⁵ and 10⁶ points, timed by the wall clock (the parallel variant's CPU time would count
-// only the calling thread).
+// 10⁵ and 10⁶ points. Rates use the wall clock, so a parallel run's rate is what its caller
+// waits for; the parallel variants report the whole process's CPU time beside it.
 void pointCounts(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("points")->Arg(100'000)->Arg(1'000'000)->UseRealTime()->Unit(benchmark::kMillisecond);
+    b->ArgName("points")->Arg(100'000)->Arg(1'000'000)->UseRealTime()->Unit(
+        benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(BM_SampleFloat, velocity, false)->Apply(pointCounts);
 BENCHMARK_CAPTURE(BM_SampleFloat, jacobian, true)->Apply(pointCounts);
-BENCHMARK_CAPTURE(BM_SampleFloatParallel, velocity, false)->Apply(pointCounts)->MeasureProcessCPUTime();
-BENCHMARK_CAPTURE(BM_SampleFloatParallel, jacobian, true)->Apply(pointCounts)->MeasureProcessCPUTime();
+BENCHMARK_CAPTURE(BM_SampleFloatParallel, velocity, false)
+    ->Apply(pointCounts)
+    ->MeasureProcessCPUTime();
+BENCHMARK_CAPTURE(BM_SampleFloatParallel, jacobian, true)
+    ->Apply(pointCounts)
+    ->MeasureProcessCPUTime();
 BENCHMARK_CAPTURE(BM_SampleDouble, velocity, false)->Apply(pointCounts);
 BENCHMARK_CAPTURE(BM_SampleDouble, jacobian, true)->Apply(pointCounts);
 BENCHMARK(BM_SampleAtScalar)->Apply(pointCounts);

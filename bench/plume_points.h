@@ -1,27 +1,33 @@
 #pragma once
-// Test points for the benchmarks: a snapshot-like cloud spread over a preset's plume, so the
-// wind is evaluated where a simulation would evaluate it.
+// Test points for the benchmarks: a cloud spread over a preset's smoke plume, so the wind is
+// evaluated where a simulation evaluates it.
 //
-// Point i of emitter e (taken round-robin) gets an age a uniform in [0, T), T the emitter's
-// longest lifetime, and sits at
-//   c_e + U a + (r_e + ½ A a) ξ,
-// where c_e, r_e are the emitter ball's centre and radius, U the sum of the uniform winds, A the
-// sum of the curl-noise speed scales (the plume widens as the eddies spread it), and ξ uniform in
-// the unit ball. The envelope is a rough picture of the plume, not a simulation; it is enough
-// because a field evaluation costs the same wherever it is made (no tables, no branches on
-// position), so where exactly the points lie only matters to make them realistic.
+// The plume is traced in the preset's own wind: kTracers tracers start uniformly in the
+// emitter balls (round-robin over the emitters) at t = 0, each with a lifetime drawn as its
+// emitter draws them, and are carried by advanceSmoke (RK2, the preset's Δt), their positions
+// kept at every step. Point i then takes a random tracer k and a step s within its life, sits
+// at that tracer's position after s steps moved by ξ r_e (ξ uniform in the unit ball, r_e the
+// emitter's radius: the tracers only sample the plume, which is at least as wide as the
+// source), and has age s Δt.
 //
-// The randomness is counter-based on (seed, emitter, i), like the emitters', so a point set
-// depends only on its size and seed.
+// Only the public sampling API is used, so the helper does not change when the wind's
+// primitives do. Where exactly the points lie barely matters for the timings (a field
+// evaluation costs the same everywhere: no tables, no branches on position); it makes them
+// realistic.
+//
+// The randomness is counter-based on (seed, emitter, index), like the emitters', so a point
+// set depends only on the scene, its size and the seed.
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <numbers>
-#include <variant>
 #include <vector>
 
 #include "core/vec3.h"
 #include "emitters/counter_rng.h"
 #include "engine/scene.h"
+#include "engine/smoke_kind.h"
 
 namespace windfx::bench {
 
@@ -35,43 +41,81 @@ struct PlumePoints {
     Vec3Span<const T> span() const { return {x.data(), y.data(), z.data(), size()}; }
 };
 
-/// `n` points over the plume of `scene` (see the file comment). Throws nothing; a scene
-/// without emitters gets points around the origin.
+namespace detail {
+
+inline constexpr std::size_t kTracers = 256;
+
+/// Uniform in the unit ball: radius ∝ cube root (volume grows as r³), direction uniform on S².
+inline Vec3d unitBall(CounterRng& rng)
+{
+    const double r = std::cbrt(rng.uniform());
+    const double cosTheta = rng.uniform(-1.0, 1.0);
+    const double sinTheta = std::sqrt(1.0 - cosTheta * cosTheta);
+    const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    return r * Vec3d{sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta};
+}
+
+}  // namespace detail
+
+/// `n` points over the plume of `scene` (see the file comment). A scene without emitters gets
+/// one default source at the origin.
 template <class T>
 PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t seed = 1)
 {
-    Vec3d meanWind{0.0, 0.0, 0.0};  // m/s
-    double noiseSpeed = 0.0;        // m/s
-    for (const WindPrimitive& primitive : scene.wind.primitives()) {
-        if (const auto* uniform = std::get_if<UniformFlow>(&primitive)) {
-            meanWind = meanWind + uniform->def().velocity;
-        } else if (const auto* noise = std::get_if<CurlNoise>(&primitive)) {
-            noiseSpeed += noise->def().amplitude;
+    std::vector<SphereEmitterDef> sources;
+    for (const EmitterEntry& entry : scene.emitters)
+        sources.push_back(entry.sphere);
+    if (sources.empty())
+        sources.emplace_back();
+    const double dt = 1.0 / (scene.fps * scene.substeps);  // s
+
+    // Tracer k belongs to emitter k mod (number of emitters) and lives lastStep[k] steps.
+    const std::size_t tracers = detail::kTracers;
+    std::vector<float> x(tracers), y(tracers), z(tracers);
+    std::vector<std::size_t> lastStep(tracers);
+    std::size_t steps = 0;
+    for (std::size_t k = 0; k < tracers; ++k) {
+        const std::uint32_t e = static_cast<std::uint32_t>(k % sources.size());
+        const SphereEmitterDef& source = sources[e];
+        CounterRng rng(seed, e, k);
+        const Vec3d at = source.center + source.radius * detail::unitBall(rng);
+        x[k] = static_cast<float>(at.x), y[k] = static_cast<float>(at.y),
+        z[k] = static_cast<float>(at.z);
+        const double life =
+            source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
+        lastStep[k] = static_cast<std::size_t>(life / dt);
+        steps = std::max(steps, lastStep[k]);
+    }
+    // track[s] holds every tracer after s steps, all x, then all y, then all z.
+    std::vector<std::vector<float>> track;
+    track.reserve(steps + 1);
+    for (std::size_t s = 0; s <= steps; ++s) {
+        std::vector<float> positions(3 * tracers);
+        std::copy(x.begin(), x.end(), positions.begin());
+        std::copy(y.begin(), y.end(), positions.begin() + tracers);
+        std::copy(z.begin(), z.end(), positions.begin() + 2 * tracers);
+        track.push_back(std::move(positions));
+        if (s < steps) {
+            advanceSmoke(Scheme::RK2, scene.wind,
+                         Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
+                         static_cast<double>(s) * dt, dt);
         }
     }
-    std::vector<SphereEmitterDef> sources;
-    for (const EmitterEntry& entry : scene.emitters) sources.push_back(entry.sphere);
-    if (sources.empty()) sources.emplace_back();
 
     PlumePoints<T> points;
-    for (auto* column : {&points.x, &points.y, &points.z, &points.age}) column->resize(n);
+    for (auto* column : {&points.x, &points.y, &points.z, &points.age})
+        column->resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        const std::uint32_t e = static_cast<std::uint32_t>(i % sources.size());
-        const SphereEmitterDef& source = sources[e];
-        CounterRng rng(seed, e, i);
-        const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
-        const double age = rng.uniform(0.0, oldest);
-        // Uniform in the ball: radius ∝ cube root (volume grows as r³), direction uniform on S².
-        const double radius = (source.radius + 0.5 * noiseSpeed * age) * std::cbrt(rng.uniform());
-        const double cosTheta = rng.uniform(-1.0, 1.0);
-        const double sinTheta = std::sqrt(1.0 - cosTheta * cosTheta);
-        const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
-        const Vec3d at = source.center + age * meanWind +
-                         radius * Vec3d{sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta};
-        points.x[i] = static_cast<T>(at.x);
-        points.y[i] = static_cast<T>(at.y);
-        points.z[i] = static_cast<T>(at.z);
-        points.age[i] = static_cast<T>(age);
+        CounterRng rng(seed + 1, /*emitter=*/0, i);
+        const auto k = static_cast<std::size_t>(rng.nextBits() % tracers);
+        const auto s = static_cast<std::size_t>(rng.nextBits() % (lastStep[k] + 1));
+        const double radius = sources[k % sources.size()].radius;  // m
+        const Vec3d jitter = radius * detail::unitBall(rng);
+        const std::vector<float>& at = track[s];
+        points.x[i] = static_cast<T>(at[k] + jitter.x);
+        points.y[i] = static_cast<T>(at[tracers + k] + jitter.y);
+        points.z[i] = static_cast<T>(at[2 * tracers + k] + jitter.z);
+        points.age[i] = static_cast<T>(static_cast<double>(s) * dt);
     }
     return points;
 }

@@ -10,9 +10,9 @@
 // items_per_second is particle-steps per second of wall-clock time.
 #include <benchmark/benchmark.h>
 
+#include <tbb/global_control.h>
 #include <cstddef>
 #include <cstdint>
-#include <tbb/global_control.h>
 
 #include "bench/plume_points.h"
 #include "engine/scene.h"
@@ -46,7 +46,8 @@ void BM_AdvanceSmoke(benchmark::State& state, Scheme scheme)
 
 void threadCounts(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
+    b->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(
+        benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(BM_AdvanceSmoke, euler, Scheme::Euler)->Apply(threadCounts);

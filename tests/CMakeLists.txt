@@ -23,6 +23,7 @@ windfx_test(fields_tests
   fields/wind_field_test.cpp
   fields/wind_properties_test.cpp
   fields/verification_test.cpp
+  fields/time_smoothness_test.cpp
 )
 target_link_libraries(fields_tests PRIVATE OpenVDB::openvdb)
 windfx_test(emitters_tests
