@@ -15,5 +15,5 @@ windfx_add_bench(smoke_step_bench smoke_step_bench.cpp plume_points.h)
 windfx_add_bench(cache_write_bench cache_write_bench.cpp plume_points.h)
 
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
-windfx_add_bench(windfx_primitives_bench primitives_bench.cpp)
-target_link_libraries(windfx_primitives_bench PRIVATE OpenVDB::openvdb)
+windfx_add_bench(primitives_bench primitives_bench.cpp)
+target_link_libraries(primitives_bench PRIVATE OpenVDB::openvdb)

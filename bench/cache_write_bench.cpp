@@ -34,10 +34,9 @@ constexpr double kTime = 1.0;  // s: the frame's time
 
 /// A folder of its own under the temporary directory, removed with everything in it.
 class ScratchFolder {
-  public:
+public:
     ScratchFolder()
-        : mPath(std::filesystem::temp_directory_path() /
-                ("windfx-cache-bench-" + std::to_string(::getpid())))
+        : mPath(std::filesystem::temp_directory_path() / ("windfx-cache-bench-" + std::to_string(::getpid())))
     {
         std::filesystem::create_directories(mPath);
     }
@@ -51,7 +50,7 @@ class ScratchFolder {
 
     const std::filesystem::path& path() const { return mPath; }
 
-  private:
+private:
     std::filesystem::path mPath;
 };
 
@@ -70,13 +69,12 @@ ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
     const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
     for (std::size_t i = 0; i < n; ++i) {
         CounterRng rng(/*seed=*/2, /*emitter=*/0, i);
-        const double life =
-            source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
+        const double life = source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
         particles.id[i] = static_cast<std::int64_t>(i);
         particles.life[i] = static_cast<float>(life);
         particles.age[i] = static_cast<float>(points.age[i] / oldest * life);
-        particles.pscale[i] = static_cast<float>(
-            source.pscale * rng.uniform(1.0 - source.pscaleSpread, 1.0 + source.pscaleSpread));
+        particles.pscale[i] =
+            static_cast<float>(source.pscale * rng.uniform(1.0 - source.pscaleSpread, 1.0 + source.pscaleSpread));
         particles.emitter[i] = 0;
     }
     return particles;
@@ -91,35 +89,28 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
     initializeOpenVdb();
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     CacheOptions options = scene.cache;
-    if (fixedVoxel)
-        options.voxelSize = voxelSize;
+    if (fixedVoxel) options.voxelSize = voxelSize;
     const ScratchFolder folder;
     const std::filesystem::path file = folder.path() / "smoke.0024.vdb";
     try {
         writeFrame(file, particles, metadata,
                    options);  // first touch of the file and folder, untimed
-        for (auto _ : state)
-            writeFrame(file, particles, metadata, options);
+        for (auto _ : state) writeFrame(file, particles, metadata, options);
     } catch (const std::exception& e) {
         state.SkipWithError(e.what());
         return;
     }
     const auto bytes = static_cast<double>(std::filesystem::file_size(file));
-    state.counters["points_per_second"] =
-        benchmark::Counter(static_cast<double>(state.iterations()) * static_cast<double>(n),
-                           benchmark::Counter::kIsRate);
+    state.counters["points_per_second"] = benchmark::Counter(
+        static_cast<double>(state.iterations()) * static_cast<double>(n), benchmark::Counter::kIsRate);
     state.counters["bytes_per_point"] = bytes / static_cast<double>(n);
     state.counters["voxel_size_m"] = voxelSize;
 }
 
 void pointCounts(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("points")
-        ->Arg(100'000)
-        ->Arg(1'000'000)
-        ->UseRealTime()
-        ->MeasureProcessCPUTime()
-        ->Unit(benchmark::kMillisecond);
+    b->ArgName("points")->Arg(100'000)->Arg(1'000'000)->UseRealTime()->MeasureProcessCPUTime()->Unit(
+        benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(BM_WriteFrame, auto_voxel, false)->Apply(pointCounts);

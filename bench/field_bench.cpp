@@ -41,8 +41,7 @@ struct Outputs {
 
     Outputs(std::size_t n, bool withJacobian) : ux(n), uy(n), uz(n)
     {
-        if (!withJacobian)
-            return;
+        if (!withJacobian) return;
         for (int e = 0; e < 9; ++e) {
             j[e].resize(n);
             jPointers[e] = j[e].data();
@@ -67,15 +66,9 @@ void sampleBatch(benchmark::State& state, bool withJacobian)
     state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 
-void BM_SampleFloat(benchmark::State& state, bool withJacobian)
-{
-    sampleBatch<float>(state, withJacobian);
-}
+void BM_SampleFloat(benchmark::State& state, bool withJacobian) { sampleBatch<float>(state, withJacobian); }
 
-void BM_SampleDouble(benchmark::State& state, bool withJacobian)
-{
-    sampleBatch<double>(state, withJacobian);
-}
+void BM_SampleDouble(benchmark::State& state, bool withJacobian) { sampleBatch<double>(state, withJacobian); }
 
 void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
 {
@@ -88,11 +81,10 @@ void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
             const std::size_t count = end - begin;
             float* jacobian[9];
             if (withJacobian) {
-                for (int e = 0; e < 9; ++e)
-                    jacobian[e] = out.jPointers[e] + begin;
+                for (int e = 0; e < 9; ++e) jacobian[e] = out.jPointers[e] + begin;
             }
-            wind.sample<float>(kTime, points.span().subspan(begin, count),
-                               out.u().subspan(begin, count), withJacobian ? jacobian : nullptr);
+            wind.sample<float>(kTime, points.span().subspan(begin, count), out.u().subspan(begin, count),
+                               withJacobian ? jacobian : nullptr);
         });
     };
     run();  // starts TBB's worker threads outside the timed loop
@@ -128,18 +120,13 @@ void BM_SampleAtScalar(benchmark::State& state)
 // waits for; the parallel variants report the whole process's CPU time beside it.
 void pointCounts(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("points")->Arg(100'000)->Arg(1'000'000)->UseRealTime()->Unit(
-        benchmark::kMillisecond);
+    b->ArgName("points")->Arg(100'000)->Arg(1'000'000)->UseRealTime()->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(BM_SampleFloat, velocity, false)->Apply(pointCounts);
 BENCHMARK_CAPTURE(BM_SampleFloat, jacobian, true)->Apply(pointCounts);
-BENCHMARK_CAPTURE(BM_SampleFloatParallel, velocity, false)
-    ->Apply(pointCounts)
-    ->MeasureProcessCPUTime();
-BENCHMARK_CAPTURE(BM_SampleFloatParallel, jacobian, true)
-    ->Apply(pointCounts)
-    ->MeasureProcessCPUTime();
+BENCHMARK_CAPTURE(BM_SampleFloatParallel, velocity, false)->Apply(pointCounts)->MeasureProcessCPUTime();
+BENCHMARK_CAPTURE(BM_SampleFloatParallel, jacobian, true)->Apply(pointCounts)->MeasureProcessCPUTime();
 BENCHMARK_CAPTURE(BM_SampleDouble, velocity, false)->Apply(pointCounts);
 BENCHMARK_CAPTURE(BM_SampleDouble, jacobian, true)->Apply(pointCounts);
 BENCHMARK(BM_SampleAtScalar)->Apply(pointCounts);

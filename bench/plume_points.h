@@ -63,10 +63,8 @@ template <class T>
 PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t seed = 1)
 {
     std::vector<SphereEmitterDef> sources;
-    for (const EmitterEntry& entry : scene.emitters)
-        sources.push_back(entry.sphere);
-    if (sources.empty())
-        sources.emplace_back();
+    for (const EmitterEntry& entry : scene.emitters) sources.push_back(entry.sphere);
+    if (sources.empty()) sources.emplace_back();
     const double dt = 1.0 / (scene.fps * scene.substeps);  // s
 
     // Tracer k belongs to emitter k mod (number of emitters) and lives lastStep[k] steps.
@@ -79,10 +77,8 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
         const SphereEmitterDef& source = sources[e];
         CounterRng rng(seed, e, k);
         const Vec3d at = source.center + source.radius * detail::unitBall(rng);
-        x[k] = static_cast<float>(at.x), y[k] = static_cast<float>(at.y),
-        z[k] = static_cast<float>(at.z);
-        const double life =
-            source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
+        x[k] = static_cast<float>(at.x), y[k] = static_cast<float>(at.y), z[k] = static_cast<float>(at.z);
+        const double life = source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
         lastStep[k] = static_cast<std::size_t>(life / dt);
         steps = std::max(steps, lastStep[k]);
     }
@@ -96,15 +92,13 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
         std::copy(z.begin(), z.end(), positions.begin() + 2 * tracers);
         track.push_back(std::move(positions));
         if (s < steps) {
-            advanceSmoke(Scheme::RK2, scene.wind,
-                         Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
+            advanceSmoke(Scheme::RK2, scene.wind, Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
                          static_cast<double>(s) * dt, dt);
         }
     }
 
     PlumePoints<T> points;
-    for (auto* column : {&points.x, &points.y, &points.z, &points.age})
-        column->resize(n);
+    for (auto* column : {&points.x, &points.y, &points.z, &points.age}) column->resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         CounterRng rng(seed + 1, /*emitter=*/0, i);
         const auto k = static_cast<std::size_t>(rng.nextBits() % tracers);

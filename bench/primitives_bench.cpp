@@ -3,18 +3,19 @@
 // velocity only or with the Jacobian, on 1 and 2 threads (fixed 512-point chunks, as the
 // simulation evaluates them).
 //
-//   windfx_primitives_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+//   primitives_bench --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 //
 // items_per_second is points per second of wall-clock time; docs/PERFORMANCE.md has the figures.
 #include <benchmark/benchmark.h>
 #include <tbb/global_control.h>
 #include <unistd.h>
 
-#include <array>
-#include <filesystem>
-#include <functional>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/LevelSetSphere.h>
+#include <array>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
 #include <vector>
 
 #include "core/parallel.h"
@@ -47,11 +48,18 @@ std::string levelSetFile()
 {
     static const std::string path = [] {
         openvdb::initialize();
-        auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0, 0, 0), 0.05f, 3.0f);
-        const auto p = std::filesystem::temp_directory_path() / ("windfx_bench_sphere_" + std::to_string(::getpid()) + ".vdb");
+        auto grid =
+            openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0, 0, 0), 0.05f, 3.0f);
+        const auto p =
+            std::filesystem::temp_directory_path() / ("windfx_bench_sphere_" + std::to_string(::getpid()) + ".vdb");
         openvdb::io::File(p.string()).write(openvdb::GridCPtrVec{grid});
         return p.string();
     }();
+    static const bool removeAtExit = [] {
+        std::atexit([] { std::filesystem::remove(path); });
+        return true;
+    }();
+    (void)removeAtExit;
     return path;
 }
 
@@ -60,7 +68,9 @@ const std::vector<std::pair<std::string, std::function<WindField()>>>& fields()
     static const std::vector<std::pair<std::string, std::function<WindField()>>> list = [] {
         std::vector<std::pair<std::string, std::function<WindField()>>> l;
         l.emplace_back("uniform", [] { return WindField({UniformFlow(UniformFlowDef{{2, 0, 0}})}); });
-        l.emplace_back("gusty_uniform", [] { return WindField({UniformFlow(UniformFlowDef{{2, 0, 0}, 0.3, 15, 3, 1})}); });
+        l.emplace_back("gusty_uniform", [] {
+            return WindField({UniformFlow(UniformFlowDef{{2, 0, 0}, 0.3, 15, 3, 1})});
+        });
         l.emplace_back("curl_noise_3_octaves", [] { return WindField({CurlNoise(threeOctaves())}); });
         l.emplace_back("evolving_curl_noise", [] {
             CurlNoiseDef d = threeOctaves();
@@ -73,9 +83,15 @@ const std::vector<std::pair<std::string, std::function<WindField()>>>& fields()
         l.emplace_back("noise_in_sphere_bounds", [] {
             return WindField({WindTerm{CurlNoise(threeOctaves()), TimeWindow{}, RegionMask(RegionMaskDef{})}}, {});
         });
-        l.emplace_back("sphere_obstacle", [] { return WindField(breezeAndNoise(), {Obstacle{SphereObstacle{{0, 0, 0}, 1.0}, 1.0}}); });
-        l.emplace_back("box_obstacle", [] { return WindField(breezeAndNoise(), {Obstacle{BoxObstacle{{0, 0, 0}, {1, 1, 1}}, 1.0}}); });
-        l.emplace_back("ground_obstacle", [] { return WindField(breezeAndNoise(), {Obstacle{GroundObstacle{-2.0}, 1.0}}); });
+        l.emplace_back("sphere_obstacle", [] {
+            return WindField(breezeAndNoise(), {Obstacle{SphereObstacle{{0, 0, 0}, 1.0}, 1.0}});
+        });
+        l.emplace_back("box_obstacle", [] {
+            return WindField(breezeAndNoise(), {Obstacle{BoxObstacle{{0, 0, 0}, {1, 1, 1}}, 1.0}});
+        });
+        l.emplace_back("ground_obstacle", [] {
+            return WindField(breezeAndNoise(), {Obstacle{GroundObstacle{-2.0}, 1.0}});
+        });
         l.emplace_back("level_set_obstacle", [] {
             return WindField(breezeAndNoise(), {Obstacle{LevelSetObstacle(levelSetFile(), "", 1.0), 1.0}});
         });
@@ -111,9 +127,11 @@ void BM_Field(benchmark::State& state, std::size_t index, bool jacobian)
             const std::size_t n = end - begin;
             float* jac[9];
             for (int e = 0; e < 9; ++e) jac[e] = points.j[e].data() + begin;
-            wind.sample<float>(1.0, Vec3Span<const float>{points.x.data() + begin, points.y.data() + begin, points.z.data() + begin, n},
-                               Vec3Span<float>{points.u.data() + begin, points.v.data() + begin, points.w.data() + begin, n},
-                               jacobian ? jac : nullptr);
+            wind.sample<float>(
+                1.0,
+                Vec3Span<const float>{points.x.data() + begin, points.y.data() + begin, points.z.data() + begin, n},
+                Vec3Span<float>{points.u.data() + begin, points.v.data() + begin, points.w.data() + begin, n},
+                jacobian ? jac : nullptr);
         });
         benchmark::DoNotOptimize(points.u.data());
         benchmark::ClobberMemory();
@@ -124,8 +142,9 @@ void BM_Field(benchmark::State& state, std::size_t index, bool jacobian)
 const bool kRegistered = [] {
     for (std::size_t i = 0; i < fields().size(); ++i) {
         for (bool jacobian : {false, true}) {
-            benchmark::RegisterBenchmark(("BM_Field/" + fields()[i].first + (jacobian ? "/jacobian" : "/velocity")).c_str(),
-                                         [i, jacobian](benchmark::State& s) { BM_Field(s, i, jacobian); })
+            benchmark::RegisterBenchmark(
+                ("BM_Field/" + fields()[i].first + (jacobian ? "/jacobian" : "/velocity")).c_str(),
+                [i, jacobian](benchmark::State& s) { BM_Field(s, i, jacobian); })
                 ->Arg(1)
                 ->Arg(2)
                 ->ArgName("threads")

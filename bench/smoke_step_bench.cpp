@@ -46,8 +46,7 @@ void BM_AdvanceSmoke(benchmark::State& state, Scheme scheme)
 
 void threadCounts(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(
-        benchmark::kMillisecond);
+    b->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 }
 
 BENCHMARK_CAPTURE(BM_AdvanceSmoke, euler, Scheme::Euler)->Apply(threadCounts);

@@ -4,9 +4,9 @@
 // chunk size from 0, so which particles share a chunk never depends on the thread count;
 // together with per-particle arithmetic that reads only its own particle, results are
 // identical whatever the schedule.
-#include <cstddef>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <cstddef>
 
 namespace windfx {
 

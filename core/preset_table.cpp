@@ -1,9 +1,9 @@
 #include "core/preset_table.h"
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "core/errors.h"
 
@@ -21,13 +21,20 @@ std::string formatNumber(double v)
 std::string describeNode(const toml::node& node)
 {
     switch (node.type()) {
-        case toml::node_type::string: return "a string \"" + node.as_string()->get() + "\"";
-        case toml::node_type::integer: return "the integer " + std::to_string(node.as_integer()->get());
-        case toml::node_type::floating_point: return "the number " + formatNumber(node.as_floating_point()->get());
-        case toml::node_type::boolean: return node.as_boolean()->get() ? "true" : "false";
-        case toml::node_type::array: return "an array";
-        case toml::node_type::table: return "a table";
-        default: return "a date or time";
+        case toml::node_type::string:
+            return "a string \"" + node.as_string()->get() + "\"";
+        case toml::node_type::integer:
+            return "the integer " + std::to_string(node.as_integer()->get());
+        case toml::node_type::floating_point:
+            return "the number " + formatNumber(node.as_floating_point()->get());
+        case toml::node_type::boolean:
+            return node.as_boolean()->get() ? "true" : "false";
+        case toml::node_type::array:
+            return "an array";
+        case toml::node_type::table:
+            return "a table";
+        default:
+            return "a date or time";
     }
 }
 
@@ -113,8 +120,7 @@ double PresetTable::number(std::string_view key, double fallback, Range range) c
     return v;
 }
 
-std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min,
-                                  std::int64_t max) const
+std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const
 {
     const toml::node* node = lookup(key);
     if (!node) return fallback;
@@ -122,8 +128,8 @@ std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, s
     if (!i) fail(key, "expected an integer, got " + describeNode(*node));
     const std::int64_t v = i->get();
     if (v < min || v > max) {
-        fail(key, "expected an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
-                      "], got " + std::to_string(v));
+        fail(key, "expected an integer in [" + std::to_string(min) + ", " + std::to_string(max) + "], got " +
+                      std::to_string(v));
     }
     return v;
 }
@@ -154,8 +160,8 @@ std::string PresetTable::choice(std::string_view key, std::string fallback,
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
     std::string hint = closestMatch(v, choices);
-    fail(key, "expected one of " + list + ", got \"" + v + "\"" +
-                  (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
+    fail(key,
+         "expected one of " + list + ", got \"" + v + "\"" + (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)"));
 }
 
 Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
@@ -195,8 +201,8 @@ std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view 
     }
     const std::int64_t lo = a->get(0)->as_integer()->get(), hi = a->get(1)->as_integer()->get();
     if (lo < min || hi > max || lo > hi) {
-        fail(key, "expected [first, last] with " + std::to_string(min) + " <= first <= last <= " +
-                      std::to_string(max) + ", got [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+        fail(key, "expected [first, last] with " + std::to_string(min) + " <= first <= last <= " + std::to_string(max) +
+                      ", got [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return {lo, hi};
 }

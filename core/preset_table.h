@@ -42,19 +42,17 @@ public:
     PresetTable(const toml::table& table, std::string file, std::string path);
 
     double number(std::string_view key, double fallback, Range range) const;
-    std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t min,
-                         std::int64_t max) const;
+    std::int64_t integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const;
     bool boolean(std::string_view key, bool fallback) const;
     std::string string(std::string_view key, std::string fallback) const;
     /// A string that must be one of `choices`.
-    std::string choice(std::string_view key, std::string fallback,
-                       const std::vector<std::string>& choices) const;
+    std::string choice(std::string_view key, std::string fallback, const std::vector<std::string>& choices) const;
     /// A three-element array of numbers, each within `range`.
     Vec3d vec3(std::string_view key, Vec3d fallback, Range range = {}) const;
     /// A two-element array of integers [a, b] with min <= a <= b <= max.
     std::pair<std::int64_t, std::int64_t> integerPair(std::string_view key,
-                                                      std::pair<std::int64_t, std::int64_t> fallback,
-                                                      std::int64_t min, std::int64_t max) const;
+                                                      std::pair<std::int64_t, std::int64_t> fallback, std::int64_t min,
+                                                      std::int64_t max) const;
 
     bool has(std::string_view key) const;
     /// A sub-table, or nothing when the key is absent.

@@ -7,11 +7,11 @@
 namespace windfx {
 
 struct Births {
-    std::vector<float> px, py, pz;    // m, world position at birth
-    std::vector<double> birthTime;    // s, inside the step (t0, t1]
-    std::vector<float> life;          // s
-    std::vector<float> pscale;        // m
-    std::vector<std::int64_t> id;     // unique and stable, see particleId()
+    std::vector<float> px, py, pz;  // m, world position at birth
+    std::vector<double> birthTime;  // s, inside the step (t0, t1]
+    std::vector<float> life;        // s
+    std::vector<float> pscale;      // m
+    std::vector<std::int64_t> id;   // unique and stable, see particleId()
     std::vector<std::uint16_t> emitter;
 
     std::size_t size() const { return id.size(); }

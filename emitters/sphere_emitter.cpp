@@ -48,8 +48,10 @@ void SphereEmitter::emit(double t0, double t1, Births& out)
         // E crosses k + 1 at this time (E is linear in t within the step).
         const double crossing = t0 + (static_cast<double>(k + 1) - expectedBefore) / mDef.rate;
         out.birthTime.push_back(std::clamp(crossing, t0, t1));
-        out.life.push_back(static_cast<float>(mDef.lifetime * rng.uniform(1.0 - mDef.lifetimeSpread, 1.0 + mDef.lifetimeSpread)));
-        out.pscale.push_back(static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
+        out.life.push_back(
+            static_cast<float>(mDef.lifetime * rng.uniform(1.0 - mDef.lifetimeSpread, 1.0 + mDef.lifetimeSpread)));
+        out.pscale.push_back(
+            static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
         out.id.push_back(particleId(mIndex, k));
         out.emitter.push_back(static_cast<std::uint16_t>(mIndex));
     }
@@ -59,9 +61,9 @@ void SphereEmitter::emit(double t0, double t1, Births& out)
 std::string SphereEmitter::describe() const
 {
     std::ostringstream os;
-    os << "sphere emitter \"" << mDef.name << "\" #" << mIndex << " center=" << mDef.center << " m radius=" << mDef.radius
-       << " m rate=" << mDef.rate << "/s lifetime=" << mDef.lifetime << " s ±" << mDef.lifetimeSpread
-       << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread << " born=" << mState.born;
+    os << "sphere emitter \"" << mDef.name << "\" #" << mIndex << " center=" << mDef.center
+       << " m radius=" << mDef.radius << " m rate=" << mDef.rate << "/s lifetime=" << mDef.lifetime << " s ±"
+       << mDef.lifetimeSpread << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread << " born=" << mState.born;
     return os.str();
 }
 

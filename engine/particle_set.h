@@ -18,10 +18,10 @@ public:
     // Output velocity v (m/s): for smoke, the wind at P at the current time.
     std::vector<float> vx, vy, vz;
     // Cold: read and written once per step or per frame.
-    std::vector<float> age;            // s since birth
-    std::vector<float> life;           // s, dies when age >= life
-    std::vector<float> pscale;         // m
-    std::vector<std::int64_t> id;      // unique, stable for a particle's life
+    std::vector<float> age;        // s since birth
+    std::vector<float> life;       // s, dies when age >= life
+    std::vector<float> pscale;     // m
+    std::vector<std::int64_t> id;  // unique, stable for a particle's life
     std::vector<std::uint16_t> emitter;
 
     std::size_t size() const { return id.size(); }

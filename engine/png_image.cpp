@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <sstream>
 #include <string>
 
 #include "core/errors.h"
@@ -71,7 +72,8 @@ void IndexedImage::writePng(const std::filesystem::path& path) const
         z.push_back(last ? 1 : 0);
         z.push_back(static_cast<std::uint8_t>(n & 0xff)), z.push_back(static_cast<std::uint8_t>(n >> 8));
         z.push_back(static_cast<std::uint8_t>(~n & 0xff)), z.push_back(static_cast<std::uint8_t>((~n >> 8) & 0xff));
-        z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(offset), raw.begin() + static_cast<std::ptrdiff_t>(offset + n));
+        z.insert(z.end(), raw.begin() + static_cast<std::ptrdiff_t>(offset),
+                 raw.begin() + static_cast<std::ptrdiff_t>(offset + n));
         offset += n;
         if (last) break;
     }
@@ -86,8 +88,11 @@ void IndexedImage::writePng(const std::filesystem::path& path) const
     std::vector<std::uint8_t> palette;
     for (const auto& c : mPalette) palette.insert(palette.end(), c.begin(), c.end());
 
-    const std::filesystem::path temporary =
-        path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
+    // A hidden temporary beside the final file (built with a stream: GCC 12 warns falsely,
+    // -Wrestrict, on "literal" + string).
+    std::ostringstream name;
+    name << '.' << path.filename().string() << ".tmp-" << ::getpid();
+    const std::filesystem::path temporary = path.parent_path() / name.str();
     {
         std::ofstream os(temporary, std::ios::binary);
         if (!os) throw RuntimeError(path.string() + ": cannot write the image");

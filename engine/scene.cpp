@@ -1,8 +1,11 @@
 #include "engine/scene.h"
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
+#include <tuple>
 
 #include "core/errors.h"
 #include "core/preset_table.h"
@@ -43,13 +46,14 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
 
     if (auto t = root.table("scene")) {
         scene.name = t->string("name", scene.name);
-        if (!isValidName(scene.name)) t->fail("name", "expected 1-64 characters from A-Z a-z 0-9 _ -, got \"" + scene.name + "\"");
+        if (!isValidName(scene.name))
+            t->fail("name", "expected 1-64 characters from A-Z a-z 0-9 _ -, got \"" + scene.name + "\"");
         scene.fps = t->number("fps", scene.fps, Range{0.0, 1000.0, true});
         std::tie(scene.firstFrame, scene.lastFrame) =
             t->integerPair("frames", {scene.firstFrame, scene.lastFrame}, 1, 1000000);
         scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
-        scene.seed = static_cast<std::uint64_t>(t->integer("seed", static_cast<std::int64_t>(scene.seed), 0,
-                                                           std::numeric_limits<std::int64_t>::max()));
+        scene.seed = static_cast<std::uint64_t>(
+            t->integer("seed", static_cast<std::int64_t>(scene.seed), 0, std::numeric_limits<std::int64_t>::max()));
         const std::string integrator = t->choice("integrator", std::string(schemeName(scene.scheme)), schemeNames());
         scene.scheme = *schemeFromName(integrator);
         t->finish();
@@ -93,8 +97,9 @@ SceneDef loadScene(const std::string& presetOrPath)
         std::string list;
         for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
         const std::string hint = closestMatch(presetOrPath, names);
-        throw InputError("unknown preset \"" + presetOrPath + "\"" + (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") +
-                         "; built-in presets: " + list + "; or give a path to a .toml file");
+        throw InputError("unknown preset \"" + presetOrPath + "\"" +
+                         (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; built-in presets: " + list +
+                         "; or give a path to a .toml file");
     }
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) {

@@ -45,8 +45,12 @@ template <class Body>
 void dispatch(Scheme scheme, const Body& body)
 {
     switch (scheme) {
-        case Scheme::Euler: body.template operator()<Scheme::Euler>(); break;
-        case Scheme::RK2: body.template operator()<Scheme::RK2>(); break;
+        case Scheme::Euler:
+            body.template operator()<Scheme::Euler>();
+            break;
+        case Scheme::RK2:
+            body.template operator()<Scheme::RK2>();
+            break;
     }
 }
 
@@ -57,8 +61,8 @@ void advanceSmoke(Scheme scheme, const WindField& wind, Vec3Span<float> position
     const float h = static_cast<float>(dt);
     dispatch(scheme, [&]<Scheme S>() {
         forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
-            stepChunk<S>(wind, positions.subspan(begin, end - begin), t0, [h](std::size_t) { return h; },
-                         t0 + 0.5 * dt);
+            stepChunk<S>(
+                wind, positions.subspan(begin, end - begin), t0, [h](std::size_t) { return h; }, t0 + 0.5 * dt);
         });
     });
 }
@@ -69,7 +73,8 @@ void advanceSmokePartial(Scheme scheme, const WindField& wind, Vec3Span<float> p
     dispatch(scheme, [&]<Scheme S>() {
         forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
             const float* h = duration + begin;
-            stepChunk<S>(wind, positions.subspan(begin, end - begin), time, [h](std::size_t i) { return h[i]; }, time);
+            stepChunk<S>(
+                wind, positions.subspan(begin, end - begin), time, [h](std::size_t i) { return h[i]; }, time);
         });
     });
 }

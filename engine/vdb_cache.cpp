@@ -3,14 +3,14 @@
 #include <fcntl.h>
 #include <unistd.h>
 
-#include <algorithm>
-#include <cerrno>
-#include <cstring>
-#include <mutex>
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <openvdb/tools/PointIndexGrid.h>
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <mutex>
 
 #include "core/errors.h"
 #include "core/version.h"
@@ -101,7 +101,8 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
 
     const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
     const vdbp::PointAttributeVector<openvdb::Vec3f> positionWrapper(positions);
-    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positionWrapper, *transform);
+    const auto index =
+        openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positionWrapper, *transform);
     // 16-bit fixed point positions relative to the voxel centre: error ≤ voxel size / 2¹⁶.
     auto grid = vdbp::createPointDataGrid<vdbp::FixedPointCodec</*OneByte=*/false>, vdbp::PointDataGrid>(
         *index, positionWrapper, *transform);

@@ -2,8 +2,8 @@
 // Writing a .vdb file so that it appears whole or not at all: a hidden temporary name in the
 // destination folder, fsync, rename over the final name, fsync of the folder. Shared by the
 // point caches and the wind grids. Internal to the engine (it exposes OpenVDB types).
-#include <filesystem>
 #include <openvdb/openvdb.h>
+#include <filesystem>
 
 namespace windfx {
 

@@ -24,9 +24,11 @@ void writeWindGrid(const std::filesystem::path& path, const WindField& wind, con
 {
     initializeOpenVdb();
     const double h = windGridVoxelSize(options);
-    const openvdb::Coord lo(static_cast<int>(std::floor(options.min.x / h)), static_cast<int>(std::floor(options.min.y / h)),
+    const openvdb::Coord lo(static_cast<int>(std::floor(options.min.x / h)),
+                            static_cast<int>(std::floor(options.min.y / h)),
                             static_cast<int>(std::floor(options.min.z / h)));
-    const openvdb::Coord hi(static_cast<int>(std::ceil(options.max.x / h)), static_cast<int>(std::ceil(options.max.y / h)),
+    const openvdb::Coord hi(static_cast<int>(std::ceil(options.max.x / h)),
+                            static_cast<int>(std::ceil(options.max.y / h)),
                             static_cast<int>(std::ceil(options.max.z / h)));
     const openvdb::CoordBBox box(lo, hi);
     const openvdb::Coord dim = box.dim();

@@ -12,8 +12,8 @@ namespace windfx {
 
 struct WindGridOptions {
     Vec3d min{-5.0, -5.0, 0.0}, max{5.0, 5.0, 5.0};  // m
-    double voxelSize = 0.0;                           // m; 0 = the longest side / 64
-    double time = 0.0;                                // s
+    double voxelSize = 0.0;                          // m; 0 = the longest side / 64
+    double time = 0.0;                               // s
 };
 
 /// The voxel size writeWindGrid uses for these options.

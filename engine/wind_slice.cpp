@@ -25,8 +25,11 @@ bool insideObstacle(const WindField& wind, const Vec3d& x)
 {
     for (const Obstacle& o : wind.obstacles()) {
         ScalarJetBlock<double> d;
-        std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
-                   o.shape);
+        std::visit(
+            [&](const auto& s) {
+                s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
+            },
+            o.shape);
         if (d.value[0] < 0.0) return true;
     }
     return false;
@@ -37,7 +40,8 @@ bool insideObstacle(const WindField& wind, const Vec3d& x)
 WindSlice renderWindSlice(const WindField& wind, const WindSliceOptions& o)
 {
     const int a = axisIndex(o.plane[0]), b = axisIndex(o.plane[1]);
-    if (a < 0 || b < 0 || a == b) throw InputError(std::string("unknown slice plane \"") + o.plane + "\" (use xy, xz or yz)");
+    if (a < 0 || b < 0 || a == b)
+        throw InputError(std::string("unknown slice plane \"") + o.plane + "\" (use xy, xz or yz)");
     const int c = 3 - a - b;
     const double ea = o.max[a] - o.min[a], eb = o.max[b] - o.min[b];
     const int width = std::max(16, o.width);
@@ -60,9 +64,11 @@ WindSlice renderWindSlice(const WindField& wind, const WindSliceOptions& o)
             const std::size_t i = static_cast<std::size_t>(y) * width + x;
             px[i] = float(p.x), py[i] = float(p.y), pz[i] = float(p.z);
         }
-    wind.sample<float>(o.time, Vec3Span<const float>{px.data(), py.data(), pz.data(), n}, Vec3Span<float>{u.data(), v.data(), w.data(), n});
+    wind.sample<float>(o.time, Vec3Span<const float>{px.data(), py.data(), pz.data(), n},
+                       Vec3Span<float>{u.data(), v.data(), w.data(), n});
     std::vector<double> speed(n);
-    for (std::size_t i = 0; i < n; ++i) speed[i] = std::sqrt(double(u[i]) * u[i] + double(v[i]) * v[i] + double(w[i]) * w[i]);
+    for (std::size_t i = 0; i < n; ++i)
+        speed[i] = std::sqrt(double(u[i]) * u[i] + double(v[i]) * v[i] + double(w[i]) * w[i]);
     std::vector<double> sorted = speed;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(0.98 * (n - 1)), sorted.end());
     const double maxSpeed = std::max(1e-9, sorted[static_cast<std::size_t>(0.98 * (n - 1))]);
@@ -80,7 +86,9 @@ WindSlice renderWindSlice(const WindField& wind, const WindSliceOptions& o)
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * width + x;
-            image.at(x, y) = insideObstacle(wind, world(x, y)) ? 200 : static_cast<std::uint8_t>(std::min(199.0, 199.0 * speed[i] / maxSpeed));
+            image.at(x, y) = insideObstacle(wind, world(x, y))
+                                 ? 200
+                                 : static_cast<std::uint8_t>(std::min(199.0, 199.0 * speed[i] / maxSpeed));
         }
 
     // Streamlines of the in-plane flow from a grid of seeds, traced both ways with midpoint

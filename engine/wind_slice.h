@@ -11,11 +11,11 @@
 namespace windfx {
 
 struct WindSliceOptions {
-    char plane[3] = "xz";                              // the two world axes across the picture
-    double at = 0.0;                                   // m, position on the third axis
-    Vec3d min{-5.0, -5.0, 0.0}, max{5.0, 5.0, 5.0};   // m, the domain
-    double time = 0.0;                                 // s
-    int width = 800;                                   // pixels
+    char plane[3] = "xz";                            // the two world axes across the picture
+    double at = 0.0;                                 // m, position on the third axis
+    Vec3d min{-5.0, -5.0, 0.0}, max{5.0, 5.0, 5.0};  // m, the domain
+    double time = 0.0;                               // s
+    int width = 800;                                 // pixels
 };
 
 /// Palette: 0–199 speed from 0 to `maxSpeed` (dark blue → yellow), 200 obstacle, 201 stream, 202 arrow.

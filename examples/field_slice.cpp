@@ -38,7 +38,8 @@ int main(int argc, char** argv)
         o.time = windfx::FrameClock(scene.fps, scene.substeps).frameTime(frame);
         const windfx::WindSlice slice = windfx::renderWindSlice(scene.wind, o);
         slice.image.writePng(out);
-        std::fprintf(stderr, "windfx_field_slice: wrote %s (%dx%d), plane %s at %g m, t = %g s, colour scale 0 .. %.2f m/s\n",
+        std::fprintf(stderr,
+                     "windfx_field_slice: wrote %s (%dx%d), plane %s at %g m, t = %g s, colour scale 0 .. %.2f m/s\n",
                      out.c_str(), slice.image.width(), slice.image.height(), plane.c_str(), at, o.time, slice.maxSpeed);
     } catch (const windfx::InputError& e) {
         std::fprintf(stderr, "windfx_field_slice: error: %s\n", e.what());

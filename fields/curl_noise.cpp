@@ -34,7 +34,8 @@ CurlNoise::CurlNoise(const CurlNoiseDef& def) : mDef(def)
         octave.amplitude = def.amplitude * std::pow(def.gain, o);
         for (int c = 0; c < 3; ++c) {
             // A distinct, decorrelated lattice per (seed, octave, channel).
-            octave.channelSeed[c] = detail::hash32(def.seed * 0x9e3779b9U + static_cast<std::uint32_t>(o * 3 + c) * 0x85ebca6bU + 0x2545f491U);
+            octave.channelSeed[c] = detail::hash32(def.seed * 0x9e3779b9U +
+                                                   static_cast<std::uint32_t>(o * 3 + c) * 0x85ebca6bU + 0x2545f491U);
         }
         mOctaves.push_back(octave);
     }

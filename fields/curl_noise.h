@@ -122,7 +122,8 @@ private:
     static std::uint32_t layerSeed(std::uint32_t channelSeed, std::int64_t slot)
     {
         if (slot == 0) return channelSeed;
-        return detail::hash32(channelSeed ^ detail::hash32(static_cast<std::uint32_t>(slot) * 0x9e3779b9U + 0x632be5abU));
+        return detail::hash32(channelSeed ^
+                              detail::hash32(static_cast<std::uint32_t>(slot) * 0x9e3779b9U + 0x632be5abU));
     }
 
     CurlNoiseDef mDef;

@@ -23,7 +23,8 @@ struct Bspline {
     explicit Bspline(double t)
     {
         const double s = 1.0 - t, t2 = t * t, t3 = t2 * t;
-        b[0] = s * s * s / 6.0, b[1] = (3 * t3 - 6 * t2 + 4) / 6.0, b[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0, b[3] = t3 / 6.0;
+        b[0] = s * s * s / 6.0, b[1] = (3 * t3 - 6 * t2 + 4) / 6.0, b[2] = (-3 * t3 + 3 * t2 + 3 * t + 1) / 6.0,
+        b[3] = t3 / 6.0;
         db[0] = -0.5 * s * s, db[1] = 1.5 * t2 - 2 * t, db[2] = -1.5 * t2 + t + 0.5, db[3] = 0.5 * t2;
         ddb[0] = s, ddb[1] = 3 * t - 2, ddb[2] = 1 - 3 * t, ddb[3] = t;
     }

@@ -14,7 +14,8 @@ inline double gradientNoise1d(double t, std::uint32_t seed)
     const double r = t - cell;
     const auto i = static_cast<std::int32_t>(cell);
     auto slope = [seed](std::int32_t k) {
-        return double(detail::hash32(static_cast<std::uint32_t>(k) * 0x9e3779b9U ^ seed) >> 8) * (2.0 / 16777215.0) - 1.0;
+        return double(detail::hash32(static_cast<std::uint32_t>(k) * 0x9e3779b9U ^ seed) >> 8) * (2.0 / 16777215.0) -
+               1.0;
     };
     const double f = r * r * r * (r * (r * 6.0 - 15.0) + 10.0);
     // Perlin's 1-D noise peaks near ±0.5; doubling brings its range to about ±1.

@@ -63,7 +63,8 @@ void subtractGauge(PotentialJetBlock<T>& jet, const PositionBlock<T>& x, const s
             T dw[3], ddw[3][3];
             for (int a = 0; a < 3; ++a) dw[a] = T(2) * w1 * y[a];
             for (int a = 0; a < 3; ++a)
-                for (int b = a; b < 3; ++b) ddw[a][b] = ddw[b][a] = T(4) * w2 * y[a] * y[b] + (a == b ? T(2) * w1 : T(0));
+                for (int b = a; b < 3; ++b)
+                    ddw[a][b] = ddw[b][a] = T(4) * w2 * y[a] * y[b] + (a == b ? T(2) * w1 : T(0));
             // G_l = ∂_l φ = ∂_l w L + w K_l
             for (int l = 0; l < 3; ++l) jet.psi[l][p] -= dw[l] * L + w * k[l];
             // ∂_j G_l = ∂_jl w L + ∂_l w K_j + ∂_j w K_l, computed once per unordered pair so the
@@ -81,8 +82,9 @@ void subtractGauge(PotentialJetBlock<T>& jet, const PositionBlock<T>& x, const s
                 for (int a = 0; a < 3; ++a)
                     for (int b = a; b < 3; ++b)
                         for (int c = b; c < 3; ++c) {
-                            const T dddw = T(8) * w3 * y[a] * y[b] * y[c] +
-                                           T(4) * w2 * ((a == b ? y[c] : T(0)) + (a == c ? y[b] : T(0)) + (b == c ? y[a] : T(0)));
+                            const T dddw =
+                                T(8) * w3 * y[a] * y[b] * y[c] +
+                                T(4) * w2 * ((a == b ? y[c] : T(0)) + (a == c ? y[b] : T(0)) + (b == c ? y[a] : T(0)));
                             const T value = dddw * L + ddw[a][b] * k[c] + ddw[a][c] * k[b] + ddw[b][c] * k[a];
                             third[a][b][c] = third[a][c][b] = third[b][a][c] = value;
                             third[b][c][a] = third[c][a][b] = third[c][b][a] = value;

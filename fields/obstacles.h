@@ -142,7 +142,8 @@ void SphereObstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, S
         for (int a = 0; a < 3; ++a) d.grad[a][p] = n[a];
         if (order == JetOrder::Second) {
             for (int a = 0; a < 3; ++a)
-                for (int b = a; b < 3; ++b) d.hess[hessianIndex(a, b)][p] = ((a == b ? T(1) : T(0)) - n[a] * n[b]) / safe;
+                for (int b = a; b < 3; ++b)
+                    d.hess[hessianIndex(a, b)][p] = ((a == b ? T(1) : T(0)) - n[a] * n[b]) / safe;
         }
     }
 }

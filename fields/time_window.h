@@ -24,7 +24,10 @@ struct TimeWindow {
     double end = std::numeric_limits<double>::infinity();     // s
     double fade = 0.0;                                        // s
 
-    bool isAlways() const { return start == -std::numeric_limits<double>::infinity() && end == std::numeric_limits<double>::infinity(); }
+    bool isAlways() const
+    {
+        return start == -std::numeric_limits<double>::infinity() && end == std::numeric_limits<double>::infinity();
+    }
 
     double weight(double t) const
     {

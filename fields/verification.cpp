@@ -1,7 +1,7 @@
 #include "fields/verification.h"
 
-#include <tbb/parallel_for.h>
 #include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -15,8 +15,11 @@ namespace {
 ScalarJetBlock<double> distanceJet(const Obstacle& o, const Vec3d& x)
 {
     ScalarJetBlock<double> d;
-    std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
-               o.shape);
+    std::visit(
+        [&](const auto& s) {
+            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
+        },
+        o.shape);
     return d;
 }
 
@@ -146,16 +149,17 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
         double analytic, curl, speed, fd, fdHalf;
     };
     std::vector<PointResult> results(lattice.size());
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, lattice.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t p = r.begin(); p != r.end(); ++p) {
-            const WindSample s = sampler(lattice[p]);
-            const Eigen::Matrix3d& J = s.jacobian;
-            const Eigen::Vector3d curl(J(2, 1) - J(1, 2), J(0, 2) - J(2, 0), J(1, 0) - J(0, 1));
-            results[p] = {std::abs(J.trace()), curl.norm(), s.velocity.norm(),
-                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], report.step)),
-                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<std::size_t>(0, lattice.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+            for (std::size_t p = r.begin(); p != r.end(); ++p) {
+                const WindSample s = sampler(lattice[p]);
+                const Eigen::Matrix3d& J = s.jacobian;
+                const Eigen::Vector3d curl(J(2, 1) - J(1, 2), J(0, 2) - J(2, 0), J(1, 0) - J(0, 1));
+                results[p] = {std::abs(J.trace()), curl.norm(), s.velocity.norm(),
+                              std::abs(finiteDifferenceDivergence(sampler, lattice[p], report.step)),
+                              std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
+            }
+        });
     double sumAnalytic = 0, sumFd = 0, sumFdHalf = 0;
     for (const PointResult& r : results) {
         report.meanCurl += r.curl, report.meanSpeed += r.speed;
@@ -180,8 +184,11 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
             for (const Obstacle& other : obstacles) covered |= &other != &o && distanceJet(other, x).value[0] < 0.0;
             if (covered) continue;
             ScalarJetBlock<double> d;
-            std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
-                       o.shape);
+            std::visit(
+                [&](const auto& s) {
+                    s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
+                },
+                o.shape);
             Eigen::Vector3d normal(d.grad[0][0], d.grad[1][0], d.grad[2][0]);
             if (normal.norm() == 0) continue;
             normal.normalize();
@@ -193,14 +200,17 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
 
     const VerifyTolerances& tol = report.tolerances;
     if (!(report.analyticMax <= tol.analyticDivergence)) {
-        report.failures.push_back(format("analytic divergence: max |div u| / mean |curl u| =", report.analyticMax, ">", tol.analyticDivergence));
+        report.failures.push_back(format("analytic divergence: max |div u| / mean |curl u| =", report.analyticMax, ">",
+                                         tol.analyticDivergence));
     }
     if (report.order && !(*report.order >= tol.minimumOrder)) {
-        report.failures.push_back(format("finite-difference divergence does not vanish as the step halves: observed order",
-                                         *report.order, "<", tol.minimumOrder));
+        report.failures.push_back(
+            format("finite-difference divergence does not vanish as the step halves: observed order", *report.order,
+                   "<", tol.minimumOrder));
     }
     if (!(report.normalFlowMax <= tol.normalFlow)) {
-        report.failures.push_back(format("wind through an obstacle surface: max |u.n| / mean |u| =", report.normalFlowMax, ">", tol.normalFlow));
+        report.failures.push_back(format(
+            "wind through an obstacle surface: max |u.n| / mean |u| =", report.normalFlowMax, ">", tol.normalFlow));
     }
     return report;
 }

@@ -20,8 +20,8 @@ namespace windfx {
 
 struct VerifyOptions {
     Vec3d min{-5.0, -5.0, 0.0}, max{5.0, 5.0, 5.0};  // m, the box sampled
-    double time = 0.0;                                // s
-    int resolution = 32;                              // lattice points per axis
+    double time = 0.0;                               // s
+    int resolution = 32;                             // lattice points per axis
 };
 
 /// Pass/fail tolerances, stated so a report can quote them.
@@ -37,14 +37,14 @@ struct VerifyReport {
     double meanSpeed = 0.0;   // m/s
     double normaliser = 0.0;  // 1/s, what divergences are divided by
     double analyticMax = 0.0, analyticMean = 0.0;
-    double step = 0.0;  // m, the finite-difference step δ
-    double fdMax = 0.0, fdMean = 0.0;          // at δ
-    double fdMeanHalf = 0.0;                   // at δ/2
-    std::optional<double> order;               // empty when the differences are exact (≤ 1e-12)
+    double step = 0.0;                 // m, the finite-difference step δ
+    double fdMax = 0.0, fdMean = 0.0;  // at δ
+    double fdMeanHalf = 0.0;           // at δ/2
+    std::optional<double> order;       // empty when the differences are exact (≤ 1e-12)
     int surfaceSamples = 0;
-    double normalFlowMax = 0.0;                // max |u·n| / mean speed
+    double normalFlowMax = 0.0;  // max |u·n| / mean speed
     VerifyTolerances tolerances;
-    std::vector<std::string> failures;         // one line per failed check; empty = passed
+    std::vector<std::string> failures;  // one line per failed check; empty = passed
 
     bool passed() const { return failures.empty(); }
 };

@@ -59,8 +59,9 @@ public:
                 const T phi = -k * (std::log(a) - std::log(b));
                 const T d1 = -k * (T(1) / a - T(1) / b);
                 const T d2 = -k * (T(1) / (b * b) - T(1) / (a * a));
-                G = {phi / R, d1 * qw / R, d1 * qs / R, (d2 * qw * qw + d1 * qww) / R, d2 * qw * qs / R,
-                     (d2 * qs * qs + d1 * qss) / R};
+                G = {phi / R,          d1 * qw / R,
+                     d1 * qs / R,      (d2 * qw * qw + d1 * qww) / R,
+                     d2 * qw * qs / R, (d2 * qs * qs + d1 * qss) / R};
             },
             jet);
     }

@@ -84,7 +84,7 @@ private:
 
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;
-    Vec3d mGaugeOrigin{0.0, 0.0, 0.0};         // o of the uniform flows' ψ = ½ U × (x − o)
+    Vec3d mGaugeOrigin{0.0, 0.0, 0.0};       // o of the uniform flows' ψ = ½ U × (x − o)
     std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre it
 };
 

@@ -38,6 +38,7 @@ windfx_test(engine_tests
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp
   engine/wind_grid_test.cpp
+  engine/png_image_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb)
 target_compile_definitions(engine_tests PRIVATE

@@ -37,7 +37,8 @@ void printJson(const CacheFileInfo& info)
     JsonWriter j;
     j.beginObject().key("path").value(info.path).key("bytes").value(static_cast<std::uint64_t>(info.bytes));
     j.key("metadata").beginObject();
-    for (const MetadataEntry& m : info.metadata) j.key(m.name).beginObject().key("type").value(m.type).key("value").value(m.value).endObject();
+    for (const MetadataEntry& m : info.metadata)
+        j.key(m.name).beginObject().key("type").value(m.type).key("value").value(m.value).endObject();
     j.endObject().key("grids").beginArray();
     for (const GridInfo& g : info.grids) {
         j.beginObject().key("name").value(g.name).key("type").value(g.type).key("voxel_size").value(g.voxelSize);

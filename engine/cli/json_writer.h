@@ -3,6 +3,7 @@
 // strings, nothing more.
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <sstream>
 #include <string>
 #include <string_view>
@@ -94,11 +95,21 @@ private:
         mOut << '"';
         for (const char c : s) {
             switch (c) {
-                case '"': mOut << "\\\""; break;
-                case '\\': mOut << "\\\\"; break;
-                case '\n': mOut << "\\n"; break;
-                case '\t': mOut << "\\t"; break;
-                case '\r': mOut << "\\r"; break;
+                case '"':
+                    mOut << "\\\"";
+                    break;
+                case '\\':
+                    mOut << "\\\\";
+                    break;
+                case '\n':
+                    mOut << "\\n";
+                    break;
+                case '\t':
+                    mOut << "\\t";
+                    break;
+                case '\r':
+                    mOut << "\\r";
+                    break;
                 default:
                     if (static_cast<unsigned char>(c) < 0x20) {
                         char buf[8];

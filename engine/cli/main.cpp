@@ -4,8 +4,8 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cstdio>
-#include <vector>
 #include <exception>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/version.h"
@@ -24,50 +24,60 @@ int fail(int code, const std::string& message)
 int main(int argc, char** argv)
 {
     using namespace windfx::cli;
-    CLI::App app{"windfx — smoke carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
-                 "Example: windfx run smoke   (writes cache/smoke.0001.vdb ...)",
-                 "windfx"};
+    CLI::App app{
+        "windfx — smoke carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
+        "Example: windfx run smoke   (writes cache/smoke.0001.vdb ...)",
+        "windfx"};
     app.set_version_flag("--version", std::string("windfx ") + windfx::kEngineVersion);
     app.require_subcommand(1);
     app.fallthrough(false);
 
     RunOptions run;
-    CLI::App* runCmd = app.add_subcommand("run", "Simulate a preset and write one VDB point cache per frame.\n"
-                                                 "Example: windfx run smoke --frames 1-24 --out shots/a/smoke.####.vdb");
+    CLI::App* runCmd = app.add_subcommand("run",
+                                          "Simulate a preset and write one VDB point cache per frame.\n"
+                                          "Example: windfx run smoke --frames 1-24 --out shots/a/smoke.####.vdb");
     runCmd->add_option("preset", run.preset, "built-in preset name (see `windfx presets`) or a .toml file")->required();
-    runCmd->add_option("--out", run.out, "output pattern; #### becomes the zero-padded frame (default cache/<preset>.####.vdb)");
+    runCmd->add_option("--out", run.out,
+                       "output pattern; #### becomes the zero-padded frame (default cache/<preset>.####.vdb)");
     runCmd->add_option("--frames", run.frames, "frames to write, A-B or A (default: the preset's [scene] frames)");
     runCmd->add_option("--threads", run.threads, "worker threads; 0 = all cores (default 0)");
     runCmd->add_option("--seed", run.seed, "emission seed, overrides [scene] seed");
     runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
 
     PresetsOptions presets;
-    CLI::App* presetsCmd = app.add_subcommand("presets", "List the built-in presets, or print one as TOML.\n"
-                                                         "Example: windfx presets smoke > my_smoke.toml");
+    CLI::App* presetsCmd = app.add_subcommand("presets",
+                                              "List the built-in presets, or print one as TOML.\n"
+                                              "Example: windfx presets smoke > my_smoke.toml");
     presetsCmd->add_option("name", presets.name, "preset to print");
 
     InspectOptions inspect;
-    CLI::App* inspectCmd = app.add_subcommand("inspect", "Show the grids, points, attributes and metadata of a .vdb file.\n"
-                                                         "Example: windfx inspect cache/smoke.0001.vdb --json");
+    CLI::App* inspectCmd = app.add_subcommand("inspect",
+                                              "Show the grids, points, attributes and metadata of a .vdb file.\n"
+                                              "Example: windfx inspect cache/smoke.0001.vdb --json");
     inspectCmd->add_option("file", inspect.file, "the .vdb file")->required();
     inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
 
     VerifyCommandOptions verify;
     CLI::App* verifyCmd = app.add_subcommand(
-        "verify", "Measure that a preset's wind is divergence-free and never crosses an obstacle; exit 1 on failure.\n"
-                  "Example: windfx verify smoke --resolution 48 --json");
+        "verify",
+        "Measure that a preset's wind is divergence-free and never crosses an obstacle; exit 1 on failure.\n"
+        "Example: windfx verify smoke --resolution 48 --json");
     verifyCmd->add_option("preset", verify.preset, "built-in preset name or a .toml file")->required();
-    verifyCmd->add_option("--frame", verify.frame, "frame whose time the wind is sampled at (default: the first frame)");
-    verifyCmd->add_option("--resolution", verify.resolution, "lattice points per axis over the preset's [domain] (default 32)");
+    verifyCmd->add_option("--frame", verify.frame,
+                          "frame whose time the wind is sampled at (default: the first frame)");
+    verifyCmd->add_option("--resolution", verify.resolution,
+                          "lattice points per axis over the preset's [domain] (default 32)");
     verifyCmd->add_flag("--json", verify.json, "machine-readable report on stdout");
 
     FieldOptions field;
-    CLI::App* fieldCmd = app.add_subcommand("field", "Write a preset's wind at one frame as a Vec3SGrid named \"vel\".\n"
-                                                     "Example: windfx field smoke --frame 24 --out smoke_wind.vdb");
+    CLI::App* fieldCmd = app.add_subcommand("field",
+                                            "Write a preset's wind at one frame as a Vec3SGrid named \"vel\".\n"
+                                            "Example: windfx field smoke --frame 24 --out smoke_wind.vdb");
     fieldCmd->add_option("preset", field.preset, "built-in preset name or a .toml file")->required();
     fieldCmd->add_option("--frame", field.frame, "frame whose time the wind is sampled at (default 1)");
     fieldCmd->add_option("--out", field.out, "the .vdb file to write")->required();
-    fieldCmd->add_option("--voxel-size", field.voxelSize, "voxel size in metres (default: the domain's longest side / 64)");
+    fieldCmd->add_option("--voxel-size", field.voxelSize,
+                         "voxel size in metres (default: the domain's longest side / 64)");
     fieldCmd->add_flag("--quiet,-q", field.quiet, "no summary on stderr");
 
     if (argc < 2) return fail(2, "a command is required: run, presets, inspect, verify or field (see windfx --help)");

@@ -12,7 +12,8 @@ int presetsCommand(const PresetsOptions& options)
 {
     if (options.name.empty()) {
         for (const BuiltinPreset& p : builtinPresets()) {
-            std::printf("%-12s %.*s\n", std::string(p.name).c_str(), static_cast<int>(p.summary.size()), p.summary.data());
+            std::printf("%-12s %.*s\n", std::string(p.name).c_str(), static_cast<int>(p.summary.size()),
+                        p.summary.data());
         }
         return 0;
     }
@@ -23,8 +24,8 @@ int presetsCommand(const PresetsOptions& options)
     std::vector<std::string> names;
     for (const BuiltinPreset& p : builtinPresets()) names.emplace_back(p.name);
     const std::string hint = closestMatch(options.name, names);
-    throw InputError("unknown preset \"" + options.name + "\"" + (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") +
-                     "; `windfx presets` lists them");
+    throw InputError("unknown preset \"" + options.name + "\"" +
+                     (hint.empty() ? "" : " (did you mean \"" + hint + "\"?)") + "; `windfx presets` lists them");
 }
 
 }  // namespace windfx::cli

@@ -5,7 +5,9 @@
 namespace windfx::cli {
 
 Progress::Progress(std::int64_t totalFrames, bool quiet)
-    : mTotal(totalFrames), mQuiet(quiet), mTerminal(::isatty(STDERR_FILENO) == 1),
+    : mTotal(totalFrames),
+      mQuiet(quiet),
+      mTerminal(::isatty(STDERR_FILENO) == 1),
       mStart(std::chrono::steady_clock::now())
 {
 }

@@ -56,7 +56,8 @@ int runCommand(const RunOptions& options)
         scene.seed = static_cast<std::uint64_t>(*options.seed);
     }
     if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
-    if (options.threads < 0) throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
+    if (options.threads < 0)
+        throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
     const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
     checkFramePattern(pattern);
     checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
@@ -85,7 +86,8 @@ int runCommand(const RunOptions& options)
     progress.finish();
     if (!options.quiet) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        std::fprintf(stderr, "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s)\n",
+        std::fprintf(stderr,
+                     "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s)\n",
                      static_cast<long long>(written), expandFramePattern(pattern, s.firstFrame).c_str(),
                      expandFramePattern(pattern, s.lastFrame).c_str(), simulation.particles().size(), seconds, threads);
     }

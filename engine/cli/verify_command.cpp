@@ -14,9 +14,10 @@ namespace {
 
 void printText(const std::string& preset, std::int64_t frame, const VerifyOptions& o, const VerifyReport& r)
 {
-    std::printf("verify %s at frame %lld (t = %g s): %d^3 lattice over (%g, %g, %g) .. (%g, %g, %g) m, %d points in the air\n",
-                preset.c_str(), static_cast<long long>(frame), o.time, o.resolution, o.min.x, o.min.y, o.min.z, o.max.x,
-                o.max.y, o.max.z, r.samples);
+    std::printf(
+        "verify %s at frame %lld (t = %g s): %d^3 lattice over (%g, %g, %g) .. (%g, %g, %g) m, %d points in the air\n",
+        preset.c_str(), static_cast<long long>(frame), o.time, o.resolution, o.min.x, o.min.y, o.min.z, o.max.x,
+        o.max.y, o.max.z, r.samples);
     std::printf("  mean |u| %.4g m/s, mean |curl u| %.4g 1/s; divergences below are |div u| / %.4g 1/s\n", r.meanSpeed,
                 r.meanCurl, r.normaliser);
     std::printf("  analytic divergence    max %.3e  mean %.3e   (tolerance max <= %.0e)\n", r.analyticMax,
@@ -43,9 +44,18 @@ void printJson(const std::string& preset, std::int64_t frame, const VerifyOption
 {
     JsonWriter j;
     j.beginObject().key("preset").value(preset).key("frame").value(frame).key("time").value(o.time);
-    j.key("resolution").value(static_cast<std::int64_t>(o.resolution)).key("samples").value(static_cast<std::int64_t>(r.samples));
+    j.key("resolution")
+        .value(static_cast<std::int64_t>(o.resolution))
+        .key("samples")
+        .value(static_cast<std::int64_t>(r.samples));
     j.key("mean_speed").value(r.meanSpeed).key("mean_curl").value(r.meanCurl).key("normaliser").value(r.normaliser);
-    j.key("analytic_divergence").beginObject().key("max").value(r.analyticMax).key("mean").value(r.analyticMean).endObject();
+    j.key("analytic_divergence")
+        .beginObject()
+        .key("max")
+        .value(r.analyticMax)
+        .key("mean")
+        .value(r.analyticMean)
+        .endObject();
     j.key("finite_difference_divergence").beginObject().key("step").value(r.step).key("max").value(r.fdMax);
     j.key("mean").value(r.fdMean).key("mean_half_step").value(r.fdMeanHalf).key("order");
     if (r.order) {
@@ -57,7 +67,11 @@ void printJson(const std::string& preset, std::int64_t frame, const VerifyOption
     j.key("obstacle_surfaces").beginObject().key("samples").value(static_cast<std::int64_t>(r.surfaceSamples));
     j.key("max_normal_flow").value(r.normalFlowMax).endObject();
     j.key("tolerances").beginObject().key("analytic_divergence").value(r.tolerances.analyticDivergence);
-    j.key("minimum_order").value(r.tolerances.minimumOrder).key("normal_flow").value(r.tolerances.normalFlow).endObject();
+    j.key("minimum_order")
+        .value(r.tolerances.minimumOrder)
+        .key("normal_flow")
+        .value(r.tolerances.normalFlow)
+        .endObject();
     j.key("passed").value(r.passed()).key("failures").beginArray();
     for (const std::string& f : r.failures) j.value(f);
     j.endArray().endObject();

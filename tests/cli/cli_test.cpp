@@ -36,10 +36,7 @@ std::string withoutUuid(std::string bytes)
     return bytes;
 }
 
-std::size_t lineCount(const std::string& s)
-{
-    return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n'));
-}
+std::size_t lineCount(const std::string& s) { return static_cast<std::size_t>(std::count(s.begin(), s.end(), '\n')); }
 
 class Cli : public ::testing::Test {
 protected:
@@ -98,14 +95,16 @@ TEST_F(Cli, MalformedTomlIsBadInputWithItsLine)
     expectBadInput(run("run typo.toml"), "typo.toml:2:1: scene.substep: unknown key (did you mean \"scene.substeps\"?)",
                    {"bad.toml", "typo.toml"});
     writeFile("negative.toml", "[[emitter]]\nrate = -10\n");
-    expectBadInput(run("run negative.toml"), "negative.toml:2:8: emitter[0].rate: expected a number in [0, 1e+08], got -10",
+    expectBadInput(run("run negative.toml"),
+                   "negative.toml:2:8: emitter[0].rate: expected a number in [0, 1e+08], got -10",
                    {"bad.toml", "typo.toml", "negative.toml"});
 }
 
 TEST_F(Cli, UnknownFlagIsBadUsage)
 {
     expectBadInput(run("run smoke --bogus 3"), "--bogus");
-    expectBadInput(run("frobnicate"), "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field;");
+    expectBadInput(run("frobnicate"),
+                   "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field;");
     expectBadInput(run(""), "a command is required");
 }
 
@@ -125,7 +124,8 @@ TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
     const Result r = run("run smoke --frames 2-4 --threads 2 --quiet");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "");
-    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/smoke.0002.vdb", "cache/smoke.0003.vdb", "cache/smoke.0004.vdb"}))
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/smoke.0002.vdb", "cache/smoke.0003.vdb",
+                                                   "cache/smoke.0004.vdb"}))
         << "frames 2-4 only, nothing else";
 
     const Result text = run("inspect cache/smoke.0004.vdb");
@@ -244,7 +244,8 @@ TEST_F(Cli, FieldWritesAVelGrid)
     ASSERT_EQ(info.exitCode, 0) << info.err;
     EXPECT_NE(info.out.find("grid \"vel\" (vec3s grid), voxel size 0.5 m"), std::string::npos) << info.out;
     expectBadInput(run("field smoke --frame 1 --out wind.txt"), "must end in .vdb", {"wind", "wind/smoke.0012.vdb"});
-    expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size -1"), "--voxel-size", {"wind", "wind/smoke.0012.vdb"});
+    expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size -1"), "--voxel-size",
+                   {"wind", "wind/smoke.0012.vdb"});
     expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size 0.001"), "512", {"wind", "wind/smoke.0012.vdb"});
 }
 

@@ -46,7 +46,8 @@ TEST(PresetTable, OutOfRangeAndWrongTypeAreLocated)
 {
     PresetDocument doc("rate = -5\nname = 3\noctaves = 40\n", "p.toml");
     const PresetTable t = doc.root();
-    EXPECT_EQ(errorOf([&] { t.number("rate", 1, Range::atLeast(0)); }), "p.toml:1:8: rate: expected a number >= 0, got -5");
+    EXPECT_EQ(errorOf([&] { t.number("rate", 1, Range::atLeast(0)); }),
+              "p.toml:1:8: rate: expected a number >= 0, got -5");
     EXPECT_EQ(errorOf([&] { t.string("name", ""); }), "p.toml:2:8: name: expected a string, got the integer 3");
     EXPECT_EQ(errorOf([&] { t.integer("octaves", 3, 1, 12); }),
               "p.toml:3:11: octaves: expected an integer in [1, 12], got 40");
@@ -56,7 +57,8 @@ TEST(PresetTable, NonFiniteNumbersAreRejected)
 {
     PresetDocument doc("a = nan\nb = inf\nc = [0, -inf, 1]\n", "p.toml");
     const PresetTable t = doc.root();
-    EXPECT_NE(errorOf([&] { t.number("a", 0, {}); }).find("p.toml:1:5: a: expected a finite number, got nan"), std::string::npos);
+    EXPECT_NE(errorOf([&] { t.number("a", 0, {}); }).find("p.toml:1:5: a: expected a finite number, got nan"),
+              std::string::npos);
     EXPECT_NE(errorOf([&] { t.number("b", 0, Range::atLeast(0)); }).find("got inf"), std::string::npos);
     EXPECT_NE(errorOf([&] { t.vec3("c", {}); }).find("element 1"), std::string::npos);
 }
@@ -64,7 +66,9 @@ TEST(PresetTable, NonFiniteNumbersAreRejected)
 TEST(PresetTable, ChoiceSuggestsTheNearest)
 {
     PresetDocument doc("integrator = \"rk22\"\n", "p.toml");
-    EXPECT_EQ(errorOf([&] { doc.root().choice("integrator", "rk2", {"euler", "rk2"}); }),
+    EXPECT_EQ(errorOf([&] {
+                  doc.root().choice("integrator", "rk2", {"euler", "rk2"});
+              }),
               "p.toml:1:14: integrator: expected one of \"euler\", \"rk2\", got \"rk22\" (did you mean \"rk2\"?)");
 }
 

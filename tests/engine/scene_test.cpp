@@ -80,7 +80,8 @@ TEST(Scene, UnknownPresetNameSuggestsTheNearest)
         loadScene("smok");
         FAIL();
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("unknown preset \"smok\" (did you mean \"smoke\"?)"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("unknown preset \"smok\" (did you mean \"smoke\"?)"), std::string::npos)
+            << e.what();
     }
     EXPECT_THROW(loadScene("/no/such/preset.toml"), InputError);
 }

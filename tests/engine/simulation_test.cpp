@@ -30,8 +30,8 @@ std::uint64_t hashParticles(const ParticleSet& p)
             h = mix64(h ^ bits);
         }
     };
-    mixIn(p.id), mixIn(p.px), mixIn(p.py), mixIn(p.pz), mixIn(p.vx), mixIn(p.vy), mixIn(p.vz), mixIn(p.age), mixIn(p.life),
-        mixIn(p.pscale);
+    mixIn(p.id), mixIn(p.px), mixIn(p.py), mixIn(p.pz), mixIn(p.vx), mixIn(p.vy), mixIn(p.vz), mixIn(p.age),
+        mixIn(p.life), mixIn(p.pscale);
     return h;
 }
 
@@ -48,7 +48,7 @@ TEST(Simulation, IdenticalParticlesWhateverTheThreadCount)
     const std::uint64_t one = runWithThreads(1, 30);
     for (int threads : {2, 7, 16}) {
         EXPECT_EQ(runWithThreads(threads, 30), one) << "threads=" << threads << " observed hash " << std::hex
-                                                     << runWithThreads(threads, 30) << " vs 1 thread " << one;
+                                                    << runWithThreads(threads, 30) << " vs 1 thread " << one;
     }
 }
 

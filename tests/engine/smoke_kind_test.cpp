@@ -15,7 +15,8 @@ struct Positions {
     explicit Positions(std::size_t n, std::uint64_t seed = 5) : x(n), y(n), z(n)
     {
         CounterRng rng(seed, 0, 0);
-        for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-3, 3)), y[i] = float(rng.uniform(-3, 3)), z[i] = float(rng.uniform(0, 3));
+        for (std::size_t i = 0; i < n; ++i)
+            x[i] = float(rng.uniform(-3, 3)), y[i] = float(rng.uniform(-3, 3)), z[i] = float(rng.uniform(0, 3));
     }
     Vec3Span<float> span() { return {x.data(), y.data(), z.data(), x.size()}; }
 };

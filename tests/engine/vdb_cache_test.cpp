@@ -3,11 +3,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointDataGrid.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <openvdb/openvdb.h>
-#include <openvdb/points/PointDataGrid.h>
 
 #include "core/errors.h"
 #include "engine/simulation.h"
@@ -55,15 +55,17 @@ std::map<std::int64_t, ReadPoint> readBack(const fs::path& path, double& voxelSi
     voxelSize = grid->voxelSize()[0];
     std::map<std::int64_t, ReadPoint> points;
     for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
-        openvdb::points::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v"));
+        openvdb::points::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")),
+            v(leaf->constAttributeArray("v"));
         openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
-        openvdb::points::AttributeHandle<float> age(leaf->constAttributeArray("age")), life(leaf->constAttributeArray("life")),
-            pscale(leaf->constAttributeArray("pscale"));
+        openvdb::points::AttributeHandle<float> age(leaf->constAttributeArray("age")),
+            life(leaf->constAttributeArray("life")), pscale(leaf->constAttributeArray("pscale"));
         for (auto index = leaf->beginIndexOn(); index; ++index) {
             const openvdb::Vec3d world = grid->transform().indexToWorld(index.getCoord().asVec3d() + P.get(*index));
             const bool inserted =
-                points.emplace(id.get(*index), ReadPoint{openvdb::Vec3f(world), v.get(*index), age.get(*index), life.get(*index),
-                                                         pscale.get(*index)})
+                points
+                    .emplace(id.get(*index), ReadPoint{openvdb::Vec3f(world), v.get(*index), age.get(*index),
+                                                       life.get(*index), pscale.get(*index)})
                     .second;
             EXPECT_TRUE(inserted) << "duplicate id " << id.get(*index);
         }

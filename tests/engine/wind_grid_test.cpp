@@ -63,7 +63,8 @@ TEST(WindGrid, SamplesTheWindAtVoxelCentres)
 {
     openvdb::initialize();
     const WindField wind({UniformFlow(UniformFlowDef{{1.0, -2.0, 0.5}})});
-    const fs::path path = fs::temp_directory_path() / ("windfx_wind_grid_uniform_" + std::to_string(::getpid()) + ".vdb");
+    const fs::path path =
+        fs::temp_directory_path() / ("windfx_wind_grid_uniform_" + std::to_string(::getpid()) + ".vdb");
     WindGridOptions o;
     o.min = {-1, -1, -1};
     o.max = {1, 1, 1};

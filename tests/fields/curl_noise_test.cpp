@@ -26,7 +26,8 @@ std::vector<Vec3d> randomPoints(int n, double extent)
 {
     CounterRng rng(2024, 0, 0);
     std::vector<Vec3d> points(n);
-    for (Vec3d& p : points) p = {rng.uniform(-extent, extent), rng.uniform(-extent, extent), rng.uniform(-extent, extent)};
+    for (Vec3d& p : points)
+        p = {rng.uniform(-extent, extent), rng.uniform(-extent, extent), rng.uniform(-extent, extent)};
     return points;
 }
 
@@ -54,8 +55,8 @@ TEST(CurlNoise, AnalyticDivergenceIsAtRoundingLevelInFloat)
     for (std::size_t i = 0; i < n; ++i) x[i] = float(points[i].x), y[i] = float(points[i].y), z[i] = float(points[i].z);
     float* jacobian[9];
     for (int e = 0; e < 9; ++e) jacobian[e] = j[e].data();
-    wind.sample<float>(0.7, Vec3Span<const float>{x.data(), y.data(), z.data(), n}, Vec3Span<float>{u.data(), v.data(), w.data(), n},
-                       jacobian);
+    wind.sample<float>(0.7, Vec3Span<const float>{x.data(), y.data(), z.data(), n},
+                       Vec3Span<float>{u.data(), v.data(), w.data(), n}, jacobian);
     for (std::size_t i = 0; i < n; ++i) {
         double trace = 0, norm2 = 0;
         for (int a = 0; a < 3; ++a) trace += j[4 * a][i];
@@ -73,8 +74,10 @@ TEST(CurlNoise, AnalyticJacobianMatchesCentralDifferences)
         for (int k = 0; k < 3; ++k) {
             Vec3d plus = x, minus = x;
             plus[k] += h, minus[k] -= h;
-            const Eigen::Vector3d column = (wind.sampleAt(plus, 0.3).velocity - wind.sampleAt(minus, 0.3).velocity) / (2 * h);
-            ASSERT_LT((column - s.jacobian.col(k)).norm(), 1e-6 * (1 + s.jacobian.norm())) << "at x=" << x << " column " << k;
+            const Eigen::Vector3d column =
+                (wind.sampleAt(plus, 0.3).velocity - wind.sampleAt(minus, 0.3).velocity) / (2 * h);
+            ASSERT_LT((column - s.jacobian.col(k)).norm(), 1e-6 * (1 + s.jacobian.norm()))
+                << "at x=" << x << " column " << k;
         }
     }
 }

@@ -26,13 +26,15 @@ TEST(GradientNoise, GradientAndHessianMatchCentralDifferences)
         const double p[3] = {rng.uniform(-20, 20), rng.uniform(-20, 20), rng.uniform(-20, 20)};
         const NoiseJet<double> n = gradientNoise(p[0], p[1], p[2], 7u);
         for (int a = 0; a < 3; ++a) {
-            const double dv = centralDifference([](const double* q) { return gradientNoise(q[0], q[1], q[2], 7u).value; }, p, a, h);
+            const double dv =
+                centralDifference([](const double* q) { return gradientNoise(q[0], q[1], q[2], 7u).value; }, p, a, h);
             ASSERT_NEAR(n.grad[a], dv, 1e-7) << "p=(" << p[0] << ", " << p[1] << ", " << p[2] << ") axis " << a;
             for (int b = 0; b < 3; ++b) {
                 const int s = a == b ? a : (a + b == 1 ? 3 : (a + b == 2 ? 4 : 5));
                 const double dg = centralDifference(
                     [b](const double* q) { return gradientNoise(q[0], q[1], q[2], 7u).grad[b]; }, p, a, h);
-                ASSERT_NEAR(n.hess[s], dg, 1e-6) << "p=(" << p[0] << ", " << p[1] << ", " << p[2] << ") d" << a << "d" << b;
+                ASSERT_NEAR(n.hess[s], dg, 1e-6)
+                    << "p=(" << p[0] << ", " << p[1] << ", " << p[2] << ") d" << a << "d" << b;
             }
         }
     }

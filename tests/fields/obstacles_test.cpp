@@ -25,8 +25,11 @@ std::vector<WindTerm> breezeAndNoise()
 ScalarJetBlock<double> distanceAt(const Obstacle& o, const Vec3d& x)
 {
     ScalarJetBlock<double> d;
-    std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::Second, d); },
-               o.shape);
+    std::visit(
+        [&](const auto& s) {
+            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::Second, d);
+        },
+        o.shape);
     return d;
 }
 

@@ -31,7 +31,8 @@ WindField turbulentBreeze(std::vector<Obstacle> obstacles = {})
 
 TEST(Verification, ADivergenceFreeWindWithObstaclesPasses)
 {
-    const WindField wind = turbulentBreeze({Obstacle{SphereObstacle{{0, 0, 1}, 0.8}, 0.6}, Obstacle{GroundObstacle{-0.5}, 0.5}});
+    const WindField wind =
+        turbulentBreeze({Obstacle{SphereObstacle{{0, 0, 1}, 0.8}, 0.6}, Obstacle{GroundObstacle{-0.5}, 0.5}});
     const VerifyReport r = verifyWind(wind, box());
     EXPECT_TRUE(r.passed()) << (r.failures.empty() ? "" : r.failures[0]);
     EXPECT_LT(r.analyticMax, 1e-12);
@@ -86,6 +87,17 @@ TEST(Verification, WindThroughAnObstacleFails)
         verifyWind([&](const Vec3d& x) { return free.sampleAt(x, 0.5); }, sphere, box(), free.smallestFeature());
     EXPECT_FALSE(r.passed());
     EXPECT_GT(r.normalFlowMax, 0.1);
+}
+
+TEST(Verification, ChecksALevelSetSurface)
+{
+    const auto file = test::writeSphereLevelSet("windfx_verify_sphere", 1.0, {0.0, 0.0, 1.0}, 0.05);
+    const WindField wind = turbulentBreeze({Obstacle{LevelSetObstacle(file.string(), "", 0.6), 0.6}});
+    const VerifyReport r = verifyWind(wind, box());
+    EXPECT_TRUE(r.passed()) << (r.failures.empty() ? "" : r.failures[0]);
+    EXPECT_GT(r.surfaceSamples, 100);
+    EXPECT_LT(r.normalFlowMax, 1e-9);
+    std::filesystem::remove(file);
 }
 
 TEST(Verification, AUniformWindIsExact)

@@ -21,7 +21,8 @@ TEST(LineVortex, SwirlsRightHandedAtItsSpeedWithNoAxialOrRadialFlow)
             const Vec3d x{1.0 + rho * radial.x(), 2.0 + rho * radial.y(), 3.7};
             const Eigen::Vector3d u = wind.sampleAt(x, 0.0).velocity;
             const Eigen::Vector3d tangent = Eigen::Vector3d::UnitZ().cross(radial);
-            const double expected = 2 * def.speed * def.coreRadius * rho / (def.coreRadius * def.coreRadius + rho * rho);
+            const double expected =
+                2 * def.speed * def.coreRadius * rho / (def.coreRadius * def.coreRadius + rho * rho);
             EXPECT_NEAR(u.dot(tangent), expected, 1e-12) << "rho=" << rho;
             EXPECT_NEAR(u.dot(radial), 0.0, 1e-12);
             EXPECT_NEAR(u.z(), 0.0, 1e-12);

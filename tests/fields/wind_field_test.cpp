@@ -38,8 +38,10 @@ TEST(WindField, BatchFloatPathAgreesWithDoublePerPointPath)
     const std::size_t n = 3 * kJetBlock + 17;
     CounterRng rng(1, 2, 3);
     std::vector<float> x(n), y(n), z(n), u(n), v(n), w(n);
-    for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
-    wind.sample<float>(0.5, Vec3Span<const float>{x.data(), y.data(), z.data(), n}, Vec3Span<float>{u.data(), v.data(), w.data(), n});
+    for (std::size_t i = 0; i < n; ++i)
+        x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
+    wind.sample<float>(0.5, Vec3Span<const float>{x.data(), y.data(), z.data(), n},
+                       Vec3Span<float>{u.data(), v.data(), w.data(), n});
     for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d exact = wind.sampleAt({x[i], y[i], z[i]}, 0.5).velocity;
         ASSERT_NEAR(u[i], exact.x(), 1e-5 * (1 + exact.norm())) << "point " << i;
@@ -58,7 +60,8 @@ TEST(WindField, VelocityIsTheSameWithAndWithoutTheJacobian)
     std::vector<std::vector<float>> j(9, std::vector<float>(n));
     float* jacobian[9];
     for (int e = 0; e < 9; ++e) jacobian[e] = j[e].data();
-    for (std::size_t i = 0; i < n; ++i) x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
+    for (std::size_t i = 0; i < n; ++i)
+        x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
     const Vec3Span<const float> points{x.data(), y.data(), z.data(), n};
     wind.sample<float>(0.25, points, Vec3Span<float>{u1.data(), v1.data(), w1.data(), n});
     wind.sample<float>(0.25, points, Vec3Span<float>{u2.data(), v2.data(), w2.data(), n}, jacobian);

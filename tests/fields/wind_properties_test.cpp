@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 
@@ -43,12 +44,14 @@ std::vector<Case> cases()
                      return WindField({UniformFlow(d)});
                  }});
     c.push_back({"CurlNoise", [] { return WindField({CurlNoise(noise())}); }});
-    c.push_back({"AnisotropicEvolvingNoise", [] {
+    c.push_back({"AnisotropicEvolvingNoise",
+                 [] {
                      CurlNoiseDef d = noise(5);
                      d.scale = {1.0, 2.0, 0.5};
                      d.evolution = 0.5;
                      return WindField({CurlNoise(d)});
-                 }, 0.93});
+                 },
+                 0.93});
     c.push_back({"LineVortex", [] {
                      LineVortexDef d;
                      d.axis = {{0.5, -0.3, 0.0}, {0.0, 0.6, 0.8}};
@@ -86,11 +89,15 @@ std::vector<Case> cases()
                      m.shape = RegionMaskDef::Shape::Box;
                      m.halfSize = {1.0, 0.5, 0.8};
                      m.falloff = 0.7;
-                     return WindField({WindTerm{UniformFlow(UniformFlowDef{{1.0, 1.0, 0.0}}), TimeWindow{}, RegionMask(m)}}, {});
+                     return WindField(
+                         {WindTerm{UniformFlow(UniformFlowDef{{1.0, 1.0, 0.0}}), TimeWindow{}, RegionMask(m)}}, {});
                  }});
-    c.push_back({"FadingVortex", [] {
-                     return WindField({WindTerm{LineVortex(LineVortexDef{}), TimeWindow{0.2, 2.0, 1.0}, std::nullopt}}, {});
-                 }, 0.63});
+    c.push_back(
+        {"FadingVortex",
+         [] {
+             return WindField({WindTerm{LineVortex(LineVortexDef{}), TimeWindow{0.2, 2.0, 1.0}, std::nullopt}}, {});
+         },
+         0.63});
     c.push_back({"SphereObstacle", [] {
                      return WindField({always(UniformFlow(UniformFlowDef{{2, 0, 0}})), always(CurlNoise(noise()))},
                                       {Obstacle{SphereObstacle{{0.3, 0.0, 0.2}, 1.0}, 0.8}});
@@ -103,11 +110,17 @@ std::vector<Case> cases()
                      return WindField({always(UniformFlow(UniformFlowDef{{2, 0, 0}})), always(CurlNoise(noise()))},
                                       {Obstacle{GroundObstacle{-1.0}, 1.0}});
                  }});
-    c.push_back({"LevelSetObstacle", [] {
-                     static const auto file = test::writeSphereLevelSet("windfx_props_sphere", 1.0, {0, 0, 0}, 0.05);
-                     return WindField({always(UniformFlow(UniformFlowDef{{2, 0, 0}})), always(CurlNoise(noise()))},
-                                      {Obstacle{LevelSetObstacle(file.string(), "", 0.6), 0.6}});
-                 }});
+    c.push_back(
+        {"LevelSetObstacle", [] {
+             // Written once per process and removed when it exits.
+             static const auto file = [] {
+                 static const auto path = test::writeSphereLevelSet("windfx_props_sphere", 1.0, {0, 0, 0}, 0.05);
+                 std::atexit([] { std::filesystem::remove(path); });
+                 return path;
+             }();
+             return WindField({always(UniformFlow(UniformFlowDef{{2, 0, 0}})), always(CurlNoise(noise()))},
+                              {Obstacle{LevelSetObstacle(file.string(), "", 0.6), 0.6}});
+         }});
     c.push_back({"Everything", [] {
                      RegionMaskDef m;
                      m.radius = 2.0;
@@ -115,8 +128,9 @@ std::vector<Case> cases()
                      devil.axis.center = {1.5, 1.5, -1.0};
                      return WindField(
                          {always(UniformFlow(UniformFlowDef{{1.5, 0.2, 0}, 0.3, 20, 2, 1})),
-                          WindTerm{CurlNoise(noise(8)), TimeWindow{}, RegionMask(m)}, always(LineVortex(LineVortexDef{})),
-                          always(VortexRing(VortexRingDef{})), always(DustDevil(devil))},
+                          WindTerm{CurlNoise(noise(8)), TimeWindow{}, RegionMask(m)},
+                          always(LineVortex(LineVortexDef{})), always(VortexRing(VortexRingDef{})),
+                          always(DustDevil(devil))},
                          {Obstacle{SphereObstacle{{1.0, -1.0, 0.5}, 0.6}, 0.5}, Obstacle{GroundObstacle{-1.5}, 0.8}});
                  }});
     return c;
@@ -132,8 +146,11 @@ std::vector<Vec3d> airPoints(const WindField& wind, int n)
         bool inside = false;
         for (const Obstacle& o : wind.obstacles()) {
             ScalarJetBlock<double> d;
-            std::visit([&](const auto& s) { s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d); },
-                       o.shape);
+            std::visit(
+                [&](const auto& s) {
+                    s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
+                },
+                o.shape);
             inside |= d.value[0] < 0.02;
         }
         if (!inside) points.push_back(x);
@@ -150,7 +167,8 @@ TEST_P(WindProperties, AnalyticJacobianMatchesCentralDifferences)
         const WindSample s = wind.sampleAt(x, t);
         const Eigen::Matrix3d fd = test::finiteDifferenceJacobian(wind, x, t, 1e-5);
         ASSERT_LT((fd - s.jacobian).norm(), 2e-6 * (1 + s.jacobian.norm())) << "at x=" << x << "\nanalytic\n"
-                                                                           << s.jacobian << "\nfd\n" << fd;
+                                                                            << s.jacobian << "\nfd\n"
+                                                                            << fd;
     }
 }
 
@@ -182,7 +200,8 @@ TEST_P(WindProperties, FloatBatchAgreesWithDouble)
     const std::size_t n = points.size();
     std::vector<float> x(n), y(n), z(n), u(n), v(n), w(n);
     for (std::size_t i = 0; i < n; ++i) x[i] = float(points[i].x), y[i] = float(points[i].y), z[i] = float(points[i].z);
-    wind.sample<float>(t, Vec3Span<const float>{x.data(), y.data(), z.data(), n}, Vec3Span<float>{u.data(), v.data(), w.data(), n});
+    wind.sample<float>(t, Vec3Span<const float>{x.data(), y.data(), z.data(), n},
+                       Vec3Span<float>{u.data(), v.data(), w.data(), n});
     for (std::size_t i = 0; i < n; ++i) {
         const Eigen::Vector3d exact = wind.sampleAt({x[i], y[i], z[i]}, t).velocity;
         const Eigen::Vector3d got(u[i], v[i], w[i]);
