@@ -9,7 +9,7 @@
 // | frames     | [int,int]| —    | [1, 48]  | 1 ≤ a ≤ b    | first and last frame written             |
 // | substeps   | integer  | —    | 4        | [1, 1000]    | integration steps per frame              |
 // | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
-// | integrator | string   | —    | "rk2"    | euler, rk2   | scheme for smoke                         |
+// | integrator | string   | —    | "rk2"    | euler, rk2, rk3, rk4 | scheme for smoke                 |
 //
 // Preset table [domain]: the region the effect lives in (verification and wind grids sample it)
 // | key | type | unit | default       | meaning          |

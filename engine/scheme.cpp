@@ -3,7 +3,8 @@
 namespace windfx {
 
 namespace {
-constexpr std::pair<Scheme, std::string_view> kSchemes[] = {{Scheme::Euler, "euler"}, {Scheme::RK2, "rk2"}};
+constexpr std::pair<Scheme, std::string_view> kSchemes[] = {
+    {Scheme::Euler, "euler"}, {Scheme::RK2, "rk2"}, {Scheme::RK3, "rk3"}, {Scheme::RK4, "rk4"}};
 }
 
 std::string_view schemeName(Scheme scheme)

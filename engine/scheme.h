@@ -11,6 +11,8 @@ namespace windfx {
 enum class Scheme {
     Euler,  // forward Euler: x += Δt f(x, t). First order.
     RK2,    // explicit midpoint: x += Δt f(x + ½Δt f(x,t), t + ½Δt). Second order.
+    RK3,    // Kutta's third-order method.
+    RK4,    // the classical fourth-order Runge–Kutta method.
 };
 
 std::string_view schemeName(Scheme scheme);

@@ -50,19 +50,18 @@ double rmsDifference(const Positions& a, const Positions& b)
     return std::sqrt(sum / a.x.size());
 }
 
-// Observed order from three step sizes: e(h) = |x_h − x_{h/2}| ∝ h^p.
-double observedOrder(Scheme scheme)
+// Observed order from three step counts n, 2n, 4n: e(h) = |x_h − x_{h/2}| ∝ h^p.
+double observedOrder(Scheme scheme, const WindField& wind, int n = 8)
 {
-    const WindField wind = turbulence({0.3, 0.0, 0.1});
-    const Positions p8 = integrate(scheme, wind, 8, 1.0), p16 = integrate(scheme, wind, 16, 1.0),
-                    p32 = integrate(scheme, wind, 32, 1.0);
-    return std::log2(rmsDifference(p8, p16) / rmsDifference(p16, p32));
+    const Positions a = integrate(scheme, wind, n, 1.0), b = integrate(scheme, wind, 2 * n, 1.0),
+                    c = integrate(scheme, wind, 4 * n, 1.0);
+    return std::log2(rmsDifference(a, b) / rmsDifference(b, c));
 }
 
 TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
 {
     const WindField wind({UniformFlow(UniformFlowDef{{2.0, -1.0, 0.5}})});
-    for (Scheme scheme : {Scheme::Euler, Scheme::RK2}) {
+    for (Scheme scheme : {Scheme::Euler, Scheme::RK2, Scheme::RK3, Scheme::RK4}) {
         Positions p(1000), start(1000);
         for (int s = 0; s < 10; ++s) advanceSmoke(scheme, wind, p.span(), s * 0.1, 0.1);
         for (std::size_t i = 0; i < p.x.size(); ++i) {
@@ -73,18 +72,50 @@ TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
     }
 }
 
+// Drifting curl noise exercises the time dependence. Its velocity is only C¹ (the noise's
+// quintic fade makes ψ C²), enough for second order, not for third or fourth.
+WindField drifting() { return turbulence({0.3, 0.0, 0.1}); }
+
+// A breeze and two vortices: C∞, for the higher orders.
+WindField smoothSwirl()
+{
+    LineVortexDef a;
+    a.axis.center = {0.5, -0.5, 0.0};
+    a.coreRadius = 1.0;
+    VortexRingDef b;
+    b.axis.center = {0.0, 0.5, 1.5};
+    b.radius = 1.5;
+    b.coreRadius = 0.6;
+    return WindField({UniformFlow(UniformFlowDef{{0.5, 0.0, 0.2}}), LineVortex(a), VortexRing(b)});
+}
+
 TEST(SmokeKind, Rk2IsSecondOrderInTime)
 {
-    const double order = observedOrder(Scheme::RK2);
+    const double order = observedOrder(Scheme::RK2, drifting());
     EXPECT_GT(order, 1.8);
     EXPECT_LT(order, 2.3);
 }
 
 TEST(SmokeKind, EulerIsFirstOrderInTime)
 {
-    const double order = observedOrder(Scheme::Euler);
+    const double order = observedOrder(Scheme::Euler, drifting());
     EXPECT_GT(order, 0.85);
     EXPECT_LT(order, 1.2);
+}
+
+TEST(SmokeKind, Rk3IsThirdOrderInTime)
+{
+    const double order = observedOrder(Scheme::RK3, smoothSwirl(), 16);
+    EXPECT_GT(order, 2.7);
+    EXPECT_LT(order, 3.4);
+}
+
+// Fewer, larger steps: with many small ones float rounding would hide the error.
+TEST(SmokeKind, Rk4IsFourthOrderInTime)
+{
+    const double order = observedOrder(Scheme::RK4, smoothSwirl(), 4);
+    EXPECT_GT(order, 3.6);
+    EXPECT_LT(order, 4.5);
 }
 
 TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
