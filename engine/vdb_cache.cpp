@@ -131,6 +131,12 @@ void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::Gr
                             const openvdb::MetaMap& metadata)
 {
     initializeOpenVdb();
+    // A pattern may put the frame number in a folder name (shot/####/smoke.vdb): make the folder.
+    if (!path.parent_path().empty()) {
+        std::error_code ec;
+        std::filesystem::create_directories(path.parent_path(), ec);
+        if (ec) throw RuntimeError(path.parent_path().string() + ": cannot create the folder: " + ec.message());
+    }
     const std::filesystem::path temporary = temporaryFramePath(path);
     try {
         openvdb::io::File file(temporary.string());

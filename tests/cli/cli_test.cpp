@@ -141,6 +141,14 @@ TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
     EXPECT_NE(json.out.find("\"frame\":{\"type\":\"int64\",\"value\":\"4\"}"), std::string::npos) << json.out;
 }
 
+TEST_F(Cli, TheFrameNumberCanNameAFolder)
+{
+    const Result r = run("run smoke --frames 1-2 --quiet --out shot/####/smoke.vdb");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"shot", "shot/0001", "shot/0001/smoke.vdb", "shot/0002",
+                                                   "shot/0002/smoke.vdb"}));
+}
+
 TEST_F(Cli, RunReportsProgressAndASummaryUnlessQuiet)
 {
     const Result r = run("run smoke --frames 1-2 --out out/s.####.vdb");
