@@ -24,13 +24,7 @@ void speedColour(double t, std::uint8_t rgb[3])
 bool insideObstacle(const WindField& wind, const Vec3d& x)
 {
     for (const Obstacle& o : wind.obstacles()) {
-        ScalarJetBlock<double> d;
-        std::visit(
-            [&](const auto& s) {
-                s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
-            },
-            o.shape);
-        if (d.value[0] < 0.0) return true;
+        if (o.distanceAt(x).distance < 0.0) return true;
     }
     return false;
 }

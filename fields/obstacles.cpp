@@ -39,6 +39,17 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
     return obstacle;
 }
 
+DistanceSample Obstacle::distanceAt(const Vec3d& x) const
+{
+    ScalarJetBlock<double> d;
+    std::visit(
+        [&](const auto& s) {
+            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
+        },
+        shape);
+    return {d.value[0], {d.grad[0][0], d.grad[1][0], d.grad[2][0]}};
+}
+
 std::string Obstacle::describe() const
 {
     std::ostringstream os;

@@ -95,9 +95,18 @@ private:
 
 using ObstacleShape = std::variant<SphereObstacle, BoxObstacle, GroundObstacle, LevelSetObstacle>;
 
+/// A signed distance and its gradient at one point.
+struct DistanceSample {
+    double distance;  // m, negative inside
+    Vec3d gradient;
+};
+
 struct Obstacle {
     ObstacleShape shape;
     double influence = 1.0;  // m, the ramp distance d0
+
+    /// d and ∇d at one point, in double: for verification, pictures and tests, not hot loops.
+    DistanceSample distanceAt(const Vec3d& x) const;
 
     /// A = ramp(d/d0) and its derivatives at the block's points.
     template <class T>

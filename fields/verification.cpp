@@ -12,21 +12,10 @@ namespace windfx {
 
 namespace {
 
-ScalarJetBlock<double> distanceJet(const Obstacle& o, const Vec3d& x)
-{
-    ScalarJetBlock<double> d;
-    std::visit(
-        [&](const auto& s) {
-            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
-        },
-        o.shape);
-    return d;
-}
-
 double minimumDistance(const std::vector<Obstacle>& obstacles, const Vec3d& x)
 {
     double d = std::numeric_limits<double>::infinity();
-    for (const Obstacle& o : obstacles) d = std::min(d, distanceJet(o, x).value[0]);
+    for (const Obstacle& o : obstacles) d = std::min(d, o.distanceAt(x).distance);
     return d;
 }
 
@@ -92,15 +81,14 @@ std::vector<Vec3d> surfacePoints(const Obstacle& o, const VerifyOptions& options
                             Vec3d p{lo.x + (hi.x - lo.x) * (i + 0.5) / n, lo.y + (hi.y - lo.y) * (j + 0.5) / n,
                                     lo.z + (hi.z - lo.z) * (k + 0.5) / n};
                             const double reach = 2.0 * length(hi - lo) / n;
-                            if (std::abs(distanceJet(o, p).value[0]) > reach) continue;
+                            if (std::abs(o.distanceAt(p).distance) > reach) continue;
                             for (int step = 0; step < 30; ++step) {
-                                const ScalarJetBlock<double> d = distanceJet(o, p);
-                                const Vec3d g{d.grad[0][0], d.grad[1][0], d.grad[2][0]};
-                                const double g2 = dot(g, g);
+                                const DistanceSample d = o.distanceAt(p);
+                                const double g2 = dot(d.gradient, d.gradient);
                                 if (!(g2 > 1e-12)) break;
-                                p = p - (d.value[0] / g2) * g;
+                                p = p - (d.distance / g2) * d.gradient;
                             }
-                            if (std::abs(distanceJet(o, p).value[0]) < 1e-9) points.push_back(p);
+                            if (std::abs(o.distanceAt(p).distance) < 1e-9) points.push_back(p);
                         }
                     }
                 }
@@ -181,15 +169,10 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
             if (!inside(x, options)) continue;
             // A surface point inside another obstacle is not a surface of the air.
             bool covered = false;
-            for (const Obstacle& other : obstacles) covered |= &other != &o && distanceJet(other, x).value[0] < 0.0;
+            for (const Obstacle& other : obstacles) covered |= &other != &o && other.distanceAt(x).distance < 0.0;
             if (covered) continue;
-            ScalarJetBlock<double> d;
-            std::visit(
-                [&](const auto& s) {
-                    s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
-                },
-                o.shape);
-            Eigen::Vector3d normal(d.grad[0][0], d.grad[1][0], d.grad[2][0]);
+            const Vec3d g = o.distanceAt(x).gradient;
+            Eigen::Vector3d normal(g.x, g.y, g.z);
             if (normal.norm() == 0) continue;
             normal.normalize();
             const double flow = std::abs(sampler(x).velocity.dot(normal)) / std::max(report.meanSpeed, 1e-300);

@@ -22,24 +22,12 @@ std::vector<WindTerm> breezeAndNoise()
     return {always(UniformFlow(UniformFlowDef{{2.0, 0.7, 0.3}})), always(CurlNoise(noise))};
 }
 
-ScalarJetBlock<double> distanceAt(const Obstacle& o, const Vec3d& x)
-{
-    ScalarJetBlock<double> d;
-    std::visit(
-        [&](const auto& s) {
-            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::Second, d);
-        },
-        o.shape);
-    return d;
-}
-
 // Newton steps onto the zero set of the obstacle's own distance function.
 Vec3d projectToSurface(const Obstacle& o, Vec3d x)
 {
     for (int i = 0; i < 30; ++i) {
-        const ScalarJetBlock<double> d = distanceAt(o, x);
-        const Vec3d g{d.grad[0][0], d.grad[1][0], d.grad[2][0]};
-        x = x - (d.value[0] / dot(g, g)) * g;
+        const DistanceSample d = o.distanceAt(x);
+        x = x - (d.distance / dot(d.gradient, d.gradient)) * d.gradient;
     }
     return x;
 }
@@ -50,9 +38,9 @@ double worstNormalFlow(const WindField& wind, const Obstacle& o, const std::vect
     double worst = 0;
     for (const Vec3d& start : near) {
         const Vec3d x = projectToSurface(o, start);
-        const ScalarJetBlock<double> d = distanceAt(o, x);
-        EXPECT_LT(std::abs(d.value[0]), 1e-9) << "projection failed from " << start;
-        Eigen::Vector3d n(d.grad[0][0], d.grad[1][0], d.grad[2][0]);
+        const DistanceSample d = o.distanceAt(x);
+        EXPECT_LT(std::abs(d.distance), 1e-9) << "projection failed from " << start;
+        Eigen::Vector3d n(d.gradient.x, d.gradient.y, d.gradient.z);
         n.normalize();
         worst = std::max(worst, std::abs(wind.sampleAt(x, 0.4).velocity.dot(n)));
     }

@@ -144,15 +144,7 @@ std::vector<Vec3d> airPoints(const WindField& wind, int n)
     std::vector<Vec3d> points;
     for (const Vec3d& x : randomPoints(4 * n, {-3, -3, -2}, {3, 3, 3})) {
         bool inside = false;
-        for (const Obstacle& o : wind.obstacles()) {
-            ScalarJetBlock<double> d;
-            std::visit(
-                [&](const auto& s) {
-                    s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
-                },
-                o.shape);
-            inside |= d.value[0] < 0.02;
-        }
+        for (const Obstacle& o : wind.obstacles()) inside |= o.distanceAt(x).distance < 0.02;
         if (!inside) points.push_back(x);
         if (static_cast<int>(points.size()) == n) break;
     }
