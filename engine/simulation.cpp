@@ -60,7 +60,8 @@ void Simulation::emit(double t0, double t1)
 
     const std::size_t first = mParticles.size();
     mParticles.resize(first + n);
-    std::vector<float> duration(n);
+    std::vector<float>& duration = mBirthDurations;
+    duration.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
         mParticles.px[p] = mBirths.px[i], mParticles.py[p] = mBirths.py[i], mParticles.pz[p] = mBirths.pz[i];

@@ -43,8 +43,9 @@ private:
     FrameClock mClock;
     std::vector<SphereEmitter> mEmitters;
     ParticleSet mParticles;
-    Births mBirths;                   // scratch, reused every step
-    std::vector<std::uint8_t> mDead;  // scratch
+    Births mBirths;                      // scratch, reused every step
+    std::vector<float> mBirthDurations;  // scratch: each newborn's part of the step, s
+    std::vector<std::uint8_t> mDead;     // scratch
     std::int64_t mFrame = 0;
     std::uint64_t mDied = 0;
 };

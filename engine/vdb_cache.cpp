@@ -77,14 +77,23 @@ void syncPath(const std::filesystem::path& path, bool directory)
 
 }  // namespace
 
+namespace {
+
+double voxelSizeFor(const vdbp::PointAttributeVector<openvdb::Vec3f>& positions, const CacheOptions& options)
+{
+    if (options.voxelSize > 0.0) return options.voxelSize;
+    if (positions.size() < 2) return 1.0;
+    const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
+    return static_cast<double>(vdbp::computeVoxelSize(positions, perVoxel));
+}
+
+}  // namespace
+
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
-    if (particles.size() < 2) return 1.0;
     const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
-    const vdbp::PointAttributeVector<openvdb::Vec3f> wrapper(positions);
-    const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
-    return static_cast<double>(vdbp::computeVoxelSize(wrapper, perVoxel));
+    return voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
 }
 
 std::filesystem::path temporaryFramePath(const std::filesystem::path& path)
@@ -96,11 +105,10 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
                 const CacheOptions& options)
 {
     initializeOpenVdb();
-    const double voxelSize = chooseVoxelSize(particles, options);
-    const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
-
     const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
     const vdbp::PointAttributeVector<openvdb::Vec3f> positionWrapper(positions);
+    const double voxelSize = voxelSizeFor(positionWrapper, options);
+    const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     const auto index =
         openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positionWrapper, *transform);
     // 16-bit fixed point positions relative to the voxel centre: error ≤ voxel size / 2¹⁶.
