@@ -92,7 +92,7 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
         std::copy(z.begin(), z.end(), positions.begin() + 2 * tracers);
         track.push_back(std::move(positions));
         if (s < steps) {
-            advanceSmoke(Scheme::RK2, scene.wind, Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
+            advanceSmoke(FirstOrderScheme::RK2, scene.wind, Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
                          static_cast<double>(s) * dt, dt);
         }
     }

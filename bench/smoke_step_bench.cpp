@@ -24,7 +24,7 @@ namespace {
 constexpr std::size_t kParticles = 1'000'000;
 constexpr double kStartTime = 1.0;  // s
 
-void BM_AdvanceSmoke(benchmark::State& state, Scheme scheme)
+void BM_AdvanceSmoke(benchmark::State& state, FirstOrderScheme scheme)
 {
     const auto threads = static_cast<std::size_t>(state.range(0));
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
@@ -49,8 +49,8 @@ void threadCounts(benchmark::internal::Benchmark* b)
     b->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->MeasureProcessCPUTime()->Unit(benchmark::kMillisecond);
 }
 
-BENCHMARK_CAPTURE(BM_AdvanceSmoke, euler, Scheme::Euler)->Apply(threadCounts);
-BENCHMARK_CAPTURE(BM_AdvanceSmoke, rk2, Scheme::RK2)->Apply(threadCounts);
+BENCHMARK_CAPTURE(BM_AdvanceSmoke, euler, FirstOrderScheme::Euler)->Apply(threadCounts);
+BENCHMARK_CAPTURE(BM_AdvanceSmoke, rk2, FirstOrderScheme::RK2)->Apply(threadCounts);
 
 }  // namespace
 }  // namespace windfx::bench

@@ -17,9 +17,12 @@ add_library(windfx_engine STATIC
   particle_set.cpp
   png_image.cpp
   scene.cpp
-  scheme.cpp
+  first_order_scheme.cpp
+  scheme_measurement.cpp
+  second_order_scheme.cpp
   simulation.cpp
   smoke_kind.cpp
+  time_stepper.cpp
   vdb_cache.cpp
   wind_grid.cpp
   wind_slice.cpp

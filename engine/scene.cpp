@@ -54,8 +54,9 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
         scene.seed = static_cast<std::uint64_t>(
             t->integer("seed", static_cast<std::int64_t>(scene.seed), 0, std::numeric_limits<std::int64_t>::max()));
-        const std::string integrator = t->choice("integrator", std::string(schemeName(scene.scheme)), schemeNames());
-        scene.scheme = *schemeFromName(integrator);
+        const std::string integrator =
+            t->choice("integrator", std::string(firstOrderSchemeName(scene.scheme)), firstOrderSchemeNames());
+        scene.scheme = *firstOrderSchemeFromName(integrator);
         t->finish();
     }
     if (!isValidName(scene.name)) {
@@ -118,7 +119,7 @@ std::string SceneDef::describe() const
 {
     std::ostringstream os;
     os << "scene \"" << name << "\" from " << source << ": fps=" << fps << " frames=" << firstFrame << "-" << lastFrame
-       << " substeps=" << substeps << " seed=" << seed << " integrator=" << schemeName(scheme) << "\n"
+       << " substeps=" << substeps << " seed=" << seed << " integrator=" << firstOrderSchemeName(scheme) << "\n"
        << wind.describe();
     for (const EmitterEntry& e : emitters) os << "\n  emitter \"" << e.sphere.name << "\" (sphere, smoke)";
     return os.str();

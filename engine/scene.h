@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "emitters/sphere_emitter.h"
-#include "engine/scheme.h"
+#include "engine/first_order_scheme.h"
 #include "fields/wind_field.h"
 
 namespace windfx {
@@ -59,7 +59,7 @@ struct SceneDef {
     std::int64_t lastFrame = 48;
     int substeps = 4;
     std::uint64_t seed = 1;
-    Scheme scheme = Scheme::RK2;
+    FirstOrderScheme scheme = FirstOrderScheme::RK2;
     WindField wind;
     std::vector<EmitterEntry> emitters;
     CacheOptions cache;

@@ -34,6 +34,7 @@ windfx_test(engine_tests
   engine/frame_path_test.cpp
   engine/particle_set_test.cpp
   engine/scene_test.cpp
+  engine/scheme_measurement_test.cpp
   engine/smoke_kind_test.cpp
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp

@@ -26,7 +26,7 @@ TEST(Scene, BuiltinSmokeParsesWithItsWindAndEmitter)
     const SceneDef scene = loadScene("smoke");
     EXPECT_EQ(scene.name, "smoke");
     EXPECT_EQ(scene.source, "builtin:smoke");
-    EXPECT_EQ(scene.scheme, Scheme::RK2);
+    EXPECT_EQ(scene.scheme, FirstOrderScheme::RK2);
     EXPECT_EQ(scene.wind.terms().size(), 4u);  // a breeze, two vortices, curl noise
     ASSERT_EQ(scene.emitters.size(), 1u);
     EXPECT_GT(scene.emitters[0].sphere.rate, 0.0);

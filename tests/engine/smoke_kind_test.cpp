@@ -32,7 +32,7 @@ WindField turbulence(Vec3d drift = {0, 0, 0})
     return WindField({UniformFlow(UniformFlowDef{{0.5, 0.0, 0.2}}), CurlNoise(noise)});
 }
 
-Positions integrate(Scheme scheme, const WindField& wind, int steps, double duration)
+Positions integrate(FirstOrderScheme scheme, const WindField& wind, int steps, double duration)
 {
     Positions p(256);
     const double dt = duration / steps;
@@ -51,7 +51,7 @@ double rmsDifference(const Positions& a, const Positions& b)
 }
 
 // Observed order from three step counts n, 2n, 4n: e(h) = |x_h − x_{h/2}| ∝ h^p.
-double observedOrder(Scheme scheme, const WindField& wind, int n = 8)
+double observedOrder(FirstOrderScheme scheme, const WindField& wind, int n = 8)
 {
     const Positions a = integrate(scheme, wind, n, 1.0), b = integrate(scheme, wind, 2 * n, 1.0),
                     c = integrate(scheme, wind, 4 * n, 1.0);
@@ -61,13 +61,13 @@ double observedOrder(Scheme scheme, const WindField& wind, int n = 8)
 TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
 {
     const WindField wind({UniformFlow(UniformFlowDef{{2.0, -1.0, 0.5}})});
-    for (Scheme scheme : {Scheme::Euler, Scheme::RK2, Scheme::RK3, Scheme::RK4}) {
+    for (FirstOrderScheme scheme : {FirstOrderScheme::Euler, FirstOrderScheme::RK2, FirstOrderScheme::RK3, FirstOrderScheme::RK4}) {
         Positions p(1000), start(1000);
         for (int s = 0; s < 10; ++s) advanceSmoke(scheme, wind, p.span(), s * 0.1, 0.1);
         for (std::size_t i = 0; i < p.x.size(); ++i) {
-            ASSERT_NEAR(p.x[i], start.x[i] + 2.0, 1e-5) << schemeName(scheme) << " particle " << i;
-            ASSERT_NEAR(p.y[i], start.y[i] - 1.0, 1e-5) << schemeName(scheme) << " particle " << i;
-            ASSERT_NEAR(p.z[i], start.z[i] + 0.5, 1e-5) << schemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.x[i], start.x[i] + 2.0, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.y[i], start.y[i] - 1.0, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.z[i], start.z[i] + 0.5, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
         }
     }
 }
@@ -91,21 +91,21 @@ WindField smoothSwirl()
 
 TEST(SmokeKind, Rk2IsSecondOrderInTime)
 {
-    const double order = observedOrder(Scheme::RK2, drifting());
+    const double order = observedOrder(FirstOrderScheme::RK2, drifting());
     EXPECT_GT(order, 1.8);
     EXPECT_LT(order, 2.3);
 }
 
 TEST(SmokeKind, EulerIsFirstOrderInTime)
 {
-    const double order = observedOrder(Scheme::Euler, drifting());
+    const double order = observedOrder(FirstOrderScheme::Euler, drifting());
     EXPECT_GT(order, 0.85);
     EXPECT_LT(order, 1.2);
 }
 
 TEST(SmokeKind, Rk3IsThirdOrderInTime)
 {
-    const double order = observedOrder(Scheme::RK3, smoothSwirl(), 16);
+    const double order = observedOrder(FirstOrderScheme::RK3, smoothSwirl(), 16);
     EXPECT_GT(order, 2.7);
     EXPECT_LT(order, 3.4);
 }
@@ -113,7 +113,7 @@ TEST(SmokeKind, Rk3IsThirdOrderInTime)
 // Fewer, larger steps: with many small ones float rounding would hide the error.
 TEST(SmokeKind, Rk4IsFourthOrderInTime)
 {
-    const double order = observedOrder(Scheme::RK4, smoothSwirl(), 4);
+    const double order = observedOrder(FirstOrderScheme::RK4, smoothSwirl(), 4);
     EXPECT_GT(order, 3.6);
     EXPECT_LT(order, 4.5);
 }
@@ -123,8 +123,8 @@ TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
     const WindField wind = turbulence();
     Positions full(700), partial(700);
     const std::vector<float> duration(700, 0.05f);
-    advanceSmoke(Scheme::RK2, wind, full.span(), 1.0, 0.05);
-    advanceSmokePartial(Scheme::RK2, wind, partial.span(), duration.data(), 1.025);
+    advanceSmoke(FirstOrderScheme::RK2, wind, full.span(), 1.0, 0.05);
+    advanceSmokePartial(FirstOrderScheme::RK2, wind, partial.span(), duration.data(), 1.025);
     for (std::size_t i = 0; i < 700; ++i) {
         ASSERT_EQ(full.x[i], partial.x[i]) << i;
         ASSERT_EQ(full.z[i], partial.z[i]) << i;
@@ -132,7 +132,7 @@ TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
     // A zero duration leaves a particle where it is.
     Positions still(10), start(10);
     const std::vector<float> zero(10, 0.0f);
-    advanceSmokePartial(Scheme::RK2, wind, still.span(), zero.data(), 0.0);
+    advanceSmokePartial(FirstOrderScheme::RK2, wind, still.span(), zero.data(), 0.0);
     EXPECT_EQ(still.x, start.x);
 }
 

@@ -8,15 +8,15 @@
 
 namespace windfx {
 
-enum class Scheme {
+enum class FirstOrderScheme {
     Euler,  // forward Euler: x += Δt f(x, t). First order.
     RK2,    // explicit midpoint: x += Δt f(x + ½Δt f(x,t), t + ½Δt). Second order.
     RK3,    // Kutta's third-order method.
     RK4,    // the classical fourth-order Runge–Kutta method.
 };
 
-std::string_view schemeName(Scheme scheme);
-std::optional<Scheme> schemeFromName(std::string_view name);
-std::vector<std::string> schemeNames();
+std::string_view firstOrderSchemeName(FirstOrderScheme scheme);
+std::optional<FirstOrderScheme> firstOrderSchemeFromName(std::string_view name);
+std::vector<std::string> firstOrderSchemeNames();
 
 }  // namespace windfx
