@@ -85,7 +85,7 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
     const ParticleSet particles = plumeParticles(scene, n);
-    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name};
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, ""};
     initializeOpenVdb();
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     CacheOptions options = scene.cache;

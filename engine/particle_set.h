@@ -15,14 +15,21 @@ class ParticleSet {
 public:
     // Hot: integrated state.
     std::vector<float> px, py, pz;  // m, position P
-    // Output velocity v (m/s): for smoke, the wind at P at the current time.
+    // Velocity v (m/s): for smoke the wind at P (sampled when needed, output at frame times);
+    // for second-order kinds integrated state, at half steps between frames when staggered.
     std::vector<float> vx, vy, vz;
+    // Staggered schemes only (see tracksDrift): each particle's last position step, s.
+    std::vector<float> drift;
     // Cold: read and written once per step or per frame.
     std::vector<float> age;        // s since birth
     std::vector<float> life;       // s, dies when age >= life
     std::vector<float> pscale;     // m
     std::vector<std::int64_t> id;  // unique, stable for a particle's life
     std::vector<std::uint16_t> emitter;
+
+    /// Keeps the `drift` column, which only staggered schemes need.
+    explicit ParticleSet(bool tracksDrift = false) : mTracksDrift(tracksDrift) {}
+    bool tracksDrift() const { return mTracksDrift; }
 
     std::size_t size() const { return id.size(); }
     bool empty() const { return id.empty(); }
@@ -32,6 +39,7 @@ public:
     Vec3Span<float> positions() { return {px.data(), py.data(), pz.data(), size()}; }
     Vec3Span<const float> positions() const { return {px.data(), py.data(), pz.data(), size()}; }
     Vec3Span<float> velocities() { return {vx.data(), vy.data(), vz.data(), size()}; }
+    Vec3Span<const float> velocities() const { return {vx.data(), vy.data(), vz.data(), size()}; }
 
     /// Removes every particle whose `dead` flag is set, keeping the others in order, so the
     /// layout after removal depends only on which particles died, never on the schedule.
@@ -46,7 +54,11 @@ public:
     void forEachColumn(F&& f)
     {
         f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(id), f(emitter);
+        if (mTracksDrift) f(drift);
     }
+
+private:
+    bool mTracksDrift = false;
 };
 
 }  // namespace windfx

@@ -28,13 +28,62 @@ EmitterEntry parseEmitter(const PresetTable& table)
 {
     EmitterEntry entry;
     table.choice("shape", "sphere", {"sphere"});
-    table.choice("kind", "smoke", {"smoke"});
-    entry.kind = ParticleKind::Smoke;
+    const std::string kind = table.choice("kind", "smoke", {"smoke", "dust"});
+    entry.kind = kind == "dust" ? ParticleKind::Dust : ParticleKind::Smoke;
     entry.sphere = parseSphereEmitterDef(table);
     return entry;
 }
 
+SmokeDef parseSmoke(const PresetTable& t)
+{
+    SmokeDef smoke;
+    const std::string integrator =
+        t.choice("integrator", std::string(firstOrderSchemeName(smoke.scheme)), firstOrderSchemeNames());
+    smoke.scheme = *firstOrderSchemeFromName(integrator);
+    t.finish();
+    return smoke;
+}
+
+DustDef parseDust(const PresetTable& t)
+{
+    DustDef dust;
+    const std::string integrator =
+        t.choice("integrator", std::string(secondOrderSchemeName(dust.method.scheme)), secondOrderSchemeNames());
+    dust.method.scheme = *secondOrderSchemeFromName(integrator);
+    dust.method.newmark.beta = t.number("newmark_beta", dust.method.newmark.beta, Range::between(0.0, 0.5));
+    dust.method.newmark.gamma = t.number("newmark_gamma", dust.method.newmark.gamma, Range::between(0.0, 1.0));
+    dust.allowUnstable = t.boolean("allow_unstable", dust.allowUnstable);
+    if (dust.method.scheme == SecondOrderScheme::CommonExplicit && !dust.allowUnstable) {
+        t.fail("integrator",
+               "\"common-explicit\" is unstable on springs for every time step (see `windfx schemes`); set "
+               "allow_unstable = true to use it anyway");
+    }
+    if ((t.has("newmark_beta") || t.has("newmark_gamma")) && dust.method.scheme != SecondOrderScheme::Newmark) {
+        t.fail(t.has("newmark_beta") ? "newmark_beta" : "newmark_gamma",
+               "only used with integrator = \"newmark\", got \"" + integrator + "\"");
+    }
+    dust.drag = t.number("drag", dust.drag, Range::between(0.0, 1e6));
+    dust.gravity = t.vec3("gravity", dust.gravity, Range::between(-1e4, 1e4));
+    dust.newton.tolerance = t.number("newton_tolerance", dust.newton.tolerance, Range::between(1e-12, 0.1));
+    dust.newton.maxIterations = static_cast<int>(t.integer("newton_iterations", dust.newton.maxIterations, 1, 100));
+    t.finish();
+    return dust;
+}
+
+TimeStepSettings parseTimeStep(const PresetTable& t)
+{
+    TimeStepSettings s;
+    s.safety = t.number("safety", s.safety, Range{0.0, 1.0, true});
+    s.cfl = t.number("cfl", s.cfl, Range{0.0, 100.0, true});
+    s.maxStepRatio = t.number("max_step_ratio", s.maxStepRatio, Range::between(1.0, 10.0));
+    s.maxStepsPerFrame = static_cast<int>(t.integer("max_steps_per_frame", s.maxStepsPerFrame, 1, 10000000));
+    t.finish();
+    return s;
+}
+
 }  // namespace
+
+std::string_view particleKindName(ParticleKind kind) { return kind == ParticleKind::Dust ? "dust" : "smoke"; }
 
 SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
                     const std::string& presetDirectory)
@@ -54,9 +103,10 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
         scene.seed = static_cast<std::uint64_t>(
             t->integer("seed", static_cast<std::int64_t>(scene.seed), 0, std::numeric_limits<std::int64_t>::max()));
-        const std::string integrator =
-            t->choice("integrator", std::string(firstOrderSchemeName(scene.scheme)), firstOrderSchemeNames());
-        scene.scheme = *firstOrderSchemeFromName(integrator);
+        if (t->has("integrator")) {
+            t->fail("integrator",
+                    "the integrator is chosen per particle kind: [smoke] integrator or [dust] integrator");
+        }
         t->finish();
     }
     if (!isValidName(scene.name)) {
@@ -76,6 +126,9 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         }
         t->finish();
     }
+    if (auto t = root.table("smoke")) scene.smoke = parseSmoke(*t);
+    if (auto t = root.table("dust")) scene.dust = parseDust(*t);
+    if (auto t = root.table("time_step")) scene.timeStep = parseTimeStep(*t);
     if (auto t = root.table("wind")) scene.wind = parseWindField(*t, presetDirectory);
     for (const PresetTable& t : root.tableArray("emitter")) scene.emitters.push_back(parseEmitter(t));
     if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
@@ -119,9 +172,11 @@ std::string SceneDef::describe() const
 {
     std::ostringstream os;
     os << "scene \"" << name << "\" from " << source << ": fps=" << fps << " frames=" << firstFrame << "-" << lastFrame
-       << " substeps=" << substeps << " seed=" << seed << " integrator=" << firstOrderSchemeName(scheme) << "\n"
+       << " substeps=" << substeps << " seed=" << seed << " smoke integrator=" << firstOrderSchemeName(smoke.scheme)
+       << " dust integrator=" << secondOrderSchemeName(dust.method.scheme) << "\n"
        << wind.describe();
-    for (const EmitterEntry& e : emitters) os << "\n  emitter \"" << e.sphere.name << "\" (sphere, smoke)";
+    for (const EmitterEntry& e : emitters)
+        os << "\n  emitter \"" << e.sphere.name << "\" (sphere, " << particleKindName(e.kind) << ")";
     return os.str();
 }
 

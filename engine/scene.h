@@ -9,7 +9,24 @@
 // | frames     | [int,int]| —    | [1, 48]  | 1 ≤ a ≤ b    | first and last frame written             |
 // | substeps   | integer  | —    | 4        | [1, 1000]    | integration steps per frame              |
 // | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
-// | integrator | string   | —    | "rk2"    | euler, rk2, rk3, rk4 | scheme for smoke                 |
+//
+// `substeps` is the user's cap on the step, Δt ≤ 1/(fps · substeps); each kind takes smaller
+// steps when its own limits need them (time_stepper.h), so a frame has at least `substeps`.
+//
+// Preset table [smoke]: the smoke kind (smoke_kind.h)
+// | key        | type   | default | range                | meaning                     |
+// |------------|--------|---------|----------------------|-----------------------------|
+// | integrator | string | "rk2"   | euler, rk2, rk3, rk4 | first-order scheme for smoke|
+//
+// Preset table [dust]: the dust kind, described in dust_kind.h.
+//
+// Preset table [time_step]: how every kind chooses its steps (time_stepper.h)
+// | key                 | type    | unit | default | range       | meaning                                   |
+// |---------------------|---------|------|---------|-------------|-------------------------------------------|
+// | safety              | number  | —    | 0.5     | (0, 1]      | fraction of each stability/accuracy limit |
+// | cfl                 | number  | —    | 1       | (0, 100]    | smallest wind features crossed per step   |
+// | max_step_ratio      | number  | —    | 1.5     | [1, 10]     | largest growth from one step to the next  |
+// | max_steps_per_frame | integer | —    | 100000  | [1, 1e7]    | a frame needing more is a runtime error   |
 //
 // Preset table [domain]: the region the effect lives in (verification and wind grids sample it)
 // | key | type | unit | default       | meaning          |
@@ -27,19 +44,27 @@
 // | key   | type   | default  | meaning                                  |
 // |-------|--------|----------|------------------------------------------|
 // | shape | string | "sphere" | emitter shape: sphere                    |
-// | kind  | string | "smoke"  | particle kind: smoke                     |
+// | kind  | string | "smoke"  | particle kind: smoke or dust             |
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "emitters/sphere_emitter.h"
+#include "engine/dust_kind.h"
 #include "engine/first_order_scheme.h"
+#include "engine/time_stepper.h"
 #include "fields/wind_field.h"
 
 namespace windfx {
 
-enum class ParticleKind { Smoke };
+enum class ParticleKind { Smoke, Dust };
+
+std::string_view particleKindName(ParticleKind kind);
+
+struct SmokeDef {
+    FirstOrderScheme scheme = FirstOrderScheme::RK2;
+};
 
 struct EmitterEntry {
     ParticleKind kind = ParticleKind::Smoke;
@@ -59,7 +84,9 @@ struct SceneDef {
     std::int64_t lastFrame = 48;
     int substeps = 4;
     std::uint64_t seed = 1;
-    FirstOrderScheme scheme = FirstOrderScheme::RK2;
+    SmokeDef smoke;
+    DustDef dust;
+    TimeStepSettings timeStep;
     WindField wind;
     std::vector<EmitterEntry> emitters;
     CacheOptions cache;

@@ -1,94 +1,156 @@
 #include "engine/simulation.h"
 
 #include "core/parallel.h"
+#include "engine/dust_kind.h"
 #include "engine/smoke_kind.h"
 
 namespace windfx {
 
+namespace {
+
+std::unique_ptr<KindIntegrator> makeIntegrator(ParticleKind kind, const SceneDef& scene)
+{
+    switch (kind) {
+        case ParticleKind::Smoke:
+            return std::make_unique<SmokeIntegrator>(scene.smoke.scheme, scene.wind);
+        case ParticleKind::Dust:
+            return std::make_unique<DustIntegrator>(scene.dust, scene.wind);
+    }
+    return nullptr;
+}
+
+}  // namespace
+
 Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene.fps, mScene.substeps)
 {
-    for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
-        mEmitters.emplace_back(mScene.emitters[e].sphere, static_cast<std::uint32_t>(e), mScene.seed);
+    const double maxStep = 1.0 / (mScene.fps * mScene.substeps);
+    for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust}) {
+        std::vector<SphereEmitter> emitters;
+        for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
+            if (mScene.emitters[e].kind != kind) continue;
+            emitters.emplace_back(mScene.emitters[e].sphere, static_cast<std::uint32_t>(e), mScene.seed);
+        }
+        if (emitters.empty()) continue;
+        std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
+        StepController controller(mScene.timeStep, integrator->schemeLimits(), maxStep, mScene.wind.smallestFeature());
+        const bool drift = integrator->tracksDrift();
+        mPopulations.push_back(
+            Population{kind, ParticleSet(drift), std::move(emitters), std::move(integrator), controller, 0});
     }
+}
+
+const ParticleSet& Simulation::particles(ParticleKind kind) const
+{
+    static const ParticleSet empty;
+    for (const Population& p : mPopulations)
+        if (p.kind == kind) return p.particles;
+    return empty;
+}
+
+std::vector<const ParticleSet*> Simulation::particleSets() const
+{
+    std::vector<const ParticleSet*> sets;
+    for (const Population& p : mPopulations) sets.push_back(&p.particles);
+    return sets;
+}
+
+std::size_t Simulation::particleCount() const
+{
+    std::size_t n = 0;
+    for (const Population& p : mPopulations) n += p.particles.size();
+    return n;
+}
+
+FrameStats Simulation::lastFrameStats() const
+{
+    FrameStats stats;
+    for (const Population& p : mPopulations) {
+        stats.steps.push_back(p.stepsLastFrame);
+        stats.solves += p.integrator->solveCounts().solves;
+        stats.unconvergedSolves += p.integrator->solveCounts().unconverged;
+    }
+    return stats;
 }
 
 std::uint64_t Simulation::totalBorn() const
 {
     std::uint64_t born = 0;
-    for (const SphereEmitter& e : mEmitters) born += e.state().born;
+    for (const Population& p : mPopulations)
+        for (const SphereEmitter& e : p.emitters) born += e.state().born;
     return born;
 }
 
 void Simulation::advanceFrame()
 {
     const std::int64_t next = mFrame + 1;
-    for (int s = 0; s < mScene.substeps; ++s) {
-        step(mClock.substepTime(next, s), mClock.substepTime(next, s + 1));
-    }
+    for (Population& p : mPopulations) advance(p, mClock.frameTime(mFrame), mClock.frameTime(next));
     mFrame = next;
-    sampleWind(mScene.wind, mParticles.positions(), mParticles.velocities(), time());
 }
 
-void Simulation::step(double t0, double t1)
+void Simulation::advance(Population& p, double t0, double tFrame)
 {
-    integrate(t0, t1);
-    age(t1 - t0);
-    emit(t0, t1);
-    reap();
+    double t = t0;
+    for (bool landed = false; !landed;) {
+        const StepLimits limits = p.integrator->beginStep(p.particles, t);
+        const Step step = p.controller.next(t, tFrame, limits);
+        p.integrator->step(p.particles, step);
+        age(p, step.duration());
+        emit(p, step.t0, step.t1);
+        reap(p);
+        t = step.t1, landed = step.landsOnFrame;
+    }
+    p.integrator->finishFrame(p.particles, tFrame);
+    p.stepsLastFrame = p.controller.takeStepCount();
 }
 
-void Simulation::integrate(double t0, double t1)
-{
-    advanceSmoke(mScene.scheme, mScene.wind, mParticles.positions(), t0, t1 - t0);
-}
-
-void Simulation::age(double dt)
+void Simulation::age(Population& population, double dt)
 {
     const float h = static_cast<float>(dt);
-    float* age = mParticles.age.data();
-    forEachChunk(mParticles.size(), 4096, [&](std::size_t begin, std::size_t end) {
+    float* age = population.particles.age.data();
+    forEachChunk(population.particles.size(), 4096, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) age[i] += h;
     });
 }
 
-void Simulation::emit(double t0, double t1)
+void Simulation::emit(Population& population, double t0, double t1)
 {
     mBirths.clear();
-    for (SphereEmitter& e : mEmitters) e.emit(t0, t1, mBirths);
+    for (SphereEmitter& e : population.emitters) e.emit(t0, t1, mBirths);
     const std::size_t n = mBirths.size();
     if (n == 0) return;
 
-    const std::size_t first = mParticles.size();
-    mParticles.resize(first + n);
+    ParticleSet& particles = population.particles;
+    const std::size_t first = particles.size();
+    particles.resize(first + n);
     std::vector<float>& duration = mBirthDurations;
     duration.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
-        mParticles.px[p] = mBirths.px[i], mParticles.py[p] = mBirths.py[i], mParticles.pz[p] = mBirths.pz[i];
-        mParticles.vx[p] = mParticles.vy[p] = mParticles.vz[p] = 0.0f;
+        particles.px[p] = mBirths.px[i], particles.py[p] = mBirths.py[i], particles.pz[p] = mBirths.pz[i];
+        particles.vx[p] = particles.vy[p] = particles.vz[p] = 0.0f;
         duration[i] = static_cast<float>(t1 - mBirths.birthTime[i]);
-        mParticles.age[p] = duration[i];
-        mParticles.life[p] = mBirths.life[i];
-        mParticles.pscale[p] = mBirths.pscale[i];
-        mParticles.id[p] = mBirths.id[i];
-        mParticles.emitter[p] = mBirths.emitter[i];
+        particles.age[p] = duration[i];
+        particles.life[p] = mBirths.life[i];
+        particles.pscale[p] = mBirths.pscale[i];
+        particles.id[p] = mBirths.id[i];
+        particles.emitter[p] = mBirths.emitter[i];
     }
     // Newborns move for the part of the step they were alive, sampled at mid-step.
-    advanceSmokePartial(mScene.scheme, mScene.wind, mParticles.positions().subspan(first, n), duration.data(),
-                        0.5 * (t0 + t1));
+    population.integrator->stepNewborns(particles, first, duration.data(), 0.5 * (t0 + t1));
 }
 
-void Simulation::reap()
+void Simulation::reap(Population& population)
 {
-    const std::size_t n = mParticles.size();
+    ParticleSet& particles = population.particles;
+    const std::size_t n = particles.size();
     mDead.resize(n);
-    const float* age = mParticles.age.data();
-    const float* life = mParticles.life.data();
+    const float* age = particles.age.data();
+    const float* life = particles.life.data();
     std::uint8_t* dead = mDead.data();
     forEachChunk(n, 4096, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) dead[i] = age[i] >= life[i] ? 1 : 0;
     });
-    mDied += mParticles.removeIf(mDead);
+    mDied += particles.removeIf(mDead);
 }
 
 }  // namespace windfx

@@ -1,48 +1,80 @@
 #pragma once
-// The simulation loop. A frame is a fixed number of substeps, each a list of stages:
-//   integrate → age → emit → reap
-// integrate moves the particles that were alive at the start of the step; emit adds the step's
-// newborns, each advanced from its own birth time to the end of the step; reap removes every
-// particle whose age reached its life. After the last substep the output velocity v is
-// sampled at the frame time.
+// The simulation loop. Each particle kind is a population with its own integrator and step
+// controller, so smoke and dust each take the steps their own limits allow; every population
+// lands exactly on every frame time. A population's step is a list of stages:
+//   limits → choose Δt (time_stepper.h) → integrate → age → emit → reap
+// integrate moves the particles alive at the start of the step; emit adds the step's newborns,
+// each advanced from its own birth time to the end of the step; reap removes every particle whose
+// age reached its life. At the frame time the kind brings v in step with x (smoke: the wind at P;
+// staggered schemes: the closing half kick).
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "emitters/births.h"
 #include "emitters/sphere_emitter.h"
 #include "engine/frame_clock.h"
+#include "engine/kind_integrator.h"
 #include "engine/particle_set.h"
 #include "engine/scene.h"
+#include "engine/time_stepper.h"
 
 namespace windfx {
+
+/// The particles of one kind with everything that moves them.
+struct Population {
+    ParticleKind kind;
+    ParticleSet particles;
+    std::vector<SphereEmitter> emitters;
+    std::unique_ptr<KindIntegrator> integrator;
+    StepController controller;
+    int stepsLastFrame = 0;  // substeps of the last frame
+};
+
+/// What one frame did, per population in kind order.
+struct FrameStats {
+    std::vector<int> steps;               // substeps per population
+    std::uint64_t unconvergedSolves = 0;  // implicit solves that did not converge, all kinds, so far
+    std::uint64_t solves = 0;             // implicit solves so far
+};
 
 class Simulation {
 public:
     explicit Simulation(SceneDef scene);
+    // The integrators hold references into the scene: a simulation stays where it was built.
+    Simulation(const Simulation&) = delete;
+    Simulation& operator=(const Simulation&) = delete;
 
-    /// Runs the substeps from frame() to frame() + 1.
+    /// Runs every population from frame() to frame() + 1.
     void advanceFrame();
 
     /// The frame the state is at: 0 before the first advanceFrame().
     std::int64_t frame() const { return mFrame; }
     double time() const { return mClock.frameTime(mFrame); }
-    const ParticleSet& particles() const { return mParticles; }
     const SceneDef& scene() const { return mScene; }
     const FrameClock& clock() const { return mClock; }
+
+    /// Populations in kind order (smoke, then dust), only kinds some emitter uses.
+    const std::vector<Population>& populations() const { return mPopulations; }
+    /// One kind's particles (empty when no emitter has that kind).
+    const ParticleSet& particles(ParticleKind kind) const;
+    /// Every population's particles, for the cache writer.
+    std::vector<const ParticleSet*> particleSets() const;
+    std::size_t particleCount() const;
+    FrameStats lastFrameStats() const;
+
     std::uint64_t totalBorn() const;
     std::uint64_t totalDied() const { return mDied; }
 
 private:
-    void step(double t0, double t1);
-    void integrate(double t0, double t1);
-    void age(double dt);
-    void emit(double t0, double t1);
-    void reap();
+    void advance(Population& population, double t0, double t1);
+    void age(Population& population, double dt);
+    void emit(Population& population, double t0, double t1);
+    void reap(Population& population);
 
     SceneDef mScene;
     FrameClock mClock;
-    std::vector<SphereEmitter> mEmitters;
-    ParticleSet mParticles;
+    std::vector<Population> mPopulations;
     Births mBirths;                      // scratch, reused every step
     std::vector<float> mBirthDurations;  // scratch: each newborn's part of the step, s
     std::vector<std::uint8_t> mDead;     // scratch

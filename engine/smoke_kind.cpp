@@ -1,5 +1,6 @@
 #include "engine/smoke_kind.h"
 
+#include "core/largest_length.h"
 #include "core/parallel.h"
 #include "engine/butcher_tableau.h"
 
@@ -25,15 +26,20 @@ constexpr const auto& tableau()
 }
 
 // One step for positions p (n ≤ kChunk) with per-particle durations h(i); stage s is sampled
-// at time stageTime(c_s).
+// at time stageTime(c_s). When `first` is given it is stage 0, u(p, t₀), already sampled.
 template <FirstOrderScheme S, class Duration, class StageTime>
-void stepChunk(const WindField& wind, Vec3Span<float> p, Duration h, StageTime stageTime)
+void stepChunk(const WindField& wind, Vec3Span<float> p, Duration h, StageTime stageTime,
+               Vec3Span<const float> first = {})
 {
     constexpr auto& tab = tableau<S>();
     constexpr int stages = tab.kStages;
     const std::size_t n = p.size;
     Stage k[stages], y;
     for (int s = 0; s < stages; ++s) {
+        if (s == 0 && first.x) {
+            for (std::size_t i = 0; i < n; ++i) k[0].x[i] = first.x[i], k[0].y[i] = first.y[i], k[0].z[i] = first.z[i];
+            continue;
+        }
         for (std::size_t i = 0; i < n; ++i) {
             float dx = 0, dy = 0, dz = 0;
             for (int j = 0; j < s; ++j) {
@@ -75,14 +81,16 @@ void dispatch(FirstOrderScheme scheme, const Body& body)
 
 }  // namespace
 
-void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt)
+void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
+                  Vec3Span<const float> windAtStart)
 {
     const float h = static_cast<float>(dt);
     dispatch(scheme, [&]<FirstOrderScheme S>() {
         forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
             stepChunk<S>(
                 wind, positions.subspan(begin, end - begin), [h](std::size_t) { return h; },
-                [t0, dt](double c) { return t0 + double(c) * dt; });
+                [t0, dt](double c) { return t0 + c * dt; },
+                windAtStart.x ? windAtStart.subspan(begin, end - begin) : Vec3Span<const float>{});
         });
     });
 }
@@ -105,6 +113,34 @@ void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span
     forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
         wind.sample<float>(time, positions.subspan(begin, end - begin), velocities.subspan(begin, end - begin));
     });
+}
+
+StepLimits SmokeIntegrator::beginStep(ParticleSet& particles, double t)
+{
+    if (!(mVelocityCurrent && mVelocityTime == t)) sampleWind(mWind, particles.positions(), particles.velocities(), t);
+    mVelocityCurrent = true, mVelocityTime = t;
+    StepLimits limits;
+    limits.speed = largestLength<float>(particles.velocities());
+    return limits;
+}
+
+void SmokeIntegrator::step(ParticleSet& particles, const Step& step)
+{
+    advanceSmoke(mScheme, mWind, particles.positions(), step.t0, step.duration(), particles.velocities());
+    mVelocityCurrent = false;
+}
+
+void SmokeIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time)
+{
+    const std::size_t n = particles.size() - first;
+    advanceSmokePartial(mScheme, mWind, particles.positions().subspan(first, n), durations, time);
+    mVelocityCurrent = false;
+}
+
+void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)
+{
+    sampleWind(mWind, particles.positions(), particles.velocities(), t);
+    mVelocityCurrent = true, mVelocityTime = t;
 }
 
 }  // namespace windfx

@@ -5,12 +5,15 @@
 
 #include "core/vec3.h"
 #include "engine/first_order_scheme.h"
+#include "engine/kind_integrator.h"
 #include "fields/wind_field.h"
 
 namespace windfx {
 
-/// Advances every position by one step [t0, t0 + dt] of dx/dt = u(x, t).
-void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt);
+/// Advances every position by one step [t0, t0 + dt] of dx/dt = u(x, t). `windAtStart`, when
+/// given, holds u(x, t0) already (the scheme's first stage) and is not sampled again.
+void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
+                  Vec3Span<const float> windAtStart = {});
 
 /// Advances position i by its own duration duration[i] (a newborn's partial step). The wind is
 /// sampled at the single time `time`: the durations are at most one step, so this costs a
@@ -20,5 +23,26 @@ void advanceSmokePartial(FirstOrderScheme scheme, const WindField& wind, Vec3Spa
 
 /// velocities[i] = u(positions[i], time).
 void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span<float> velocities, double time);
+
+/// Smoke in the simulation loop. Its limit is the wind's CFL: the first stage of every scheme,
+/// u(x, t₀), does not depend on Δt, so beginStep() samples it into v, takes the fastest
+/// particle's speed from it, and step() reuses it. At a frame time v is sampled for output,
+/// which is also the next frame's first stage.
+class SmokeIntegrator final : public KindIntegrator {
+public:
+    SmokeIntegrator(FirstOrderScheme scheme, const WindField& wind) : mScheme(scheme), mWind(wind) {}
+
+    SchemeLimits schemeLimits() const override { return {}; }
+    StepLimits beginStep(ParticleSet& particles, double t) override;
+    void step(ParticleSet& particles, const Step& step) override;
+    void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
+    void finishFrame(ParticleSet& particles, double t) override;
+
+private:
+    FirstOrderScheme mScheme;
+    const WindField& mWind;
+    bool mVelocityCurrent = false;  // v = u(x, mVelocityTime) for every particle
+    double mVelocityTime = 0.0;
+};
 
 }  // namespace windfx

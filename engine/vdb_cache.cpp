@@ -28,12 +28,38 @@ void initializeOpenVdb()
 
 namespace {
 
-std::vector<openvdb::Vec3f> gatherVec3(const std::vector<float>& x, const std::vector<float>& y,
-                                       const std::vector<float>& z)
+using ParticleSets = std::vector<const ParticleSet*>;
+
+std::size_t totalSize(const ParticleSets& sets)
 {
-    std::vector<openvdb::Vec3f> out(x.size());
-    for (std::size_t i = 0; i < x.size(); ++i) out[i] = openvdb::Vec3f(x[i], y[i], z[i]);
+    std::size_t n = 0;
+    for (const ParticleSet* s : sets) n += s->size();
+    return n;
+}
+
+// One Vec3 array from three columns of every set, in set order.
+std::vector<openvdb::Vec3f> gatherVec3(const ParticleSets& sets, std::vector<float> ParticleSet::*x,
+                                       std::vector<float> ParticleSet::*y, std::vector<float> ParticleSet::*z)
+{
+    std::vector<openvdb::Vec3f> out(totalSize(sets));
+    std::size_t at = 0;
+    for (const ParticleSet* s : sets) {
+        const std::vector<float>&xs = s->*x, &ys = s->*y, &zs = s->*z;
+        for (std::size_t i = 0; i < xs.size(); ++i) out[at++] = openvdb::Vec3f(xs[i], ys[i], zs[i]);
+    }
     return out;
+}
+
+// One column of every set: the set's own vector when there is one set, else a concatenation.
+template <class T>
+const std::vector<T>& gatherColumn(const ParticleSets& sets, std::vector<T> ParticleSet::*column,
+                                   std::vector<T>& storage)
+{
+    if (sets.size() == 1) return sets[0]->*column;
+    storage.clear();
+    storage.reserve(totalSize(sets));
+    for (const ParticleSet* s : sets) storage.insert(storage.end(), (s->*column).begin(), (s->*column).end());
+    return storage;
 }
 
 template <class T>
@@ -92,7 +118,8 @@ double voxelSizeFor(const vdbp::PointAttributeVector<openvdb::Vec3f>& positions,
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
-    const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
+    const std::vector<openvdb::Vec3f> positions =
+        gatherVec3({&particles}, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz);
     return voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
 }
 
@@ -104,8 +131,15 @@ std::filesystem::path temporaryFramePath(const std::filesystem::path& path)
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
                 const CacheOptions& options)
 {
+    writeFrame(path, std::vector<const ParticleSet*>{&particles}, metadata, options);
+}
+
+void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
+                const FrameMetadata& metadata, const CacheOptions& options)
+{
     initializeOpenVdb();
-    const std::vector<openvdb::Vec3f> positions = gatherVec3(particles.px, particles.py, particles.pz);
+    const std::vector<openvdb::Vec3f> positions =
+        gatherVec3(sets, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz);
     const vdbp::PointAttributeVector<openvdb::Vec3f> positionWrapper(positions);
     const double voxelSize = voxelSizeFor(positionWrapper, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
@@ -116,12 +150,14 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
         *index, positionWrapper, *transform);
     grid->setName("points");
 
-    addAttribute(*grid, *index, "v", gatherVec3(particles.vx, particles.vy, particles.vz));
-    addAttribute(*grid, *index, "id", particles.id);
-    addAttribute(*grid, *index, "age", particles.age);
-    addAttribute(*grid, *index, "life", particles.life);
-    addAttribute(*grid, *index, "pscale", particles.pscale);
-    describeAttributesInMetadata(*grid, particles.size());
+    addAttribute(*grid, *index, "v", gatherVec3(sets, &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz));
+    std::vector<std::int64_t> ids;
+    std::vector<float> floats;
+    addAttribute(*grid, *index, "id", gatherColumn(sets, &ParticleSet::id, ids));
+    addAttribute(*grid, *index, "age", gatherColumn(sets, &ParticleSet::age, floats));
+    addAttribute(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats));
+    addAttribute(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats));
+    describeAttributesInMetadata(*grid, positions.size());
 
     openvdb::MetaMap fileMetadata;
     fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
@@ -131,6 +167,7 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
     fileMetadata.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
     fileMetadata.insertMeta("up_axis", openvdb::StringMetadata("z"));
     fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
+    if (!metadata.substeps.empty()) fileMetadata.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
 
     writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, fileMetadata);
 }

@@ -1,8 +1,8 @@
 #pragma once
 // VDB point caches: one file per frame holding one PointDataGrid named "points" with the
 // Houdini attributes P (vec3s, 16-bit fixed point inside its voxel), v (vec3s), id (int64),
-// age, life, pscale (float), and file metadata frame, time, fps, seed, preset, up_axis and
-// windfx_version.
+// age, life, pscale (float), and file metadata frame, time, fps, seed, preset, up_axis,
+// windfx_version and substeps (the steps each particle kind took in the frame).
 //
 // A frame is written to a hidden temporary name in the destination folder, flushed to disk and
 // renamed over the final name: a frame file is whole or absent, whatever kills the process.
@@ -22,6 +22,7 @@ struct FrameMetadata {
     double fps = 24.0;
     std::uint64_t seed = 0;
     std::string preset;
+    std::string substeps;  // steps each kind took in this frame, e.g. "smoke:4 dust:6"; "" = not written
 };
 
 /// Calls openvdb::initialize() once; every entry point below does it itself.
@@ -31,7 +32,10 @@ void initializeOpenVdb();
 /// occupied voxels hold about options.pointsPerVoxel points.
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options);
 
-/// Writes one frame atomically. Throws RuntimeError naming the file on any I/O failure.
+/// Writes one frame atomically: the particles of every set, in order, as one point grid. Throws
+/// RuntimeError naming the file on any I/O failure.
+void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
+                const FrameMetadata& metadata, const CacheOptions& options);
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
                 const CacheOptions& options);
 

@@ -4,14 +4,16 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 namespace windfx::cli {
 
 class Progress {
 public:
     Progress(std::int64_t totalFrames, bool quiet);
-    /// Reports that `done` of the total frames are finished.
-    void frame(std::int64_t done, std::int64_t frame, std::size_t particles, std::uint64_t substeps);
+    /// Reports that `done` of the total frames are finished; `substeps` says how many steps each
+    /// particle kind took in the frame ("smoke:4 dust:6").
+    void frame(std::int64_t done, std::int64_t frame, std::size_t particles, const std::string& substeps);
     void finish();
 
 private:

@@ -45,6 +45,17 @@ std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
     return {a, b};
 }
 
+// "smoke:4 dust:6": the substeps each kind took in the last frame.
+std::string describeSteps(const Simulation& simulation)
+{
+    std::string text;
+    for (const Population& p : simulation.populations()) {
+        if (!text.empty()) text += ' ';
+        text += std::string(particleKindName(p.kind)) + ":" + std::to_string(p.stepsLastFrame);
+    }
+    return text;
+}
+
 }  // namespace
 
 int runCommand(const RunOptions& options)
@@ -70,26 +81,38 @@ int runCommand(const RunOptions& options)
     Simulation simulation(std::move(scene));
     const SceneDef& s = simulation.scene();
     Progress progress(s.lastFrame, options.quiet);
-    std::uint64_t substeps = 0;
     std::int64_t written = 0;
+    std::uint64_t totalSteps = 0;
     while (simulation.frame() < s.lastFrame) {
         simulation.advanceFrame();
-        substeps += static_cast<std::uint64_t>(s.substeps);
         const std::int64_t f = simulation.frame();
+        const std::string steps = describeSteps(simulation);
+        for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
         if (f >= s.firstFrame) {
-            FrameMetadata meta{f, simulation.time(), s.fps, s.seed, presetName};
-            writeFrame(expandFramePattern(pattern, f), simulation.particles(), meta, s.cache);
+            FrameMetadata meta{f, simulation.time(), s.fps, s.seed, presetName, steps};
+            writeFrame(expandFramePattern(pattern, f), simulation.particleSets(), meta, s.cache);
             ++written;
         }
-        progress.frame(f, f, simulation.particles().size(), substeps);
+        progress.frame(f, f, simulation.particleCount(), steps);
     }
     progress.finish();
+    const FrameStats stats = simulation.lastFrameStats();
+    if (stats.unconvergedSolves > 0) {
+        // Never silent: a solve that hit its cap moved its particle with the last iterate.
+        std::fprintf(stderr,
+                     "windfx: warning: %llu of %llu implicit velocity solves did not converge; raise "
+                     "[dust] newton_iterations or newton_tolerance, or use smaller steps\n",
+                     static_cast<unsigned long long>(stats.unconvergedSolves),
+                     static_cast<unsigned long long>(stats.solves));
+    }
     if (!options.quiet) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr,
-                     "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s)\n",
+                     "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s), "
+                     "%llu steps\n",
                      static_cast<long long>(written), expandFramePattern(pattern, s.firstFrame).c_str(),
-                     expandFramePattern(pattern, s.lastFrame).c_str(), simulation.particles().size(), seconds, threads);
+                     expandFramePattern(pattern, s.lastFrame).c_str(), simulation.particleCount(), seconds, threads,
+                     static_cast<unsigned long long>(totalSteps));
     }
     return 0;
 }

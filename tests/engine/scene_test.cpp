@@ -26,7 +26,7 @@ TEST(Scene, BuiltinSmokeParsesWithItsWindAndEmitter)
     const SceneDef scene = loadScene("smoke");
     EXPECT_EQ(scene.name, "smoke");
     EXPECT_EQ(scene.source, "builtin:smoke");
-    EXPECT_EQ(scene.scheme, FirstOrderScheme::RK2);
+    EXPECT_EQ(scene.smoke.scheme, FirstOrderScheme::RK2);
     EXPECT_EQ(scene.wind.terms().size(), 4u);  // a breeze, two vortices, curl noise
     ASSERT_EQ(scene.emitters.size(), 1u);
     EXPECT_GT(scene.emitters[0].sphere.rate, 0.0);
@@ -64,14 +64,52 @@ TEST(Scene, BadValuesNameFileLineAndKey)
     EXPECT_EQ(errorOf("[scene]\nfps = 0\n"), "t.toml:2:7: scene.fps: expected a number in (0, 1000], got 0");
     EXPECT_EQ(errorOf("[scene]\nframes = [10, 2]\n"),
               "t.toml:2:10: scene.frames: expected [first, last] with 1 <= first <= last <= 1000000, got [10, 2]");
-    EXPECT_EQ(errorOf("[[emitter]]\nkind = \"dust\"\n"),
-              "t.toml:2:8: emitter[0].kind: expected one of \"smoke\", got \"dust\"");
+    EXPECT_EQ(errorOf("[[emitter]]\nkind = \"leaf\"\n"),
+              "t.toml:2:8: emitter[0].kind: expected one of \"smoke\", \"dust\", got \"leaf\"");
     EXPECT_EQ(errorOf("[[emitter]]\nradius = 0.0\n"), "t.toml:2:10: emitter[0].radius: expected a number > 0, got 0");
     EXPECT_EQ(errorOf("[[wind.curl_noise]]\noctave = 3\n"),
               "t.toml:2:1: wind.curl_noise[0].octave: unknown key (did you mean \"wind.curl_noise[0].octaves\"?)");
     EXPECT_EQ(errorOf("[scenes]\n"), "t.toml:1:2: scenes: unknown key (did you mean \"scene\"?)");
     EXPECT_EQ(errorOf("[scene]\nname = \"a b\"\n"),
               "t.toml:2:8: scene.name: expected 1-64 characters from A-Z a-z 0-9 _ -, got \"a b\"");
+}
+
+TEST(Scene, EachKindChoosesItsIntegratorByName)
+{
+    const SceneDef scene = parseScene(
+        "[smoke]\nintegrator = \"rk4\"\n[dust]\nintegrator = \"newmark\"\nnewmark_beta = 0.3\nnewmark_gamma = 0.6\n"
+        "drag = 40\n[time_step]\nsafety = 0.25\nmax_step_ratio = 2\n",
+        "k.toml", "k");
+    EXPECT_EQ(scene.smoke.scheme, FirstOrderScheme::RK4);
+    EXPECT_EQ(scene.dust.method.scheme, SecondOrderScheme::Newmark);
+    EXPECT_EQ(scene.dust.method.newmark.beta, 0.3);
+    EXPECT_EQ(scene.dust.method.newmark.gamma, 0.6);
+    EXPECT_EQ(scene.dust.drag, 40.0);
+    EXPECT_EQ(scene.timeStep.safety, 0.25);
+    EXPECT_EQ(scene.timeStep.maxStepRatio, 2.0);
+    // Every second-order scheme name is accepted for dust (common-explicit only when allowed).
+    for (const std::string& name : secondOrderSchemeNames()) {
+        const std::string extra = name == "common-explicit" ? "allow_unstable = true\n" : "";
+        const SceneDef s = parseScene("[dust]\nintegrator = \"" + name + "\"\n" + extra, "n.toml", "n");
+        EXPECT_EQ(secondOrderSchemeName(s.dust.method.scheme), name);
+    }
+}
+
+TEST(Scene, IntegratorErrorsNameTheKey)
+{
+    EXPECT_EQ(errorOf("[dust]\nintegrator = \"common-explicit\"\n"),
+              "t.toml:2:14: dust.integrator: \"common-explicit\" is unstable on springs for every time step (see "
+              "`windfx schemes`); set allow_unstable = true to use it anyway");
+    EXPECT_EQ(errorOf("[dust]\nnewmark_beta = 0.1\n"),
+              "t.toml:2:16: dust.newmark_beta: only used with integrator = \"newmark\", got "
+              "\"staggered-implicit-explicit\"");
+    EXPECT_EQ(errorOf("[scene]\nintegrator = \"rk2\"\n"),
+              "t.toml:2:14: scene.integrator: the integrator is chosen per particle kind: [smoke] integrator or "
+              "[dust] integrator");
+    EXPECT_EQ(errorOf("[time_step]\nsafety = 1.5\n"),
+              "t.toml:2:10: time_step.safety: expected a number in (0, 1], got 1.5");
+    const std::string unknown = errorOf("[dust]\nintegrator = \"leapfrog\"\n");
+    EXPECT_NE(unknown.find("dust.integrator: expected one of \"forward-euler\""), std::string::npos) << unknown;
 }
 
 TEST(Scene, UnknownPresetNameSuggestsTheNearest)

@@ -40,7 +40,7 @@ std::uint64_t runWithThreads(int threads, int frames)
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     Simulation sim(smallSmoke());
     for (int f = 0; f < frames; ++f) sim.advanceFrame();
-    return hashParticles(sim.particles());
+    return hashParticles(sim.particles(ParticleKind::Smoke));
 }
 
 TEST(Simulation, IdenticalParticlesWhateverTheThreadCount)
@@ -73,21 +73,21 @@ TEST(Simulation, BirthsMatchRateTimesTimeAndParticlesDieAtTheirLife)
     Simulation sim(std::move(scene));
     for (int f = 0; f < 48; ++f) {
         sim.advanceFrame();
-        const ParticleSet& p = sim.particles();
+        const ParticleSet& p = sim.particles(ParticleKind::Smoke);
         for (std::size_t i = 0; i < p.size(); ++i) ASSERT_LT(p.age[i], p.life[i]) << "frame " << sim.frame();
     }
     const double elapsed = sim.time();  // 2 s
     EXPECT_LE(std::abs(static_cast<double>(sim.totalBorn()) - 3000.0 * elapsed), 1.0);
     // All alive particles were born in the last 0.5 s: 1500 ± 1 of them.
-    EXPECT_LE(std::abs(static_cast<double>(sim.particles().size()) - 3000.0 * 0.5), 2.0);
-    EXPECT_EQ(sim.totalBorn(), sim.totalDied() + sim.particles().size());
+    EXPECT_LE(std::abs(static_cast<double>(sim.particles(ParticleKind::Smoke).size()) - 3000.0 * 0.5), 2.0);
+    EXPECT_EQ(sim.totalBorn(), sim.totalDied() + sim.particles(ParticleKind::Smoke).size());
 }
 
 TEST(Simulation, AgeIsTimeSinceBirthAndIdsAreUnique)
 {
     Simulation sim(smallSmoke());
     for (int f = 0; f < 6; ++f) sim.advanceFrame();
-    const ParticleSet& p = sim.particles();
+    const ParticleSet& p = sim.particles(ParticleKind::Smoke);
     ASSERT_GT(p.size(), 0u);
     // Particle k of emitter 0 is born when the expected count crosses k + 1: t = (k + 1) / rate.
     for (std::size_t i = 0; i < p.size(); ++i) {
@@ -103,7 +103,7 @@ TEST(Simulation, OutputVelocityIsTheWindAtTheFrameTime)
 {
     Simulation sim(smallSmoke());
     for (int f = 0; f < 3; ++f) sim.advanceFrame();
-    const ParticleSet& p = sim.particles();
+    const ParticleSet& p = sim.particles(ParticleKind::Smoke);
     for (std::size_t i = 0; i < p.size(); i += 97) {
         const Eigen::Vector3d u = sim.scene().wind.sampleAt({p.px[i], p.py[i], p.pz[i]}, sim.time()).velocity;
         ASSERT_NEAR(p.vx[i], u.x(), 1e-5);

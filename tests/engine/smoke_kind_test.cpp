@@ -61,7 +61,8 @@ double observedOrder(FirstOrderScheme scheme, const WindField& wind, int n = 8)
 TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
 {
     const WindField wind({UniformFlow(UniformFlowDef{{2.0, -1.0, 0.5}})});
-    for (FirstOrderScheme scheme : {FirstOrderScheme::Euler, FirstOrderScheme::RK2, FirstOrderScheme::RK3, FirstOrderScheme::RK4}) {
+    for (FirstOrderScheme scheme :
+         {FirstOrderScheme::Euler, FirstOrderScheme::RK2, FirstOrderScheme::RK3, FirstOrderScheme::RK4}) {
         Positions p(1000), start(1000);
         for (int s = 0; s < 10; ++s) advanceSmoke(scheme, wind, p.span(), s * 0.1, 0.1);
         for (std::size_t i = 0; i < p.x.size(); ++i) {

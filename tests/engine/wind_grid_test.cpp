@@ -48,9 +48,9 @@ TEST(WindGrid, OpenVdbMeasuresTheWrittenWindAsDivergenceFree)
     o.max = {2, 1, 2};
     o.time = 0.5;
     o.voxelSize = 0.1;
-    writeWindGrid(dir / "coarse.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke"});
+    writeWindGrid(dir / "coarse.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", ""});
     o.voxelSize = 0.05;
-    writeWindGrid(dir / "fine.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke"});
+    writeWindGrid(dir / "fine.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", ""});
     const double coarse = meanDivergenceOverCurl(dir / "coarse.vdb");
     const double fine = meanDivergenceOverCurl(dir / "fine.vdb");
     EXPECT_LT(fine, 0.05);

@@ -1,0 +1,74 @@
+#pragma once
+// The dust particle kind: second-order and light, a = g + D (u(x, t) − v): gravity and a linear
+// drag towards the wind, D = drag coefficient / mass (1/s). Dust at rest falls towards the
+// settling speed |g|/D relative to the air; a large D makes the velocity equation stiff, which is
+// what the implicit schemes are for (the default, staggered-implicit-explicit, solves the
+// velocity in closed form because a is linear in v).
+//
+// Preset table [dust]
+// | key               | type   | unit | default                       | range     | meaning                      |
+// |-------------------|--------|------|-------------------------------|-----------|------------------------------|
+// | integrator        | string | —    | "staggered-implicit-explicit" | see below | second-order scheme          |
+// | newmark_beta      | number | —    | 0.25                          | [0, 0.5]  | β of integrator = "newmark"  |
+// | newmark_gamma     | number | —    | 0.5                           | [0, 1]    | γ of integrator = "newmark"  |
+// | allow_unstable    | bool   | —    | false                         |           | permit common-explicit       |
+// | drag              | number | 1/s  | 20                            | [0, 1e6]  | D: drag rate towards the wind|
+// | gravity           | vec3   | m/s² | [0, 0, -9.81]                 | finite    | gravitational acceleration   |
+// | newton_tolerance  | number | —    | 1e-5                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
+// | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
+#include <cstddef>
+
+#include "core/vec3.h"
+#include "engine/acceleration_model.h"
+#include "engine/implicit_solve.h"
+#include "engine/kind_integrator.h"
+#include "engine/second_order_scheme.h"
+#include "fields/wind_field.h"
+
+namespace windfx {
+
+struct DustDef {
+    SecondOrderMethod method{SecondOrderScheme::StaggeredImplicitExplicit, {}};
+    bool allowUnstable = false;
+    double drag = 20.0;              // 1/s
+    Vec3d gravity{0.0, 0.0, -9.81};  // m/s²
+    NewtonSettings newton{1e-5, 8};
+};
+
+/// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.
+class DustAcceleration {
+public:
+    static constexpr bool kLinearInVelocity = true;
+    DustAcceleration(const WindField& wind, const DustDef& def);
+
+    void accelerate(double t, std::size_t first, Vec3Span<const float> x, Vec3Span<const float> v, Vec3Span<float> a,
+                    AccelerationJacobians<float> jacobians) const;
+    double drag() const { return mDrag; }
+
+private:
+    const WindField& mWind;
+    float mDrag;
+    Vec3f mGravity;
+};
+
+class DustIntegrator final : public KindIntegrator {
+public:
+    DustIntegrator(const DustDef& def, const WindField& wind);
+
+    SchemeLimits schemeLimits() const override { return mLimits; }
+    bool tracksDrift() const override { return mDef.method.staggered(); }
+    StepLimits beginStep(ParticleSet& particles, double t) override;
+    void step(ParticleSet& particles, const Step& step) override;
+    void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
+    void finishFrame(ParticleSet& particles, double t) override;
+
+private:
+    template <class Body>
+    void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
+
+    DustDef mDef;
+    DustAcceleration mAcceleration;
+    SchemeLimits mLimits;
+};
+
+}  // namespace windfx

@@ -1,0 +1,41 @@
+#pragma once
+// How the simulation loop (simulation.h) moves the particles of one kind, whatever its order of
+// motion. Per step the loop asks beginStep() for the particles' limits, lets its StepController
+// choose Δt, then calls step(); newborns finish the step they were born in through
+// stepNewborns(); at each frame time finishFrame() brings v in step with x for output.
+#include <cstddef>
+
+#include "engine/acceleration_model.h"
+#include "engine/motion_chunk.h"
+#include "engine/particle_set.h"
+#include "engine/scheme_measurement.h"
+#include "engine/time_stepper.h"
+
+namespace windfx {
+
+class KindIntegrator {
+public:
+    virtual ~KindIntegrator() = default;
+
+    /// The scheme's limits for the step controller (nothing for smoke, which has no D or K).
+    virtual SchemeLimits schemeLimits() const = 0;
+    /// Whether particles need the `drift` column (staggered schemes).
+    virtual bool tracksDrift() const { return false; }
+
+    /// The limits of the particles as they are at time t, before the step is chosen.
+    virtual StepLimits beginStep(ParticleSet& particles, double t) = 0;
+    virtual void step(ParticleSet& particles, const Step& step) = 0;
+    /// Particles [first, size) were born inside the step ending at t1: particle first+i moves for
+    /// durations[i], with the wind sampled at `time` (mid-step).
+    virtual void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) = 0;
+    /// At frame time t: v in step with x, ready to be written.
+    virtual void finishFrame(ParticleSet& particles, double t) = 0;
+
+    /// Implicit solves so far (zero for explicit schemes).
+    const SolveCounts& solveCounts() const { return mCounts; }
+
+protected:
+    SolveCounts mCounts;
+};
+
+}  // namespace windfx
