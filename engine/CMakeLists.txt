@@ -37,6 +37,7 @@ add_executable(windfx
   cli/inspect_command.cpp
   cli/verify_command.cpp
   cli/field_command.cpp
+  cli/schemes_command.cpp
   cli/progress.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)

@@ -46,4 +46,11 @@ struct FieldOptions {
 };
 int fieldCommand(const FieldOptions& options);
 
+struct SchemesOptions {
+    bool json = false;
+    double newmarkBeta = 0.25;  // the newmark row's parameters
+    double newmarkGamma = 0.5;
+};
+int schemesCommand(const SchemesOptions& options);
+
 }  // namespace windfx::cli

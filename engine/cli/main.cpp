@@ -80,9 +80,20 @@ int main(int argc, char** argv)
                          "voxel size in metres (default: the domain's longest side / 64)");
     fieldCmd->add_flag("--quiet,-q", field.quiet, "no summary on stderr");
 
-    if (argc < 2) return fail(2, "a command is required: run, presets, inspect, verify or field (see windfx --help)");
+    SchemesOptions schemes;
+    CLI::App* schemesCmd = app.add_subcommand(
+        "schemes",
+        "Run every second-order integrator on the notes' test equations (a = g, a = -Kx, a = -Dv, a damped\n"
+        "spring) and print the measured orders of accuracy, stability and monotonicity limits.\n"
+        "Example: windfx schemes --json");
+    schemesCmd->add_flag("--json", schemes.json, "one JSON array with an object per scheme on stdout");
+    schemesCmd->add_option("--newmark-beta", schemes.newmarkBeta, "beta of the newmark row (default 0.25)");
+    schemesCmd->add_option("--newmark-gamma", schemes.newmarkGamma, "gamma of the newmark row (default 0.5)");
+
+    if (argc < 2)
+        return fail(2, "a command is required: run, presets, inspect, verify, field or schemes (see windfx --help)");
     const std::string first = argv[1];
-    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd, verifyCmd, fieldCmd};
+    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd, verifyCmd, fieldCmd, schemesCmd};
     if (!first.empty() && first[0] != '-' &&
         std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == first; })) {
         std::string names;
@@ -102,6 +113,7 @@ int main(int argc, char** argv)
         if (inspectCmd->parsed()) return inspectCommand(inspect);
         if (verifyCmd->parsed()) return verifyCommand(verify);
         if (fieldCmd->parsed()) return fieldCommand(field);
+        if (schemesCmd->parsed()) return schemesCommand(schemes);
     } catch (const windfx::InputError& e) {
         return fail(2, e.what());
     } catch (const windfx::RuntimeError& e) {

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -196,7 +197,7 @@ TEST_F(Cli, HelpExplainsEveryCommand)
 {
     const Result help = run("--help");
     EXPECT_EQ(help.exitCode, 0);
-    for (const char* c : {"run", "presets", "inspect"}) EXPECT_NE(help.out.find(c), std::string::npos) << c;
+    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes"}) EXPECT_NE(help.out.find(c), std::string::npos) << c;
     const Result runHelp = run("run --help");
     EXPECT_EQ(runHelp.exitCode, 0);
     for (const char* o : {"--out", "--frames", "--threads", "--seed", "--quiet", "Example"}) {
@@ -258,3 +259,73 @@ TEST_F(Cli, FieldWritesAVelGrid)
 }
 
 }  // namespace
+
+namespace {
+
+// The number after `"key":` in the first occurrence following `from`; NaN for null.
+double numberAfter(const std::string& text, std::size_t from, const std::string& key)
+{
+    const std::size_t at = text.find("\"" + key + "\":", from);
+    if (at == std::string::npos) return -1.0;
+    const std::string rest = text.substr(at + key.size() + 3, 24);
+    if (rest.rfind("null", 0) == 0) return std::nan("");
+    return std::stod(rest);
+}
+
+}  // namespace
+
+TEST_F(Cli, SchemesMeasuresEverySecondOrderSchemeAsJson)
+{
+    const Result r = run("schemes --json");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    for (const char* name : {"forward-euler", "symplectic-euler", "staggered-symplectic-euler", "common-explicit", "rk3",
+                             "rk4", "backward-euler", "trapezoidal", "implicit-compromise", "central-differencing",
+                             "staggered-implicit-explicit", "newmark"}) {
+        const std::size_t at = r.out.find("{\"scheme\":\"" + std::string(name) + "\",");
+        ASSERT_NE(at, std::string::npos) << name << "\n" << r.out;
+        for (const char* key : {"\"constant_acceleration\":{\"order_x\":", "\"spring\":{\"stability_limit\":",
+                                "\"amplitude_change_per_period\":", "\"damping\":{\"monotone_limit\":"}) {
+            EXPECT_NE(r.out.find(key, at), std::string::npos) << name << " " << key;
+        }
+    }
+    // The notes' symplectic Euler: stable for dt < 2/sqrt(K), monotone for dt < 1/D, stable for dt < 2/D.
+    const std::size_t se = r.out.find("\"scheme\":\"symplectic-euler\"");
+    EXPECT_NEAR(numberAfter(r.out, se, "stability_limit"), 2.0, 1e-6);
+    EXPECT_NEAR(numberAfter(r.out, se, "monotone_limit"), 1.0, 1e-6);
+    EXPECT_NEAR(numberAfter(r.out, r.out.find("\"damping\"", se), "stability_limit"), 2.0, 1e-6);
+    // Backward Euler: unconditionally monotone (null); common explicit: never stable on springs (0).
+    EXPECT_TRUE(std::isnan(numberAfter(r.out, r.out.find("\"scheme\":\"backward-euler\""), "monotone_limit")));
+    EXPECT_EQ(numberAfter(r.out, r.out.find("\"scheme\":\"common-explicit\""), "stability_limit"), 0.0);
+    EXPECT_EQ(r.out.find("\"scheme\":\"staggered-symplectic-euler\",\"constant_acceleration\":{\"order_x\":null,"
+                         "\"order_v\":null,\"exact_x\":true"),
+              r.out.find("\"scheme\":\"staggered-symplectic-euler\""));
+
+    EXPECT_NE(r.out.find("{\"scheme\":\"newmark\",\"beta\":0.25,\"gamma\":0.5,"), std::string::npos);
+
+    const Result text = run("schemes --newmark-beta 0.3025 --newmark-gamma 0.6");
+    ASSERT_EQ(text.exitCode, 0) << text.err;
+    EXPECT_NE(text.out.find("newmark uses beta = 0.3025, gamma = 0.6"), std::string::npos) << text.out;
+    const Result bad = run("schemes --newmark-beta 2");
+    EXPECT_EQ(bad.exitCode, 2);
+    EXPECT_EQ(bad.err, "windfx: error: --newmark-beta 2.000000: expected a number in [0, 0.5]\n");
+}
+
+TEST_F(Cli, RunReportsSubstepsPerKindAndRejectsUnstableIntegrators)
+{
+    writeFile("d.toml",
+              "[scene]\nframes = [1, 2]\n[dust]\nintegrator = \"symplectic-euler\"\ndrag = 500\n"
+              "[[emitter]]\nkind = \"dust\"\nrate = 200\n[[emitter]]\nkind = \"smoke\"\nrate = 200\n");
+    const Result r = run("run d.toml --out c/d.####.vdb");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    // Explicit symplectic Euler needs dt < safety/D = 0.5/500 s: 42 steps per 1/24 s frame; smoke keeps 4.
+    EXPECT_NE(r.err.find("substeps smoke:4 dust:42"), std::string::npos) << r.err;
+    const Result inspect = run("inspect c/d.0002.vdb");
+    EXPECT_NE(inspect.out.find("substeps         string   smoke:4 dust:42"), std::string::npos) << inspect.out;
+
+    writeFile("u.toml", "[dust]\nintegrator = \"common-explicit\"\n");
+    const Result unstable = run("run u.toml --out c2/u.####.vdb");
+    EXPECT_EQ(unstable.exitCode, 2);
+    EXPECT_NE(unstable.err.find("u.toml:2:14: dust.integrator: \"common-explicit\" is unstable"), std::string::npos)
+        << unstable.err;
+    EXPECT_FALSE(fs::exists(mDir / "work" / "c2"));
+}
