@@ -14,7 +14,7 @@
 // | allow_unstable    | bool   | —    | false                         |           | permit common-explicit       |
 // | drag              | number | 1/s  | 20                            | [0, 1e6]  | D: drag rate towards the wind|
 // | gravity           | vec3   | m/s² | [0, 0, -9.81]                 | finite    | gravitational acceleration   |
-// | newton_tolerance  | number | —    | 1e-5                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
+// | newton_tolerance  | number | —    | 1e-4                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
 // | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
 #include <cstddef>
 
@@ -32,7 +32,7 @@ struct DustDef {
     bool allowUnstable = false;
     double drag = 20.0;              // 1/s
     Vec3d gravity{0.0, 0.0, -9.81};  // m/s²
-    NewtonSettings newton{1e-5, 8};
+    NewtonSettings newton{1e-4, 8};
 };
 
 /// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.

@@ -1,8 +1,8 @@
 #pragma once
-// Frame and substep times. Frame f shows the state at t = f / fps; the simulation starts
-// empty at t = 0 (frame 0), so frame 1 already holds the first 1/fps seconds of particles.
-// Every time is computed from an integer substep count as n / (fps · substeps), never
-// accumulated, so the last substep of a frame lands exactly on the frame's time.
+// Frame times. Frame f shows the state at t = f / fps; the simulation starts empty at t = 0
+// (frame 0), so frame 1 already holds the first 1/fps seconds of particles. Every frame time is
+// computed from integer counts, never accumulated; the step controller (time_stepper.h) lands on
+// it exactly. substepTime() gives the even split of a frame into `substeps`.
 #include <cstdint>
 
 namespace windfx {

@@ -22,7 +22,7 @@
 namespace windfx {
 
 struct NewtonSettings {
-    double tolerance = 1e-5;  // relative velocity change at which an iteration has converged
+    double tolerance = 1e-4;  // relative velocity change at which an iteration has converged
     int maxIterations = 8;    // evaluations of a per solve at most
 };
 

@@ -35,6 +35,9 @@ windfx_test(engine_tests
   engine/particle_set_test.cpp
   engine/scene_test.cpp
   engine/scheme_measurement_test.cpp
+  engine/second_order_step_test.cpp
+  engine/time_stepper_test.cpp
+  engine/dust_kind_test.cpp
   engine/smoke_kind_test.cpp
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp

@@ -197,7 +197,8 @@ TEST_F(Cli, HelpExplainsEveryCommand)
 {
     const Result help = run("--help");
     EXPECT_EQ(help.exitCode, 0);
-    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes"}) EXPECT_NE(help.out.find(c), std::string::npos) << c;
+    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes"})
+        EXPECT_NE(help.out.find(c), std::string::npos) << c;
     const Result runHelp = run("run --help");
     EXPECT_EQ(runHelp.exitCode, 0);
     for (const char* o : {"--out", "--frames", "--threads", "--seed", "--quiet", "Example"}) {
@@ -278,9 +279,9 @@ TEST_F(Cli, SchemesMeasuresEverySecondOrderSchemeAsJson)
 {
     const Result r = run("schemes --json");
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    for (const char* name : {"forward-euler", "symplectic-euler", "staggered-symplectic-euler", "common-explicit", "rk3",
-                             "rk4", "backward-euler", "trapezoidal", "implicit-compromise", "central-differencing",
-                             "staggered-implicit-explicit", "newmark"}) {
+    for (const char* name : {"forward-euler", "symplectic-euler", "staggered-symplectic-euler", "common-explicit",
+                             "rk3", "rk4", "backward-euler", "trapezoidal", "implicit-compromise",
+                             "central-differencing", "staggered-implicit-explicit", "newmark"}) {
         const std::size_t at = r.out.find("{\"scheme\":\"" + std::string(name) + "\",");
         ASSERT_NE(at, std::string::npos) << name << "\n" << r.out;
         for (const char* key : {"\"constant_acceleration\":{\"order_x\":", "\"spring\":{\"stability_limit\":",

@@ -52,6 +52,52 @@ TEST(Simulation, IdenticalParticlesWhateverTheThreadCount)
     }
 }
 
+// The courtyard preset's smoke and dust, smaller.
+SceneDef smallCourtyard()
+{
+    SceneDef scene = loadScene("courtyard");
+    for (EmitterEntry& e : scene.emitters) e.sphere.rate = 2000.0;
+    return scene;
+}
+
+std::uint64_t runCourtyardWithThreads(int threads)
+{
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    Simulation sim(smallCourtyard());
+    for (int f = 0; f < 36; ++f) sim.advanceFrame();  // the dust devil spins up at 1 s
+    return hashParticles(sim.particles(ParticleKind::Smoke)) ^ mix64(hashParticles(sim.particles(ParticleKind::Dust)));
+}
+
+TEST(Simulation, SmokeAndDustAreIdenticalWhateverTheThreadCount)
+{
+    const std::uint64_t one = runCourtyardWithThreads(1);
+    for (int threads : {2, 7}) EXPECT_EQ(runCourtyardWithThreads(threads), one) << "threads=" << threads;
+}
+
+TEST(Simulation, EachKindTakesTheStepsItsLimitsNeed)
+{
+    SceneDef scene = smallCourtyard();
+    scene.dust.method.scheme = SecondOrderScheme::SymplecticEuler;  // explicit: Δt ≤ safety / D
+    scene.dust.drag = 240.0;
+    Simulation sim(std::move(scene));
+    ASSERT_EQ(sim.populations().size(), 2u);
+    for (int f = 1; f <= 5; ++f) {
+        sim.advanceFrame();
+        const FrameStats stats = sim.lastFrameStats();
+        EXPECT_EQ(stats.steps[0], 4) << "smoke keeps the user cap of 4 substeps";
+        EXPECT_EQ(stats.steps[1], 20) << "dust: 1/24 s at 0.5/240 s per step";
+        EXPECT_EQ(sim.time(), f / 24.0);
+        for (const Population& p : sim.populations()) {
+            for (std::size_t i = 0; i < p.particles.size(); ++i) {
+                ASSERT_TRUE(std::isfinite(p.particles.px[i] + p.particles.vx[i])) << p.particles.describe();
+            }
+        }
+    }
+    EXPECT_GT(sim.particles(ParticleKind::Dust).size(), 0u);
+    EXPECT_EQ(sim.particleCount(),
+              sim.particles(ParticleKind::Smoke).size() + sim.particles(ParticleKind::Dust).size());
+}
+
 TEST(Simulation, LandsExactlyOnEveryFrameTime)
 {
     SceneDef scene = smallSmoke();
@@ -62,7 +108,7 @@ TEST(Simulation, LandsExactlyOnEveryFrameTime)
         sim.advanceFrame();
         EXPECT_EQ(sim.frame(), f);
         EXPECT_DOUBLE_EQ(sim.time(), f / 30.0) << "frame " << f;
-        EXPECT_EQ(sim.clock().substepTime(f + 1, 0), sim.time()) << "frame " << f;
+        EXPECT_EQ(sim.lastFrameStats().steps, std::vector<int>{7}) << "frame " << f;
     }
 }
 
