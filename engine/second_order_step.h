@@ -149,7 +149,12 @@ void staggeredKickDrift(bool implicitVelocity, const M& model, MotionChunk<T> c,
     const std::size_t n = c.size();
     ChunkVec3<T> A;
     T kick[kMotionChunk], zero[kMotionChunk], h[kMotionChunk];
-    evaluateAcceleration<T>(model, step.at(0), c.first, c.x, c.v, A.span(n), {});
+    if (implicitVelocity && M::kLinearInVelocity) {
+        // The closed form is exact from any guess: start from 0 and spare an evaluation.
+        for (std::size_t i = 0; i < n; ++i) A.x[i] = A.y[i] = A.z[i] = 0;
+    } else {
+        evaluateAcceleration<T>(model, step.at(0), c.first, c.x, c.v, A.span(n), {});
+    }
     for (std::size_t i = 0; i < n; ++i) {
         h[i] = step.h(i);
         kick[i] = T(0.5) * (c.lastDrift[i] + h[i]), zero[i] = 0;

@@ -323,6 +323,16 @@ TEST_F(Cli, RunReportsSubstepsPerKindAndRejectsUnstableIntegrators)
     const Result inspect = run("inspect c/d.0002.vdb");
     EXPECT_NE(inspect.out.find("substeps         string   smoke:4 dust:42"), std::string::npos) << inspect.out;
 
+    // A solve that does not converge is reported, never silent.
+    writeFile("n.toml",
+              "[scene]\nframes = [1, 1]\n[dust]\nintegrator = \"backward-euler\"\nnewton_iterations = 1\n"
+              "newton_tolerance = 1e-12\ndrag = 1000\n[[wind.vortex]]\ncore_radius = 0.2\nspeed = 5\n"
+              "[[emitter]]\nkind = \"dust\"\nrate = 500\nradius = 0.5\n");
+    const Result n = run("run n.toml --out c3/n.####.vdb --quiet");
+    ASSERT_EQ(n.exitCode, 0) << n.err;
+    EXPECT_NE(n.err.find("windfx: warning: "), std::string::npos) << n.err;
+    EXPECT_NE(n.err.find("implicit velocity solves did not converge"), std::string::npos) << n.err;
+
     writeFile("u.toml", "[dust]\nintegrator = \"common-explicit\"\n");
     const Result unstable = run("run u.toml --out c2/u.####.vdb");
     EXPECT_EQ(unstable.exitCode, 2);

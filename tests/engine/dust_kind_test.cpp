@@ -132,6 +132,25 @@ TEST(DustKind, ImplicitSolvesConvergeForStiffDragWithLargeSteps)
     }
 }
 
+TEST(DustKind, VelocitySolvesAreClosedFormAndPositionSolvesIterate)
+{
+    LineVortexDef vortex;
+    vortex.coreRadius = 0.5;
+    const WindField wind({LineVortex(vortex)});
+    // a is linear in v: a solve that keeps x fixed is exact after one Newton step.
+    DustIntegrator closed(dust(S::StaggeredImplicitExplicit, 50.0), wind);
+    ParticleSet p = particlesAt(100, true);
+    runFrames(closed, p, 2, 3, 1.0 / 24);
+    EXPECT_EQ(closed.solveCounts().iterations, closed.solveCounts().solves);
+    EXPECT_EQ(closed.solveCounts().solves, 100u * (2 * 3 + 2));  // every kick, the closing ones too
+    // Backward Euler also moves x: Newton iterates, and converges.
+    DustIntegrator newton(dust(S::BackwardEuler, 50.0), wind);
+    ParticleSet q = particlesAt(100, false);
+    runFrames(newton, q, 2, 3, 1.0 / 24);
+    EXPECT_GT(newton.solveCounts().iterations, 2 * newton.solveCounts().solves);
+    EXPECT_EQ(newton.solveCounts().unconverged, 0u);
+}
+
 TEST(DustKind, NewtonCountsSolvesThatDoNotConverge)
 {
     LineVortexDef vortex;
