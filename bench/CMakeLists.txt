@@ -4,6 +4,7 @@
 #   field_bench         WindField::sample on the smoke preset, serial, parallel, vs scalar
 #   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
 #   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
+#   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -13,6 +14,7 @@ endfunction()
 windfx_add_bench(field_bench field_bench.cpp plume_points.h)
 windfx_add_bench(smoke_step_bench smoke_step_bench.cpp plume_points.h)
 windfx_add_bench(cache_write_bench cache_write_bench.cpp plume_points.h)
+windfx_add_bench(dust_step_bench dust_step_bench.cpp plume_points.h)
 
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
 windfx_add_bench(primitives_bench primitives_bench.cpp)
