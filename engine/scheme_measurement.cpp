@@ -88,7 +88,9 @@ std::optional<double> findLimit(const std::function<bool(double)>& ok)
                 const double mid = 0.5 * (lo + hi);
                 (ok(mid) ? lo : hi) = mid;
             }
-            return lo;
+            // The growth tolerance makes the last ~9 digits meaningless: report 8.
+            const double scale = std::pow(10.0, 7 - std::floor(std::log10(lo)));
+            return std::round(lo * scale) / scale;
         }
         last = z;
     }
