@@ -5,6 +5,8 @@
 #   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
 #   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
 #   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
+#   step_sequence_stability   (a plain program) the spring's stability under the steps the
+#                       controller really takes; chooses the time-step defaults
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -15,6 +17,9 @@ windfx_add_bench(field_bench field_bench.cpp plume_points.h)
 windfx_add_bench(smoke_step_bench smoke_step_bench.cpp plume_points.h)
 windfx_add_bench(cache_write_bench cache_write_bench.cpp plume_points.h)
 windfx_add_bench(dust_step_bench dust_step_bench.cpp plume_points.h)
+add_executable(step_sequence_stability step_sequence_stability.cpp)
+find_package(Threads REQUIRED)
+target_link_libraries(step_sequence_stability PRIVATE windfx_engine Threads::Threads)
 
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
 windfx_add_bench(primitives_bench primitives_bench.cpp)

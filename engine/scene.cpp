@@ -74,6 +74,8 @@ TimeStepSettings parseTimeStep(const PresetTable& t)
 {
     TimeStepSettings s;
     s.safety = t.number("safety", s.safety, Range{0.0, 1.0, true});
+    s.springSafety = t.number("spring_safety", s.springSafety, Range{0.0, 1.0, true});
+    s.landing = t.choice("landing", "even", {"even", "notes"}) == "notes" ? StepLanding::Notes : StepLanding::Even;
     s.cfl = t.number("cfl", s.cfl, Range{0.0, 100.0, true});
     s.maxStepRatio = t.number("max_step_ratio", s.maxStepRatio, Range::between(1.0, 10.0));
     s.maxStepsPerFrame = static_cast<int>(t.integer("max_steps_per_frame", s.maxStepsPerFrame, 1, 10000000));

@@ -23,7 +23,9 @@
 // Preset table [time_step]: how every kind chooses its steps (time_stepper.h)
 // | key                 | type    | unit | default | range       | meaning                                   |
 // |---------------------|---------|------|---------|-------------|-------------------------------------------|
-// | safety              | number  | —    | 0.5     | (0, 1]      | fraction of each stability/accuracy limit |
+// | safety              | number  | —    | 0.5     | (0, 1]      | fraction of the drag and CFL limits       |
+// | spring_safety       | number  | —    | 0.25    | (0, 1]      | fraction of the spring limit 2/√K         |
+// | landing             | string  | —    | "even"  | even, notes | how a frame's last steps land on it       |
 // | cfl                 | number  | —    | 1       | (0, 100]    | smallest wind features crossed per step   |
 // | max_step_ratio      | number  | —    | 1.5     | [1, 10]     | largest growth from one step to the next  |
 // | max_steps_per_frame | integer | —    | 100000  | [1, 1e7]    | a frame needing more is a runtime error   |

@@ -30,7 +30,7 @@ double StepController::goodStep(const StepLimits& limits) const
                 "the integrator is unstable on springs for every time step; choose another one "
                 "(see `windfx schemes`)");
         }
-        dt = std::min(dt, s * *mLimits.springStability / std::sqrt(limits.stiffness));
+        dt = std::min(dt, mSettings.springSafety * *mLimits.springStability / std::sqrt(limits.stiffness));
     }
     if (limits.speed > 0.0 && std::isfinite(mSmallestFeature)) {
         dt = std::min(dt, s * mSettings.cfl * mSmallestFeature / limits.speed);
@@ -44,9 +44,12 @@ Step StepController::next(double t, double tFrame, const StepLimits& limits)
     if (mPrevious > 0.0) dt = std::min(dt, mSettings.maxStepRatio * mPrevious);
     const double remaining = tFrame - t;
     Step step{t, 0.0, false};
-    // The tolerance keeps rounding in t from turning a landing step into two half steps.
+    // The tolerances keep rounding in t from adding a step.
     if (dt >= remaining - 1e-9 * dt) {
         step.t1 = tFrame, step.landsOnFrame = true;
+    } else if (mSettings.landing == StepLanding::Even) {
+        const double steps = std::ceil(remaining / dt - 1e-9);
+        step.t1 = t + remaining / steps;
     } else if (t + 1.5 * dt >= tFrame) {
         step.t1 = t + 0.5 * remaining;
     } else {

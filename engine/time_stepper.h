@@ -7,8 +7,15 @@
 //     elif t + 1.5Δt ≥ t_frame:   Δt = ½(t_frame − t)          (never a tiny last step)
 //     step; t += Δt
 //
-// A good step is safety × the smallest physical limit of the particles as they are now —
-// the scheme's measured monotone limit over D for drag, its stability limit over √K for springs,
+// That is StepLanding::Notes. The default, StepLanding::Even, lands as exactly and never leaves a
+// small step either, but splits what remains of the frame into ⌈remaining / Δt⌉ equal steps: the
+// notes' rule repeats the same uneven ending every frame, and that frame-periodic pattern pumps
+// an oscillator whose period is near a multiple of two frames (measured by
+// bench/step_sequence_stability.cpp, docs/INTEGRATORS.md).
+//
+// A good step is a safety fraction of the smallest physical limit of the particles as they are
+// now — the scheme's measured monotone limit over D for drag, its stability limit over √K for
+// springs (with its own, smaller, spring_safety: oscillators are what varying steps destabilise),
 // cfl × the wind's smallest feature over the fastest particle's speed — then at most
 // max_step_ratio × the previous step (varying steps can go unstable below the constant-step
 // limit: J. P. Wright, JCP 1998), and at most the user's cap 1/(fps · substeps).
@@ -20,10 +27,17 @@
 
 namespace windfx {
 
+enum class StepLanding {
+    Even,   // the rest of the frame in equal steps
+    Notes,  // the notes' rule: full steps, then two halves when t + 1.5Δt reaches the frame
+};
+
 struct TimeStepSettings {
-    double safety = 0.5;        // × every physical limit (see docs/INTEGRATORS.md for why 0.5)
-    double cfl = 1.0;           // a step moves the fastest particle ≤ cfl × the smallest feature
-    double maxStepRatio = 1.5;  // a step is at most this × the previous one
+    double safety = 0.5;         // × the drag and wind (CFL) limits
+    double springSafety = 0.25;  // × the spring limit 2/√K (measured: docs/INTEGRATORS.md)
+    double cfl = 1.0;            // a step moves the fastest particle ≤ cfl × the smallest feature
+    double maxStepRatio = 1.5;   // a step is at most this × the previous one
+    StepLanding landing = StepLanding::Even;
     int maxStepsPerFrame = 100000;
 };
 

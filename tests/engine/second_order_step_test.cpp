@@ -8,6 +8,7 @@
 #include <numbers>
 #include <vector>
 
+#include "engine/scheme_measurement.h"
 #include "engine/test_equation.h"
 #include "engine/time_stepper.h"
 
@@ -109,13 +110,15 @@ double frameResult(S scheme, const LinearTestEquation& eq, std::vector<double> s
     return p.x[0];
 }
 
-// The step sequences a frame can be split into: even, the controller's (with the 1.5·Δt rule's
-// uneven ending), growing, and irregular. `n` sets the scale: halving every step doubles n.
+// The step sequences a frame can be split into: even, the controller's with the notes' 1.5·Δt
+// rule's uneven ending, growing, and irregular. `n` sets the scale: halving every step doubles n.
 std::vector<std::vector<double>> stepSequences(int n, double duration)
 {
     std::vector<std::vector<double>> all;
     all.push_back(std::vector<double>(n, 1.0));
-    StepController controller({}, {}, duration / (n - 0.4), std::numeric_limits<double>::infinity());
+    TimeStepSettings notes;
+    notes.landing = StepLanding::Notes;
+    StepController controller(notes, {}, duration / (n - 0.4), std::numeric_limits<double>::infinity());
     std::vector<double> controlled;
     for (double t = 0;;) {
         const Step s = controller.next(t, duration, {});
@@ -123,6 +126,7 @@ std::vector<std::vector<double>> stepSequences(int n, double duration)
         t = s.t1;
         if (s.landsOnFrame) break;
     }
+    EXPECT_LT(controlled.back(), controlled.front());  // the sequence really is uneven
     all.push_back(controlled);
     std::vector<double> growing, irregular;
     for (int i = 0; i < n; ++i) growing.push_back(1.0 + 2.0 * i / n);
@@ -154,6 +158,55 @@ TEST(SecondOrderStep, StaggeredFramesAgreeToTheirOrderWhateverTheSubstepSequence
             }
         }
     }
+}
+
+}  // namespace
+}  // namespace windfx
+
+namespace windfx {
+namespace {
+
+// The finding of bench/step_sequence_stability.cpp that chose the default landing: the notes'
+// 1.5·Δt rule repeats one uneven step pattern every frame, which pumps a spring whose half-period
+// is near a whole number of frames; the even landing keeps every spring bounded. The spring's
+// constant-step limit 2/√K is `limitInFrames` frames.
+double energyGrowth(StepLanding landing, double springSafety, double limitInFrames, int frames)
+{
+    const double fps = 24.0;
+    const double rootK = 2.0 / (limitInFrames / fps);
+    const LinearTestEquation spring{{}, rootK * rootK, 0.0};
+    const SecondOrderMethod m = method(S::StaggeredSymplecticEuler);
+    TimeStepSettings settings;
+    settings.landing = landing, settings.springSafety = springSafety;
+    StepController controller(settings, measureLimits(m), 1.0, std::numeric_limits<double>::infinity());
+    Particle p;
+    p.x[0] = 1.0;
+    const double start = energy(p, spring.K);
+    for (int f = 0; f < frames; ++f) {
+        std::vector<double> steps;
+        for (double t = f / fps;;) {
+            const Step s = controller.next(t, (f + 1) / fps, StepLimits{0.0, spring.K, 0.0});
+            steps.push_back(s.duration());
+            t = s.t1;
+            if (s.landsOnFrame) break;
+        }
+        runFrame(m, spring, p, f / fps, steps);
+    }
+    return energy(p, spring.K) / start;
+}
+
+TEST(SecondOrderStep, EvenLandingKeepsSpringsStableWhereTheNotesLandingPumpsThem)
+{
+    double notes = 0, even = 0, evenDefault = 0;
+    for (double frames = 0.05; frames < 3.0; frames *= 1.02) {
+        notes = std::max(notes, energyGrowth(StepLanding::Notes, 0.5, frames, 200));
+        even = std::max(even, energyGrowth(StepLanding::Even, 0.5, frames, 200));
+        evenDefault =
+            std::max(evenDefault, energyGrowth(StepLanding::Even, TimeStepSettings{}.springSafety, frames, 200));
+    }
+    EXPECT_GT(notes, 1e3);
+    EXPECT_LT(even, 4.0);
+    EXPECT_LT(evenDefault, 4.0);
 }
 
 }  // namespace
