@@ -1,5 +1,7 @@
 #include "engine/first_order_scheme.h"
 
+#include "core/named_values.h"
+
 namespace windfx {
 
 namespace {
@@ -9,25 +11,13 @@ constexpr std::pair<FirstOrderScheme, std::string_view> kSchemes[] = {{FirstOrde
                                                                       {FirstOrderScheme::RK4, "rk4"}};
 }
 
-std::string_view firstOrderSchemeName(FirstOrderScheme scheme)
-{
-    for (const auto& [s, name] : kSchemes)
-        if (s == scheme) return name;
-    return "unknown";
-}
+std::string_view firstOrderSchemeName(FirstOrderScheme scheme) { return nameOf<FirstOrderScheme>(kSchemes, scheme); }
 
 std::optional<FirstOrderScheme> firstOrderSchemeFromName(std::string_view name)
 {
-    for (const auto& [s, n] : kSchemes)
-        if (n == name) return s;
-    return std::nullopt;
+    return valueNamed<FirstOrderScheme>(kSchemes, name);
 }
 
-std::vector<std::string> firstOrderSchemeNames()
-{
-    std::vector<std::string> names;
-    for (const auto& [s, n] : kSchemes) names.emplace_back(n);
-    return names;
-}
+std::vector<std::string> firstOrderSchemeNames() { return namesOf<FirstOrderScheme>(kSchemes); }
 
 }  // namespace windfx

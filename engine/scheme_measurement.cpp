@@ -22,19 +22,13 @@ struct State1 {
     double x = 0.0, v = 0.0;
 };
 
-// One particle in double precision, moving along the x axis.
-struct OneParticle {
-    double x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, drift = 0.0;
-    MotionChunk<double> chunk() { return {{&x[0], &x[1], &x[2], 1}, {&v[0], &v[1], &v[2], 1}, &drift, 0}; }
-};
-
 NewtonSettings measurementNewton() { return {1e-13, 20}; }
 
 // Integrates from t = 0 over `steps` equal steps of h as one frame (staggered schemes finish
 // with their closing half kick).
 State1 integrate(const SecondOrderMethod& method, const LinearTestEquation& eq, State1 start, int steps, double h)
 {
-    OneParticle p;
+    SingleParticle p;
     p.x[0] = start.x, p.v[0] = start.v;
     SolveCounts counts;
     for (int s = 0; s < steps; ++s) {
@@ -55,7 +49,7 @@ struct Map2 {
 Map2 oneStepMap(const SecondOrderMethod& method, const LinearTestEquation& eq, double h)
 {
     auto apply = [&](double x, double v) {
-        OneParticle p;
+        SingleParticle p;
         p.x[0] = x, p.v[0] = v, p.drift = h;
         StepSpan<double> span;
         span.duration = h;

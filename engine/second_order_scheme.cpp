@@ -2,6 +2,8 @@
 
 #include <utility>
 
+#include "core/named_values.h"
+
 namespace windfx {
 
 namespace {
@@ -57,26 +59,14 @@ bool SecondOrderMethod::positionImplicit() const
     return scheme == S::BackwardEuler || scheme == S::ImplicitCompromise;
 }
 
-std::string_view secondOrderSchemeName(SecondOrderScheme scheme)
-{
-    for (const auto& [s, name] : kSchemes)
-        if (s == scheme) return name;
-    return "unknown";
-}
+std::string_view secondOrderSchemeName(SecondOrderScheme scheme) { return nameOf<S>(kSchemes, scheme); }
 
 std::optional<SecondOrderScheme> secondOrderSchemeFromName(std::string_view name)
 {
-    for (const auto& [s, n] : kSchemes)
-        if (n == name) return s;
-    return std::nullopt;
+    return valueNamed<S>(kSchemes, name);
 }
 
-std::vector<std::string> secondOrderSchemeNames()
-{
-    std::vector<std::string> names;
-    for (const auto& [s, n] : kSchemes) names.emplace_back(n);
-    return names;
-}
+std::vector<std::string> secondOrderSchemeNames() { return namesOf<S>(kSchemes); }
 
 const std::vector<SecondOrderScheme>& allSecondOrderSchemes()
 {

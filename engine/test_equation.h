@@ -7,6 +7,7 @@
 
 #include "core/vec3.h"
 #include "engine/acceleration_model.h"
+#include "engine/motion_chunk.h"
 
 namespace windfx {
 
@@ -33,6 +34,12 @@ struct LinearTestEquation {
             }
         }
     }
+};
+
+/// One particle in double precision, for the measurements and tests: its state as a chunk of one.
+struct SingleParticle {
+    double x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, drift = 0.0;
+    MotionChunk<double> chunk() { return {{&x[0], &x[1], &x[2], 1}, {&v[0], &v[1], &v[2], 1}, &drift, 0}; }
 };
 
 }  // namespace windfx

@@ -24,15 +24,10 @@ SecondOrderMethod method(S scheme)
     return m;
 }
 
-struct Particle {
-    double x[3] = {0, 0, 0}, v[3] = {0, 0, 0}, drift = 0;
-    MotionChunk<double> chunk() { return {{&x[0], &x[1], &x[2], 1}, {&v[0], &v[1], &v[2], 1}, &drift, 0}; }
-};
-
 const NewtonSettings kNewton{1e-13, 20};
 
 // One frame from t0 through the given steps, closed by the staggered half kick.
-void runFrame(const SecondOrderMethod& m, const LinearTestEquation& eq, Particle& p, double t0,
+void runFrame(const SecondOrderMethod& m, const LinearTestEquation& eq, SingleParticle& p, double t0,
               const std::vector<double>& steps)
 {
     SolveCounts counts;
@@ -47,7 +42,7 @@ void runFrame(const SecondOrderMethod& m, const LinearTestEquation& eq, Particle
     ASSERT_EQ(counts.unconverged, 0u);
 }
 
-double energy(const Particle& p, double K) { return 0.5 * (p.v[0] * p.v[0] + K * p.x[0] * p.x[0]); }
+double energy(const SingleParticle& p, double K) { return 0.5 * (p.v[0] * p.v[0] + K * p.x[0] * p.x[0]); }
 
 TEST(SecondOrderStep, EnergyOfAnUndampedSpringStaysBoundedOverAThousandPeriodsForTheSymplecticSchemes)
 {
@@ -56,7 +51,7 @@ TEST(SecondOrderStep, EnergyOfAnUndampedSpringStaysBoundedOverAThousandPeriodsFo
     const double h = 2 * std::numbers::pi / stepsPerPeriod;
     for (S scheme : {S::SymplecticEuler, S::StaggeredSymplecticEuler, S::CentralDifferencing,
                      S::StaggeredImplicitExplicit, S::Trapezoidal, S::ImplicitCompromise}) {
-        Particle p;
+        SingleParticle p;
         p.x[0] = 1.0;
         double lowest = 1.0, highest = 1.0;
         // One period per frame: the staggered schemes synchronise a thousand times.
@@ -72,7 +67,7 @@ TEST(SecondOrderStep, EnergyOfAnUndampedSpringStaysBoundedOverAThousandPeriodsFo
     }
     // The others do drift: forward Euler gains energy, backward Euler and RK4 lose it.
     auto finalEnergy = [&](S scheme) {
-        Particle p;
+        SingleParticle p;
         p.x[0] = 1.0;
         for (int k = 0; k < periods; ++k)
             runFrame(method(scheme), spring, p, 0.0, std::vector<double>(stepsPerPeriod, h));
@@ -89,7 +84,7 @@ TEST(SecondOrderStep, SymplecticEulerIsStableJustBelowTwoOverRootKAndGrowsJustAb
 {
     const LinearTestEquation spring{{}, 4.0, 0.0};  // 2/√K = 1 s
     auto largest = [&](double h) {
-        Particle p;
+        SingleParticle p;
         p.x[0] = 1.0;
         runFrame(method(S::SymplecticEuler), spring, p, 0.0, std::vector<double>(20000, h));
         return std::isfinite(p.x[0]) ? std::abs(p.x[0]) : HUGE_VAL;
@@ -104,7 +99,7 @@ double frameResult(S scheme, const LinearTestEquation& eq, std::vector<double> s
     double sum = 0;
     for (double s : steps) sum += s;
     for (double& s : steps) s *= duration / sum;
-    Particle p;
+    SingleParticle p;
     p.x[0] = 1.0, p.v[0] = 0.5;
     runFrame(method(scheme), eq, p, 0.0, steps);
     return p.x[0];
@@ -179,7 +174,7 @@ double energyGrowth(StepLanding landing, double springSafety, double limitInFram
     TimeStepSettings settings;
     settings.landing = landing, settings.springSafety = springSafety;
     StepController controller(settings, measureLimits(m), 1.0, std::numeric_limits<double>::infinity());
-    Particle p;
+    SingleParticle p;
     p.x[0] = 1.0;
     const double start = energy(p, spring.K);
     for (int f = 0; f < frames; ++f) {
