@@ -189,6 +189,40 @@ Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
     return v;
 }
 
+std::vector<std::pair<double, double>> PresetTable::numberPairs(std::string_view key, Range first, Range second) const
+{
+    const toml::node* node = lookup(key);
+    if (!node) return {};
+    auto* a = node->as_array();
+    const std::string expected = "expected an array of [number, number] pairs";
+    if (!a) fail(key, expected + ", got " + describeNode(*node));
+    std::vector<std::pair<double, double>> pairs;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+        auto* pair = a->get(i)->as_array();
+        if (!pair || pair->size() != 2) {
+            fail(key, expected + ", element " + std::to_string(i) + " is " + describeNode(*a->get(i)));
+        }
+        double v[2];
+        for (std::size_t j = 0; j < 2; ++j) {
+            const toml::node& e = *pair->get(j);
+            if (auto* n = e.as_integer()) {
+                v[j] = static_cast<double>(n->get());
+            } else if (auto* f = e.as_floating_point()) {
+                v[j] = f->get();
+            } else {
+                fail(key, expected + ", element " + std::to_string(i) + " holds " + describeNode(e));
+            }
+            const Range& range = j == 0 ? first : second;
+            if (!range.contains(v[j])) {
+                fail(key, "element " + std::to_string(i) + "[" + std::to_string(j) + "]: expected " + range.describe() +
+                              ", got " + formatNumber(v[j]));
+            }
+        }
+        pairs.emplace_back(v[0], v[1]);
+    }
+    return pairs;
+}
+
 std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view key,
                                                                std::pair<std::int64_t, std::int64_t> fallback,
                                                                std::int64_t min, std::int64_t max) const

@@ -54,6 +54,10 @@ public:
                                                       std::pair<std::int64_t, std::int64_t> fallback, std::int64_t min,
                                                       std::int64_t max) const;
 
+    /// An array of two-number arrays [[a, b], …], each a within `first` and b within `second`;
+    /// empty when the key is absent.
+    std::vector<std::pair<double, double>> numberPairs(std::string_view key, Range first, Range second) const;
+
     bool has(std::string_view key) const;
     /// A sub-table, or nothing when the key is absent.
     std::optional<PresetTable> table(std::string_view key) const;

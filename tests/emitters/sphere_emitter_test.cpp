@@ -116,5 +116,81 @@ TEST(SphereEmitter, PresetRejectsANegativeRate)
     }
 }
 
+// A keyframed rate, a start and stop time and two bursts, read from a preset.
+SphereEmitterDef scheduledDef()
+{
+    PresetDocument doc(
+        "radius = 0.2\nrate_keys = [[0.0, 0.0], [1.0, 600.0], [2.0, 100]]\nstart = 0.25\nstop = 2.5\n"
+        "bursts = [[1.5, 250], [0.1, 40]]\nlifetime = 1.0\n",
+        "s.toml");
+    return parseSphereEmitterDef(doc.root());
+}
+
+TEST(SphereEmitter, KeyframedRateStartStopAndBurstsGiveTheScheduledCount)
+{
+    const SphereEmitterDef def = scheduledDef();
+    ASSERT_EQ(def.rateKeys.size(), 3u);
+    ASSERT_EQ(def.bursts.size(), 2u);
+    EXPECT_EQ(def.bursts[0].time, 0.1);  // sorted by time
+    SphereEmitter emitter(def, 0, 5);
+    Births births;
+    for (int i = 0; i < 72; ++i) emitter.emit(i / 24.0, (i + 1) / 24.0, births);
+    // ∫ from 0.25 to 2.5 of the keyed rate, plus the bursts: 0.25..1 ramps 150..600 (281.25),
+    // 1..2 falls 600..100 (350), 2..2.5 holds 100 (50), and 40 + 250.
+    const double expected = 281.25 + 350.0 + 50.0 + 290.0;
+    EXPECT_LE(std::abs(static_cast<double>(births.size()) - expected), 1.0) << births.size();
+    std::size_t atBurst = 0;
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        EXPECT_GE(births.birthTime[i], 0.1);
+        EXPECT_LE(births.birthTime[i], 2.5);
+        if (births.birthTime[i] == 1.5) ++atBurst;
+        if (i > 0) {
+            EXPECT_GE(births.birthTime[i], births.birthTime[i - 1]);
+        }
+    }
+    EXPECT_EQ(atBurst, 250u);
+}
+
+TEST(SphereEmitter, ScheduledBirthsAreIdenticalUnderAnyStepSchedule)
+{
+    SphereEmitter even(scheduledDef(), 3, 11), uneven(scheduledDef(), 3, 11);
+    Births a, b;
+    for (int i = 0; i < 30; ++i) even.emit(i * 0.1, (i + 1) * 0.1, a);
+    double t = 0.0;
+    for (int i = 0; t < 3.0; ++i) {
+        const double next = std::min(3.0, t + 0.003 + 0.05 * std::abs(std::sin(1.7 * i)));
+        uneven.emit(t, next, b);
+        t = next;
+    }
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        ASSERT_EQ(a.id[i], b.id[i]);
+        ASSERT_EQ(a.px[i], b.px[i]);
+        ASSERT_EQ(a.birthTime[i], b.birthTime[i]) << "particle " << i;
+    }
+}
+
+TEST(SphereEmitter, ScheduleErrorsNameTheKey)
+{
+    auto errorOf = [](const std::string& text) {
+        try {
+            PresetDocument doc(text, "e.toml");
+            parseSphereEmitterDef(doc.root());
+        } catch (const InputError& e) {
+            return std::string(e.what());
+        }
+        return std::string("(no error)");
+    };
+    EXPECT_EQ(errorOf("rate_keys = [[1.0, 5.0], [0.5, 1.0]]\n"),
+              "e.toml:1:13: rate_keys: key times must increase, got 0.500000 after 1.000000");
+    EXPECT_EQ(errorOf("rate = 5\nrate_keys = [[0.0, 5.0]]\n"),
+              "e.toml:2:13: rate_keys: give either rate or rate_keys, not both");
+    EXPECT_EQ(errorOf("start = 2\nstop = 1\n"), "e.toml:2:8: stop: expected a number > 2, got 1");
+    EXPECT_EQ(errorOf("bursts = [[1.0, 2.5]]\n"),
+              "e.toml:1:10: bursts: a burst's count must be a whole number, got 2.500000");
+    EXPECT_EQ(errorOf("bursts = [1.0, 2.5]\n"),
+              "e.toml:1:10: bursts: expected an array of [number, number] pairs, element 0 is the number 1");
+}
+
 }  // namespace
 }  // namespace windfx
