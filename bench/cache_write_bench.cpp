@@ -65,7 +65,7 @@ ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
     particles.resize(n);
     particles.px = points.x, particles.py = points.y, particles.pz = points.z;
     sampleWind(scene.wind, particles.positions(), particles.velocities(), kTime);
-    const SphereEmitterDef& source = scene.emitters.at(0).sphere;
+    const EmitterDef& source = scene.emitters.at(0).def;
     const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
     for (std::size_t i = 0; i < n; ++i) {
         CounterRng rng(/*seed=*/2, /*emitter=*/0, i);

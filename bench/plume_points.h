@@ -55,6 +55,22 @@ inline Vec3d unitBall(CounterRng& rng)
     return r * Vec3d{sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta};
 }
 
+// A birth point of a source: the sphere's own formula (so the data set stays what it was), any
+// other shape sampled as the emitter samples it.
+inline Vec3d sourcePoint(const EmitterShape& shape, CounterRng& rng)
+{
+    if (const auto* ball = std::get_if<SphereShape>(&shape)) return ball->center + ball->radius * unitBall(rng);
+    return sampleShape(shape, rng);
+}
+
+// The size of the jitter around a tracer: the source's radius, or 0.2 m for shapes without one.
+inline double sourceRadius(const EmitterShape& shape)
+{
+    if (const auto* ball = std::get_if<SphereShape>(&shape)) return ball->radius;
+    if (const auto* disc = std::get_if<DiscShape>(&shape)) return disc->radius;
+    return 0.2;
+}
+
 }  // namespace detail
 
 /// `n` points over the plume of `scene` (see the file comment). A scene without emitters gets
@@ -62,8 +78,8 @@ inline Vec3d unitBall(CounterRng& rng)
 template <class T>
 PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t seed = 1)
 {
-    std::vector<SphereEmitterDef> sources;
-    for (const EmitterEntry& entry : scene.emitters) sources.push_back(entry.sphere);
+    std::vector<EmitterDef> sources;
+    for (const EmitterEntry& entry : scene.emitters) sources.push_back(entry.def);
     if (sources.empty()) sources.emplace_back();
     const double dt = 1.0 / (scene.fps * scene.substeps);  // s
 
@@ -74,9 +90,9 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
     std::size_t steps = 0;
     for (std::size_t k = 0; k < tracers; ++k) {
         const std::uint32_t e = static_cast<std::uint32_t>(k % sources.size());
-        const SphereEmitterDef& source = sources[e];
+        const EmitterDef& source = sources[e];
         CounterRng rng(seed, e, k);
-        const Vec3d at = source.center + source.radius * detail::unitBall(rng);
+        const Vec3d at = detail::sourcePoint(source.shape, rng);
         x[k] = static_cast<float>(at.x), y[k] = static_cast<float>(at.y), z[k] = static_cast<float>(at.z);
         const double life = source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
         lastStep[k] = static_cast<std::size_t>(life / dt);
@@ -103,7 +119,7 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
         CounterRng rng(seed + 1, /*emitter=*/0, i);
         const auto k = static_cast<std::size_t>(rng.nextBits() % tracers);
         const auto s = static_cast<std::size_t>(rng.nextBits() % (lastStep[k] + 1));
-        const double radius = sources[k % sources.size()].radius;  // m
+        const double radius = detail::sourceRadius(sources[k % sources.size()].shape);  // m
         const Vec3d jitter = radius * detail::unitBall(rng);
         const std::vector<float>& at = track[s];
         points.x[i] = static_cast<T>(at[k] + jitter.x);

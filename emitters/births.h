@@ -8,6 +8,7 @@ namespace windfx {
 
 struct Births {
     std::vector<float> px, py, pz;  // m, world position at birth
+    std::vector<float> vx, vy, vz;  // m/s, initial velocity (without the inherited wind)
     std::vector<double> birthTime;  // s, inside the step (t0, t1]
     std::vector<float> life;        // s
     std::vector<float> pscale;      // m
@@ -17,7 +18,8 @@ struct Births {
     std::size_t size() const { return id.size(); }
     void clear()
     {
-        px.clear(), py.clear(), pz.clear(), birthTime.clear(), life.clear(), pscale.clear();
+        px.clear(), py.clear(), pz.clear(), vx.clear(), vy.clear(), vz.clear();
+        birthTime.clear(), life.clear(), pscale.clear();
         id.clear(), emitter.clear();
     }
 };

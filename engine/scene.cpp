@@ -27,10 +27,9 @@ bool isValidName(const std::string& name)
 EmitterEntry parseEmitter(const PresetTable& table)
 {
     EmitterEntry entry;
-    table.choice("shape", "sphere", {"sphere"});
     const std::string kind = table.choice("kind", "smoke", {"smoke", "dust"});
     entry.kind = kind == "dust" ? ParticleKind::Dust : ParticleKind::Smoke;
-    entry.sphere = parseSphereEmitterDef(table);
+    entry.def = parseEmitterDef(table);
     return entry;
 }
 
@@ -178,7 +177,8 @@ std::string SceneDef::describe() const
        << " dust integrator=" << secondOrderSchemeName(dust.method.scheme) << "\n"
        << wind.describe();
     for (const EmitterEntry& e : emitters)
-        os << "\n  emitter \"" << e.sphere.name << "\" (sphere, " << particleKindName(e.kind) << ")";
+        os << "\n  emitter \"" << e.def.name << "\" (" << emitterShapeName(e.def.shape) << ", "
+           << particleKindName(e.kind) << ")";
     return os.str();
 }
 

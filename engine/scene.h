@@ -52,7 +52,7 @@
 #include <string_view>
 #include <vector>
 
-#include "emitters/sphere_emitter.h"
+#include "emitters/emitter.h"
 #include "engine/dust_kind.h"
 #include "engine/first_order_scheme.h"
 #include "engine/time_stepper.h"
@@ -70,7 +70,7 @@ struct SmokeDef {
 
 struct EmitterEntry {
     ParticleKind kind = ParticleKind::Smoke;
-    SphereEmitterDef sphere;
+    EmitterDef def;
 };
 
 struct CacheOptions {

@@ -25,10 +25,10 @@ Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene
 {
     const double maxStep = 1.0 / (mScene.fps * mScene.substeps);
     for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust}) {
-        std::vector<SphereEmitter> emitters;
+        std::vector<Emitter> emitters;
         for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
             if (mScene.emitters[e].kind != kind) continue;
-            emitters.emplace_back(mScene.emitters[e].sphere, static_cast<std::uint32_t>(e), mScene.seed);
+            emitters.emplace_back(mScene.emitters[e].def, static_cast<std::uint32_t>(e), mScene.seed);
         }
         if (emitters.empty()) continue;
         std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
@@ -76,7 +76,7 @@ std::uint64_t Simulation::totalBorn() const
 {
     std::uint64_t born = 0;
     for (const Population& p : mPopulations)
-        for (const SphereEmitter& e : p.emitters) born += e.state().born;
+        for (const Emitter& e : p.emitters) born += e.state().born;
     return born;
 }
 
@@ -115,7 +115,7 @@ void Simulation::age(Population& population, double dt)
 void Simulation::emit(Population& population, double t0, double t1)
 {
     mBirths.clear();
-    for (SphereEmitter& e : population.emitters) e.emit(t0, t1, mBirths);
+    for (Emitter& e : population.emitters) e.emit(t0, t1, mBirths);
     const std::size_t n = mBirths.size();
     if (n == 0) return;
 
@@ -127,7 +127,7 @@ void Simulation::emit(Population& population, double t0, double t1)
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
         particles.px[p] = mBirths.px[i], particles.py[p] = mBirths.py[i], particles.pz[p] = mBirths.pz[i];
-        particles.vx[p] = particles.vy[p] = particles.vz[p] = 0.0f;
+        particles.vx[p] = mBirths.vx[i], particles.vy[p] = mBirths.vy[i], particles.vz[p] = mBirths.vz[i];
         duration[i] = static_cast<float>(t1 - mBirths.birthTime[i]);
         particles.age[p] = duration[i];
         particles.life[p] = mBirths.life[i];
@@ -135,8 +135,26 @@ void Simulation::emit(Population& population, double t0, double t1)
         particles.id[p] = mBirths.id[i];
         particles.emitter[p] = mBirths.emitter[i];
     }
+    if (population.kind != ParticleKind::Smoke) inheritWind(population, first, 0.5 * (t0 + t1));
     // Newborns move for the part of the step they were alive, sampled at mid-step.
     population.integrator->stepNewborns(particles, first, duration.data(), 0.5 * (t0 + t1));
+}
+
+void Simulation::inheritWind(Population& population, std::size_t first, double time)
+{
+    ParticleSet& particles = population.particles;
+    const std::size_t n = particles.size() - first;
+    bool any = false;
+    for (const EmitterEntry& e : mScene.emitters) any = any || (e.kind == population.kind && e.def.inheritWind > 0.0);
+    if (!any) return;
+    std::vector<float> ux(n), uy(n), uz(n);
+    sampleWind(mScene.wind, particles.positions().subspan(first, n),
+               Vec3Span<float>{ux.data(), uy.data(), uz.data(), n}, time);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t p = first + i;
+        const auto fraction = static_cast<float>(mScene.emitters[particles.emitter[p]].def.inheritWind);
+        particles.vx[p] += fraction * ux[i], particles.vy[p] += fraction * uy[i], particles.vz[p] += fraction * uz[i];
+    }
 }
 
 void Simulation::reap(Population& population)

@@ -3,8 +3,9 @@
 // controller, so smoke and dust each take the steps their own limits allow; every population
 // lands exactly on every frame time. A population's step is a list of stages:
 //   limits → choose Δt (time_stepper.h) → integrate → age → emit → reap
-// integrate moves the particles alive at the start of the step; emit adds the step's newborns,
-// each advanced from its own birth time to the end of the step; reap removes every particle whose
+// integrate moves the particles alive at the start of the step; emit adds the step's newborns
+// (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
+// advanced from its own birth time to the end of the step; reap removes every particle whose
 // age reached its life. At the frame time the kind brings v in step with x (smoke: the wind at P;
 // staggered schemes: the closing half kick).
 #include <cstdint>
@@ -12,7 +13,7 @@
 #include <vector>
 
 #include "emitters/births.h"
-#include "emitters/sphere_emitter.h"
+#include "emitters/emitter.h"
 #include "engine/frame_clock.h"
 #include "engine/kind_integrator.h"
 #include "engine/particle_set.h"
@@ -25,7 +26,7 @@ namespace windfx {
 struct Population {
     ParticleKind kind;
     ParticleSet particles;
-    std::vector<SphereEmitter> emitters;
+    std::vector<Emitter> emitters;
     std::unique_ptr<KindIntegrator> integrator;
     StepController controller;
     int stepsLastFrame = 0;  // substeps of the last frame
@@ -70,6 +71,8 @@ private:
     void advance(Population& population, double t0, double t1);
     void age(Population& population, double dt);
     void emit(Population& population, double t0, double t1);
+    /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
+    void inheritWind(Population& population, std::size_t first, double time);
     void reap(Population& population);
 
     SceneDef mScene;

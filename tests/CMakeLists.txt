@@ -29,7 +29,8 @@ target_link_libraries(fields_tests PRIVATE OpenVDB::openvdb)
 windfx_test(emitters_tests
   emitters/counter_rng_test.cpp
   emitters/emission_schedule_test.cpp
-  emitters/sphere_emitter_test.cpp
+  emitters/emitter_shape_test.cpp
+  emitters/emitter_test.cpp
 )
 windfx_test(engine_tests
   engine/frame_path_test.cpp

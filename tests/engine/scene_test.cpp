@@ -29,7 +29,7 @@ TEST(Scene, BuiltinSmokeParsesWithItsWindAndEmitter)
     EXPECT_EQ(scene.smoke.scheme, FirstOrderScheme::RK2);
     EXPECT_EQ(scene.wind.terms().size(), 4u);  // a breeze, two vortices, curl noise
     ASSERT_EQ(scene.emitters.size(), 1u);
-    EXPECT_GT(scene.emitters[0].sphere.rate, 0.0);
+    EXPECT_GT(scene.emitters[0].def.rate, 0.0);
 }
 
 // The embedded presets are the files of examples/presets/, byte for byte.

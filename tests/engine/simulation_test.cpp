@@ -14,8 +14,8 @@ namespace {
 SceneDef smallSmoke()
 {
     SceneDef scene = loadScene("smoke");
-    scene.emitters[0].sphere.rate = 3000.0;
-    scene.emitters[0].sphere.lifetime = 0.5;
+    scene.emitters[0].def.rate = 3000.0;
+    scene.emitters[0].def.lifetime = 0.5;
     return scene;
 }
 
@@ -56,7 +56,7 @@ TEST(Simulation, IdenticalParticlesWhateverTheThreadCount)
 SceneDef smallCourtyard()
 {
     SceneDef scene = loadScene("courtyard");
-    for (EmitterEntry& e : scene.emitters) e.sphere.rate = 2000.0;
+    for (EmitterEntry& e : scene.emitters) e.def.rate = 2000.0;
     return scene;
 }
 
@@ -98,6 +98,27 @@ TEST(Simulation, EachKindTakesTheStepsItsLimitsNeed)
               sim.particles(ParticleKind::Smoke).size() + sim.particles(ParticleKind::Dust).size());
 }
 
+TEST(Simulation, DustIsBornWithItsInitialVelocityAndInheritsTheWind)
+{
+    const SceneDef scene = parseScene(
+        "[dust]\ndrag = 0\ngravity = [0, 0, 0]\n[[wind.uniform]]\nvelocity = [2, 0, 0]\n"
+        "[[emitter]]\nkind = \"dust\"\nshape = \"point\"\nrate = 480\nspeed = 1\ndirection = [0, 0, 1]\n"
+        "inherit_wind = 0.5\n",
+        "d.toml", "d");
+    Simulation sim(scene);
+    sim.advanceFrame();
+    const ParticleSet& p = sim.particles(ParticleKind::Dust);
+    ASSERT_EQ(p.size(), 20u);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        // No forces: the velocity stays what it was at birth, ½ of the wind plus 1 m/s up, and the
+        // particle has moved by it for its age.
+        EXPECT_NEAR(p.vx[i], 1.0, 1e-6);
+        EXPECT_NEAR(p.vz[i], 1.0, 1e-6);
+        EXPECT_NEAR(p.px[i], p.age[i], 1e-5);
+        EXPECT_NEAR(p.pz[i], p.age[i], 1e-5);
+    }
+}
+
 TEST(Simulation, LandsExactlyOnEveryFrameTime)
 {
     SceneDef scene = smallSmoke();
@@ -115,7 +136,7 @@ TEST(Simulation, LandsExactlyOnEveryFrameTime)
 TEST(Simulation, BirthsMatchRateTimesTimeAndParticlesDieAtTheirLife)
 {
     SceneDef scene = smallSmoke();
-    scene.emitters[0].sphere.lifetimeSpread = 0.0;
+    scene.emitters[0].def.lifetimeSpread = 0.0;
     Simulation sim(std::move(scene));
     for (int f = 0; f < 48; ++f) {
         sim.advanceFrame();

@@ -33,7 +33,7 @@ protected:
 ParticleSet simulatedParticles()
 {
     SceneDef scene = loadScene("smoke");
-    scene.emitters[0].sphere.rate = 5000.0;
+    scene.emitters[0].def.rate = 5000.0;
     Simulation sim(std::move(scene));
     for (int f = 0; f < 12; ++f) sim.advanceFrame();
     return sim.particles(ParticleKind::Smoke);

@@ -1,9 +1,10 @@
-#include "emitters/sphere_emitter.h"
+#include "emitters/emitter.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
+#include <numbers>
 
 #include "core/errors.h"
 #include "core/preset_table.h"
@@ -11,11 +12,10 @@
 namespace windfx {
 namespace {
 
-SphereEmitterDef testDef()
+EmitterDef testDef()
 {
-    SphereEmitterDef def;
-    def.center = {1.0, -2.0, 3.0};
-    def.radius = 0.5;
+    EmitterDef def;
+    def.shape = SphereShape{{1.0, -2.0, 3.0}, 0.5, false};
     def.rate = 1234.5;
     def.lifetime = 2.0;
     def.lifetimeSpread = 0.25;
@@ -24,11 +24,11 @@ SphereEmitterDef testDef()
     return def;
 }
 
-TEST(SphereEmitter, EmitsRateTimesTimeWithinOneParticleWhateverTheSteps)
+TEST(Emitter, EmitsRateTimesTimeWithinOneParticleWhateverTheSteps)
 {
     // Uneven steps: the fractional remainder must carry from one step to the next.
     for (const double dt : {1.0 / 24, 1.0 / 96, 0.0137, 0.5}) {
-        SphereEmitter emitter(testDef(), 0, 1);
+        Emitter emitter(testDef(), 0, 1);
         Births births;
         double t = 0;
         while (t < 3.0 - 1e-12) {
@@ -42,9 +42,9 @@ TEST(SphereEmitter, EmitsRateTimesTimeWithinOneParticleWhateverTheSteps)
     }
 }
 
-TEST(SphereEmitter, BirthsAreIdenticalUnderAnyStepSchedule)
+TEST(Emitter, BirthsAreIdenticalUnderAnyStepSchedule)
 {
-    SphereEmitter coarse(testDef(), 2, 99), fine(testDef(), 2, 99);
+    Emitter coarse(testDef(), 2, 99), fine(testDef(), 2, 99);
     Births a, b;
     coarse.emit(0.0, 1.0, a);
     for (int i = 0; i < 10; ++i) fine.emit(i * 0.1, (i + 1) * 0.1, b);
@@ -57,19 +57,20 @@ TEST(SphereEmitter, BirthsAreIdenticalUnderAnyStepSchedule)
     }
 }
 
-TEST(SphereEmitter, BirthsLieInTheBallWithinTheirSpreads)
+TEST(Emitter, BirthsLieInTheBallWithinTheirSpreads)
 {
-    const SphereEmitterDef def = testDef();
-    SphereEmitter emitter(def, 5, 3);
+    const EmitterDef def = testDef();
+    const SphereShape ball = std::get<SphereShape>(def.shape);
+    Emitter emitter(def, 5, 3);
     Births births;
     emitter.emit(0.0, 4.0, births);
     ASSERT_GT(births.size(), 4000u);
     std::size_t inner = 0;
     for (std::size_t i = 0; i < births.size(); ++i) {
-        const Vec3d p{births.px[i] - def.center.x, births.py[i] - def.center.y, births.pz[i] - def.center.z};
+        const Vec3d p{births.px[i] - ball.center.x, births.py[i] - ball.center.y, births.pz[i] - ball.center.z};
         const double r = length(p);
-        ASSERT_LE(r, def.radius * (1 + 1e-6)) << "particle " << i;
-        inner += r < 0.5 * def.radius;
+        ASSERT_LE(r, ball.radius * (1 + 1e-6)) << "particle " << i;
+        inner += r < 0.5 * ball.radius;
         ASSERT_GE(births.life[i], def.lifetime * 0.75 * (1 - 1e-6));
         ASSERT_LE(births.life[i], def.lifetime * 1.25 * (1 + 1e-6));
         ASSERT_GE(births.pscale[i], def.pscale * 0.5 * (1 - 1e-6));
@@ -82,11 +83,11 @@ TEST(SphereEmitter, BirthsLieInTheBallWithinTheirSpreads)
     EXPECT_NEAR(fraction, 0.125, 0.02);
 }
 
-TEST(SphereEmitter, BirthTimesAreSpreadThroughTheStepAtTheRate)
+TEST(Emitter, BirthTimesAreSpreadThroughTheStepAtTheRate)
 {
-    SphereEmitterDef def = testDef();
+    EmitterDef def = testDef();
     def.rate = 100.0;
-    SphereEmitter emitter(def, 0, 1);
+    Emitter emitter(def, 0, 1);
     Births births;
     emitter.emit(0.0, 0.5, births);
     ASSERT_EQ(births.size(), 50u);
@@ -95,21 +96,21 @@ TEST(SphereEmitter, BirthTimesAreSpreadThroughTheStepAtTheRate)
     }
 }
 
-TEST(SphereEmitter, ZeroRateEmitsNothing)
+TEST(Emitter, ZeroRateEmitsNothing)
 {
-    SphereEmitterDef def = testDef();
+    EmitterDef def = testDef();
     def.rate = 0.0;
-    SphereEmitter emitter(def, 0, 1);
+    Emitter emitter(def, 0, 1);
     Births births;
     emitter.emit(0.0, 10.0, births);
     EXPECT_EQ(births.size(), 0u);
 }
 
-TEST(SphereEmitter, PresetRejectsANegativeRate)
+TEST(Emitter, PresetRejectsANegativeRate)
 {
     PresetDocument doc("radius = 1\nrate = -3\n", "e.toml");
     try {
-        parseSphereEmitterDef(doc.root());
+        parseEmitterDef(doc.root());
         FAIL() << "expected an error";
     } catch (const InputError& e) {
         EXPECT_EQ(std::string(e.what()), "e.toml:2:8: rate: expected a number in [0, 1e+08], got -3");
@@ -117,22 +118,22 @@ TEST(SphereEmitter, PresetRejectsANegativeRate)
 }
 
 // A keyframed rate, a start and stop time and two bursts, read from a preset.
-SphereEmitterDef scheduledDef()
+EmitterDef scheduledDef()
 {
     PresetDocument doc(
         "radius = 0.2\nrate_keys = [[0.0, 0.0], [1.0, 600.0], [2.0, 100]]\nstart = 0.25\nstop = 2.5\n"
         "bursts = [[1.5, 250], [0.1, 40]]\nlifetime = 1.0\n",
         "s.toml");
-    return parseSphereEmitterDef(doc.root());
+    return parseEmitterDef(doc.root());
 }
 
-TEST(SphereEmitter, KeyframedRateStartStopAndBurstsGiveTheScheduledCount)
+TEST(Emitter, KeyframedRateStartStopAndBurstsGiveTheScheduledCount)
 {
-    const SphereEmitterDef def = scheduledDef();
+    const EmitterDef def = scheduledDef();
     ASSERT_EQ(def.rateKeys.size(), 3u);
     ASSERT_EQ(def.bursts.size(), 2u);
     EXPECT_EQ(def.bursts[0].time, 0.1);  // sorted by time
-    SphereEmitter emitter(def, 0, 5);
+    Emitter emitter(def, 0, 5);
     Births births;
     for (int i = 0; i < 72; ++i) emitter.emit(i / 24.0, (i + 1) / 24.0, births);
     // ∫ from 0.25 to 2.5 of the keyed rate, plus the bursts: 0.25..1 ramps 150..600 (281.25),
@@ -151,9 +152,9 @@ TEST(SphereEmitter, KeyframedRateStartStopAndBurstsGiveTheScheduledCount)
     EXPECT_EQ(atBurst, 250u);
 }
 
-TEST(SphereEmitter, ScheduledBirthsAreIdenticalUnderAnyStepSchedule)
+TEST(Emitter, ScheduledBirthsAreIdenticalUnderAnyStepSchedule)
 {
-    SphereEmitter even(scheduledDef(), 3, 11), uneven(scheduledDef(), 3, 11);
+    Emitter even(scheduledDef(), 3, 11), uneven(scheduledDef(), 3, 11);
     Births a, b;
     for (int i = 0; i < 30; ++i) even.emit(i * 0.1, (i + 1) * 0.1, a);
     double t = 0.0;
@@ -170,12 +171,39 @@ TEST(SphereEmitter, ScheduledBirthsAreIdenticalUnderAnyStepSchedule)
     }
 }
 
-TEST(SphereEmitter, ScheduleErrorsNameTheKey)
+TEST(Emitter, InitialVelocityHasItsSpeedSpreadAndCone)
+{
+    PresetDocument doc(
+        "shape = \"disc\"\nradius = 0.3\nrate = 5000\ndirection = [1, 0, 1]\nspeed = 4\nspeed_spread = 0.25\n"
+        "cone_angle = 20\n",
+        "v.toml");
+    const EmitterDef def = parseEmitterDef(doc.root());
+    Emitter emitter(def, 0, 9);
+    Births births;
+    emitter.emit(0.0, 1.0, births);
+    ASSERT_EQ(births.size(), 5000u);
+    const Vec3d axis{std::sqrt(0.5), 0.0, std::sqrt(0.5)};
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        const Vec3d v{births.vx[i], births.vy[i], births.vz[i]};
+        const double speed = length(v);
+        ASSERT_GE(speed, 3.0 * (1 - 1e-6));
+        ASSERT_LE(speed, 5.0 * (1 + 1e-6));
+        ASSERT_GE(dot(v, axis) / speed, std::cos(20.0 * std::numbers::pi / 180.0) - 1e-6);
+    }
+    // No speed: born at rest.
+    Emitter still(testDef(), 0, 9);
+    Births b;
+    still.emit(0.0, 0.1, b);
+    for (std::size_t i = 0; i < b.size(); ++i)
+        ASSERT_EQ(b.vx[i] * b.vx[i] + b.vy[i] * b.vy[i] + b.vz[i] * b.vz[i], 0.0f);
+}
+
+TEST(Emitter, ScheduleErrorsNameTheKey)
 {
     auto errorOf = [](const std::string& text) {
         try {
             PresetDocument doc(text, "e.toml");
-            parseSphereEmitterDef(doc.root());
+            parseEmitterDef(doc.root());
         } catch (const InputError& e) {
             return std::string(e.what());
         }

@@ -1,4 +1,4 @@
-#include "emitters/sphere_emitter.h"
+#include "emitters/emitter.h"
 
 #include <algorithm>
 #include <cmath>
@@ -10,12 +10,11 @@
 
 namespace windfx {
 
-SphereEmitterDef parseSphereEmitterDef(const PresetTable& table)
+EmitterDef parseEmitterDef(const PresetTable& table)
 {
-    SphereEmitterDef def;
+    EmitterDef def;
     def.name = table.string("name", def.name);
-    def.center = table.vec3("center", def.center, Range::between(-1e6, 1e6));
-    def.radius = table.number("radius", def.radius, Range::above(0.0));
+    def.shape = parseEmitterShape(table);
     def.rate = table.number("rate", def.rate, Range::between(0.0, 1e8));
     for (const auto& [t, r] : table.numberPairs("rate_keys", Range::between(0.0, 1e9), Range::between(0.0, 1e8))) {
         if (!def.rateKeys.empty() && !(t > def.rateKeys.back().time)) {
@@ -38,11 +37,18 @@ SphereEmitterDef parseSphereEmitterDef(const PresetTable& table)
     def.lifetimeSpread = table.number("lifetime_spread", def.lifetimeSpread, Range::between(0.0, 0.999));
     def.pscale = table.number("pscale", def.pscale, Range::above(0.0));
     def.pscaleSpread = table.number("pscale_spread", def.pscaleSpread, Range::between(0.0, 0.999));
+    const Vec3d direction = table.vec3("direction", def.direction, Range::between(-1e6, 1e6));
+    if (!(length(direction) > 0.0)) table.fail("direction", "expected a non-zero vector");
+    def.direction = (1.0 / length(direction)) * direction;
+    def.speed = table.number("speed", def.speed, Range::between(0.0, 1e4));
+    def.speedSpread = table.number("speed_spread", def.speedSpread, Range::between(0.0, 0.999));
+    def.coneAngle = table.number("cone_angle", def.coneAngle, Range::between(0.0, 180.0));
+    def.inheritWind = table.number("inherit_wind", def.inheritWind, Range::between(0.0, 1.0));
     table.finish();
     return def;
 }
 
-EmissionScheduleDef SphereEmitterDef::schedule() const
+EmissionScheduleDef EmitterDef::schedule() const
 {
     EmissionScheduleDef s;
     s.rate = rateKeys.empty() ? std::vector<RateKey>{{0.0, rate}} : rateKeys;
@@ -50,43 +56,43 @@ EmissionScheduleDef SphereEmitterDef::schedule() const
     return s;
 }
 
-SphereEmitter::SphereEmitter(const SphereEmitterDef& def, std::uint32_t index, std::uint64_t seed)
+Emitter::Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed)
     : mDef(def), mSchedule(def.schedule()), mIndex(index), mSeed(seed)
 {
 }
 
-void SphereEmitter::emit(double t0, double t1, Births& out)
+void Emitter::emit(double t0, double t1, Births& out)
 {
     const auto total = static_cast<std::uint64_t>(std::floor(mSchedule.expectedCount(t1)));
     for (std::uint64_t k = mState.born; k < total; ++k) {
         CounterRng rng(mSeed, mIndex, k);
-        // Uniform in the ball: radius ∝ cube root (volume grows as r³), direction uniform on S².
-        const double r = mDef.radius * std::cbrt(rng.uniform());
-        const double cosTheta = rng.uniform(-1.0, 1.0);
-        const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
-        const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
-        out.px.push_back(static_cast<float>(mDef.center.x + r * sinTheta * std::cos(phi)));
-        out.py.push_back(static_cast<float>(mDef.center.y + r * sinTheta * std::sin(phi)));
-        out.pz.push_back(static_cast<float>(mDef.center.z + r * cosTheta));
+        const Vec3d p = sampleShape(mDef.shape, rng);
+        out.px.push_back(static_cast<float>(p.x));
+        out.py.push_back(static_cast<float>(p.y));
+        out.pz.push_back(static_cast<float>(p.z));
         // E reaches k + 1 at this time; the clamp only absorbs rounding.
         out.birthTime.push_back(std::clamp(mSchedule.timeOfCount(static_cast<double>(k + 1)), t0, t1));
         out.life.push_back(
             static_cast<float>(mDef.lifetime * rng.uniform(1.0 - mDef.lifetimeSpread, 1.0 + mDef.lifetimeSpread)));
         out.pscale.push_back(
             static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
+        const double speed = mDef.speed * rng.uniform(1.0 - mDef.speedSpread, 1.0 + mDef.speedSpread);
+        const Vec3d v = speed * directionInCone(mDef.direction, mDef.coneAngle * std::numbers::pi / 180.0, rng);
+        out.vx.push_back(static_cast<float>(v.x));
+        out.vy.push_back(static_cast<float>(v.y));
+        out.vz.push_back(static_cast<float>(v.z));
         out.id.push_back(particleId(mIndex, k));
         out.emitter.push_back(static_cast<std::uint16_t>(mIndex));
     }
     mState.born = std::max(mState.born, total);
 }
 
-std::string SphereEmitter::describe() const
+std::string Emitter::describe() const
 {
     std::ostringstream os;
-    os << "sphere emitter \"" << mDef.name << "\" #" << mIndex << " center=" << mDef.center
-       << " m radius=" << mDef.radius << " m rate=" << mSchedule.rate(mDef.start) << "/s lifetime=" << mDef.lifetime
-       << " s ±" << mDef.lifetimeSpread << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread
-       << " born=" << mState.born;
+    os << emitterShapeName(mDef.shape) << " emitter \"" << mDef.name << "\" #" << mIndex
+       << " rate=" << mSchedule.rate(mDef.start) << "/s lifetime=" << mDef.lifetime << " s ±" << mDef.lifetimeSpread
+       << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread << " born=" << mState.born;
     return os.str();
 }
 

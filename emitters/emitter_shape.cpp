@@ -1,0 +1,114 @@
+#include "emitters/emitter_shape.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "core/preset_table.h"
+
+namespace windfx {
+
+namespace {
+
+Vec3d normalised(Vec3d v) { return (1.0 / length(v)) * v; }
+
+// Two unit vectors completing the unit n to a right-handed orthonormal basis.
+void basisAround(Vec3d n, Vec3d& a, Vec3d& b)
+{
+    const Vec3d helper = std::abs(n.x) < 0.9 ? Vec3d{1.0, 0.0, 0.0} : Vec3d{0.0, 1.0, 0.0};
+    a = normalised(cross(n, helper));
+    b = cross(n, a);
+}
+
+}  // namespace
+
+const std::vector<std::string>& emitterShapeNames()
+{
+    static const std::vector<std::string> names{"point", "sphere", "box", "disc", "line"};
+    return names;
+}
+
+std::string emitterShapeName(const EmitterShape& shape) { return emitterShapeNames()[shape.index()]; }
+
+EmitterShape parseEmitterShape(const PresetTable& table)
+{
+    const std::string name = table.choice("shape", "sphere", emitterShapeNames());
+    const Range coordinate = Range::between(-1e6, 1e6);
+    if (name == "point") return PointShape{table.vec3("center", {}, coordinate)};
+    if (name == "sphere") {
+        SphereShape s;
+        s.center = table.vec3("center", s.center, coordinate);
+        s.radius = table.number("radius", s.radius, Range::above(0.0));
+        s.surface = table.boolean("surface", s.surface);
+        return s;
+    }
+    if (name == "box") {
+        BoxShape s;
+        s.center = table.vec3("center", s.center, coordinate);
+        s.halfSize = table.vec3("half_size", s.halfSize, Range::between(0.0, 1e6));
+        return s;
+    }
+    if (name == "disc") {
+        DiscShape s;
+        s.center = table.vec3("center", s.center, coordinate);
+        s.radius = table.number("radius", s.radius, Range::above(0.0));
+        const Vec3d n = table.vec3("normal", s.normal, coordinate);
+        if (!(length(n) > 0.0)) table.fail("normal", "expected a non-zero vector");
+        s.normal = normalised(n);
+        return s;
+    }
+    LineShape s;
+    s.start = table.vec3("start", s.start, coordinate);
+    s.end = table.vec3("end", s.end, coordinate);
+    return s;
+}
+
+Vec3d uniformDirection(CounterRng& rng)
+{
+    const double cosTheta = rng.uniform(-1.0, 1.0);
+    const double sinTheta = std::sqrt(std::max(0.0, 1.0 - cosTheta * cosTheta));
+    const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    return {sinTheta * std::cos(phi), sinTheta * std::sin(phi), cosTheta};
+}
+
+Vec3d directionInCone(Vec3d axis, double halfAngle, CounterRng& rng)
+{
+    // Solid angle is uniform in cos α: cos α uniform in [cos θ, 1], the azimuth uniform.
+    const double cosAlpha = rng.uniform(std::cos(halfAngle), 1.0);
+    const double sinAlpha = std::sqrt(std::max(0.0, 1.0 - cosAlpha * cosAlpha));
+    const double phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+    Vec3d a, b;
+    basisAround(axis, a, b);
+    return cosAlpha * axis + (sinAlpha * std::cos(phi)) * a + (sinAlpha * std::sin(phi)) * b;
+}
+
+Vec3d sampleShape(const EmitterShape& shape, CounterRng& rng)
+{
+    struct Sampler {
+        CounterRng& rng;
+        Vec3d operator()(const PointShape& s) const { return s.center; }
+        Vec3d operator()(const SphereShape& s) const
+        {
+            // Volume grows as r³: the radius is the cube root of a uniform number.
+            const double r = s.surface ? s.radius : s.radius * std::cbrt(rng.uniform());
+            return s.center + r * uniformDirection(rng);
+        }
+        Vec3d operator()(const BoxShape& s) const
+        {
+            const double x = rng.uniform(-1.0, 1.0), y = rng.uniform(-1.0, 1.0), z = rng.uniform(-1.0, 1.0);
+            return s.center + Vec3d{x * s.halfSize.x, y * s.halfSize.y, z * s.halfSize.z};
+        }
+        Vec3d operator()(const DiscShape& s) const
+        {
+            // Area grows as r²: the radius is the square root of a uniform number.
+            Vec3d a, b;
+            basisAround(s.normal, a, b);
+            const double r = s.radius * std::sqrt(rng.uniform()), phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
+            return s.center + (r * std::cos(phi)) * a + (r * std::sin(phi)) * b;
+        }
+        Vec3d operator()(const LineShape& s) const { return s.start + rng.uniform() * (s.end - s.start); }
+    };
+    return std::visit(Sampler{rng}, shape);
+}
+
+}  // namespace windfx
