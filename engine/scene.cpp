@@ -39,6 +39,7 @@ SmokeDef parseSmoke(const PresetTable& t)
     const std::string integrator =
         t.choice("integrator", std::string(firstOrderSchemeName(smoke.scheme)), firstOrderSchemeNames());
     smoke.scheme = *firstOrderSchemeFromName(integrator);
+    smoke.buoyancy = t.vec3("buoyancy", smoke.buoyancy, Range::between(-1e3, 1e3));
     t.finish();
     return smoke;
 }
@@ -122,6 +123,7 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     if (auto t = root.table("domain")) {
         scene.domainMin = t->vec3("min", scene.domainMin, Range::between(-1e6, 1e6));
         scene.domainMax = t->vec3("max", scene.domainMax, Range::between(-1e6, 1e6));
+        scene.killOutsideDomain = t->boolean("kill_outside", scene.killOutsideDomain);
         for (int a = 0; a < 3; ++a) {
             if (!(scene.domainMax[a] > scene.domainMin[a])) t->fail("max", "every component of max must exceed min");
         }

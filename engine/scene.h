@@ -17,6 +17,7 @@
 // | key        | type   | default | range                | meaning                     |
 // |------------|--------|---------|----------------------|-----------------------------|
 // | integrator | string | "rk2"   | euler, rk2, rk3, rk4 | first-order scheme for smoke|
+// | buoyancy   | vec3   | [0,0,0] | finite, m/s          | velocity added to the wind's |
 //
 // Preset table [dust]: the dust kind, described in dust_kind.h.
 //
@@ -31,10 +32,11 @@
 // | max_steps_per_frame | integer | —    | 100000  | [1, 1e7]    | a frame needing more is a runtime error   |
 //
 // Preset table [domain]: the region the effect lives in (verification and wind grids sample it)
-// | key | type | unit | default       | meaning          |
-// |-----|------|------|---------------|------------------|
-// | min | vec3 | m    | [-10, -10, 0] | lower corner     |
-// | max | vec3 | m    | [10, 10, 10]  | upper corner     |
+// | key          | type | unit | default       | meaning                                    |
+// |--------------|------|------|---------------|--------------------------------------------|
+// | min          | vec3 | m    | [-10, -10, 0] | lower corner                               |
+// | max          | vec3 | m    | [10, 10, 10]  | upper corner                               |
+// | kill_outside | bool | —    | true          | particles that leave the domain die        |
 //
 // Preset table [cache]
 // | key              | type   | unit | default | range | meaning                                  |
@@ -66,6 +68,7 @@ std::string_view particleKindName(ParticleKind kind);
 
 struct SmokeDef {
     FirstOrderScheme scheme = FirstOrderScheme::RK2;
+    Vec3d buoyancy{0.0, 0.0, 0.0};  // m/s, added to the wind
 };
 
 struct EmitterEntry {
@@ -94,6 +97,7 @@ struct SceneDef {
     CacheOptions cache;
     Vec3d domainMin{-10.0, -10.0, 0.0};  // m
     Vec3d domainMax{10.0, 10.0, 10.0};   // m
+    bool killOutsideDomain = true;
 
     std::string describe() const;
 };

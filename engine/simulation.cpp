@@ -1,5 +1,7 @@
 #include "engine/simulation.h"
 
+#include <cmath>
+
 #include "core/parallel.h"
 #include "engine/dust_kind.h"
 #include "engine/smoke_kind.h"
@@ -12,7 +14,9 @@ std::unique_ptr<KindIntegrator> makeIntegrator(ParticleKind kind, const SceneDef
 {
     switch (kind) {
         case ParticleKind::Smoke:
-            return std::make_unique<SmokeIntegrator>(scene.smoke.scheme, scene.wind);
+            return std::make_unique<SmokeIntegrator>(
+                scene.smoke.scheme, scene.wind,
+                Vec3f{float(scene.smoke.buoyancy.x), float(scene.smoke.buoyancy.y), float(scene.smoke.buoyancy.z)});
         case ParticleKind::Dust:
             return std::make_unique<DustIntegrator>(scene.dust, scene.wind);
     }
@@ -162,13 +166,28 @@ void Simulation::reap(Population& population)
     ParticleSet& particles = population.particles;
     const std::size_t n = particles.size();
     mDead.resize(n);
-    const float* age = particles.age.data();
-    const float* life = particles.life.data();
+    const ParticleSet& p = particles;
+    const Vec3f lo{float(mScene.domainMin.x), float(mScene.domainMin.y), float(mScene.domainMin.z)};
+    const Vec3f hi{float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)};
+    const bool bounded = mScene.killOutsideDomain;
     std::uint8_t* dead = mDead.data();
+    // 1 = age, 2 = outside, 3 = non-finite: the cause, so the deaths can be counted by it.
     forEachChunk(n, 4096, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) dead[i] = age[i] >= life[i] ? 1 : 0;
+        for (std::size_t i = begin; i < end; ++i) {
+            const float x = p.px[i], y = p.py[i], z = p.pz[i];
+            if (!std::isfinite(x + y + z + p.vx[i] + p.vy[i] + p.vz[i])) {
+                dead[i] = 3;
+            } else if (bounded && !(x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z)) {
+                dead[i] = 2;
+            } else {
+                dead[i] = p.age[i] >= p.life[i] ? 1 : 0;
+            }
+        }
     });
-    mDied += particles.removeIf(mDead);
+    for (std::size_t i = 0; i < n; ++i) {
+        mDeaths.age += dead[i] == 1, mDeaths.outside += dead[i] == 2, mDeaths.nonFinite += dead[i] == 3;
+    }
+    particles.removeIf(mDead);
 }
 
 }  // namespace windfx

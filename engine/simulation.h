@@ -6,7 +6,7 @@
 // integrate moves the particles alive at the start of the step; emit adds the step's newborns
 // (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
 // advanced from its own birth time to the end of the step; reap removes every particle whose
-// age reached its life. At the frame time the kind brings v in step with x (smoke: the wind at P;
+// age reached its life, that left the domain, or whose state is no longer finite. At the frame time the kind brings v in step with x (smoke: the wind at P;
 // staggered schemes: the closing half kick).
 #include <cstdint>
 #include <memory>
@@ -65,7 +65,15 @@ public:
     FrameStats lastFrameStats() const;
 
     std::uint64_t totalBorn() const;
-    std::uint64_t totalDied() const { return mDied; }
+    /// Deaths so far, by cause; a non-finite particle is removed, never written.
+    struct Deaths {
+        std::uint64_t age = 0;        // age reached life
+        std::uint64_t outside = 0;    // left the [domain]
+        std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
+        std::uint64_t total() const { return age + outside + nonFinite; }
+    };
+    const Deaths& deaths() const { return mDeaths; }
+    std::uint64_t totalDied() const { return mDeaths.total(); }
 
 private:
     void advance(Population& population, double t0, double t1);
@@ -82,7 +90,7 @@ private:
     std::vector<float> mBirthDurations;  // scratch: each newborn's part of the step, s
     std::vector<std::uint8_t> mDead;     // scratch
     std::int64_t mFrame = 0;
-    std::uint64_t mDied = 0;
+    Deaths mDeaths;
 };
 
 }  // namespace windfx

@@ -16,6 +16,12 @@ struct Stage {
     Vec3Span<float> span(std::size_t n) { return {x, y, z, n}; }
 };
 
+void addBuoyancy(Vec3f b, Vec3Span<float> u)
+{
+    if (b.x == 0.0f && b.y == 0.0f && b.z == 0.0f) return;
+    for (std::size_t i = 0; i < u.size; ++i) u.x[i] += b.x, u.y[i] += b.y, u.z[i] += b.z;
+}
+
 template <FirstOrderScheme S>
 constexpr const auto& tableau()
 {
@@ -28,7 +34,7 @@ constexpr const auto& tableau()
 // One step for positions p (n ≤ kChunk) with per-particle durations h(i); stage s is sampled
 // at time stageTime(c_s). When `first` is given it is stage 0, u(p, t₀), already sampled.
 template <FirstOrderScheme S, class Duration, class StageTime>
-void stepChunk(const WindField& wind, Vec3Span<float> p, Duration h, StageTime stageTime,
+void stepChunk(const WindField& wind, Vec3f buoyancy, Vec3Span<float> p, Duration h, StageTime stageTime,
                Vec3Span<const float> first = {})
 {
     constexpr auto& tab = tableau<S>();
@@ -49,6 +55,7 @@ void stepChunk(const WindField& wind, Vec3Span<float> p, Duration h, StageTime s
             y.x[i] = p.x[i] + h(i) * dx, y.y[i] = p.y[i] + h(i) * dy, y.z[i] = p.z[i] + h(i) * dz;
         }
         wind.sample<float>(stageTime(tab.c[s]), y.span(n), k[s].span(n));
+        addBuoyancy(buoyancy, k[s].span(n));
     }
     for (std::size_t i = 0; i < n; ++i) {
         float dx = 0, dy = 0, dz = 0;
@@ -82,13 +89,13 @@ void dispatch(FirstOrderScheme scheme, const Body& body)
 }  // namespace
 
 void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
-                  Vec3Span<const float> windAtStart)
+                  Vec3Span<const float> windAtStart, Vec3f buoyancy)
 {
     const float h = static_cast<float>(dt);
     dispatch(scheme, [&]<FirstOrderScheme S>() {
         forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
             stepChunk<S>(
-                wind, positions.subspan(begin, end - begin), [h](std::size_t) { return h; },
+                wind, buoyancy, positions.subspan(begin, end - begin), [h](std::size_t) { return h; },
                 [t0, dt](double c) { return t0 + c * dt; },
                 windAtStart.x ? windAtStart.subspan(begin, end - begin) : Vec3Span<const float>{});
         });
@@ -96,13 +103,13 @@ void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float
 }
 
 void advanceSmokePartial(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions,
-                         const float* duration, double time)
+                         const float* duration, double time, Vec3f buoyancy)
 {
     dispatch(scheme, [&]<FirstOrderScheme S>() {
         forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
             const float* h = duration + begin;
             stepChunk<S>(
-                wind, positions.subspan(begin, end - begin), [h](std::size_t i) { return h[i]; },
+                wind, buoyancy, positions.subspan(begin, end - begin), [h](std::size_t i) { return h[i]; },
                 [time](double) { return time; });
         });
     });
@@ -117,7 +124,7 @@ void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span
 
 StepLimits SmokeIntegrator::beginStep(ParticleSet& particles, double t)
 {
-    if (!(mVelocityCurrent && mVelocityTime == t)) sampleWind(mWind, particles.positions(), particles.velocities(), t);
+    if (!(mVelocityCurrent && mVelocityTime == t)) sampleVelocity(particles, t);
     mVelocityCurrent = true, mVelocityTime = t;
     StepLimits limits;
     limits.speed = largestLength<float>(particles.velocities());
@@ -126,20 +133,26 @@ StepLimits SmokeIntegrator::beginStep(ParticleSet& particles, double t)
 
 void SmokeIntegrator::step(ParticleSet& particles, const Step& step)
 {
-    advanceSmoke(mScheme, mWind, particles.positions(), step.t0, step.duration(), particles.velocities());
+    advanceSmoke(mScheme, mWind, particles.positions(), step.t0, step.duration(), particles.velocities(), mBuoyancy);
     mVelocityCurrent = false;
 }
 
 void SmokeIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time)
 {
     const std::size_t n = particles.size() - first;
-    advanceSmokePartial(mScheme, mWind, particles.positions().subspan(first, n), durations, time);
+    advanceSmokePartial(mScheme, mWind, particles.positions().subspan(first, n), durations, time, mBuoyancy);
     mVelocityCurrent = false;
+}
+
+void SmokeIntegrator::sampleVelocity(ParticleSet& particles, double t)
+{
+    sampleWind(mWind, particles.positions(), particles.velocities(), t);
+    addBuoyancy(mBuoyancy, particles.velocities());
 }
 
 void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)
 {
-    sampleWind(mWind, particles.positions(), particles.velocities(), t);
+    sampleVelocity(particles, t);
     mVelocityCurrent = true, mVelocityTime = t;
 }
 

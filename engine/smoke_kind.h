@@ -1,6 +1,7 @@
 #pragma once
-// The smoke particle kind: first-order motion with no inertia, dx/dt = u(x, t). Smoke is
-// light enough to follow the air exactly, so its state is its position alone.
+// The smoke particle kind: first-order motion with no inertia, dx/dt = u(x, t) + b. Smoke is
+// light enough to follow the air exactly, so its state is its position alone; b is an optional
+// constant buoyancy velocity (hot smoke rising through the air).
 #include <cstddef>
 
 #include "core/vec3.h"
@@ -10,16 +11,16 @@
 
 namespace windfx {
 
-/// Advances every position by one step [t0, t0 + dt] of dx/dt = u(x, t). `windAtStart`, when
-/// given, holds u(x, t0) already (the scheme's first stage) and is not sampled again.
+/// Advances every position by one step [t0, t0 + dt] of dx/dt = u(x, t) + buoyancy. `windAtStart`,
+/// when given, holds u(x, t0) + buoyancy already (the scheme's first stage) and is not sampled again.
 void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
-                  Vec3Span<const float> windAtStart = {});
+                  Vec3Span<const float> windAtStart = {}, Vec3f buoyancy = {});
 
 /// Advances position i by its own duration duration[i] (a newborn's partial step). The wind is
 /// sampled at the single time `time`: the durations are at most one step, so this costs a
 /// time error of order Δt·∂u/∂t once per particle.
 void advanceSmokePartial(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions,
-                         const float* duration, double time);
+                         const float* duration, double time, Vec3f buoyancy = {});
 
 /// velocities[i] = u(positions[i], time).
 void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span<float> velocities, double time);
@@ -30,7 +31,10 @@ void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span
 /// which is also the next frame's first stage.
 class SmokeIntegrator final : public KindIntegrator {
 public:
-    SmokeIntegrator(FirstOrderScheme scheme, const WindField& wind) : mScheme(scheme), mWind(wind) {}
+    SmokeIntegrator(FirstOrderScheme scheme, const WindField& wind, Vec3f buoyancy = {})
+        : mScheme(scheme), mWind(wind), mBuoyancy(buoyancy)
+    {
+    }
 
     SchemeLimits schemeLimits() const override { return {}; }
     StepLimits beginStep(ParticleSet& particles, double t) override;
@@ -39,8 +43,11 @@ public:
     void finishFrame(ParticleSet& particles, double t) override;
 
 private:
+    void sampleVelocity(ParticleSet& particles, double t);  // v = u(x, t) + b
+
     FirstOrderScheme mScheme;
     const WindField& mWind;
+    Vec3f mBuoyancy;
     bool mVelocityCurrent = false;  // v = u(x, mVelocityTime) for every particle
     double mVelocityTime = 0.0;
 };

@@ -105,6 +105,10 @@ int runCommand(const RunOptions& options)
                      static_cast<unsigned long long>(stats.unconvergedSolves),
                      static_cast<unsigned long long>(stats.solves));
     }
+    if (simulation.deaths().nonFinite > 0) {
+        std::fprintf(stderr, "windfx: warning: %llu particle(s) became non-finite and were removed, never written\n",
+                     static_cast<unsigned long long>(simulation.deaths().nonFinite));
+    }
     if (!options.quiet) {
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr,

@@ -119,6 +119,44 @@ TEST(Simulation, DustIsBornWithItsInitialVelocityAndInheritsTheWind)
     }
 }
 
+TEST(Simulation, BuoyantSmokeRisesThroughStillAirAtItsBuoyancy)
+{
+    Simulation sim(
+        parseScene("[smoke]\nbuoyancy = [0, 0, 0.5]\n[[emitter]]\nshape = \"point\"\ncenter = [0, 0, 1]\n"
+                   "rate = 240\n",
+                   "b.toml", "b"));
+    for (int f = 0; f < 12; ++f) sim.advanceFrame();
+    const ParticleSet& p = sim.particles(ParticleKind::Smoke);
+    ASSERT_EQ(p.size(), 120u);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        EXPECT_NEAR(p.pz[i], 1.0 + 0.5 * p.age[i], 1e-5);
+        EXPECT_EQ(p.vz[i], 0.5f);
+        EXPECT_EQ(p.px[i], 0.0f);
+    }
+}
+
+TEST(Simulation, ParticlesThatLeaveTheDomainDie)
+{
+    const std::string preset =
+        "[domain]\nmin = [-5, -5, 0]\nmax = [5, 5, 5]\n[dust]\ndrag = 2\n"
+        "[[emitter]]\nkind = \"dust\"\ncenter = [0, 0, 1]\nradius = 0.5\nrate = 1000\nlifetime = 10\n";
+    Simulation sim(parseScene(preset, "f.toml", "f"));
+    for (int f = 0; f < 24; ++f) sim.advanceFrame();  // dust settles at g/D ≈ 4.9 m/s: through the floor
+    const ParticleSet& p = sim.particles(ParticleKind::Dust);
+    EXPECT_GT(sim.deaths().outside, 100u);
+    EXPECT_EQ(sim.deaths().age, 0u);
+    EXPECT_EQ(sim.deaths().nonFinite, 0u);
+    EXPECT_EQ(sim.totalBorn(), sim.totalDied() + p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) ASSERT_GE(p.pz[i], 0.0f) << p.describe();
+    // Without kill_outside they fall on.
+    std::string unbounded = preset;
+    unbounded.replace(unbounded.find("[dust]"), 0, "kill_outside = false\n");
+    Simulation free(parseScene(unbounded, "f.toml", "f"));
+    for (int f = 0; f < 24; ++f) free.advanceFrame();
+    EXPECT_EQ(free.deaths().outside, 0u);
+    EXPECT_EQ(free.particles(ParticleKind::Dust).size(), free.totalBorn());
+}
+
 TEST(Simulation, LandsExactlyOnEveryFrameTime)
 {
     SceneDef scene = smallSmoke();
