@@ -16,10 +16,12 @@
 // | gravity           | vec3   | m/s² | [0, 0, -9.81]                 | finite    | gravitational acceleration   |
 // | newton_tolerance  | number | —    | 1e-4                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
 // | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
+// | collision, restitution, friction: engine/collisions.h (dust bounces with 0.2 and 0.4)             |
 #include <cstddef>
 
 #include "core/vec3.h"
 #include "engine/acceleration_model.h"
+#include "engine/collisions.h"
 #include "engine/implicit_solve.h"
 #include "engine/kind_integrator.h"
 #include "engine/second_order_scheme.h"
@@ -33,6 +35,7 @@ struct DustDef {
     double drag = 20.0;              // 1/s
     Vec3d gravity{0.0, 0.0, -9.81};  // m/s²
     NewtonSettings newton{1e-4, 8};
+    CollisionDef collision{CollisionResponse::Bounce, 0.2, 0.4};
 };
 
 /// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.

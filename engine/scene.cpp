@@ -40,6 +40,7 @@ SmokeDef parseSmoke(const PresetTable& t)
         t.choice("integrator", std::string(firstOrderSchemeName(smoke.scheme)), firstOrderSchemeNames());
     smoke.scheme = *firstOrderSchemeFromName(integrator);
     smoke.buoyancy = t.vec3("buoyancy", smoke.buoyancy, Range::between(-1e3, 1e3));
+    smoke.collision = parseCollisionDef(t, smoke.collision);
     t.finish();
     return smoke;
 }

@@ -18,6 +18,7 @@
 // |------------|--------|---------|----------------------|-----------------------------|
 // | integrator | string | "rk2"   | euler, rk2, rk3, rk4 | first-order scheme for smoke|
 // | buoyancy   | vec3   | [0,0,0] | finite, m/s          | velocity added to the wind's |
+// | collision, restitution, friction: engine/collisions.h                                      |
 //
 // Preset table [dust]: the dust kind, described in dust_kind.h.
 //
@@ -69,6 +70,7 @@ std::string_view particleKindName(ParticleKind kind);
 struct SmokeDef {
     FirstOrderScheme scheme = FirstOrderScheme::RK2;
     Vec3d buoyancy{0.0, 0.0, 0.0};  // m/s, added to the wind
+    CollisionDef collision;         // pushed back out of obstacles
 };
 
 struct EmitterEntry {

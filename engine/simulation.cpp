@@ -38,8 +38,9 @@ Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene
         std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
         StepController controller(mScene.timeStep, integrator->schemeLimits(), maxStep, mScene.wind.smallestFeature());
         const bool drift = integrator->tracksDrift();
+        const CollisionDef collision = kind == ParticleKind::Smoke ? mScene.smoke.collision : mScene.dust.collision;
         mPopulations.push_back(
-            Population{kind, ParticleSet(drift), std::move(emitters), std::move(integrator), controller, 0});
+            Population{kind, ParticleSet(drift), std::move(emitters), std::move(integrator), controller, collision, 0});
     }
 }
 
@@ -100,6 +101,7 @@ void Simulation::advance(Population& p, double t0, double tFrame)
         p.integrator->step(p.particles, step);
         age(p, step.duration());
         emit(p, step.t0, step.t1);
+        collide(p);
         reap(p);
         t = step.t1, landed = step.landsOnFrame;
     }
@@ -161,6 +163,12 @@ void Simulation::inheritWind(Population& population, std::size_t first, double t
     }
 }
 
+void Simulation::collide(Population& population)
+{
+    mCollisions += resolveCollisions(mScene.wind.obstacles(), population.collision,
+                                     population.kind != ParticleKind::Smoke, population.particles, mKilled);
+}
+
 void Simulation::reap(Population& population)
 {
     ParticleSet& particles = population.particles;
@@ -171,11 +179,14 @@ void Simulation::reap(Population& population)
     const Vec3f hi{float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)};
     const bool bounded = mScene.killOutsideDomain;
     std::uint8_t* dead = mDead.data();
-    // 1 = age, 2 = outside, 3 = non-finite: the cause, so the deaths can be counted by it.
+    const std::uint8_t* killed = mKilled.data();
+    // 1 = age, 2 = outside, 3 = non-finite, 4 = collision: the cause, so deaths are counted by it.
     forEachChunk(n, 4096, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
             const float x = p.px[i], y = p.py[i], z = p.pz[i];
-            if (!std::isfinite(x + y + z + p.vx[i] + p.vy[i] + p.vz[i])) {
+            if (killed[i]) {
+                dead[i] = 4;
+            } else if (!std::isfinite(x + y + z + p.vx[i] + p.vy[i] + p.vz[i])) {
                 dead[i] = 3;
             } else if (bounded && !(x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z)) {
                 dead[i] = 2;
@@ -186,6 +197,7 @@ void Simulation::reap(Population& population)
     });
     for (std::size_t i = 0; i < n; ++i) {
         mDeaths.age += dead[i] == 1, mDeaths.outside += dead[i] == 2, mDeaths.nonFinite += dead[i] == 3;
+        mDeaths.collision += dead[i] == 4;
     }
     particles.removeIf(mDead);
 }

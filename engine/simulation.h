@@ -2,7 +2,7 @@
 // The simulation loop. Each particle kind is a population with its own integrator and step
 // controller, so smoke and dust each take the steps their own limits allow; every population
 // lands exactly on every frame time. A population's step is a list of stages:
-//   limits → choose Δt (time_stepper.h) → integrate → age → emit → reap
+//   limits → choose Δt (time_stepper.h) → integrate → age → emit → collide → reap
 // integrate moves the particles alive at the start of the step; emit adds the step's newborns
 // (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
 // advanced from its own birth time to the end of the step; reap removes every particle whose
@@ -14,6 +14,7 @@
 
 #include "emitters/births.h"
 #include "emitters/emitter.h"
+#include "engine/collisions.h"
 #include "engine/frame_clock.h"
 #include "engine/kind_integrator.h"
 #include "engine/particle_set.h"
@@ -29,6 +30,7 @@ struct Population {
     std::vector<Emitter> emitters;
     std::unique_ptr<KindIntegrator> integrator;
     StepController controller;
+    CollisionDef collision;
     int stepsLastFrame = 0;  // substeps of the last frame
 };
 
@@ -70,8 +72,11 @@ public:
         std::uint64_t age = 0;        // age reached life
         std::uint64_t outside = 0;    // left the [domain]
         std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
-        std::uint64_t total() const { return age + outside + nonFinite; }
+        std::uint64_t collision = 0;  // met an obstacle with collision = "kill"
+        std::uint64_t total() const { return age + outside + nonFinite + collision; }
     };
+    /// Particles that met an obstacle so far (killed, stuck or bounced).
+    std::uint64_t collisions() const { return mCollisions; }
     const Deaths& deaths() const { return mDeaths; }
     std::uint64_t totalDied() const { return mDeaths.total(); }
 
@@ -81,6 +86,7 @@ private:
     void emit(Population& population, double t0, double t1);
     /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
     void inheritWind(Population& population, std::size_t first, double time);
+    void collide(Population& population);
     void reap(Population& population);
 
     SceneDef mScene;
@@ -89,6 +95,8 @@ private:
     Births mBirths;                      // scratch, reused every step
     std::vector<float> mBirthDurations;  // scratch: each newborn's part of the step, s
     std::vector<std::uint8_t> mDead;     // scratch
+    std::vector<std::uint8_t> mKilled;   // scratch: killed by a collision this step
+    std::uint64_t mCollisions = 0;
     std::int64_t mFrame = 0;
     Deaths mDeaths;
 };
