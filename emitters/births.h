@@ -12,6 +12,7 @@ struct Births {
     std::vector<double> birthTime;  // s, inside the step (t0, t1]
     std::vector<float> life;        // s
     std::vector<float> pscale;      // m
+    std::vector<float> cr, cg, cb;  // colour Cd
     std::vector<std::int64_t> id;   // unique and stable, see particleId()
     std::vector<std::uint16_t> emitter;
 
@@ -19,7 +20,7 @@ struct Births {
     void clear()
     {
         px.clear(), py.clear(), pz.clear(), vx.clear(), vy.clear(), vz.clear();
-        birthTime.clear(), life.clear(), pscale.clear();
+        birthTime.clear(), life.clear(), pscale.clear(), cr.clear(), cg.clear(), cb.clear();
         id.clear(), emitter.clear();
     }
 };

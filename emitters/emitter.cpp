@@ -37,6 +37,8 @@ EmitterDef parseEmitterDef(const PresetTable& table)
     def.lifetimeSpread = table.number("lifetime_spread", def.lifetimeSpread, Range::between(0.0, 0.999));
     def.pscale = table.number("pscale", def.pscale, Range::above(0.0));
     def.pscaleSpread = table.number("pscale_spread", def.pscaleSpread, Range::between(0.0, 0.999));
+    def.color = table.vec3("color", def.color, Range::between(0.0, 1e3));
+    def.colorSpread = table.number("color_spread", def.colorSpread, Range::between(0.0, 0.999));
     const Vec3d direction = table.vec3("direction", def.direction, Range::between(-1e6, 1e6));
     if (!(length(direction) > 0.0)) table.fail("direction", "expected a non-zero vector");
     def.direction = (1.0 / length(direction)) * direction;
@@ -81,6 +83,10 @@ void Emitter::emit(double t0, double t1, Births& out)
         out.vx.push_back(static_cast<float>(v.x));
         out.vy.push_back(static_cast<float>(v.y));
         out.vz.push_back(static_cast<float>(v.z));
+        const double brightness = rng.uniform(1.0 - mDef.colorSpread, 1.0 + mDef.colorSpread);
+        out.cr.push_back(static_cast<float>(mDef.color.x * brightness));
+        out.cg.push_back(static_cast<float>(mDef.color.y * brightness));
+        out.cb.push_back(static_cast<float>(mDef.color.z * brightness));
         out.id.push_back(particleId(mIndex, k));
         out.emitter.push_back(static_cast<std::uint16_t>(mIndex));
     }

@@ -21,6 +21,8 @@
 // | lifetime_spread | number | —    | 0.0       | [0, 1)     | lifetime uniform in mean·(1 ± s) |
 // | pscale          | number | m    | 0.05      | > 0        | mean particle radius             |
 // | pscale_spread   | number | —    | 0.0       | [0, 1)     | pscale uniform in mean·(1 ± s)   |
+// | color           | vec3   | —    | [1, 1, 1] | [0, 1e3]   | colour Cd (linear RGB)           |
+// | color_spread    | number | —    | 0.0       | [0, 1)     | brightness uniform in Cd·(1 ± s) |
 // | direction       | vec3   | —    | [0, 0, 1] | ≠ 0        | axis of the initial velocity     |
 // | speed           | number | m/s  | 0         | [0, 1e4]   | initial speed along it           |
 // | speed_spread    | number | —    | 0         | [0, 1)     | speed uniform in speed·(1 ± s)   |
@@ -59,6 +61,8 @@ struct EmitterDef {
     double lifetimeSpread = 0.0;     // fraction of lifetime
     double pscale = 0.05;            // m
     double pscaleSpread = 0.0;       // fraction of pscale
+    Vec3d color{1.0, 1.0, 1.0};      // Cd
+    double colorSpread = 0.0;        // fraction of the brightness
     Vec3d direction{0.0, 0.0, 1.0};  // unit
     double speed = 0.0;              // m/s
     double speedSpread = 0.0;        // fraction of speed

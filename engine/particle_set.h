@@ -21,10 +21,11 @@ public:
     // Staggered schemes only (see tracksDrift): each particle's last position step, s.
     std::vector<float> drift;
     // Cold: read and written once per step or per frame.
-    std::vector<float> age;        // s since birth
-    std::vector<float> life;       // s, dies when age >= life
-    std::vector<float> pscale;     // m
-    std::vector<std::int64_t> id;  // unique, stable for a particle's life
+    std::vector<float> age;         // s since birth
+    std::vector<float> life;        // s, dies when age >= life
+    std::vector<float> pscale;      // m
+    std::vector<float> cr, cg, cb;  // colour Cd, linear RGB
+    std::vector<std::int64_t> id;   // unique, stable for a particle's life
     std::vector<std::uint16_t> emitter;
 
     /// Keeps the `drift` column, which only staggered schemes need.
@@ -53,7 +54,7 @@ public:
     template <class F>
     void forEachColumn(F&& f)
     {
-        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(id), f(emitter);
+        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(cr), f(cg), f(cb), f(id), f(emitter);
         if (mTracksDrift) f(drift);
     }
 

@@ -138,6 +138,7 @@ void Simulation::emit(Population& population, double t0, double t1)
         particles.age[p] = duration[i];
         particles.life[p] = mBirths.life[i];
         particles.pscale[p] = mBirths.pscale[i];
+        particles.cr[p] = mBirths.cr[i], particles.cg[p] = mBirths.cg[i], particles.cb[p] = mBirths.cb[i];
         particles.id[p] = mBirths.id[i];
         particles.emitter[p] = mBirths.emitter[i];
     }

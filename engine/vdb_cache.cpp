@@ -81,7 +81,7 @@ void describeAttributesInMetadata(vdbp::PointDataGrid& grid, std::size_t count)
         for (const auto& [name, pos] : descriptor.map()) byPosition[pos] = name + ":" + descriptor.type(pos).first;
         for (const std::string& a : byPosition) attributes += (attributes.empty() ? "" : " ") + a;
     } else {
-        attributes = "P:vec3s v:vec3s id:int64 age:float life:float pscale:float";
+        attributes = "P:vec3s v:vec3s id:int64 age:float life:float pscale:float Cd:vec3s";
     }
     grid.insertMeta("point_attributes", openvdb::StringMetadata(attributes));
     grid.insertMeta("point_count", openvdb::Int64Metadata(static_cast<std::int64_t>(count)));
@@ -157,6 +157,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     addAttribute(*grid, *index, "age", gatherColumn(sets, &ParticleSet::age, floats));
     addAttribute(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats));
     addAttribute(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats));
+    addAttribute(*grid, *index, "Cd", gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb));
     describeAttributesInMetadata(*grid, positions.size());
 
     openvdb::MetaMap fileMetadata;

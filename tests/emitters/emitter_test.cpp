@@ -198,6 +198,24 @@ TEST(Emitter, InitialVelocityHasItsSpeedSpreadAndCone)
         ASSERT_EQ(b.vx[i] * b.vx[i] + b.vy[i] * b.vy[i] + b.vz[i] * b.vz[i], 0.0f);
 }
 
+TEST(Emitter, ColourHasItsBrightnessSpreadAndKeepsItsHue)
+{
+    PresetDocument doc("rate = 2000\ncolor = [0.8, 0.4, 0.2]\ncolor_spread = 0.5\n", "c.toml");
+    Emitter emitter(parseEmitterDef(doc.root()), 0, 4);
+    Births births;
+    emitter.emit(0.0, 1.0, births);
+    float lowest = 10, highest = 0;
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        ASSERT_NEAR(births.cg[i], 0.5f * births.cr[i], 1e-6f);
+        ASSERT_NEAR(births.cb[i], 0.25f * births.cr[i], 1e-6f);
+        lowest = std::min(lowest, births.cr[i]), highest = std::max(highest, births.cr[i]);
+    }
+    EXPECT_GE(lowest, 0.4f - 1e-6f);
+    EXPECT_LE(highest, 1.2f + 1e-6f);
+    EXPECT_LT(lowest, 0.45f);   // the spread is used, not a constant
+    EXPECT_GT(highest, 1.15f);
+}
+
 TEST(Emitter, ScheduleErrorsNameTheKey)
 {
     auto errorOf = [](const std::string& text) {

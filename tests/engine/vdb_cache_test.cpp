@@ -42,6 +42,7 @@ ParticleSet simulatedParticles()
 struct ReadPoint {
     openvdb::Vec3f P, v;
     float age, life, pscale;
+    openvdb::Vec3f Cd;
 };
 
 // Reads a frame back with OpenVDB's own API, keyed by id.
@@ -56,7 +57,7 @@ std::map<std::int64_t, ReadPoint> readBack(const fs::path& path, double& voxelSi
     std::map<std::int64_t, ReadPoint> points;
     for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
         openvdb::points::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")),
-            v(leaf->constAttributeArray("v"));
+            v(leaf->constAttributeArray("v")), Cd(leaf->constAttributeArray("Cd"));
         openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
         openvdb::points::AttributeHandle<float> age(leaf->constAttributeArray("age")),
             life(leaf->constAttributeArray("life")), pscale(leaf->constAttributeArray("pscale"));
@@ -65,7 +66,7 @@ std::map<std::int64_t, ReadPoint> readBack(const fs::path& path, double& voxelSi
             const bool inserted =
                 points
                     .emplace(id.get(*index), ReadPoint{openvdb::Vec3f(world), v.get(*index), age.get(*index),
-                                                       life.get(*index), pscale.get(*index)})
+                                                       life.get(*index), pscale.get(*index), Cd.get(*index)})
                     .second;
             EXPECT_TRUE(inserted) << "duplicate id " << id.get(*index);
         }
@@ -99,6 +100,7 @@ TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
         ASSERT_EQ(r.age, particles.age[i]);
         ASSERT_EQ(r.life, particles.life[i]);
         ASSERT_EQ(r.pscale, particles.pscale[i]);
+        ASSERT_EQ(r.Cd, openvdb::Vec3f(particles.cr[i], particles.cg[i], particles.cb[i]));
     }
     EXPECT_GT(worst, 0.0);  // the codec really quantises: a lossless path would make this test vacuous
 
@@ -122,7 +124,7 @@ TEST_F(VdbCache, GridMetadataListsTheAttributesAndCountForVdbPrint)
     const openvdb::GridBase::Ptr grid = file.readGrid("points");
     file.close();
     EXPECT_EQ(grid->metaValue<std::string>("point_attributes"),
-              "P:vec3s v:vec3s id:int64 age:float life:float pscale:float");
+              "P:vec3s v:vec3s id:int64 age:float life:float pscale:float Cd:vec3s");
     EXPECT_EQ(grid->metaValue<std::int64_t>("point_count"), static_cast<std::int64_t>(particles.size()));
 }
 
@@ -158,7 +160,7 @@ TEST_F(VdbCache, InspectReportsPointsAttributesAndBounds)
     std::vector<std::string> names;
     for (const AttributeInfo& a : g.attributes) names.push_back(a.name + ":" + a.type + ":" + a.codec);
     EXPECT_EQ(names, (std::vector<std::string>{"P:vec3s:fxpt16", "v:vec3s:null", "id:int64:null", "age:float:null",
-                                               "life:float:null", "pscale:float:null"}));
+                                               "life:float:null", "pscale:float:null", "Cd:vec3s:null"}));
     const float minX = *std::min_element(particles.px.begin(), particles.px.end());
     const float maxZ = *std::max_element(particles.pz.begin(), particles.pz.end());
     EXPECT_NEAR(g.boundsMin[0], minX, 1e-5);
