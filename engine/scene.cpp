@@ -24,12 +24,20 @@ bool isValidName(const std::string& name)
     return true;
 }
 
-EmitterEntry parseEmitter(const PresetTable& table)
+EmitterEntry parseEmitter(const PresetTable& table, std::size_t index)
 {
     EmitterEntry entry;
     const std::string kind = table.choice("kind", "smoke", {"smoke", "dust"});
     entry.kind = kind == "dust" ? ParticleKind::Dust : ParticleKind::Smoke;
     entry.def = parseEmitterDef(table);
+    // The name is a point group in the cache: a word, and unique (checked by the caller).
+    if (!table.has("name")) entry.def.name = "emitter" + std::to_string(index);
+    bool word = !entry.def.name.empty() && entry.def.name.size() <= 64;
+    for (char c : entry.def.name) word = word && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
+    if (!word) table.fail("name", "expected 1-64 characters from A-Z a-z 0-9 _, got \"" + entry.def.name + "\"");
+    if (entry.def.name == "smoke" || entry.def.name == "dust") {
+        table.fail("name", "\"" + entry.def.name + "\" is the group of a particle kind; name the emitter otherwise");
+    }
     return entry;
 }
 
@@ -134,7 +142,15 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     if (auto t = root.table("dust")) scene.dust = parseDust(*t);
     if (auto t = root.table("time_step")) scene.timeStep = parseTimeStep(*t);
     if (auto t = root.table("wind")) scene.wind = parseWindField(*t, presetDirectory);
-    for (const PresetTable& t : root.tableArray("emitter")) scene.emitters.push_back(parseEmitter(t));
+    for (const PresetTable& t : root.tableArray("emitter")) {
+        scene.emitters.push_back(parseEmitter(t, scene.emitters.size()));
+        for (std::size_t e = 0; e + 1 < scene.emitters.size(); ++e) {
+            if (scene.emitters[e].def.name == scene.emitters.back().def.name) {
+                t.fail("name", "\"" + scene.emitters.back().def.name + "\" already names emitter " + std::to_string(e) +
+                                   "; emitter names are point groups and must differ");
+            }
+        }
+    }
     if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
     root.finish();
     return scene;

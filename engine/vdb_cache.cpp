@@ -6,6 +6,7 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
+#include <openvdb/points/PointGroup.h>
 #include <openvdb/tools/PointIndexGrid.h>
 #include <algorithm>
 #include <cerrno>
@@ -105,6 +106,34 @@ void syncPath(const std::filesystem::path& path, bool directory)
 
 namespace {
 
+// Membership is given in the order the points were handed to OpenVDB: set by set.
+void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const ParticleSets& sets,
+               const FrameGroups& groups)
+{
+    const std::size_t n = totalSize(sets);
+    std::string names;
+    auto add = [&](const std::string& name, const std::vector<short>& membership) {
+        vdbp::appendGroup(grid.tree(), name);
+        vdbp::setGroup(grid.tree(), index.tree(), membership, name);
+        names += (names.empty() ? "" : " ") + name;
+    };
+    std::vector<short> membership(n);
+    std::size_t first = 0;
+    for (std::size_t s = 0; s < sets.size() && s < groups.setNames.size(); ++s) {
+        std::fill(membership.begin(), membership.end(), short(0));
+        std::fill(membership.begin() + first, membership.begin() + first + sets[s]->size(), short(1));
+        add(groups.setNames[s], membership);
+        first += sets[s]->size();
+    }
+    for (std::size_t e = 0; e < groups.emitterNames.size(); ++e) {
+        std::size_t at = 0;
+        for (const ParticleSet* set : sets)
+            for (std::uint16_t owner : set->emitter) membership[at++] = owner == e ? 1 : 0;
+        add(groups.emitterNames[e], membership);
+    }
+    grid.insertMeta("point_groups", openvdb::StringMetadata(names));  // for vdb_print -l, as point_attributes
+}
+
 double voxelSizeFor(const vdbp::PointAttributeVector<openvdb::Vec3f>& positions, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
@@ -135,7 +164,7 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
 }
 
 void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
-                const FrameMetadata& metadata, const CacheOptions& options)
+                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups)
 {
     initializeOpenVdb();
     const std::vector<openvdb::Vec3f> positions =
@@ -159,6 +188,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     addAttribute(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats));
     addAttribute(*grid, *index, "Cd", gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb));
     describeAttributesInMetadata(*grid, positions.size());
+    if (groups) addGroups(*grid, *index, sets, *groups);
 
     openvdb::MetaMap fileMetadata;
     fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));

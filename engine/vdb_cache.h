@@ -32,10 +32,17 @@ void initializeOpenVdb();
 /// occupied voxels hold about options.pointsPerVoxel points.
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options);
 
-/// Writes one frame atomically: the particles of every set, in order, as one point grid. Throws
-/// RuntimeError naming the file on any I/O failure.
+/// Point groups of a frame: one per set (its particle kind's name) and one per emitter (its name,
+/// indexed by the particles' `emitter` column).
+struct FrameGroups {
+    std::vector<std::string> setNames;
+    std::vector<std::string> emitterNames;
+};
+
+/// Writes one frame atomically: the particles of every set, in order, as one point grid, with the
+/// groups when given. Throws RuntimeError naming the file on any I/O failure.
 void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
-                const FrameMetadata& metadata, const CacheOptions& options);
+                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups = nullptr);
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
                 const CacheOptions& options);
 

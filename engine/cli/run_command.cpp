@@ -81,6 +81,9 @@ int runCommand(const RunOptions& options)
     Simulation simulation(std::move(scene));
     const SceneDef& s = simulation.scene();
     Progress progress(s.lastFrame, options.quiet);
+    FrameGroups groups;
+    for (const Population& p : simulation.populations()) groups.setNames.emplace_back(particleKindName(p.kind));
+    for (const EmitterEntry& e : s.emitters) groups.emitterNames.push_back(e.def.name);
     std::int64_t written = 0;
     std::uint64_t totalSteps = 0;
     while (simulation.frame() < s.lastFrame) {
@@ -90,7 +93,7 @@ int runCommand(const RunOptions& options)
         for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
         if (f >= s.firstFrame) {
             FrameMetadata meta{f, simulation.time(), s.fps, s.seed, presetName, steps};
-            writeFrame(expandFramePattern(pattern, f), simulation.particleSets(), meta, s.cache);
+            writeFrame(expandFramePattern(pattern, f), simulation.particleSets(), meta, s.cache, &groups);
             ++written;
         }
         progress.frame(f, f, simulation.particleCount(), steps);

@@ -112,6 +112,21 @@ TEST(Scene, IntegratorErrorsNameTheKey)
     EXPECT_NE(unknown.find("dust.integrator: expected one of \"forward-euler\""), std::string::npos) << unknown;
 }
 
+TEST(Scene, EmitterNamesAreUniqueWordsBecauseTheyAreGroups)
+{
+    const SceneDef scene = parseScene("[[emitter]]\n[[emitter]]\nname = \"b\"\n[[emitter]]\n", "n.toml", "n");
+    EXPECT_EQ(scene.emitters[0].def.name, "emitter0");
+    EXPECT_EQ(scene.emitters[1].def.name, "b");
+    EXPECT_EQ(scene.emitters[2].def.name, "emitter2");
+    EXPECT_EQ(errorOf("[[emitter]]\nname = \"a\"\n[[emitter]]\nname = \"a\"\n"),
+              "t.toml:4:8: emitter[1].name: \"a\" already names emitter 0; emitter names are point groups and must "
+              "differ");
+    EXPECT_EQ(errorOf("[[emitter]]\nname = \"dust\"\n"),
+              "t.toml:2:8: emitter[0].name: \"dust\" is the group of a particle kind; name the emitter otherwise");
+    EXPECT_EQ(errorOf("[[emitter]]\nname = \"a b\"\n"),
+              "t.toml:2:8: emitter[0].name: expected 1-64 characters from A-Z a-z 0-9 _, got \"a b\"");
+}
+
 TEST(Scene, UnknownPresetNameSuggestsTheNearest)
 {
     try {

@@ -5,6 +5,7 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointDataGrid.h>
+#include <openvdb/points/PointGroup.h>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -111,6 +112,45 @@ TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
     EXPECT_EQ(meta->metaValue<std::string>("preset"), "smoke");
     EXPECT_EQ(meta->metaValue<std::string>("up_axis"), "z");
     EXPECT_FALSE(meta->metaValue<std::string>("windfx_version").empty());
+}
+
+TEST_F(VdbCache, GroupsHoldEachKindAndEachEmitter)
+{
+    // The courtyard's smoke (emitter 0) and dust (emitter 1), written as two sets.
+    SceneDef scene = loadScene("courtyard");
+    for (EmitterEntry& e : scene.emitters) e.def.rate = 2000.0;
+    Simulation sim(std::move(scene));
+    for (int f = 0; f < 6; ++f) sim.advanceFrame();
+    const FrameGroups groups{{"smoke", "dust"}, {"chimney", "devil_dust"}};
+    const fs::path path = mDir / "g.0006.vdb";
+    writeFrame(path, sim.particleSets(), FrameMetadata{}, CacheOptions{}, &groups);
+
+    std::map<std::string, std::int64_t> ownerOf;  // each id's kind from the simulation
+    for (const Population& p : sim.populations())
+        for (std::int64_t id : p.particles.id) ownerOf[std::to_string(id)] = p.kind == ParticleKind::Dust;
+    ASSERT_GT(sim.particles(ParticleKind::Dust).size(), 100u);
+    ASSERT_GT(sim.particles(ParticleKind::Smoke).size(), 100u);
+
+    openvdb::io::File file(path.string());
+    file.open(false);
+    auto grid = openvdb::gridPtrCast<openvdb::points::PointDataGrid>(file.readGrid("points"));
+    file.close();
+    EXPECT_EQ(grid->metaValue<std::string>("point_groups"), "smoke dust chimney devil_dust");
+    std::size_t counted = 0;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
+        const auto smoke = leaf->groupHandle("smoke"), dust = leaf->groupHandle("dust");
+        const auto chimney = leaf->groupHandle("chimney"), devil = leaf->groupHandle("devil_dust");
+        for (auto index = leaf->beginIndexOn(); index; ++index, ++counted) {
+            const bool isDust = ownerOf.at(std::to_string(id.get(*index))) == 1;
+            ASSERT_EQ(dust.get(*index), isDust);
+            ASSERT_EQ(smoke.get(*index), !isDust);
+            // Emitter 0 is the chimney (smoke), emitter 1 the devil's dust: id = emitter << 40 | index.
+            ASSERT_EQ(devil.get(*index), (id.get(*index) >> 40) == 1);
+            ASSERT_EQ(chimney.get(*index), (id.get(*index) >> 40) == 0);
+        }
+    }
+    EXPECT_EQ(counted, sim.particleCount());
 }
 
 // vdb_print -l shows grid metadata, not point attributes: the grid carries both as metadata.
