@@ -112,6 +112,8 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         std::tie(scene.firstFrame, scene.lastFrame) =
             t->integerPair("frames", {scene.firstFrame, scene.lastFrame}, 1, 1000000);
         scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
+        scene.maxParticles = static_cast<std::uint64_t>(
+            t->integer("max_particles", static_cast<std::int64_t>(scene.maxParticles), 1, std::int64_t(1) << 40));
         scene.seed = static_cast<std::uint64_t>(
             t->integer("seed", static_cast<std::int64_t>(scene.seed), 0, std::numeric_limits<std::int64_t>::max()));
         if (t->has("integrator")) {

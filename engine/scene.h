@@ -9,6 +9,7 @@
 // | frames     | [int,int]| —    | [1, 48]  | 1 ≤ a ≤ b    | first and last frame written             |
 // | substeps   | integer  | —    | 4        | [1, 1000]    | integration steps per frame              |
 // | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
+// | max_particles | integer | —   | 100000000 | [1, 2⁴⁰]    | live particles at most; births beyond are dropped and reported |
 //
 // `substeps` is the user's cap on the step, Δt ≤ 1/(fps · substeps); each kind takes smaller
 // steps when its own limits need them (time_stepper.h), so a frame has at least `substeps`.
@@ -91,6 +92,7 @@ struct SceneDef {
     std::int64_t lastFrame = 48;
     int substeps = 4;
     std::uint64_t seed = 1;
+    std::uint64_t maxParticles = 100'000'000;
     SmokeDef smoke;
     DustDef dust;
     TimeStepSettings timeStep;

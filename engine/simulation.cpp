@@ -122,7 +122,11 @@ void Simulation::emit(Population& population, double t0, double t1)
 {
     mBirths.clear();
     for (Emitter& e : population.emitters) e.emit(t0, t1, mBirths);
-    const std::size_t n = mBirths.size();
+    std::size_t n = mBirths.size();
+    // The cap: births beyond it are counted as dropped (ids stay those of the uncapped run).
+    const std::uint64_t alive = particleCount();
+    const std::uint64_t room = alive < mScene.maxParticles ? mScene.maxParticles - alive : 0;
+    if (n > room) mDeaths.dropped += n - room, n = static_cast<std::size_t>(room);
     if (n == 0) return;
 
     ParticleSet& particles = population.particles;

@@ -73,7 +73,8 @@ public:
         std::uint64_t outside = 0;    // left the [domain]
         std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
         std::uint64_t collision = 0;  // met an obstacle with collision = "kill"
-        std::uint64_t total() const { return age + outside + nonFinite + collision; }
+        std::uint64_t dropped = 0;    // born while max_particles were alive: never simulated
+        std::uint64_t total() const { return age + outside + nonFinite + collision + dropped; }
     };
     /// Particles that met an obstacle so far (killed, stuck or bounced).
     std::uint64_t collisions() const { return mCollisions; }

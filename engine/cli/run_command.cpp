@@ -108,6 +108,13 @@ int runCommand(const RunOptions& options)
                      static_cast<unsigned long long>(stats.unconvergedSolves),
                      static_cast<unsigned long long>(stats.solves));
     }
+    if (simulation.deaths().dropped > 0) {
+        std::fprintf(stderr,
+                     "windfx: warning: the particle cap [scene] max_particles = %llu was reached: %llu birth(s) "
+                     "dropped\n",
+                     static_cast<unsigned long long>(s.maxParticles),
+                     static_cast<unsigned long long>(simulation.deaths().dropped));
+    }
     if (simulation.deaths().nonFinite > 0) {
         std::fprintf(stderr, "windfx: warning: %llu particle(s) became non-finite and were removed, never written\n",
                      static_cast<unsigned long long>(simulation.deaths().nonFinite));

@@ -157,6 +157,22 @@ TEST(Simulation, ParticlesThatLeaveTheDomainDie)
     EXPECT_EQ(free.particles(ParticleKind::Dust).size(), free.totalBorn());
 }
 
+TEST(Simulation, TheParticleCapDropsBirthsAndCountsThem)
+{
+    Simulation sim(parseScene(
+        "[scene]\nmax_particles = 500\n[[emitter]]\ncenter = [0, 0, 2]\nrate = 2400\nlifetime = 10\n", "c.toml", "c"));
+    for (int f = 0; f < 12; ++f) {
+        sim.advanceFrame();
+        ASSERT_LE(sim.particleCount(), 500u);
+    }
+    EXPECT_EQ(sim.particleCount(), 500u);
+    EXPECT_EQ(sim.deaths().dropped, sim.totalBorn() - 500u);
+    EXPECT_EQ(sim.totalBorn(), 1200u);
+    // The survivors are the first 500 births: ids as in an uncapped run.
+    const ParticleSet& p = sim.particles(ParticleKind::Smoke);
+    for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.id[i], static_cast<std::int64_t>(i));
+}
+
 TEST(Simulation, LandsExactlyOnEveryFrameTime)
 {
     SceneDef scene = smallSmoke();
