@@ -1,9 +1,12 @@
 #include "engine/dust_kind.h"
 
+#include <cmath>
 #include <mutex>
+#include <numbers>
 
 #include "core/largest_length.h"
 #include "core/parallel.h"
+#include "emitters/counter_rng.h"
 #include "engine/second_order_step.h"
 
 namespace windfx {
@@ -39,9 +42,31 @@ void DustAcceleration::accelerate(double t, std::size_t, Vec3Span<const float> x
     }
 }
 
-DustIntegrator::DustIntegrator(const DustDef& def, const WindField& wind)
-    : mDef(def), mAcceleration(wind, def), mLimits(measureLimits(def.method))
+DustIntegrator::DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed)
+    : mDef(def), mAcceleration(wind, def), mLimits(measureLimits(def.method)), mSeed(seed)
 {
+}
+
+void DustIntegrator::jitter(ParticleSet& p, double dt)
+{
+    ++mSteps;
+    if (mDef.brownian <= 0.0) return;
+    const double scale = mDef.brownian * std::sqrt(dt);
+    const std::uint64_t stepKey = mSeed ^ mix64(mSteps * 0x9e3779b97f4a7c15ULL);
+    forEachChunk(p.size(), 4096, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) {
+            CounterRng rng(stepKey, 0xB7, static_cast<std::uint64_t>(p.id[i]));
+            // Box–Muller: two uniforms give two independent normals; three axes need two pairs.
+            double normal[4];
+            for (int k = 0; k < 4; k += 2) {
+                const double r = std::sqrt(-2.0 * std::log1p(-rng.uniform()));
+                const double phi = 2.0 * std::numbers::pi * rng.uniform();
+                normal[k] = r * std::cos(phi), normal[k + 1] = r * std::sin(phi);
+            }
+            p.vx[i] += float(scale * normal[0]), p.vy[i] += float(scale * normal[1]),
+                p.vz[i] += float(scale * normal[2]);
+        }
+    });
 }
 
 template <class Body>
@@ -75,6 +100,7 @@ void DustIntegrator::step(ParticleSet& particles, const Step& step)
     forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
         stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
     });
+    jitter(particles, step.duration());
 }
 
 void DustIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time)

@@ -16,7 +16,13 @@
 // | gravity           | vec3   | m/s² | [0, 0, -9.81]                 | finite    | gravitational acceleration   |
 // | newton_tolerance  | number | —    | 1e-4                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
 // | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
+// | brownian          | number | m/s/√s | 0                           | [0, 1e3]  | σ of a random velocity jitter |
 // | collision, restitution, friction: engine/collisions.h (dust bounces with 0.2 and 0.4)             |
+//
+// Brownian jitter: after each step v += σ √Δt ξ, ξ a standard normal 3-vector drawn from the
+// counter-based generator keyed on (seed, step number, particle id): the same run gives the same
+// jitter on any number of threads. With drag it is an Ornstein–Uhlenbeck velocity whose variance
+// per axis settles at σ²/(2D).
 #include <cstddef>
 
 #include "core/vec3.h"
@@ -36,6 +42,7 @@ struct DustDef {
     Vec3d gravity{0.0, 0.0, -9.81};  // m/s²
     NewtonSettings newton{1e-4, 8};
     CollisionDef collision{CollisionResponse::Bounce, 0.2, 0.4};
+    double brownian = 0.0;  // m/s/√s
 };
 
 /// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.
@@ -56,7 +63,7 @@ private:
 
 class DustIntegrator final : public KindIntegrator {
 public:
-    DustIntegrator(const DustDef& def, const WindField& wind);
+    DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed = 0);
 
     SchemeLimits schemeLimits() const override { return mLimits; }
     bool tracksDrift() const override { return mDef.method.staggered(); }
@@ -68,10 +75,13 @@ public:
 private:
     template <class Body>
     void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
+    void jitter(ParticleSet& particles, double dt);
 
     DustDef mDef;
     DustAcceleration mAcceleration;
     SchemeLimits mLimits;
+    std::uint64_t mSeed;
+    std::uint64_t mSteps = 0;  // steps taken: part of the jitter's random key
 };
 
 }  // namespace windfx

@@ -75,6 +75,8 @@ DustDef parseDust(const PresetTable& t)
     dust.gravity = t.vec3("gravity", dust.gravity, Range::between(-1e4, 1e4));
     dust.newton.tolerance = t.number("newton_tolerance", dust.newton.tolerance, Range::between(1e-12, 0.1));
     dust.newton.maxIterations = static_cast<int>(t.integer("newton_iterations", dust.newton.maxIterations, 1, 100));
+    dust.collision = parseCollisionDef(t, dust.collision);
+    dust.brownian = t.number("brownian", dust.brownian, Range::between(0.0, 1e3));
     t.finish();
     return dust;
 }

@@ -151,6 +151,33 @@ TEST(DustKind, VelocitySolvesAreClosedFormAndPositionSolvesIterate)
     EXPECT_EQ(newton.solveCounts().unconverged, 0u);
 }
 
+// Brownian jitter with drag is an Ornstein–Uhlenbeck velocity: variance σ²/(2D) per axis.
+TEST(DustKind, BrownianJitterSettlesAtTheOrnsteinUhlenbeckVariance)
+{
+    DustDef def = dust(S::StaggeredImplicitExplicit, 10.0);
+    def.gravity = {0.0, 0.0, 0.0};
+    def.brownian = 0.6;
+    const WindField still;
+    DustIntegrator integrator(def, still, 42);
+    ParticleSet p = particlesAt(20000, true);
+    runFrames(integrator, p, 24, 16, 1.0 / 24);  // 1 s = 10 relaxation times, Δt·D ≈ 0.026
+    double sum = 0, sumSquares = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) sum += p.vx[i], sumSquares += double(p.vx[i]) * p.vx[i];
+    const double mean = sum / p.size(), variance = sumSquares / p.size() - mean * mean;
+    EXPECT_NEAR(mean, 0.0, 0.01);
+    EXPECT_NEAR(variance / (0.36 / 20.0), 1.0, 0.1);
+    // The same seed gives the same jitter; another seed another.
+    DustIntegrator again(def, still, 42), other(def, still, 43);
+    ParticleSet a = particlesAt(100, true), b = particlesAt(100, true);
+    runFrames(again, a, 2, 4, 1.0 / 24);
+    runFrames(other, b, 2, 4, 1.0 / 24);
+    ParticleSet c = particlesAt(100, true);
+    DustIntegrator third(def, still, 42);
+    runFrames(third, c, 2, 4, 1.0 / 24);
+    EXPECT_EQ(a.vx, c.vx);
+    EXPECT_NE(a.vx, b.vx);
+}
+
 TEST(DustKind, NewtonCountsSolvesThatDoNotConverge)
 {
     LineVortexDef vortex;

@@ -95,6 +95,24 @@ TEST(Scene, EachKindChoosesItsIntegratorByName)
     }
 }
 
+TEST(Scene, EachKindReadsItsCollisionAndForces)
+{
+    const SceneDef scene = parseScene(
+        "[smoke]\ncollision = \"kill\"\nbuoyancy = [0, 0, 0.3]\n[dust]\ncollision = \"stick\"\nrestitution = 0.7\n"
+        "friction = 0.1\nbrownian = 0.4\n",
+        "c.toml", "c");
+    EXPECT_EQ(scene.smoke.collision.response, CollisionResponse::Kill);
+    EXPECT_EQ(scene.smoke.buoyancy.z, 0.3);
+    EXPECT_EQ(scene.dust.collision.response, CollisionResponse::Stick);
+    EXPECT_EQ(scene.dust.collision.restitution, 0.7);
+    EXPECT_EQ(scene.dust.collision.friction, 0.1);
+    EXPECT_EQ(scene.dust.brownian, 0.4);
+    const SceneDef defaults = parseScene("", "d.toml", "d");
+    EXPECT_EQ(defaults.dust.collision.response, CollisionResponse::Bounce);
+    EXPECT_EQ(defaults.dust.collision.restitution, 0.2);
+    EXPECT_EQ(defaults.dust.collision.friction, 0.4);
+}
+
 TEST(Scene, IntegratorErrorsNameTheKey)
 {
     EXPECT_EQ(errorOf("[dust]\nintegrator = \"common-explicit\"\n"),
