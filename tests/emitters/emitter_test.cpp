@@ -212,7 +212,7 @@ TEST(Emitter, ColourHasItsBrightnessSpreadAndKeepsItsHue)
     }
     EXPECT_GE(lowest, 0.4f - 1e-6f);
     EXPECT_LE(highest, 1.2f + 1e-6f);
-    EXPECT_LT(lowest, 0.45f);   // the spread is used, not a constant
+    EXPECT_LT(lowest, 0.45f);  // the spread is used, not a constant
     EXPECT_GT(highest, 1.15f);
 }
 
