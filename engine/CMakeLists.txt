@@ -16,6 +16,7 @@ add_library(windfx_engine STATIC
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
   frame_path.cpp
+  leaf_kind.cpp
   particle_set.cpp
   png_image.cpp
   scene.cpp

@@ -74,6 +74,11 @@ std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const Co
             if (killed[i]) continue;
             p.px[i] = float(x.x), p.py[i] = float(x.y), p.pz[i] = float(x.z);
             if (hasVelocity) p.vx[i] = float(v.x), p.vy[i] = float(v.y), p.vz[i] = float(v.z);
+            if (p.tracksRotation()) {
+                // Contact stops a stuck leaf turning and takes friction's share of a bouncing one's spin.
+                const float keep = def.response == CollisionResponse::Stick ? 0.0f : float(1.0 - def.friction);
+                p.wx[i] *= keep, p.wy[i] *= keep, p.wz[i] *= keep;
+            }
         }
         collisions += local;
     });

@@ -4,12 +4,12 @@
 // kind's response, so no particle is left inside an obstacle. The air already flows around
 // obstacles; this catches what the integration error and inertia carry through.
 //
-// Preset keys, in [smoke] and [dust]:
-// | key         | type   | default (smoke, dust) | range                    | meaning                     |
-// |-------------|--------|-----------------------|--------------------------|-----------------------------|
-// | collision   | string | "bounce", "bounce"    | none, kill, stick, bounce| what a particle inside does |
-// | restitution | number | 0, 0.2                | [0, 1]                   | normal speed kept by a bounce |
-// | friction    | number | 0, 0.4                | [0, 1]                   | tangential speed lost by a bounce |
+// Preset keys, in [smoke], [dust] and [leaves]:
+// | key         | type   | default (smoke, dust, leaves) | range                    | meaning                     |
+// |-------------|--------|-------------------------------|--------------------------|-----------------------------|
+// | collision   | string | "bounce" for all              | none, kill, stick, bounce| what a particle inside does |
+// | restitution | number | 0, 0.2, 0.1                   | [0, 1]                   | normal speed kept by a bounce |
+// | friction    | number | 0, 0.4, 0.8                   | [0, 1]                   | tangential speed lost by a bounce (and, for leaves, spin) |
 #include <cstdint>
 #include <vector>
 

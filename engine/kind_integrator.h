@@ -21,6 +21,8 @@ public:
     virtual SchemeLimits schemeLimits() const = 0;
     /// Whether particles need the `drift` column (staggered schemes).
     virtual bool tracksDrift() const { return false; }
+    /// Whether particles need the orientation columns (leaves).
+    virtual bool tracksRotation() const { return false; }
 
     /// The limits of the particles as they are at time t, before the step is chosen.
     virtual StepLimits beginStep(ParticleSet& particles, double t) = 0;

@@ -20,6 +20,11 @@ public:
     std::vector<float> vx, vy, vz;
     // Staggered schemes only (see tracksDrift): each particle's last position step, s.
     std::vector<float> drift;
+    // Kinds with an orientation only (see tracksRotation): the unit quaternion `orient` that turns
+    // the body frame (the leaf's normal is its z axis) into the world, and the angular velocity
+    // `w` (rad/s, world frame).
+    std::vector<float> qw, qx, qy, qz;
+    std::vector<float> wx, wy, wz;
     // Cold: read and written once per step or per frame.
     std::vector<float> age;         // s since birth
     std::vector<float> life;        // s, dies when age >= life
@@ -28,9 +33,14 @@ public:
     std::vector<std::int64_t> id;   // unique, stable for a particle's life
     std::vector<std::uint16_t> emitter;
 
-    /// Keeps the `drift` column, which only staggered schemes need.
-    explicit ParticleSet(bool tracksDrift = false) : mTracksDrift(tracksDrift) {}
+    /// Keeps the `drift` column, which only staggered schemes need, and the orientation columns,
+    /// which only kinds that turn need.
+    explicit ParticleSet(bool tracksDrift = false, bool tracksRotation = false)
+        : mTracksDrift(tracksDrift), mTracksRotation(tracksRotation)
+    {
+    }
     bool tracksDrift() const { return mTracksDrift; }
+    bool tracksRotation() const { return mTracksRotation; }
 
     std::size_t size() const { return id.size(); }
     bool empty() const { return id.empty(); }
@@ -56,10 +66,12 @@ public:
     {
         f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(cr), f(cg), f(cb), f(id), f(emitter);
         if (mTracksDrift) f(drift);
+        if (mTracksRotation) f(qw), f(qx), f(qy), f(qz), f(wx), f(wy), f(wz);
     }
 
 private:
     bool mTracksDrift = false;
+    bool mTracksRotation = false;
 };
 
 }  // namespace windfx

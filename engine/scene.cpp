@@ -27,15 +27,15 @@ bool isValidName(const std::string& name)
 EmitterEntry parseEmitter(const PresetTable& table, std::size_t index)
 {
     EmitterEntry entry;
-    const std::string kind = table.choice("kind", "smoke", {"smoke", "dust"});
-    entry.kind = kind == "dust" ? ParticleKind::Dust : ParticleKind::Smoke;
+    const std::string kind = table.choice("kind", "smoke", {"smoke", "dust", "leaves"});
+    entry.kind = kind == "dust" ? ParticleKind::Dust : kind == "leaves" ? ParticleKind::Leaves : ParticleKind::Smoke;
     entry.def = parseEmitterDef(table);
     // The name is a point group in the cache: a word, and unique (checked by the caller).
     if (!table.has("name")) entry.def.name = "emitter" + std::to_string(index);
     bool word = !entry.def.name.empty() && entry.def.name.size() <= 64;
     for (char c : entry.def.name) word = word && (std::isalnum(static_cast<unsigned char>(c)) || c == '_');
     if (!word) table.fail("name", "expected 1-64 characters from A-Z a-z 0-9 _, got \"" + entry.def.name + "\"");
-    if (entry.def.name == "smoke" || entry.def.name == "dust") {
+    if (entry.def.name == "smoke" || entry.def.name == "dust" || entry.def.name == "leaves") {
         table.fail("name", "\"" + entry.def.name + "\" is the group of a particle kind; name the emitter otherwise");
     }
     return entry;
@@ -96,7 +96,18 @@ TimeStepSettings parseTimeStep(const PresetTable& t)
 
 }  // namespace
 
-std::string_view particleKindName(ParticleKind kind) { return kind == ParticleKind::Dust ? "dust" : "smoke"; }
+std::string_view particleKindName(ParticleKind kind)
+{
+    switch (kind) {
+        case ParticleKind::Smoke:
+            return "smoke";
+        case ParticleKind::Dust:
+            return "dust";
+        case ParticleKind::Leaves:
+            return "leaves";
+    }
+    return "smoke";
+}
 
 SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
                     const std::string& presetDirectory)
@@ -144,6 +155,7 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     }
     if (auto t = root.table("smoke")) scene.smoke = parseSmoke(*t);
     if (auto t = root.table("dust")) scene.dust = parseDust(*t);
+    if (auto t = root.table("leaves")) scene.leaves = parseLeafDef(*t);
     if (auto t = root.table("time_step")) scene.timeStep = parseTimeStep(*t);
     if (auto t = root.table("wind")) scene.wind = parseWindField(*t, presetDirectory);
     for (const PresetTable& t : root.tableArray("emitter")) {
@@ -197,7 +209,8 @@ std::string SceneDef::describe() const
     std::ostringstream os;
     os << "scene \"" << name << "\" from " << source << ": fps=" << fps << " frames=" << firstFrame << "-" << lastFrame
        << " substeps=" << substeps << " seed=" << seed << " smoke integrator=" << firstOrderSchemeName(smoke.scheme)
-       << " dust integrator=" << secondOrderSchemeName(dust.method.scheme) << "\n"
+       << " dust integrator=" << secondOrderSchemeName(dust.method.scheme)
+       << " leaves integrator=" << secondOrderSchemeName(leaves.method.scheme) << "\n"
        << wind.describe();
     for (const EmitterEntry& e : emitters)
         os << "\n  emitter \"" << e.def.name << "\" (" << emitterShapeName(e.def.shape) << ", "

@@ -21,7 +21,7 @@
 // | buoyancy   | vec3   | [0,0,0] | finite, m/s          | velocity added to the wind's |
 // | collision, restitution, friction: engine/collisions.h                                      |
 //
-// Preset table [dust]: the dust kind, described in dust_kind.h.
+// Preset table [dust]: the dust kind, described in dust_kind.h; [leaves]: leaf_kind.h.
 //
 // Preset table [time_step]: how every kind chooses its steps (time_stepper.h)
 // | key                 | type    | unit | default | range       | meaning                                   |
@@ -50,7 +50,7 @@
 // | key   | type   | default  | meaning                                  |
 // |-------|--------|----------|------------------------------------------|
 // | shape | string | "sphere" | emitter shape: sphere                    |
-// | kind  | string | "smoke"  | particle kind: smoke or dust             |
+// | kind  | string | "smoke"  | particle kind: smoke, dust or leaves     |
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -59,12 +59,13 @@
 #include "emitters/emitter.h"
 #include "engine/dust_kind.h"
 #include "engine/first_order_scheme.h"
+#include "engine/leaf_kind.h"
 #include "engine/time_stepper.h"
 #include "fields/wind_field.h"
 
 namespace windfx {
 
-enum class ParticleKind { Smoke, Dust };
+enum class ParticleKind { Smoke, Dust, Leaves };
 
 std::string_view particleKindName(ParticleKind kind);
 
@@ -95,6 +96,7 @@ struct SceneDef {
     std::uint64_t maxParticles = 100'000'000;
     SmokeDef smoke;
     DustDef dust;
+    LeafDef leaves;
     TimeStepSettings timeStep;
     WindField wind;
     std::vector<EmitterEntry> emitters;

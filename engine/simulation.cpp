@@ -4,6 +4,7 @@
 
 #include "core/parallel.h"
 #include "engine/dust_kind.h"
+#include "engine/leaf_kind.h"
 #include "engine/smoke_kind.h"
 
 namespace windfx {
@@ -19,8 +20,23 @@ std::unique_ptr<KindIntegrator> makeIntegrator(ParticleKind kind, const SceneDef
                 Vec3f{float(scene.smoke.buoyancy.x), float(scene.smoke.buoyancy.y), float(scene.smoke.buoyancy.z)});
         case ParticleKind::Dust:
             return std::make_unique<DustIntegrator>(scene.dust, scene.wind, scene.seed);
+        case ParticleKind::Leaves:
+            return std::make_unique<LeafIntegrator>(scene.leaves, scene.wind, scene.seed);
     }
     return nullptr;
+}
+
+CollisionDef collisionOf(ParticleKind kind, const SceneDef& scene)
+{
+    switch (kind) {
+        case ParticleKind::Smoke:
+            return scene.smoke.collision;
+        case ParticleKind::Dust:
+            return scene.dust.collision;
+        case ParticleKind::Leaves:
+            return scene.leaves.collision;
+    }
+    return {};
 }
 
 }  // namespace
@@ -28,7 +44,7 @@ std::unique_ptr<KindIntegrator> makeIntegrator(ParticleKind kind, const SceneDef
 Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene.fps, mScene.substeps)
 {
     const double maxStep = 1.0 / (mScene.fps * mScene.substeps);
-    for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust}) {
+    for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust, ParticleKind::Leaves}) {
         std::vector<Emitter> emitters;
         for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
             if (mScene.emitters[e].kind != kind) continue;
@@ -37,10 +53,9 @@ Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene
         if (emitters.empty()) continue;
         std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
         StepController controller(mScene.timeStep, integrator->schemeLimits(), maxStep, mScene.wind.smallestFeature());
-        const bool drift = integrator->tracksDrift();
-        const CollisionDef collision = kind == ParticleKind::Smoke ? mScene.smoke.collision : mScene.dust.collision;
-        mPopulations.push_back(
-            Population{kind, ParticleSet(drift), std::move(emitters), std::move(integrator), controller, collision, 0});
+        ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation());
+        mPopulations.push_back(Population{kind, std::move(particles), std::move(emitters), std::move(integrator),
+                                          controller, collisionOf(kind, mScene), 0});
     }
 }
 

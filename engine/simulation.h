@@ -57,7 +57,7 @@ public:
     const SceneDef& scene() const { return mScene; }
     const FrameClock& clock() const { return mClock; }
 
-    /// Populations in kind order (smoke, then dust), only kinds some emitter uses.
+    /// Populations in kind order (smoke, dust, leaves), only kinds some emitter uses.
     const std::vector<Population>& populations() const { return mPopulations; }
     /// One kind's particles (empty when no emitter has that kind).
     const ParticleSet& particles(ParticleKind kind) const;

@@ -63,6 +63,32 @@ const std::vector<T>& gatherColumn(const ParticleSets& sets, std::vector<T> Part
     return storage;
 }
 
+// The orientation columns of every set that turns; identity and no spin for the others, so the
+// attribute covers every point.
+std::vector<openvdb::math::Quat<float>> gatherOrientations(const ParticleSets& sets)
+{
+    std::vector<openvdb::math::Quat<float>> out;
+    out.reserve(totalSize(sets));
+    for (const ParticleSet* s : sets) {
+        for (std::size_t i = 0; i < s->size(); ++i) {
+            out.push_back(s->tracksRotation() ? openvdb::math::Quat<float>(s->qx[i], s->qy[i], s->qz[i], s->qw[i])
+                                              : openvdb::math::Quat<float>(0.0f, 0.0f, 0.0f, 1.0f));
+        }
+    }
+    return out;
+}
+
+std::vector<openvdb::Vec3f> gatherAngularVelocities(const ParticleSets& sets)
+{
+    std::vector<openvdb::Vec3f> out;
+    out.reserve(totalSize(sets));
+    for (const ParticleSet* s : sets) {
+        for (std::size_t i = 0; i < s->size(); ++i)
+            out.push_back(s->tracksRotation() ? openvdb::Vec3f(s->wx[i], s->wy[i], s->wz[i]) : openvdb::Vec3f(0.0f));
+    }
+    return out;
+}
+
 template <class T>
 void addAttribute(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
                   const std::vector<T>& values)
@@ -187,6 +213,10 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     addAttribute(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats));
     addAttribute(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats));
     addAttribute(*grid, *index, "Cd", gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb));
+    if (std::any_of(sets.begin(), sets.end(), [](const ParticleSet* s) { return s->tracksRotation(); })) {
+        addAttribute(*grid, *index, "orient", gatherOrientations(sets));
+        addAttribute(*grid, *index, "w", gatherAngularVelocities(sets));
+    }
     describeAttributesInMetadata(*grid, positions.size());
     if (groups) addGroups(*grid, *index, sets, *groups);
 

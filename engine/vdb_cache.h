@@ -1,7 +1,9 @@
 #pragma once
 // VDB point caches: one file per frame holding one PointDataGrid named "points" with the
 // Houdini attributes P (vec3s, 16-bit fixed point inside its voxel), v (vec3s), id (int64),
-// age, life, pscale (float), Cd (vec3s, linear RGB), and file metadata frame, time, fps, seed, preset, up_axis,
+// age, life, pscale (float), Cd (vec3s, linear RGB), when a kind turns (leaves) orient (quats: the
+// rotation of the body frame, x y z w) and w (vec3s, angular velocity, rad/s; identity and zero
+// for the points of kinds that do not turn), and file metadata frame, time, fps, seed, preset, up_axis,
 // windfx_version and substeps (the steps each particle kind took in the frame).
 //
 // A frame is written to a hidden temporary name in the destination folder, flushed to disk and
