@@ -1,6 +1,7 @@
 #include "engine/scene.h"
 
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -127,6 +128,8 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         scene.substeps = static_cast<int>(t->integer("substeps", scene.substeps, 1, 1000));
         scene.maxParticles = static_cast<std::uint64_t>(
             t->integer("max_particles", static_cast<std::int64_t>(scene.maxParticles), 1, std::int64_t(1) << 40));
+        const double particleScale = t->number("particle_scale", 1.0, Range{0.0, 1000.0, true});
+        scene.particleScale = particleScale;
         scene.seed = static_cast<std::uint64_t>(
             t->integer("seed", static_cast<std::int64_t>(scene.seed), 0, std::numeric_limits<std::int64_t>::max()));
         if (t->has("integrator")) {
@@ -169,6 +172,9 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     }
     if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
     root.finish();
+    const double particleScale = scene.particleScale;
+    scene.particleScale = 1.0;
+    scaleParticleCount(scene, particleScale);
     return scene;
 }
 
@@ -202,6 +208,17 @@ SceneDef loadScene(const std::string& presetOrPath)
     SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string(), path.parent_path().string());
     scene.source = presetOrPath;
     return scene;
+}
+
+void scaleParticleCount(SceneDef& scene, double scale)
+{
+    for (EmitterEntry& e : scene.emitters) {
+        e.def.rate *= scale;
+        for (RateKey& key : e.def.rateKeys) key.rate *= scale;
+        for (Burst& burst : e.def.bursts)
+            burst.count = static_cast<std::uint64_t>(std::llround(double(burst.count) * scale));
+    }
+    scene.particleScale *= scale;
 }
 
 std::string SceneDef::describe() const

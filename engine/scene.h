@@ -10,6 +10,7 @@
 // | substeps   | integer  | —    | 4        | [1, 1000]    | integration steps per frame              |
 // | seed       | integer  | —    | 1        | [0, 2⁶³)     | emission randomness (--seed overrides)   |
 // | max_particles | integer | —   | 100000000 | [1, 2⁴⁰]    | live particles at most; births beyond are dropped and reported |
+// | particle_scale | number | —    | 1        | (0, 1000]    | the particle-count knob: multiplies every emitter's rate, rate keys and bursts |
 //
 // `substeps` is the user's cap on the step, Δt ≤ 1/(fps · substeps); each kind takes smaller
 // steps when its own limits need them (time_stepper.h), so a frame has at least `substeps`.
@@ -94,6 +95,7 @@ struct SceneDef {
     int substeps = 4;
     std::uint64_t seed = 1;
     std::uint64_t maxParticles = 100'000'000;
+    double particleScale = 1.0;  // applied to the emitters by scaleParticleCount()
     SmokeDef smoke;
     DustDef dust;
     LeafDef leaves;
@@ -107,6 +109,10 @@ struct SceneDef {
 
     std::string describe() const;
 };
+
+/// Multiplies every emitter's rate, rate keys and bursts (rounded) by `scale` and records it in
+/// scene.particleScale: the one knob for how many particles an effect has.
+void scaleParticleCount(SceneDef& scene, double scale);
 
 /// Parses and validates preset text. `file` names it in messages; `defaultName` is used
 /// when the preset sets no [scene] name; relative file paths in it (level sets) are resolved

@@ -13,6 +13,7 @@ struct RunOptions {
     std::string frames;  // "A-B" or "A"; empty = the preset's frames
     int threads = 0;     // 0 = all cores
     std::optional<std::int64_t> seed;
+    std::optional<double> particleScale;
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);

@@ -42,6 +42,9 @@ int main(int argc, char** argv)
     runCmd->add_option("--frames", run.frames, "frames to write, A-B or A (default: the preset's [scene] frames)");
     runCmd->add_option("--threads", run.threads, "worker threads; 0 = all cores (default 0)");
     runCmd->add_option("--seed", run.seed, "emission seed, overrides [scene] seed");
+    runCmd->add_option("--particle-scale", run.particleScale,
+                       "multiplies every emitter's rate and bursts (the preset's particle_scale too), e.g. 0.1 for a "
+                       "quick look, 10 for a final");
     runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
 
     PresetsOptions presets;

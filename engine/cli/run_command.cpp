@@ -66,6 +66,12 @@ int runCommand(const RunOptions& options)
         if (*options.seed < 0) throw InputError("--seed " + std::to_string(*options.seed) + ": expected a seed >= 0");
         scene.seed = static_cast<std::uint64_t>(*options.seed);
     }
+    if (options.particleScale) {
+        if (!(*options.particleScale > 0.0 && *options.particleScale <= 1000.0))
+            throw InputError("--particle-scale " + std::to_string(*options.particleScale) +
+                             ": expected a number in (0, 1000]");
+        scaleParticleCount(scene, *options.particleScale);
+    }
     if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
     if (options.threads < 0)
         throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
