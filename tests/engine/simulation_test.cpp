@@ -74,6 +74,29 @@ TEST(Simulation, SmokeAndDustAreIdenticalWhateverTheThreadCount)
     for (int threads : {2, 7}) EXPECT_EQ(runCourtyardWithThreads(threads), one) << "threads=" << threads;
 }
 
+TEST(Simulation, LeavesAreIdenticalWhateverTheThreadCount)
+{
+    auto run = [](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+        SceneDef scene = loadScene("leaves");
+        scaleParticleCount(scene, 3.0);
+        Simulation sim(std::move(scene));
+        for (int f = 0; f < 40; ++f) sim.advanceFrame();
+        const ParticleSet& p = sim.particles(ParticleKind::Leaves);
+        EXPECT_GT(p.size(), 1000u);
+        std::uint64_t h = hashParticles(p);
+        for (const auto* column : {&p.qw, &p.qx, &p.qy, &p.qz, &p.wx, &p.wy, &p.wz}) {
+            for (float value : *column) {
+                std::uint32_t bits = 0;
+                std::memcpy(&bits, &value, sizeof bits);
+                h = mix64(h ^ bits);
+            }
+        }
+        return h;
+    };
+    EXPECT_EQ(run(1), run(2));
+}
+
 TEST(Simulation, EachKindTakesTheStepsItsLimitsNeed)
 {
     SceneDef scene = smallCourtyard();

@@ -244,3 +244,59 @@ TEST_F(VdbCache, OutputFolderChecksRejectAFileInThePath)
 
 }  // namespace
 }  // namespace windfx
+
+namespace windfx {
+namespace {
+
+TEST_F(VdbCache, LeavesCarryTheirOrientationAndSpinAsQuatsAndVec3s)
+{
+    // Smoke and leaves in one frame: every leaf's orient and w exactly, identity and zero for smoke.
+    SceneDef scene = loadScene("leaves");
+    scene.emitters.push_back(loadScene("smoke").emitters[0]);
+    scene.emitters.back().def.name = "plume";
+    scene.emitters.back().def.rate = 2000.0;
+    Simulation sim(std::move(scene));
+    for (int f = 0; f < 30; ++f) sim.advanceFrame();
+    const ParticleSet& leaves = sim.particles(ParticleKind::Leaves);
+    ASSERT_GT(leaves.size(), 50u);
+    ASSERT_GT(sim.particles(ParticleKind::Smoke).size(), 100u);
+    const fs::path path = mDir / "leaves.0030.vdb";
+    writeFrame(path, sim.particleSets(), FrameMetadata{}, CacheOptions{});
+
+    openvdb::io::File file(path.string());
+    file.open(false);
+    auto grid = openvdb::gridPtrCast<openvdb::points::PointDataGrid>(file.readGrid("points"));
+    file.close();
+    std::map<std::int64_t, std::pair<openvdb::math::Quat<float>, openvdb::Vec3f>> read;
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        const auto& descriptor = leaf->attributeSet().descriptor();
+        ASSERT_EQ(descriptor.type(descriptor.find("orient")).first, "quats");
+        ASSERT_EQ(descriptor.type(descriptor.find("w")).first, "vec3s");
+        openvdb::points::AttributeHandle<openvdb::math::Quat<float>> orient(leaf->constAttributeArray("orient"));
+        openvdb::points::AttributeHandle<openvdb::Vec3f> w(leaf->constAttributeArray("w"));
+        openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
+        for (auto index = leaf->beginIndexOn(); index; ++index)
+            read[id.get(*index)] = {orient.get(*index), w.get(*index)};
+    }
+    ASSERT_EQ(read.size(), sim.particleCount());
+    double largestTurn = 0.0;
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+        const auto& [q, w] = read.at(leaves.id[i]);
+        EXPECT_EQ(q.x(), leaves.qx[i]);
+        EXPECT_EQ(q.y(), leaves.qy[i]);
+        EXPECT_EQ(q.z(), leaves.qz[i]);
+        EXPECT_EQ(q.w(), leaves.qw[i]);
+        EXPECT_EQ(w, openvdb::Vec3f(leaves.wx[i], leaves.wy[i], leaves.wz[i]));
+        EXPECT_NEAR(q.x() * q.x() + q.y() * q.y() + q.z() * q.z() + q.w() * q.w(), 1.0, 1e-5);
+        largestTurn = std::max(largestTurn, double(std::abs(q.x())));
+    }
+    EXPECT_GT(largestTurn, 0.1);  // the leaves really are turned
+    for (std::int64_t id : sim.particles(ParticleKind::Smoke).id) {
+        const auto& [q, w] = read.at(id);
+        EXPECT_EQ(q, openvdb::math::Quat<float>(0.0f, 0.0f, 0.0f, 1.0f));
+        EXPECT_EQ(w, openvdb::Vec3f(0.0f));
+    }
+}
+
+}  // namespace
+}  // namespace windfx
