@@ -64,8 +64,8 @@ TEST(Scene, BadValuesNameFileLineAndKey)
     EXPECT_EQ(errorOf("[scene]\nfps = 0\n"), "t.toml:2:7: scene.fps: expected a number in (0, 1000], got 0");
     EXPECT_EQ(errorOf("[scene]\nframes = [10, 2]\n"),
               "t.toml:2:10: scene.frames: expected [first, last] with 1 <= first <= last <= 1000000, got [10, 2]");
-    EXPECT_EQ(errorOf("[[emitter]]\nkind = \"leaf\"\n"),
-              "t.toml:2:8: emitter[0].kind: expected one of \"smoke\", \"dust\", got \"leaf\"");
+    EXPECT_EQ(errorOf("[[emitter]]\nkind = \"fog\"\n"),
+              "t.toml:2:8: emitter[0].kind: expected one of \"smoke\", \"dust\", \"leaves\", got \"fog\"");
     EXPECT_EQ(errorOf("[[emitter]]\nradius = 0.0\n"), "t.toml:2:10: emitter[0].radius: expected a number > 0, got 0");
     EXPECT_EQ(errorOf("[[wind.curl_noise]]\noctave = 3\n"),
               "t.toml:2:1: wind.curl_noise[0].octave: unknown key (did you mean \"wind.curl_noise[0].octaves\"?)");
