@@ -91,7 +91,7 @@ NewtonSettings newton() { return {1e-13, 20}; }
 
 /// a = −K₀ x (1 + |x|²/L²): a linear spring for invL2 = 0, hardening otherwise.
 struct Spring {
-    static constexpr bool kLinearInVelocity = true;
+    bool linearInVelocity() const { return true; }
     double K0 = 1.0;     // 1/s²
     double invL2 = 0.0;  // 1/L², 1/m²
 

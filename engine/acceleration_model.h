@@ -36,15 +36,17 @@ struct StepLimits {
 
 /// accelerate(t, first, x, v, a, jacobians): a[p] = a(x[p], v[p], t) for the particles
 /// first, first+1, … of the population (`first` lets a model read per-particle data).
-/// kLinearInVelocity declares a(x, v) = a(x, 0) + (∂a/∂v) v with ∂a/∂v independent of v, so a
-/// solve implicit in v alone is exact after one Newton step (the closed form).
+/// linearInVelocity() declares a(x, v) = a(x, 0) + (∂a/∂v) v with ∂a/∂v independent of v, so a
+/// solve implicit in v alone is exact after one Newton step (the closed form). It is a run-time
+/// property of the model (dust is linear in v unless its quadratic drag is enabled), asked once
+/// per chunk, never per particle.
 template <class M, class T>
 concept AccelerationModel = requires(const M& m, double t, std::size_t first, Vec3Span<const T> x, Vec3Span<const T> v,
                                      Vec3Span<T> a, AccelerationJacobians<T> jacobians)
 {
     m.accelerate(t, first, x, v, a, jacobians);
     {
-        M::kLinearInVelocity
+        m.linearInVelocity()
         } -> std::convertible_to<bool>;
 };
 

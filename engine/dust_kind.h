@@ -48,8 +48,9 @@ struct DustDef {
 /// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.
 class DustAcceleration {
 public:
-    static constexpr bool kLinearInVelocity = true;
     DustAcceleration(const WindField& wind, const DustDef& def);
+
+    bool linearInVelocity() const { return true; }
 
     void accelerate(double t, std::size_t first, Vec3Span<const float> x, Vec3Span<const float> v, Vec3Span<float> a,
                     AccelerationJacobians<float> jacobians) const;

@@ -38,7 +38,7 @@ void solveImplicitAcceleration(const M& model, double time, std::size_t first, V
     ChunkVec3<T> X, V, F;
     ChunkJacobian<T> dadx, dadv;
     std::uint8_t done[kMotionChunk] = {};
-    const bool closedForm = M::kLinearInVelocity && !positionImplicit;
+    const bool closedForm = model.linearInVelocity() && !positionImplicit;
     const int iterations = closedForm ? 1 : settings.maxIterations;
     std::size_t remaining = n;
     counts.solves += n;

@@ -149,7 +149,7 @@ void staggeredKickDrift(bool implicitVelocity, const M& model, MotionChunk<T> c,
     const std::size_t n = c.size();
     ChunkVec3<T> A;
     T kick[kMotionChunk], zero[kMotionChunk], h[kMotionChunk];
-    if (implicitVelocity && M::kLinearInVelocity) {
+    if (implicitVelocity && model.linearInVelocity()) {
         // The closed form is exact from any guess: start from 0 and spare an evaluation.
         for (std::size_t i = 0; i < n; ++i) A.x[i] = A.y[i] = A.z[i] = 0;
     } else {

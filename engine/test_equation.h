@@ -12,7 +12,7 @@
 namespace windfx {
 
 struct LinearTestEquation {
-    static constexpr bool kLinearInVelocity = true;
+    bool linearInVelocity() const { return true; }
     Vec3d g{};       // m/s²
     double K = 0.0;  // 1/s²
     double D = 0.0;  // 1/s
