@@ -97,6 +97,27 @@ const toml::node* PresetTable::lookup(std::string_view key) const
 
 bool PresetTable::has(std::string_view key) const { return mTable->get(key) != nullptr; }
 
+bool PresetTable::holdsString(std::string_view key) const
+{
+    const toml::node* node = mTable->get(key);
+    return node && node->is_string();
+}
+
+std::vector<std::string> PresetTable::strings(std::string_view key) const
+{
+    const toml::node* node = lookup(key);
+    if (!node) return {};
+    auto* a = node->as_array();
+    if (!a) fail(key, "expected an array of strings, got " + describeNode(*node));
+    std::vector<std::string> values;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+        auto* s = a->get(i)->as_string();
+        if (!s) fail(key, "expected an array of strings, element " + std::to_string(i) + " is " + describeNode(*a->get(i)));
+        values.push_back(s->get());
+    }
+    return values;
+}
+
 void PresetTable::fail(std::string_view key, const std::string& message) const
 {
     throw InputError(location(mTable->get(key)) + ": " + keyPath(key) + ": " + message);

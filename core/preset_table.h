@@ -58,7 +58,12 @@ public:
     /// empty when the key is absent.
     std::vector<std::pair<double, double>> numberPairs(std::string_view key, Range first, Range second) const;
 
+    /// An array of strings; empty when the key is absent.
+    std::vector<std::string> strings(std::string_view key) const;
+
     bool has(std::string_view key) const;
+    /// Whether the key is present and holds a string (for keys that take a string or another type).
+    bool holdsString(std::string_view key) const;
     /// A sub-table, or nothing when the key is absent.
     std::optional<PresetTable> table(std::string_view key) const;
     /// An array of tables (`[[key]]`); empty when the key is absent.

@@ -20,6 +20,7 @@ add_library(windfx_engine STATIC
   png_image.cpp
   scene.cpp
   first_order_scheme.cpp
+  forces.cpp
   scheme_measurement.cpp
   second_order_scheme.cpp
   simulation.cpp

@@ -1,9 +1,19 @@
 #pragma once
-// The dust particle kind: second-order and light, a = g + D (u(x, t) − v): gravity and a linear
-// drag towards the wind, D = drag coefficient / mass (1/s). Dust at rest falls towards the
-// settling speed |g|/D relative to the air; a large D makes the velocity equation stiff, which is
-// what the implicit schemes are for (the default, staggered-implicit-explicit, solves the
-// velocity in closed form because a is linear in v).
+// The dust particle kind: second-order and light,
+//     a = g + D (u(x, t) − v) − c |v − u| (v − u) + forces (engine/forces.h):
+// gravity, a linear drag towards the wind, D = drag coefficient / mass (1/s), an optional
+// quadratic wind-relative drag c (1/m), and the preset's attractors and springs. Dust at rest
+// falls towards the settling speed relative to the air (|g|/D linear, √(|g|/c) quadratic only);
+// a large D makes the velocity equation stiff, which is what the implicit schemes are for (the
+// default, staggered-implicit-explicit, solves the velocity in closed form while a is linear in
+// v, that is while c = 0; with c > 0 its velocity solves iterate Newton).
+//
+// With w = v − u the quadratic drag's Jacobians are
+//     ∂a/∂v = −c (|w| I + w wᵀ/|w|)   (→ 0 at w = 0),   ∂a/∂x = c (|w| I + w wᵀ/|w|) ∂u/∂x,
+// whose largest rate is 2c|w| (along w): the step controller's damping is D + 2c·max|w|, with
+// |w| sampled at the step's start (beginStep samples the wind at the particles when c > 0: the
+// field has no cheap bound on |u|, and a bound from max|v| + max|u| would overstate the rate of
+// dust that already rides the wind).
 //
 // Preset table [dust]
 // | key               | type   | unit | default                       | range     | meaning                      |
@@ -13,6 +23,7 @@
 // | newmark_gamma     | number | —    | 0.5                           | [0, 1]    | γ of integrator = "newmark"  |
 // | allow_unstable    | bool   | —    | false                         |           | permit common-explicit       |
 // | drag              | number | 1/s  | 20                            | [0, 1e6]  | D: drag rate towards the wind|
+// | quadratic_drag    | number | 1/m  | 0                             | [0, 1e4]  | c: a += −c|v−u|(v−u)         |
 // | gravity           | vec3   | m/s² | [0, 0, -9.81]                 | finite    | gravitational acceleration   |
 // | newton_tolerance  | number | —    | 1e-4                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
 // | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
@@ -28,6 +39,7 @@
 #include "core/vec3.h"
 #include "engine/acceleration_model.h"
 #include "engine/collisions.h"
+#include "engine/forces.h"
 #include "engine/implicit_solve.h"
 #include "engine/kind_integrator.h"
 #include "engine/second_order_scheme.h"
@@ -39,32 +51,43 @@ struct DustDef {
     SecondOrderMethod method{SecondOrderScheme::StaggeredImplicitExplicit, {}};
     bool allowUnstable = false;
     double drag = 20.0;              // 1/s
+    double quadraticDrag = 0.0;      // c, 1/m
     Vec3d gravity{0.0, 0.0, -9.81};  // m/s²
     NewtonSettings newton{1e-4, 8};
     CollisionDef collision{CollisionResponse::Bounce, 0.2, 0.4};
     double brownian = 0.0;  // m/s/√s
 };
 
-/// a = g + D (u(x, t) − v) for a batch, with ∂a/∂x = D ∂u/∂x and ∂a/∂v = −D I.
+/// a = g + D (u(x, t) − v) − c|w|w + forces for a batch, with its exact Jacobians (w = v − u).
+/// Instantiated for float (the kind) and double (tests).
 class DustAcceleration {
 public:
-    DustAcceleration(const WindField& wind, const DustDef& def);
+    DustAcceleration(const WindField& wind, const DustDef& def, ForcesDef forces = {});
 
-    bool linearInVelocity() const { return true; }
+    bool linearInVelocity() const { return mQuadraticDrag == 0.0; }
+    template <class T>
+    void accelerate(double t, std::size_t first, Vec3Span<const T> x, Vec3Span<const T> v, Vec3Span<T> a,
+                    AccelerationJacobians<T> jacobians) const;
 
-    void accelerate(double t, std::size_t first, Vec3Span<const float> x, Vec3Span<const float> v, Vec3Span<float> a,
-                    AccelerationJacobians<float> jacobians) const;
     double drag() const { return mDrag; }
+    double quadraticDrag() const { return mQuadraticDrag; }
+    const WindField& wind() const { return mWind; }
+    const Forces& forces() const { return mForces; }
+    /// The emitter column, partner map and snapshot the forces read; set before every pass.
+    void setForceInputs(const ForceInputs& inputs) { mForceInputs = inputs; }
 
 private:
     const WindField& mWind;
-    float mDrag;
-    Vec3f mGravity;
+    double mDrag;           // 1/s
+    double mQuadraticDrag;  // 1/m
+    Vec3d mGravity;         // m/s²
+    Forces mForces;
+    ForceInputs mForceInputs;
 };
 
 class DustIntegrator final : public KindIntegrator {
 public:
-    DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed = 0);
+    DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed = 0, ForcesDef forces = {});
 
     SchemeLimits schemeLimits() const override { return mLimits; }
     bool tracksDrift() const override { return mDef.method.staggered(); }
@@ -77,12 +100,17 @@ private:
     template <class Body>
     void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
     void jitter(ParticleSet& particles, double dt);
+    /// Refreshes the forces' partner map and snapshot from the particles as they are now.
+    void prepareForces(const ParticleSet& particles);
+    /// The largest |v − u| over the particles at time t.
+    double largestRelativeSpeed(const ParticleSet& particles, double t) const;
 
     DustDef mDef;
     DustAcceleration mAcceleration;
     SchemeLimits mLimits;
     std::uint64_t mSeed;
     std::uint64_t mSteps = 0;  // steps taken: part of the jitter's random key
+    ForceSnapshot mSnapshot;
 };
 
 }  // namespace windfx

@@ -72,6 +72,7 @@ DustDef parseDust(const PresetTable& t)
                "only used with integrator = \"newmark\", got \"" + integrator + "\"");
     }
     dust.drag = t.number("drag", dust.drag, Range::between(0.0, 1e6));
+    dust.quadraticDrag = t.number("quadratic_drag", dust.quadraticDrag, Range::between(0.0, 1e4));
     dust.gravity = t.vec3("gravity", dust.gravity, Range::between(-1e4, 1e4));
     dust.newton.tolerance = t.number("newton_tolerance", dust.newton.tolerance, Range::between(1e-12, 0.1));
     dust.newton.maxIterations = static_cast<int>(t.integer("newton_iterations", dust.newton.maxIterations, 1, 100));
@@ -156,6 +157,9 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         }
     }
     if (scene.emitters.size() > 0xffff) root.fail("emitter", "at most 65535 emitters");
+    std::vector<ForceEmitter> forceEmitters;
+    for (const EmitterEntry& e : scene.emitters) forceEmitters.push_back({e.def.name, e.kind != ParticleKind::Smoke});
+    scene.forces = parseForces(root, forceEmitters);
     root.finish();
     return scene;
 }
@@ -199,6 +203,7 @@ std::string SceneDef::describe() const
        << " substeps=" << substeps << " seed=" << seed << " smoke integrator=" << firstOrderSchemeName(smoke.scheme)
        << " dust integrator=" << secondOrderSchemeName(dust.method.scheme) << "\n"
        << wind.describe();
+    if (!forces.empty()) os << "\n" << forces.describe();
     for (const EmitterEntry& e : emitters)
         os << "\n  emitter \"" << e.def.name << "\" (" << emitterShapeName(e.def.shape) << ", "
            << particleKindName(e.kind) << ")";

@@ -46,6 +46,8 @@
 // | voxel_size       | number | m    | 0       | ≥ 0   | point-grid voxel size; 0 = automatic     |
 // | points_per_voxel | number | —    | 8       | > 0   | target density for the automatic size    |
 //
+// [[attractor]] and [[spring]] are described in engine/forces.h.
+//
 // [wind] is described in fields/wind_field.h, [[emitter]] in emitters/ (shape) and below (kind):
 // | key   | type   | default  | meaning                                  |
 // |-------|--------|----------|------------------------------------------|
@@ -59,6 +61,7 @@
 #include "emitters/emitter.h"
 #include "engine/dust_kind.h"
 #include "engine/first_order_scheme.h"
+#include "engine/forces.h"
 #include "engine/time_stepper.h"
 #include "fields/wind_field.h"
 
@@ -98,6 +101,7 @@ struct SceneDef {
     TimeStepSettings timeStep;
     WindField wind;
     std::vector<EmitterEntry> emitters;
+    ForcesDef forces;  // [[attractor]] and [[spring]]: felt by second-order kinds
     CacheOptions cache;
     Vec3d domainMin{-10.0, -10.0, 0.0};  // m
     Vec3d domainMax{10.0, 10.0, 10.0};   // m

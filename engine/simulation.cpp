@@ -18,7 +18,7 @@ std::unique_ptr<KindIntegrator> makeIntegrator(ParticleKind kind, const SceneDef
                 scene.smoke.scheme, scene.wind,
                 Vec3f{float(scene.smoke.buoyancy.x), float(scene.smoke.buoyancy.y), float(scene.smoke.buoyancy.z)});
         case ParticleKind::Dust:
-            return std::make_unique<DustIntegrator>(scene.dust, scene.wind, scene.seed);
+            return std::make_unique<DustIntegrator>(scene.dust, scene.wind, scene.seed, scene.forces);
     }
     return nullptr;
 }

@@ -53,7 +53,7 @@ TEST(DustKind, AccelerationIsGravityPlusDragTowardsTheWindWithItsJacobians)
     float jx[9][1], jv[9][1];
     float *jxp[9], *jvp[9];
     for (int k = 0; k < 9; ++k) jxp[k] = jx[k], jvp[k] = jv[k];
-    a.accelerate(0.5, 0, {x, y, z, 1}, {vx, vy, vz, 1}, {ax, ay, az, 1}, {jxp, jvp});
+    a.accelerate<float>(0.5, 0, {x, y, z, 1}, {vx, vy, vz, 1}, {ax, ay, az, 1}, {jxp, jvp});
     const WindSample u = wind.sampleAt({x[0], y[0], z[0]}, 0.5);
     EXPECT_NEAR(ax[0], 7.0 * (u.velocity.x() - vx[0]), 1e-4);
     EXPECT_NEAR(ay[0], 7.0 * (u.velocity.y() - vy[0]), 1e-4);
