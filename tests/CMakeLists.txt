@@ -40,6 +40,7 @@ windfx_test(engine_tests
   engine/second_order_step_test.cpp
   engine/time_stepper_test.cpp
   engine/dust_kind_test.cpp
+  engine/forces_test.cpp
   engine/collisions_test.cpp
   engine/smoke_kind_test.cpp
   engine/simulation_test.cpp
