@@ -112,7 +112,8 @@ std::vector<std::string> PresetTable::strings(std::string_view key) const
     std::vector<std::string> values;
     for (std::size_t i = 0; i < a->size(); ++i) {
         auto* s = a->get(i)->as_string();
-        if (!s) fail(key, "expected an array of strings, element " + std::to_string(i) + " is " + describeNode(*a->get(i)));
+        if (!s)
+            fail(key, "expected an array of strings, element " + std::to_string(i) + " is " + describeNode(*a->get(i)));
         values.push_back(s->get());
     }
     return values;

@@ -13,17 +13,13 @@
 namespace windfx {
 
 DustAcceleration::DustAcceleration(const WindField& wind, const DustDef& def, ForcesDef forces)
-    : mWind(wind),
-      mDrag(def.drag),
-      mQuadraticDrag(def.quadraticDrag),
-      mGravity(def.gravity),
-      mForces(std::move(forces))
+    : mWind(wind), mDrag(def.drag), mQuadraticDrag(def.quadraticDrag), mGravity(def.gravity), mForces(std::move(forces))
 {
 }
 
 template <class T>
-void DustAcceleration::accelerate(double t, std::size_t first, Vec3Span<const T> x, Vec3Span<const T> v,
-                                  Vec3Span<T> a, AccelerationJacobians<T> jacobians) const
+void DustAcceleration::accelerate(double t, std::size_t first, Vec3Span<const T> x, Vec3Span<const T> v, Vec3Span<T> a,
+                                  AccelerationJacobians<T> jacobians) const
 {
     const std::size_t n = x.size;
     // The wind goes into a first (and ∂u/∂x into the position Jacobian), then a in place.
@@ -77,9 +73,8 @@ void DustAcceleration::accelerate(double t, std::size_t first, Vec3Span<const T>
 
 template void DustAcceleration::accelerate<float>(double, std::size_t, Vec3Span<const float>, Vec3Span<const float>,
                                                   Vec3Span<float>, AccelerationJacobians<float>) const;
-template void DustAcceleration::accelerate<double>(double, std::size_t, Vec3Span<const double>,
-                                                   Vec3Span<const double>, Vec3Span<double>,
-                                                   AccelerationJacobians<double>) const;
+template void DustAcceleration::accelerate<double>(double, std::size_t, Vec3Span<const double>, Vec3Span<const double>,
+                                                   Vec3Span<double>, AccelerationJacobians<double>) const;
 
 DustIntegrator::DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed, ForcesDef forces)
     : mDef(def), mAcceleration(wind, def, std::move(forces)), mLimits(measureLimits(def.method)), mSeed(seed)

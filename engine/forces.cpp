@@ -265,8 +265,8 @@ void Forces::accumulate(std::size_t first, Vec3Span<const T> x, Vec3Span<const T
 
 template void Forces::accumulate<float>(std::size_t, Vec3Span<const float>, Vec3Span<const float>, Vec3Span<float>,
                                         AccelerationJacobians<float>, const ForceInputs&) const;
-template void Forces::accumulate<double>(std::size_t, Vec3Span<const double>, Vec3Span<const double>,
-                                         Vec3Span<double>, AccelerationJacobians<double>, const ForceInputs&) const;
+template void Forces::accumulate<double>(std::size_t, Vec3Span<const double>, Vec3Span<const double>, Vec3Span<double>,
+                                         AccelerationJacobians<double>, const ForceInputs&) const;
 
 StepLimits Forces::limits(Vec3Span<const float> x, const ForceInputs& in) const
 {

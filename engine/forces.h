@@ -101,8 +101,8 @@ ForcesDef parseForces(const PresetTable& root, const std::vector<ForceEmitter>& 
 /// What the forces read besides x and v, per particle of the population (indexed by population
 /// index, `first + i` in a batch).
 struct ForceInputs {
-    const std::uint16_t* emitter = nullptr;  // the emitter column; null: every force acts on every particle
-    const std::int64_t* partner = nullptr;   // population index of the partner, −1 for none
+    const std::uint16_t* emitter = nullptr;    // the emitter column; null: every force acts on every particle
+    const std::int64_t* partner = nullptr;     // population index of the partner, −1 for none
     Vec3Span<const float> partnerX, partnerV;  // the snapshot the partner's state is read from
 };
 

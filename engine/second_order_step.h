@@ -101,6 +101,9 @@ void newmark(NewmarkParameters p, const M& model, MotionChunk<T> c, const StepSp
         cx[i] = h[i] * h[i] * beta, cv[i] = h[i] * gamma;
     }
     if (p.beta != 0.0 || p.gamma != 0.0) {
+        if (!model.linearInVelocity()) {
+            for (std::size_t i = 0; i < n; ++i) a0.x[i] = a0.y[i] = a0.z[i] = 0;  // see staggeredKickDrift
+        }
         solveImplicitAcceleration<T>(model, step.at(1), c.first, X.cspan(n), V.cspan(n), cx, cv, h, p.beta != 0.0,
                                      a0.span(n), newton, counts);
         axpy<T>(
@@ -123,7 +126,11 @@ void implicitVelocityStep(T weight, const M& model, MotionChunk<T> c, const Step
     const std::size_t n = c.size();
     ChunkVec3<T> A, X;
     T cx[kMotionChunk], cv[kMotionChunk], h[kMotionChunk];
-    evaluateAcceleration<T>(model, step.at(0), c.first, c.x, c.v, A.span(n), {});  // the initial guess
+    if (model.linearInVelocity()) {
+        evaluateAcceleration<T>(model, step.at(0), c.first, c.x, c.v, A.span(n), {});  // the initial guess
+    } else {
+        for (std::size_t i = 0; i < n; ++i) A.x[i] = A.y[i] = A.z[i] = 0;  // see staggeredKickDrift
+    }
     for (std::size_t i = 0; i < n; ++i) {
         h[i] = step.h(i);
         const T hx = weight * h[i];
@@ -149,8 +156,12 @@ void staggeredKickDrift(bool implicitVelocity, const M& model, MotionChunk<T> c,
     const std::size_t n = c.size();
     ChunkVec3<T> A;
     T kick[kMotionChunk], zero[kMotionChunk], h[kMotionChunk];
-    if (implicitVelocity && model.linearInVelocity()) {
-        // The closed form is exact from any guess: start from 0 and spare an evaluation.
+    if (implicitVelocity) {
+        // The closed form is exact from any guess: start from 0 and spare an evaluation. A model
+        // nonlinear in v (quadratic drag −c|w|w) starts from 0 too: at V = v the drag overestimates
+        // the drag at the solution, and from that side Newton approaches monotonically, where the
+        // explicit guess v + k a(v) overshoots by k c|w| and Newton first spends log₂(k c|w|) more
+        // iterations halving its way back (measured: forces_test.cpp, QuadraticDragNewton…).
         for (std::size_t i = 0; i < n; ++i) A.x[i] = A.y[i] = A.z[i] = 0;
     } else {
         evaluateAcceleration<T>(model, step.at(0), c.first, c.x, c.v, A.span(n), {});

@@ -13,6 +13,7 @@
 #include <tbb/global_control.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <numbers>
@@ -245,10 +246,17 @@ TEST(Forces, DustInAUniformWindFollowsTheExactSolutionAtEachSchemesOrder)
 {
     // Orders with damping, as docs/INTEGRATORS.md measures them on the damped test equation.
     const std::pair<S, double> expected[] = {
-        {S::ForwardEuler, 1}, {S::SymplecticEuler, 1},           {S::StaggeredSymplecticEuler, 1},
-        {S::RK3, 3},          {S::RK4, 4},                       {S::BackwardEuler, 1},
-        {S::Trapezoidal, 2},  {S::ImplicitCompromise, 1},        {S::CentralDifferencing, 2},
-        {S::Newmark, 2},      {S::StaggeredImplicitExplicit, 1},
+        {S::ForwardEuler, 1},
+        {S::SymplecticEuler, 1},
+        {S::StaggeredSymplecticEuler, 1},
+        {S::RK3, 3},
+        {S::RK4, 4},
+        {S::BackwardEuler, 1},
+        {S::Trapezoidal, 2},
+        {S::ImplicitCompromise, 1},
+        {S::CentralDifferencing, 2},
+        {S::Newmark, 2},
+        {S::StaggeredImplicitExplicit, 1},
     };
     for (const auto& [scheme, order] : expected) {
         const Errors e1 = dustInUniformWindError(scheme, 32), e2 = dustInUniformWindError(scheme, 64),
@@ -257,6 +265,8 @@ TEST(Forces, DustInAUniformWindFollowsTheExactSolutionAtEachSchemesOrder)
         SCOPED_TRACE(std::string(secondOrderSchemeName(scheme)) + ": errors x " + std::to_string(e1.x) + " " +
                      std::to_string(e2.x) + " " + std::to_string(e3.x) + " v " + std::to_string(e1.v) + " " +
                      std::to_string(e2.v) + " " + std::to_string(e3.v));
+        std::printf("%-28s order x %.3f  order v %.3f  error x at h = 1/128 s: %.3g m\n",
+                    std::string(secondOrderSchemeName(scheme)).c_str(), ox, ov, e3.x);
         EXPECT_NEAR(ox, order, 0.15);
         EXPECT_NEAR(ov, order, 0.15);
         EXPECT_LT(e3.x, 0.1);
@@ -322,7 +332,11 @@ TEST(Forces, QuadraticDragNewtonSolvesConvergeInAStiffSwirlingWind)
     vortex.speed = 4.0;
     const WindField wind({UniformFlow(UniformFlowDef{{1.0, 0.0, 0.0}}), LineVortex(vortex)});
     for (S scheme : {S::StaggeredImplicitExplicit, S::BackwardEuler, S::Trapezoidal, S::ImplicitCompromise}) {
-        for (const auto& [c, iterations] : {std::pair{20.0, 8}, std::pair{200.0, 8}, std::pair{200.0, 30}}) {
+        for (const auto& [c, iterations] :
+             {std::pair{20.0, 8}, std::pair{200.0, 8}, std::pair{2000.0, 8}, std::pair{2000.0, 3}}) {
+            // The trapezoidal rule rings at Δt·rate ≫ 2 (docs/INTEGRATORS.md): at c = 2000 its
+            // solves need more than the default 8 iterations.
+            if (scheme == S::Trapezoidal && c == 2000.0 && iterations == 8) continue;
             DustDef def;
             def.method = method(scheme);
             def.drag = 50.0, def.quadraticDrag = c;
@@ -333,10 +347,11 @@ TEST(Forces, QuadraticDragNewtonSolvesConvergeInAStiffSwirlingWind)
             runFrames(dust, p, 6, 2, 1.0 / 24);
             SCOPED_TRACE(std::string(secondOrderSchemeName(scheme)) + " c=" + std::to_string(c) +
                          " iterations=" + std::to_string(iterations));
-            if (c * iterations == 200.0 * 8) {
-                // Δt·c|w| ≈ 30: Newton first halves its way in (log₂ 30 ≈ 5 iterations) before it
-                // converges quadratically; 8 are too few for some, and those are counted.
-                EXPECT_GT(dust.solveCounts().unconverged, 0u);
+            std::printf("%s c=%g cap=%d: %.2f Newton iterations per solve\n",
+                        std::string(secondOrderSchemeName(scheme)).c_str(), c, iterations,
+                        double(dust.solveCounts().iterations) / double(dust.solveCounts().solves));
+            if (iterations == 3) {
+                EXPECT_GT(dust.solveCounts().unconverged, 0u);  // too few: counted, never silent
                 continue;
             }
             EXPECT_EQ(dust.solveCounts().unconverged, 0u);
@@ -432,6 +447,7 @@ TEST(Forces, DampingAlongTheSpringDoesNotDampARotationAboutTheAnchor)
         const double momentum = double(p.px[0]) * p.vy[0] - double(p.py[0]) * p.vx[0];
         largestError = std::max(largestError, std::abs(momentum - momentum0) / momentum0);
     }
+    std::printf("angular momentum about the anchor: relative error <= %.3g over 4000 steps\n", largestError);
     EXPECT_LT(largestError, 1e-4);  // float rounding over 4000 steps
     // The radial kick was damped: the particle circles at constant radius, still at speed.
     const double r = std::hypot(p.px[0], p.py[0]);
@@ -489,10 +505,14 @@ TEST(Forces, AnOrbitKeepsItsEnergyUnderStaggeredSymplecticEulerAndForwardEulerDr
     const OrbitRun leapfrog = runOrbit(S::StaggeredSymplecticEuler, 200, 100);
     EXPECT_LT(leapfrog.largestDrift, 1e-5);  // O((Δt ω)²) and bounded over 200 periods
     EXPECT_NEAR(leapfrog.finalRadius, 1.0, 1e-3);
+    std::printf("circular orbit, 200 periods at 100 steps: staggered symplectic Euler |dE/E| <= %.3g\n",
+                leapfrog.largestDrift);
     const OrbitRun forward = runOrbit(S::ForwardEuler, 200, 100);
     EXPECT_GT(forward.finalDrift, 0.5);  // gains energy every step and spirals out
     EXPECT_GT(forward.finalRadius, 1.5);
+    std::printf("forward Euler dE/E = %.3g, radius %.3g\n", forward.finalDrift, forward.finalRadius);
     const OrbitRun symplectic = runOrbit(S::SymplecticEuler, 200, 100);
+    std::printf("symplectic Euler |dE/E| <= %.3g\n", symplectic.largestDrift);
     EXPECT_LT(symplectic.largestDrift, 0.05);  // bounded, no secular growth
     EXPECT_LT(std::abs(symplectic.finalDrift), 0.05);
 }
@@ -527,6 +547,8 @@ TEST(Forces, AnEccentricOrbitsEnergyStaysBoundedUnderStaggeredSymplecticEuler)
     EXPECT_LT(leapfrogLargest, 0.02);
     EXPECT_LT(std::abs(leapfrogFinal), 0.02);
     const auto [forwardLargest, forwardFinal] = run(S::ForwardEuler);
+    std::printf("eccentric orbit: staggered symplectic Euler |dE/E| <= %.3g, forward Euler dE/E = %.3g\n",
+                leapfrogLargest, forwardFinal);
     EXPECT_GT(forwardFinal, 0.2);
     EXPECT_GT(forwardLargest, 10 * leapfrogLargest);
 }
@@ -572,6 +594,8 @@ TEST(Forces, PartnerPairsConserveTheirMomentumToRounding)
             largestChange = std::max(largestChange, std::abs(double(p.vx[0]) - 0.5));
         }
         SCOPED_TRACE(secondOrderSchemeName(scheme));
+        std::printf("%s: pair momentum error <= %.3g m/s over 800 steps\n",
+                    std::string(secondOrderSchemeName(scheme)).c_str(), largestError);
         EXPECT_LT(largestError, 2e-5);  // float rounding of 800 steps of O(1) velocities
         EXPECT_GT(largestChange, 0.3);  // the forces really act
         // The pair's relative motion along the spring is damped (from 1.03 m/s); its rotation is not.
@@ -685,8 +709,9 @@ TEST(Forces, PartnerForcesAreIdenticalWhateverTheThreadCount)
 
 std::string presetError(const std::string& forces)
 {
-    const std::string toml = std::string("[[emitter]]\nname = \"dusty\"\nkind = \"dust\"\n[[emitter]]\nname = "
-                                         "\"smoky\"\n") +
+    const std::string toml = std::string(
+                                 "[[emitter]]\nname = \"dusty\"\nkind = \"dust\"\n[[emitter]]\nname = "
+                                 "\"smoky\"\n") +
                              forces;
     try {
         parseScene(toml, "forces.toml", "forces");
