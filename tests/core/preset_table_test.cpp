@@ -89,6 +89,20 @@ TEST(PresetTable, ArraysOfTablesCarryTheirIndexInThePath)
               "p.toml:4:1: emitter[1].rat: unknown key (did you mean \"emitter[1].rate\"?)");
 }
 
+TEST(PresetTable, StringArraysAndKeysThatTakeAStringOrANumber)
+{
+    PresetDocument doc("names = [\"a\", \"b\"]\nmixed = [\"a\", 2]\nd = \"critical\"\ne = 3.0\n", "s.toml");
+    const PresetTable t = doc.root();
+    EXPECT_EQ(t.strings("names"), (std::vector<std::string>{"a", "b"}));
+    EXPECT_TRUE(t.strings("missing").empty());
+    EXPECT_EQ(errorOf([&] { t.strings("mixed"); }),
+              "s.toml:2:9: mixed: expected an array of strings, element 1 is the integer 2");
+    EXPECT_EQ(errorOf([&] { t.strings("e"); }), "s.toml:4:5: e: expected an array of strings, got the number 3");
+    EXPECT_TRUE(t.holdsString("d"));
+    EXPECT_FALSE(t.holdsString("e"));
+    EXPECT_FALSE(t.holdsString("missing"));
+}
+
 TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions)
 {
     EXPECT_EQ(editDistance("kitten", "sitting"), 3u);
