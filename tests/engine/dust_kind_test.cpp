@@ -48,6 +48,7 @@ TEST(DustKind, AccelerationIsGravityPlusDragTowardsTheWindWithItsJacobians)
     const WindField wind({UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}),
                           LineVortex(LineVortexDef{{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}, 1.0, 0.5})});
     const DustAcceleration a(wind, dust(S::BackwardEuler, 7.0));
+    EXPECT_TRUE(a.linearInVelocity());  // until quadratic_drag is switched on (forces_test.cpp)
     float x[3] = {0.4f}, y[3] = {0.2f}, z[3] = {1.0f}, vx[3] = {0.5f}, vy[3] = {-0.5f}, vz[3] = {0.1f};
     float ax[1], ay[1], az[1];
     float jx[9][1], jv[9][1];
