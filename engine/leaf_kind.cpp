@@ -4,6 +4,7 @@
 #include <cmath>
 #include <mutex>
 #include <numbers>
+#include <utility>
 
 #include "core/parallel.h"
 #include "core/preset_table.h"
@@ -83,13 +84,14 @@ LeafDef parseLeafDef(const PresetTable& t)
     return leaf;
 }
 
-LeafAcceleration::LeafAcceleration(const WindField& wind, const LeafDef& def)
+LeafAcceleration::LeafAcceleration(const WindField& wind, const LeafDef& def, ForcesDef forces)
     : mWind(wind),
       mDrag(float(def.dragPerMass() * def.dragCoefficient)),
       mEdge(float(def.edgeDrag)),
       mLift(float(def.dragPerMass() * def.liftCoefficient)),
       mRotationalLift(float(def.dragPerMass() * def.rotationalLift * def.size)),
-      mGravity{float(def.gravity.x), float(def.gravity.y), float(def.gravity.z)}
+      mGravity{float(def.gravity.x), float(def.gravity.y), float(def.gravity.z)},
+      mForces(std::move(forces))
 {
 }
 
@@ -149,12 +151,13 @@ void LeafAcceleration::accelerate(double t, std::size_t first, Vec3Span<const fl
             }
         }
     }
+    if (!mForces.empty()) mForces.accumulate<float>(first, x, v, a, jacobians, mForceInputs);
 }
 
-LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed)
+LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed, ForcesDef forces)
     : mDef(def),
       mWind(wind),
-      mAcceleration(wind, def),
+      mAcceleration(wind, def, std::move(forces)),
       mLimits(measureLimits(def.method)),
       mSeed(seed),
       mPitchStiffness(float(16.0 * def.dragPerMass() * def.torque / def.size))
@@ -162,6 +165,13 @@ LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::u
     // The rotation is a symplectic Euler step: stable while Δt√K < 2, whatever the translation's
     // scheme allows.
     mLimits.springStability = std::min(mLimits.springStability.value_or(2.0), 2.0);
+}
+
+void LeafIntegrator::prepareForces(const ParticleSet& particles)
+{
+    if (mAcceleration.forces().empty()) return;
+    mSnapshot.capture(particles, mAcceleration.forces().usesPartners());
+    mAcceleration.setForceInputs(mSnapshot.inputs());
 }
 
 template <class Body>
@@ -235,6 +245,12 @@ StepLimits LeafIntegrator::beginStep(ParticleSet& p, double t)
         std::lock_guard lock(limitsMutex);
         limits.include(local);
     });
+    if (!mAcceleration.forces().empty()) {
+        prepareForces(p);
+        const StepLimits forces = mAcceleration.forces().limits(p.positions(), mSnapshot.inputs());
+        limits.damping += forces.damping;
+        limits.stiffness = std::max(limits.stiffness, forces.stiffness);
+    }
     return limits;
 }
 
@@ -242,6 +258,7 @@ void LeafIntegrator::step(ParticleSet& particles, const Step& step)
 {
     StepSpan<float> span;
     span.time = step.t0, span.duration = static_cast<float>(step.duration());
+    prepareForces(particles);
     forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
         turn(particles, chunk.first, chunk.size(), step.t0, span.duration, nullptr);
         stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
@@ -262,6 +279,7 @@ void LeafIntegrator::stepNewborns(ParticleSet& p, std::size_t first, const float
         p.wy[i] = float(mDef.spin * sinTheta * std::sin(phi));
         p.wz[i] = float(mDef.spin * cosTheta);
     }
+    prepareForces(p);
     forEachMotionChunk(p, first, [&](MotionChunk<float> chunk, std::size_t begin, SolveCounts& counts) {
         turn(p, chunk.first, chunk.size(), time, 0.0f, durations + begin);
         StepSpan<float> span;
@@ -272,6 +290,7 @@ void LeafIntegrator::stepNewborns(ParticleSet& p, std::size_t first, const float
 
 void LeafIntegrator::finishFrame(ParticleSet& particles, double t)
 {
+    if (mDef.method.staggered()) prepareForces(particles);  // the closing kick
     forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
         finishStaggeredMotion<float>(mDef.method, mAcceleration, chunk, t, mDef.newton, counts);
     });

@@ -40,6 +40,8 @@
 // | gravity           | vec3   | m/s²  | [0, 0, -9.81]                | finite       | g                               |
 // | collision, restitution, friction: engine/collisions.h (leaves bounce with 0.1 and 0.8)              |
 //
+// Attractors and springs ([[attractor]], [[spring]]: forces.h) act on leaves as on dust.
+//
 // Newborn leaves get an orientation uniform over all rotations and an angular velocity of `spin`
 // about a uniform axis, from the counter-based generator keyed on (seed, particle id).
 #include <cstddef>
@@ -48,6 +50,7 @@
 #include "core/vec3.h"
 #include "engine/acceleration_model.h"
 #include "engine/collisions.h"
+#include "engine/forces.h"
 #include "engine/implicit_solve.h"
 #include "engine/kind_integrator.h"
 #include "engine/second_order_scheme.h"
@@ -88,8 +91,12 @@ LeafDef parseLeafDef(const PresetTable& table);
 /// and angular velocity from its columns (`first` indexes them).
 class LeafAcceleration {
 public:
-    static constexpr bool kLinearInVelocity = false;
-    LeafAcceleration(const WindField& wind, const LeafDef& def);
+    LeafAcceleration(const WindField& wind, const LeafDef& def, ForcesDef forces = {});
+
+    bool linearInVelocity() const { return false; }
+    const Forces& forces() const { return mForces; }
+    /// The emitter column, partner map and snapshot the forces read; set before every pass.
+    void setForceInputs(const ForceInputs& inputs) { mForceInputs = inputs; }
 
     /// The leaves whose orientation accelerate() reads; set before each use.
     void bind(const ParticleSet* particles) { mParticles = particles; }
@@ -101,11 +108,13 @@ private:
     const ParticleSet* mParticles = nullptr;
     float mDrag, mEdge, mLift, mRotationalLift;  // k C_D, f, k C_L, k C_R ℓ
     Vec3f mGravity;
+    Forces mForces;
+    ForceInputs mForceInputs;
 };
 
 class LeafIntegrator final : public KindIntegrator {
 public:
-    LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed = 0);
+    LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed = 0, ForcesDef forces = {});
 
     SchemeLimits schemeLimits() const override { return mLimits; }
     bool tracksDrift() const override { return mDef.method.staggered(); }
@@ -120,6 +129,8 @@ private:
     void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
     /// Advances the orientation and angular velocity of particles [offset, offset + n), each by
     /// durations[i] (or `duration` when durations is null), from the wind at `time`.
+    /// Refreshes the forces' partner map and snapshot from the particles as they are now.
+    void prepareForces(const ParticleSet& particles);
     void turn(ParticleSet& particles, std::size_t offset, std::size_t n, double time, float duration,
               const float* durations) const;
 
@@ -128,6 +139,7 @@ private:
     LeafAcceleration mAcceleration;
     SchemeLimits mLimits;
     std::uint64_t mSeed;
+    ForceSnapshot mSnapshot;
     float mPitchStiffness;  // 16 k C_m / ℓ, 1/m²: times |w|² the broadside spring, 1/s²
 };
 

@@ -48,12 +48,13 @@ TEST(DustKind, AccelerationIsGravityPlusDragTowardsTheWindWithItsJacobians)
     const WindField wind({UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}),
                           LineVortex(LineVortexDef{{{0.0, 0.0, 0.0}, {0.0, 0.0, 1.0}}, 1.0, 0.5})});
     const DustAcceleration a(wind, dust(S::BackwardEuler, 7.0));
+    EXPECT_TRUE(a.linearInVelocity());  // until quadratic_drag is switched on (forces_test.cpp)
     float x[3] = {0.4f}, y[3] = {0.2f}, z[3] = {1.0f}, vx[3] = {0.5f}, vy[3] = {-0.5f}, vz[3] = {0.1f};
     float ax[1], ay[1], az[1];
     float jx[9][1], jv[9][1];
     float *jxp[9], *jvp[9];
     for (int k = 0; k < 9; ++k) jxp[k] = jx[k], jvp[k] = jv[k];
-    a.accelerate(0.5, 0, {x, y, z, 1}, {vx, vy, vz, 1}, {ax, ay, az, 1}, {jxp, jvp});
+    a.accelerate<float>(0.5, 0, {x, y, z, 1}, {vx, vy, vz, 1}, {ax, ay, az, 1}, {jxp, jvp});
     const WindSample u = wind.sampleAt({x[0], y[0], z[0]}, 0.5);
     EXPECT_NEAR(ax[0], 7.0 * (u.velocity.x() - vx[0]), 1e-4);
     EXPECT_NEAR(ay[0], 7.0 * (u.velocity.y() - vy[0]), 1e-4);

@@ -243,16 +243,18 @@ TEST(Simulation, AgeIsTimeSinceBirthAndIdsAreUnique)
     }
 }
 
-TEST(Simulation, OutputVelocityIsTheWindAtTheFrameTime)
+TEST(Simulation, OutputVelocityIsTheWindPlusBuoyancyAtTheFrameTime)
 {
     Simulation sim(smallSmoke());
     for (int f = 0; f < 3; ++f) sim.advanceFrame();
     const ParticleSet& p = sim.particles(ParticleKind::Smoke);
     for (std::size_t i = 0; i < p.size(); i += 97) {
         const Eigen::Vector3d u = sim.scene().wind.sampleAt({p.px[i], p.py[i], p.pz[i]}, sim.time()).velocity;
-        ASSERT_NEAR(p.vx[i], u.x(), 1e-5);
-        ASSERT_NEAR(p.vy[i], u.y(), 1e-5);
-        ASSERT_NEAR(p.vz[i], u.z(), 1e-5);
+        // v is the air's velocity plus the smoke's own buoyant rise.
+        const Vec3d b = sim.scene().smoke.buoyancy;
+        ASSERT_NEAR(p.vx[i], u.x() + b.x, 1e-5);
+        ASSERT_NEAR(p.vy[i], u.y() + b.y, 1e-5);
+        ASSERT_NEAR(p.vz[i], u.z() + b.z, 1e-5);
     }
 }
 
