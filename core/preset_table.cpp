@@ -97,6 +97,12 @@ const toml::node* PresetTable::lookup(std::string_view key) const
 
 bool PresetTable::has(std::string_view key) const { return mTable->get(key) != nullptr; }
 
+bool PresetTable::isString(std::string_view key) const
+{
+    const toml::node* node = mTable->get(key);
+    return node && node->is_string();
+}
+
 void PresetTable::fail(std::string_view key, const std::string& message) const
 {
     throw InputError(location(mTable->get(key)) + ": " + keyPath(key) + ": " + message);

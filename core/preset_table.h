@@ -59,6 +59,9 @@ public:
     std::vector<std::pair<double, double>> numberPairs(std::string_view key, Range first, Range second) const;
 
     bool has(std::string_view key) const;
+    /// True when the key is present and holds a string: for keys that take a string or another
+    /// type (`direction = "normal"` or a vec3). Does not mark the key as known.
+    bool isString(std::string_view key) const;
     /// A sub-table, or nothing when the key is absent.
     std::optional<PresetTable> table(std::string_view key) const;
     /// An array of tables (`[[key]]`); empty when the key is absent.

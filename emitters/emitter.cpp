@@ -10,11 +10,11 @@
 
 namespace windfx {
 
-EmitterDef parseEmitterDef(const PresetTable& table)
+EmitterDef parseEmitterDef(const PresetTable& table, const std::string& presetDirectory)
 {
     EmitterDef def;
     def.name = table.string("name", def.name);
-    def.shape = parseEmitterShape(table);
+    def.shape = parseEmitterShape(table, presetDirectory);
     def.rate = table.number("rate", def.rate, Range::between(0.0, 1e8));
     for (const auto& [t, r] : table.numberPairs("rate_keys", Range::between(0.0, 1e9), Range::between(0.0, 1e8))) {
         if (!def.rateKeys.empty() && !(t > def.rateKeys.back().time)) {
@@ -39,9 +39,23 @@ EmitterDef parseEmitterDef(const PresetTable& table)
     def.pscaleSpread = table.number("pscale_spread", def.pscaleSpread, Range::between(0.0, 0.999));
     def.color = table.vec3("color", def.color, Range::between(0.0, 1e3));
     def.colorSpread = table.number("color_spread", def.colorSpread, Range::between(0.0, 0.999));
-    const Vec3d direction = table.vec3("direction", def.direction, Range::between(-1e6, 1e6));
-    if (!(length(direction) > 0.0)) table.fail("direction", "expected a non-zero vector");
-    def.direction = (1.0 / length(direction)) * direction;
+    // A fixed axis [x, y, z], or "normal": the shape's own outward normal at each birth point, so
+    // the same cone_angle spreads directions round whichever axis applies.
+    if (table.isString("direction")) {
+        const std::string direction = table.string("direction", "");
+        if (direction != "normal")
+            table.fail("direction", "expected [x, y, z] or \"normal\", got \"" + direction + "\"");
+        if (!shapeHasNormal(def.shape)) {
+            table.fail("direction", std::string("\"normal\" needs a shape with a surface normal (sphere, disc, "
+                                                "level_set), not \"") +
+                                        emitterShapeName(def.shape) + "\"");
+        }
+        def.alongNormal = true;
+    } else {
+        const Vec3d direction = table.vec3("direction", def.direction, Range::between(-1e6, 1e6));
+        if (!(length(direction) > 0.0)) table.fail("direction", "expected a non-zero vector");
+        def.direction = (1.0 / length(direction)) * direction;
+    }
     def.speed = table.number("speed", def.speed, Range::between(0.0, 1e4));
     def.speedSpread = table.number("speed_spread", def.speedSpread, Range::between(0.0, 0.999));
     def.coneAngle = table.number("cone_angle", def.coneAngle, Range::between(0.0, 180.0));
@@ -68,7 +82,8 @@ void Emitter::emit(double t0, double t1, Births& out)
     const auto total = static_cast<std::uint64_t>(std::floor(mSchedule.expectedCount(t1)));
     for (std::uint64_t k = mState.born; k < total; ++k) {
         CounterRng rng(mSeed, mIndex, k);
-        const Vec3d p = sampleShape(mDef.shape, rng);
+        const ShapeSample sample = sampleShapeWithNormal(mDef.shape, rng);
+        const Vec3d p = sample.position;
         out.px.push_back(static_cast<float>(p.x));
         out.py.push_back(static_cast<float>(p.y));
         out.pz.push_back(static_cast<float>(p.z));
@@ -79,7 +94,8 @@ void Emitter::emit(double t0, double t1, Births& out)
         out.pscale.push_back(
             static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
         const double speed = mDef.speed * rng.uniform(1.0 - mDef.speedSpread, 1.0 + mDef.speedSpread);
-        const Vec3d v = speed * directionInCone(mDef.direction, mDef.coneAngle * std::numbers::pi / 180.0, rng);
+        const Vec3d axis = mDef.alongNormal ? sample.normal : mDef.direction;
+        const Vec3d v = speed * directionInCone(axis, mDef.coneAngle * std::numbers::pi / 180.0, rng);
         out.vx.push_back(static_cast<float>(v.x));
         out.vy.push_back(static_cast<float>(v.y));
         out.vz.push_back(static_cast<float>(v.z));
@@ -96,6 +112,7 @@ void Emitter::emit(double t0, double t1, Births& out)
 std::string Emitter::describe() const
 {
     std::ostringstream os;
+    if (const auto* levelSet = std::get_if<LevelSetShape>(&mDef.shape)) os << levelSet->describe() << ": ";
     os << emitterShapeName(mDef.shape) << " emitter \"" << mDef.name << "\" #" << mIndex
        << " rate=" << mSchedule.rate(mDef.start) << "/s lifetime=" << mDef.lifetime << " s ±" << mDef.lifetimeSpread
        << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread << " born=" << mState.born;

@@ -23,10 +23,10 @@
 // | pscale_spread   | number | —    | 0.0       | [0, 1)     | pscale uniform in mean·(1 ± s)   |
 // | color           | vec3   | —    | [1, 1, 1] | [0, 1e3]   | colour Cd (linear RGB)           |
 // | color_spread    | number | —    | 0.0       | [0, 1)     | brightness uniform in Cd·(1 ± s) |
-// | direction       | vec3   | —    | [0, 0, 1] | ≠ 0        | axis of the initial velocity     |
+// | direction       | vec3 or "normal" | — | [0, 0, 1] | ≠ 0 | axis of the initial velocity; "normal": the shape's outward normal at each birth (sphere, disc, level_set) |
 // | speed           | number | m/s  | 0         | [0, 1e4]   | initial speed along it           |
 // | speed_spread    | number | —    | 0         | [0, 1)     | speed uniform in speed·(1 ± s)   |
-// | cone_angle      | number | deg  | 0         | [0, 180]   | directions uniform in this cone  |
+// | cone_angle      | number | deg  | 0         | [0, 180]   | directions uniform in this cone about the axis |
 // | inherit_wind    | number | —    | 0         | [0, 1]     | fraction of the wind added at birth (second-order kinds) |
 //
 //   [[emitter]]
@@ -64,6 +64,7 @@ struct EmitterDef {
     Vec3d color{1.0, 1.0, 1.0};      // Cd
     double colorSpread = 0.0;        // fraction of the brightness
     Vec3d direction{0.0, 0.0, 1.0};  // unit
+    bool alongNormal = false;        // direction = "normal": the shape's outward normal at each birth
     double speed = 0.0;              // m/s
     double speedSpread = 0.0;        // fraction of speed
     double coneAngle = 0.0;          // degrees
@@ -72,7 +73,8 @@ struct EmitterDef {
     EmissionScheduleDef schedule() const;
 };
 
-EmitterDef parseEmitterDef(const PresetTable& table);
+/// `presetDirectory` resolves a relative level-set `file` (see parseEmitterShape).
+EmitterDef parseEmitterDef(const PresetTable& table, const std::string& presetDirectory = "");
 
 /// The emitter's state between steps: births so far.
 struct EmitterState {

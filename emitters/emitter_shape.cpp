@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 
 #include "core/preset_table.h"
@@ -20,17 +21,19 @@ void basisAround(Vec3d n, Vec3d& a, Vec3d& b)
     b = cross(n, a);
 }
 
+constexpr Vec3d none{0.0, 0.0, 0.0};  // the normal of a shape without one
+
 }  // namespace
 
 const std::vector<std::string>& emitterShapeNames()
 {
-    static const std::vector<std::string> names{"point", "sphere", "box", "disc", "line"};
+    static const std::vector<std::string> names{"point", "sphere", "box", "disc", "line", "level_set"};
     return names;
 }
 
 std::string emitterShapeName(const EmitterShape& shape) { return emitterShapeNames()[shape.index()]; }
 
-EmitterShape parseEmitterShape(const PresetTable& table)
+EmitterShape parseEmitterShape(const PresetTable& table, const std::string& presetDirectory)
 {
     const std::string name = table.choice("shape", "sphere", emitterShapeNames());
     const Range coordinate = Range::between(-1e6, 1e6);
@@ -57,10 +60,31 @@ EmitterShape parseEmitterShape(const PresetTable& table)
         s.normal = normalised(n);
         return s;
     }
+    if (name == "level_set") {
+        const std::string file = table.string("file", "");
+        if (file.empty()) table.fail("file", "a level_set emitter needs file = \"path/to/level_set.vdb\"");
+        std::filesystem::path path(file);
+        if (path.is_relative() && !presetDirectory.empty()) path = std::filesystem::path(presetDirectory) / path;
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(path, ec)) table.fail("file", "no such file: " + path.string());
+        const std::string grid = table.string("grid", "");
+        const double offset = table.number("offset", 0.0, coordinate);
+        try {
+            return LevelSetShape(path.string(), grid, offset);
+        } catch (const LevelSetShape::Error& e) {
+            table.fail(e.key(), e.what());
+        }
+    }
     LineShape s;
     s.start = table.vec3("start", s.start, coordinate);
     s.end = table.vec3("end", s.end, coordinate);
     return s;
+}
+
+bool shapeHasNormal(const EmitterShape& shape)
+{
+    return std::holds_alternative<SphereShape>(shape) || std::holds_alternative<DiscShape>(shape) ||
+           std::holds_alternative<LevelSetShape>(shape);
 }
 
 Vec3d uniformDirection(CounterRng& rng)
@@ -82,31 +106,34 @@ Vec3d directionInCone(Vec3d axis, double halfAngle, CounterRng& rng)
     return cosAlpha * axis + (sinAlpha * std::cos(phi)) * a + (sinAlpha * std::sin(phi)) * b;
 }
 
-Vec3d sampleShape(const EmitterShape& shape, CounterRng& rng)
+ShapeSample sampleShapeWithNormal(const EmitterShape& shape, CounterRng& rng)
 {
     struct Sampler {
         CounterRng& rng;
-        Vec3d operator()(const PointShape& s) const { return s.center; }
-        Vec3d operator()(const SphereShape& s) const
+        ShapeSample operator()(const PointShape& s) const { return {s.center, none}; }
+        ShapeSample operator()(const SphereShape& s) const
         {
-            // Volume grows as r³: the radius is the cube root of a uniform number.
+            // Volume grows as r³: the radius is the cube root of a uniform number. The normal is
+            // radial, away from the centre, inside the ball too.
             const double r = s.surface ? s.radius : s.radius * std::cbrt(rng.uniform());
-            return s.center + r * uniformDirection(rng);
+            const Vec3d n = uniformDirection(rng);
+            return {s.center + r * n, n};
         }
-        Vec3d operator()(const BoxShape& s) const
+        ShapeSample operator()(const BoxShape& s) const
         {
             const double x = rng.uniform(-1.0, 1.0), y = rng.uniform(-1.0, 1.0), z = rng.uniform(-1.0, 1.0);
-            return s.center + Vec3d{x * s.halfSize.x, y * s.halfSize.y, z * s.halfSize.z};
+            return {s.center + Vec3d{x * s.halfSize.x, y * s.halfSize.y, z * s.halfSize.z}, none};
         }
-        Vec3d operator()(const DiscShape& s) const
+        ShapeSample operator()(const DiscShape& s) const
         {
             // Area grows as r²: the radius is the square root of a uniform number.
             Vec3d a, b;
             basisAround(s.normal, a, b);
             const double r = s.radius * std::sqrt(rng.uniform()), phi = rng.uniform(0.0, 2.0 * std::numbers::pi);
-            return s.center + (r * std::cos(phi)) * a + (r * std::sin(phi)) * b;
+            return {s.center + (r * std::cos(phi)) * a + (r * std::sin(phi)) * b, s.normal};
         }
-        Vec3d operator()(const LineShape& s) const { return s.start + rng.uniform() * (s.end - s.start); }
+        ShapeSample operator()(const LineShape& s) const { return {s.start + rng.uniform() * (s.end - s.start), none}; }
+        ShapeSample operator()(const LevelSetShape& s) const { return s.sample(rng); }
     };
     return std::visit(Sampler{rng}, shape);
 }

@@ -24,12 +24,12 @@ bool isValidName(const std::string& name)
     return true;
 }
 
-EmitterEntry parseEmitter(const PresetTable& table, std::size_t index)
+EmitterEntry parseEmitter(const PresetTable& table, std::size_t index, const std::string& presetDirectory)
 {
     EmitterEntry entry;
     const std::string kind = table.choice("kind", "smoke", {"smoke", "dust"});
     entry.kind = kind == "dust" ? ParticleKind::Dust : ParticleKind::Smoke;
-    entry.def = parseEmitterDef(table);
+    entry.def = parseEmitterDef(table, presetDirectory);
     // The name is a point group in the cache: a word, and unique (checked by the caller).
     if (!table.has("name")) entry.def.name = "emitter" + std::to_string(index);
     bool word = !entry.def.name.empty() && entry.def.name.size() <= 64;
@@ -147,7 +147,7 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     if (auto t = root.table("time_step")) scene.timeStep = parseTimeStep(*t);
     if (auto t = root.table("wind")) scene.wind = parseWindField(*t, presetDirectory);
     for (const PresetTable& t : root.tableArray("emitter")) {
-        scene.emitters.push_back(parseEmitter(t, scene.emitters.size()));
+        scene.emitters.push_back(parseEmitter(t, scene.emitters.size(), presetDirectory));
         for (std::size_t e = 0; e + 1 < scene.emitters.size(); ++e) {
             if (scene.emitters[e].def.name == scene.emitters.back().def.name) {
                 t.fail("name", "\"" + scene.emitters.back().def.name + "\" already names emitter " + std::to_string(e) +

@@ -31,7 +31,9 @@ windfx_test(emitters_tests
   emitters/emission_schedule_test.cpp
   emitters/emitter_shape_test.cpp
   emitters/emitter_test.cpp
+  emitters/level_set_shape_test.cpp
 )
+target_link_libraries(emitters_tests PRIVATE OpenVDB::openvdb)
 windfx_test(engine_tests
   engine/frame_path_test.cpp
   engine/particle_set_test.cpp
