@@ -47,13 +47,13 @@ openvdb::FloatGrid::Ptr readLevelSet(const std::string& file, const std::string&
     } catch (const openvdb::Exception& e) {
         throw LevelSetShape::Error("file", file + ": cannot read the level set: " + e.what());
     }
+    const std::string key = gridName.empty() ? "file" : "grid";
     if (!base) {
         throw LevelSetShape::Error(
-            "grid", file + ": no " + (gridName.empty() ? std::string("float grid") : "grid \"" + gridName + "\"") +
-                        " in the file");
+            key, file + ": no " + (gridName.empty() ? std::string("float grid") : "grid \"" + gridName + "\"") +
+                     " in the file");
     }
     auto grid = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
-    const std::string key = gridName.empty() ? "file" : "grid";
     if (!grid) {
         throw LevelSetShape::Error(key, file + ": grid \"" + base->getName() + "\" is a " + base->valueType() +
                                             " grid, not a float level set");

@@ -259,6 +259,20 @@ TEST_F(Cli, FieldWritesAVelGrid)
     expectBadInput(run("field smoke --frame 1 --out w.vdb --voxel-size 0.001"), "512", {"wind", "wind/smoke.0012.vdb"});
 }
 
+TEST_F(Cli, LevelSetEmitterFileErrorsAreBadInputWithThePresetLine)
+{
+    // Relative to the preset's folder, not the working folder.
+    fs::create_directories(mDir / "work" / "shots");
+    writeFile("shots/ls.toml", "[[emitter]]\nshape = \"level_set\"\nfile = \"rock.vdb\"\n");
+    expectBadInput(run("run shots/ls.toml"), "shots/ls.toml:3:8: emitter[0].file: no such file: shots/rock.vdb",
+                   {"shots", "shots/ls.toml"});
+    // A .vdb with only a vector grid holds no level set.
+    ASSERT_EQ(run("field smoke --frame 1 --out shots/rock.vdb --voxel-size 1").exitCode, 0);
+    expectBadInput(run("run shots/ls.toml"),
+                   "shots/ls.toml:3:8: emitter[0].file: shots/rock.vdb: no float grid in the file",
+                   {"shots", "shots/ls.toml", "shots/rock.vdb"});
+}
+
 }  // namespace
 
 namespace {

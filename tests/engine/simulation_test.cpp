@@ -1,10 +1,15 @@
 #include "engine/simulation.h"
 
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
 #include <tbb/global_control.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "emitters/counter_rng.h"
 
@@ -231,6 +236,198 @@ TEST(Simulation, OutputVelocityIsTheWindAtTheFrameTime)
         ASSERT_NEAR(p.vy[i], u.y(), 1e-5);
         ASSERT_NEAR(p.vz[i], u.z(), 1e-5);
     }
+}
+
+// Pearson's χ² of counts against equal expected counts.
+double chiSquareUniform(const std::vector<int>& counts)
+{
+    double total = 0, chi2 = 0;
+    for (int c : counts) total += c;
+    const double expected = total / static_cast<double>(counts.size());
+    for (int c : counts) chi2 += (c - expected) * (c - expected) / expected;
+    return chi2;
+}
+
+TEST(Simulation, BirthCountsFollowRateTimesTimeAfterEveryFrame)
+{
+    // 37.3/s at 24 fps is 1.554… births a frame: the fraction must carry from frame to frame (and
+    // between the four substeps of each), so after frame f exactly ⌊37.3 f / 24⌋ are born.
+    Simulation sim(parseScene("[[emitter]]\nshape = \"point\"\nrate = 37.3\nlifetime = 100\n", "r.toml", "r"));
+    for (int f = 1; f <= 100; ++f) {
+        sim.advanceFrame();
+        const auto expected = static_cast<std::uint64_t>(std::floor(37.3 * f / 24.0));
+        ASSERT_EQ(sim.totalBorn(), expected) << "frame " << f;
+        ASSERT_EQ(sim.particleCount(), expected) << "frame " << f;
+    }
+    EXPECT_EQ(sim.totalBorn(), 155u);
+}
+
+// After one frame of `substeps` steps at 1 fps, each particle's age is 1 s − its birth time.
+const ParticleSet& oneSecondOfBirths(Simulation& sim)
+{
+    sim.advanceFrame();
+    return sim.particles(ParticleKind::Smoke);
+}
+
+SceneDef denseOneSecondScene(int substeps)
+{
+    return parseScene("[scene]\nfps = 1\nframes = [1, 1]\nsubsteps = " + std::to_string(substeps) +
+                          "\n[[wind.uniform]]\nvelocity = [1, 0, 0]\n"
+                          "[[emitter]]\nshape = \"point\"\nrate = 20000\nlifetime = 10\n",
+                      "u.toml", "u");
+}
+
+// χ² with 19 (9) degrees of freedom exceeds 43.8 (27.9) with probability 0.001.
+constexpr double kChi2Bound19 = 43.8, kChi2Bound9 = 27.9;
+
+TEST(Simulation, BirthTimesAreUniformInsideOneLongStep)
+{
+    Simulation sim(denseOneSecondScene(1));
+    const ParticleSet& p = oneSecondOfBirths(sim);
+    ASSERT_EQ(sim.lastFrameStats().steps, std::vector<int>{1});
+    ASSERT_EQ(p.size(), 20000u);
+    std::vector<int> bins(20, 0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double birth = 1.0 - p.age[i];
+        ++bins[std::clamp(static_cast<int>(birth * 20.0), 0, 19)];
+        // In a uniform wind a newborn has moved by the wind for its own age, not the step's.
+        ASSERT_NEAR(p.px[i], p.age[i], 1e-5) << "id " << p.id[i];
+    }
+    const double chi2 = chiSquareUniform(bins);
+    std::cout << "birth times in one 1 s step, 20 bins: chi2 = " << chi2 << "\n";
+    EXPECT_LT(chi2, kChi2Bound19);
+}
+
+TEST(Simulation, BirthTimesDoNotPulseAtSubstepBoundaries)
+{
+    Simulation sim(denseOneSecondScene(4));
+    const ParticleSet& p = oneSecondOfBirths(sim);
+    ASSERT_EQ(sim.lastFrameStats().steps, std::vector<int>{4});
+    ASSERT_EQ(p.size(), 20000u);
+    // Over the whole frame (five bins a substep), and by position inside the substep: births
+    // bunched at a step's start or end would fill the first or last fraction bins.
+    std::vector<int> frame(20, 0), fraction(10, 0);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double birth = 1.0 - p.age[i];
+        ++frame[std::clamp(static_cast<int>(birth * 20.0), 0, 19)];
+        const double inStep = birth * 4.0 - std::floor(birth * 4.0);
+        ++fraction[std::clamp(static_cast<int>(inStep * 10.0), 0, 9)];
+        ASSERT_NEAR(p.px[i], p.age[i], 1e-5) << "id " << p.id[i];
+    }
+    const double chiFrame = chiSquareUniform(frame), chiFraction = chiSquareUniform(fraction);
+    std::cout << "birth times over 4 substeps: chi2 = " << chiFrame
+              << " (20 bins), by substep fraction chi2 = " << chiFraction << " (10 bins)\n";
+    EXPECT_LT(chiFrame, kChi2Bound19);
+    EXPECT_LT(chiFraction, kChi2Bound9);
+}
+
+TEST(Simulation, ANewbornDustParticleIsAtItsAnalyticPositionForItsAge)
+{
+    // a = g + D (U − v) with constant U: v → w = U + g/D, so with v(0) = v0 and x(0) = x0
+    //   v(a) = w + (v0 − w) e^(−D a),   x(a) = x0 + w a + (v0 − w)(1 − e^(−D a)) / D.
+    // One step per frame, so every particle of frame 1 was born inside the step and moved only
+    // by its partial step; RK4's error at D a ≤ 1/8 is far below float rounding.
+    const std::string preset =
+        "[scene]\nsubsteps = 1\n[dust]\nintegrator = \"rk4\"\ndrag = 3\ngravity = [0, 0, -9.81]\n"
+        "[[wind.uniform]]\nvelocity = [2, 0, 0]\n"
+        "[[emitter]]\nkind = \"dust\"\nshape = \"point\"\ncenter = [0, 0, 5]\nrate = 2400\nspeed = 1\n"
+        "direction = [0, 1, 0]\nlifetime = 10\n";
+    Simulation sim(parseScene(preset, "n.toml", "n"));
+    sim.advanceFrame();
+    ASSERT_EQ(sim.lastFrameStats().steps, std::vector<int>{1});
+    const ParticleSet& p = sim.particles(ParticleKind::Dust);
+    ASSERT_EQ(p.size(), 100u);
+    const double D = 3.0;
+    const Vec3d x0{0, 0, 5}, v0{0, 1, 0}, w{2.0, 0.0, -9.81 / D};
+    double worst = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double a = sim.time() - static_cast<double>(p.id[i] + 1) / 2400.0;  // birth k at (k + 1) / rate
+        ASSERT_NEAR(p.age[i], a, 1e-6);
+        const double e = std::exp(-D * a);
+        const Vec3d x = x0 + a * w + ((1.0 - e) / D) * (v0 - w), v = w + e * (v0 - w);
+        const Vec3d got{p.px[i], p.py[i], p.pz[i]}, vel{p.vx[i], p.vy[i], p.vz[i]};
+        worst = std::max(worst, length(got - x));
+        ASSERT_LT(length(got - x), 2e-6) << "id " << p.id[i] << " age " << a << " at " << got << " vs " << x;
+        ASSERT_LT(length(vel - v), 2e-5) << "id " << p.id[i] << " age " << a;
+    }
+    std::cout << "worst newborn position error " << worst << " m\n";
+}
+
+// A sphere level set of radius 0.6 m at (0, 0, 2), written next to a preset that names it by a
+// relative path.
+std::filesystem::path writeBallPreset(const std::filesystem::path& dir)
+{
+    openvdb::initialize();
+    std::filesystem::create_directories(dir);
+    auto grid = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.6f, openvdb::Vec3f(0, 0, 2), 0.05f);
+    grid->setName("ball");
+    openvdb::io::File file((dir / "ball.vdb").string());
+    file.write(openvdb::GridCPtrVec{grid});
+    file.close();
+    std::ofstream(dir / "ball.toml")
+        << "[[wind.uniform]]\nvelocity = [1, 0.5, 0]\n[[wind.curl_noise]]\namplitude = 0.8\n"
+           "[[emitter]]\nkind = \"dust\"\nshape = \"level_set\"\nfile = \"ball.vdb\"\noffset = 0.02\n"
+           "direction = \"normal\"\nspeed = 1.5\nspeed_spread = 0.3\ncone_angle = 10\ninherit_wind = 0.3\n"
+           "rate = 3000\nlifetime_spread = 0.4\npscale_spread = 0.5\ncolor = [0.8, 0.6, 0.4]\ncolor_spread = 0.3\n"
+           "[[emitter]]\nshape = \"sphere\"\ncenter = [1, 0, 1]\nradius = 0.3\nrate = 2000\n"
+           "color_spread = 0.5\nlifetime_spread = 0.5\n";
+    return dir / "ball.toml";
+}
+
+TEST(Simulation, ALevelSetEmitterLoadsItsFileRelativeToThePreset)
+{
+    const auto dir = std::filesystem::temp_directory_path() / ("windfx_ball_" + std::to_string(::getpid()));
+    const auto preset = writeBallPreset(dir);
+    Simulation sim(loadScene(preset.string()));
+    const auto& shape = std::get<LevelSetShape>(sim.scene().emitters[0].def.shape);
+    EXPECT_EQ(shape.file(), (dir / "ball.vdb").string());
+    sim.advanceFrame();
+    const ParticleSet& p = sim.particles(ParticleKind::Dust);
+    ASSERT_EQ(p.size(), 125u);
+    // Born 0.02 m outside the ball and launched outward at 1.05–1.95 m/s for under 1/24 s, while
+    // the wind and gravity move them by a few centimetres: near the surface, outward on average.
+    double mean = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const double r = length(Vec3d{p.px[i], p.py[i], p.pz[i] - 2.0});
+        ASSERT_GT(r, 0.55) << "id " << p.id[i];
+        ASSERT_LT(r, 0.75) << "id " << p.id[i];
+        mean += r / static_cast<double>(p.size());
+    }
+    EXPECT_GT(mean, 0.62 + 0.01);
+    std::filesystem::remove_all(dir);
+}
+
+// Every attribute's bits, in order, for both kinds.
+void expectIdenticalParticles(const ParticleSet& a, const ParticleSet& b, const char* kind)
+{
+    ASSERT_EQ(a.size(), b.size()) << kind;
+    auto same = [](const auto& x, const auto& y) {
+        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof x[0]) == 0;
+    };
+    EXPECT_TRUE(same(a.px, b.px) && same(a.py, b.py) && same(a.pz, b.pz)) << kind << " P";
+    EXPECT_TRUE(same(a.vx, b.vx) && same(a.vy, b.vy) && same(a.vz, b.vz)) << kind << " v";
+    EXPECT_TRUE(same(a.age, b.age) && same(a.life, b.life) && same(a.pscale, b.pscale)) << kind << " age/life/pscale";
+    EXPECT_TRUE(same(a.cr, b.cr) && same(a.cg, b.cg) && same(a.cb, b.cb)) << kind << " Cd";
+    EXPECT_TRUE(same(a.id, b.id) && same(a.emitter, b.emitter) && same(a.drift, b.drift)) << kind << " id/emitter";
+}
+
+TEST(Simulation, EveryBirthAttributeIsIdenticalWithOneAndTwoThreads)
+{
+    const auto dir = std::filesystem::temp_directory_path() / ("windfx_ball_threads_" + std::to_string(::getpid()));
+    const auto preset = writeBallPreset(dir);
+    // The scene, and so the level set's mesh, is loaded under each thread count too.
+    auto run = [&](int threads) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+        auto sim = std::make_unique<Simulation>(loadScene(preset.string()));
+        sim->advanceFrame();  // after one frame every particle is a newborn of this frame
+        return sim;
+    };
+    const auto one = run(1), two = run(2);
+    ASSERT_GT(one->particles(ParticleKind::Dust).size(), 100u);
+    ASSERT_GT(one->particles(ParticleKind::Smoke).size(), 50u);
+    expectIdenticalParticles(one->particles(ParticleKind::Dust), two->particles(ParticleKind::Dust), "dust");
+    expectIdenticalParticles(one->particles(ParticleKind::Smoke), two->particles(ParticleKind::Smoke), "smoke");
+    std::filesystem::remove_all(dir);
 }
 
 }  // namespace
