@@ -7,7 +7,7 @@
 // Preset keys, in the [[emitter]] table, by `shape`:
 // | shape    | key       | type   | unit | default     | range   | meaning                               |
 // |----------|-----------|--------|------|-------------|---------|---------------------------------------|
-// | all      | center    | vec3   | m    | [0, 0, 0]   |         | centre (not for line)                 |
+// | all      | center    | vec3   | m    | [0, 0, 0]   |         | centre (not for line or level_set)    |
 // | "sphere" | radius    | number | m    | 0.5         | > 0     | radius                                |
 // | "sphere" | surface   | bool   | —    | false       |         | born on the sphere instead of inside  |
 // | "box"    | half_size | vec3   | m    | [0.5, 0.5, 0.5] | ≥ 0 | half the box's extent along x, y, z   |

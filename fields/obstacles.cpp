@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/errors.h"
 #include "core/preset_table.h"
 
 namespace windfx {
@@ -33,7 +34,13 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
         if (path.is_relative() && !presetDirectory.empty()) path = std::filesystem::path(presetDirectory) / path;
         std::error_code ec;
         if (!std::filesystem::is_regular_file(path, ec)) table.fail("file", "no such file: " + path.string());
-        obstacle.shape = LevelSetObstacle(path.string(), table.string("grid", ""), obstacle.influence);
+        const std::string grid = table.string("grid", "");
+        try {
+            obstacle.shape = LevelSetObstacle(path.string(), grid, obstacle.influence);
+        } catch (const InputError& e) {
+            // The loader names the .vdb file; say where in the preset it was asked for.
+            table.fail(grid.empty() ? "file" : "grid", e.what());
+        }
     }
     table.finish();
     return obstacle;

@@ -153,6 +153,14 @@ TEST(Obstacles, LevelSetErrorsNameTheFile)
     }
     PresetDocument doc("shape = \"level_set\"\n", "o.toml");
     EXPECT_THROW(parseObstacle(doc.root(), ""), InputError);
+    // Through the preset: the message says where the grid was asked for.
+    PresetDocument named("shape = \"level_set\"\nfile = \"" + file.string() + "\"\ngrid = \"nothing\"\n", "o.toml");
+    try {
+        parseObstacle(named.root(), "");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()), "o.toml:3:8: grid: " + file.string() + ": no grid \"nothing\" in the file");
+    }
     std::filesystem::remove(file);
 }
 
