@@ -98,5 +98,15 @@ TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions)
     EXPECT_EQ(closestMatch("zzzzzzzz", {"rate", "radius"}), "");
 }
 
+TEST(PresetTable, IsStringTellsAStringFromOtherTypesWithoutMarkingTheKeyKnown)
+{
+    PresetDocument doc("a = \"normal\"\nb = [0, 0, 1]\n", "s.toml");
+    const PresetTable t = doc.root();
+    EXPECT_TRUE(t.isString("a"));
+    EXPECT_FALSE(t.isString("b"));
+    EXPECT_FALSE(t.isString("missing"));
+    EXPECT_EQ(errorOf([&] { t.finish(); }), "s.toml:1:1: a: unknown key");
+}
+
 }  // namespace
 }  // namespace windfx

@@ -238,5 +238,23 @@ TEST(Emitter, ScheduleErrorsNameTheKey)
               "e.toml:1:10: bursts: expected an array of [number, number] pairs, element 0 is the number 1");
 }
 
+TEST(Emitter, DirectionNormalIsRadialOnASphereAndTheAxisOfADisc)
+{
+    PresetDocument sphere("shape = \"sphere\"\ncenter = [1, 2, 3]\nradius = 0.5\ndirection = \"normal\"\nspeed = 1\n",
+                          "s.toml");
+    Emitter ball(parseEmitterDef(sphere.root()), 0, 1);
+    PresetDocument disc("shape = \"disc\"\nnormal = [0, 1, 0]\ndirection = \"normal\"\nspeed = 1\n", "d.toml");
+    Emitter flat(parseEmitterDef(disc.root()), 1, 1);
+    Births a, b;
+    ball.emit(0.0, 1.0, a);
+    flat.emit(0.0, 1.0, b);
+    ASSERT_EQ(a.size(), 1000u);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        const Vec3d radial{a.px[i] - 1.0, a.py[i] - 2.0, a.pz[i] - 3.0}, v{a.vx[i], a.vy[i], a.vz[i]};
+        ASSERT_NEAR(dot(v, radial) / length(radial), 1.0, 1e-5) << i;
+        ASSERT_NEAR(b.vy[i], 1.0f, 1e-6f) << i;
+    }
+}
+
 }  // namespace
 }  // namespace windfx
