@@ -94,7 +94,8 @@ void Emitter::emit(double t0, double t1, Births& out)
         out.pscale.push_back(
             static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
         const double speed = mDef.speed * rng.uniform(1.0 - mDef.speedSpread, 1.0 + mDef.speedSpread);
-        const Vec3d axis = mDef.alongNormal ? sample.normal : mDef.direction;
+        // A degenerate level-set normal (∇φ = 0 at every vertex of a triangle) falls back to `direction`.
+        const Vec3d axis = mDef.alongNormal && length(sample.normal) > 0.0 ? sample.normal : mDef.direction;
         const Vec3d v = speed * directionInCone(axis, mDef.coneAngle * std::numbers::pi / 180.0, rng);
         out.vx.push_back(static_cast<float>(v.x));
         out.vy.push_back(static_cast<float>(v.y));

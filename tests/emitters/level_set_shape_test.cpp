@@ -10,6 +10,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 
 #include "core/errors.h"
 #include "core/preset_table.h"
@@ -103,7 +104,8 @@ TEST_F(LevelSetShapeTest, BirthsLieOnTheSphereWithinAFractionOfAVoxel)
     EXPECT_EQ(shape.gridName(), "ball");
     EXPECT_NEAR(shape.voxelSize(), kVoxel, 1e-8);  // stored as float
     // The mesh's area is the sphere's to within the chords' sag.
-    EXPECT_NEAR(shape.area(), 4 * M_PI * kRadius * kRadius, 0.01 * 4 * M_PI) << shape.describe();
+    EXPECT_NEAR(shape.area(), 4 * std::numbers::pi * kRadius * kRadius, 0.01 * 4 * std::numbers::pi)
+        << shape.describe();
     double worst = 0;
     for (const ShapeSample& s : samples(shape))
         worst = std::max(worst, std::abs(length(s.position - kCenter) - kRadius));
