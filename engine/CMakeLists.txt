@@ -16,8 +16,13 @@ add_library(windfx_engine STATIC
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
   frame_path.cpp
+  frame_points.cpp
   particle_set.cpp
   png_image.cpp
+  point_preview.cpp
+  preview_camera.cpp
+  preview_points.cpp
+  rgb_png.cpp
   scene.cpp
   first_order_scheme.cpp
   scheme_measurement.cpp
@@ -29,7 +34,7 @@ add_library(windfx_engine STATIC
   wind_grid.cpp
   wind_slice.cpp
 )
-target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb)
+target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb PNG::PNG)
 
 add_executable(windfx
   cli/main.cpp
@@ -39,6 +44,7 @@ add_executable(windfx
   cli/verify_command.cpp
   cli/field_command.cpp
   cli/schemes_command.cpp
+  cli/preview_command.cpp
   cli/progress.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)

@@ -10,6 +10,7 @@ packages=(
   libopenvdb-dev libboost-dev libboost-iostreams-dev   # OpenVDB's headers need Boost
   libopenvdb-tools                                     # vdb_print, to look at the caches
   libtbb-dev
+  libpng-dev                                           # true-colour PNGs of windfx preview
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev

@@ -53,4 +53,14 @@ struct SchemesOptions {
 };
 int schemesCommand(const SchemesOptions& options);
 
+struct PreviewOptions {
+    std::string input;                  // a preset (name or .toml) or a .vdb frame
+    std::string out;                    // the .png to write
+    std::optional<std::int64_t> frame;  // presets only; default: the scene's last frame
+    std::string view = "perspective";   // perspective, front, side or top
+    std::string size = "960x540";       // WxH, px
+    bool quiet = false;
+};
+int previewCommand(const PreviewOptions& options);
+
 }  // namespace windfx::cli

@@ -25,7 +25,7 @@ int main(int argc, char** argv)
 {
     using namespace windfx::cli;
     CLI::App app{
-        "windfx — smoke carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
+        "windfx — smoke and dust carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
         "Example: windfx run smoke   (writes cache/smoke.0001.vdb ...)",
         "windfx"};
     app.set_version_flag("--version", std::string("windfx ") + windfx::kEngineVersion);
@@ -90,10 +90,29 @@ int main(int argc, char** argv)
     schemesCmd->add_option("--newmark-beta", schemes.newmarkBeta, "beta of the newmark row (default 0.25)");
     schemesCmd->add_option("--newmark-gamma", schemes.newmarkGamma, "gamma of the newmark row (default 0.5)");
 
+    PreviewOptions preview;
+    CLI::App* previewCmd = app.add_subcommand(
+        "preview",
+        "Draw a quick picture of a cache frame, or of a preset simulated in memory, as an RGB PNG: smoke as\n"
+        "soft splats, dust as fine grains, leaves as discs, over a ground grid with 1 m and 5 m lines.\n"
+        "Example: windfx preview smoke --frame 24 --out smoke.png\n"
+        "         windfx preview cache/dust.0096.vdb --view front --size 1280x720 --out dust_front.png");
+    previewCmd->add_option("input", preview.input, "built-in preset name, a .toml file, or a .vdb frame")->required();
+    previewCmd->add_option("--out", preview.out, "the .png file to write")->required();
+    previewCmd->add_option("--frame", preview.frame, "presets only: frame to simulate up to (default: the last)");
+    previewCmd->add_option("--view", preview.view,
+                           "perspective (a raised three-quarter view, default), or orthographic front (along +y), "
+                           "side (along -x) or top (down -z)");
+    previewCmd->add_option("--size", preview.size, "picture size WxH in pixels (default 960x540)");
+    previewCmd->add_flag("--quiet,-q", preview.quiet, "no progress or summary on stderr");
+
     if (argc < 2)
-        return fail(2, "a command is required: run, presets, inspect, verify, field or schemes (see windfx --help)");
+        return fail(2,
+                    "a command is required: run, presets, inspect, verify, field, schemes or preview (see windfx "
+                    "--help)");
     const std::string first = argv[1];
-    const std::vector<const CLI::App*> commands = {runCmd, presetsCmd, inspectCmd, verifyCmd, fieldCmd, schemesCmd};
+    const std::vector<const CLI::App*> commands = {runCmd,   presetsCmd, inspectCmd, verifyCmd,
+                                                   fieldCmd, schemesCmd, previewCmd};
     if (!first.empty() && first[0] != '-' &&
         std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == first; })) {
         std::string names;
@@ -114,6 +133,7 @@ int main(int argc, char** argv)
         if (verifyCmd->parsed()) return verifyCommand(verify);
         if (fieldCmd->parsed()) return fieldCommand(field);
         if (schemesCmd->parsed()) return schemesCommand(schemes);
+        if (previewCmd->parsed()) return previewCommand(preview);
     } catch (const windfx::InputError& e) {
         return fail(2, e.what());
     } catch (const windfx::RuntimeError& e) {

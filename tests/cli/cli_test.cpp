@@ -105,7 +105,7 @@ TEST_F(Cli, UnknownFlagIsBadUsage)
 {
     expectBadInput(run("run smoke --bogus 3"), "--bogus");
     expectBadInput(run("frobnicate"),
-                   "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field, schemes;");
+                   "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field, schemes, preview;");
     expectBadInput(run(""), "a command is required");
 }
 
