@@ -46,12 +46,18 @@ windfx_test(engine_tests
   engine/vdb_cache_test.cpp
   engine/wind_grid_test.cpp
   engine/png_image_test.cpp
+  engine/preview_camera_test.cpp
+  engine/preview_points_test.cpp
+  engine/point_preview_test.cpp
+  engine/frame_points_test.cpp
+  engine/rgb_png_test.cpp
 )
-target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb)
+target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb PNG::PNG)
 target_compile_definitions(engine_tests PRIVATE
   WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")
 
 windfx_test(cli_tests cli/cli_test.cpp)
+target_link_libraries(cli_tests PRIVATE PNG::PNG)
 add_dependencies(cli_tests windfx)
 target_compile_definitions(cli_tests PRIVATE WINDFX_BINARY="$<TARGET_FILE:windfx>"
   WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")

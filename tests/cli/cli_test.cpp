@@ -197,7 +197,7 @@ TEST_F(Cli, HelpExplainsEveryCommand)
 {
     const Result help = run("--help");
     EXPECT_EQ(help.exitCode, 0);
-    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes"})
+    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes", "preview"})
         EXPECT_NE(help.out.find(c), std::string::npos) << c;
     const Result runHelp = run("run --help");
     EXPECT_EQ(runHelp.exitCode, 0);
@@ -340,3 +340,76 @@ TEST_F(Cli, RunReportsSubstepsPerKindAndRejectsUnstableIntegrators)
         << unstable.err;
     EXPECT_FALSE(fs::exists(mDir / "work" / "c2"));
 }
+
+namespace {
+
+// Width and height from a PNG's signature and IHDR chunk; {0, 0} when it is not a PNG.
+std::pair<std::uint32_t, std::uint32_t> pngSize(const std::string& bytes)
+{
+    static const std::string signature("\x89PNG\r\n\x1a\n", 8);
+    if (bytes.size() < 33 || bytes.compare(0, 8, signature) != 0 || bytes.compare(12, 4, "IHDR") != 0) return {0, 0};
+    auto be = [&](std::size_t at) {
+        std::uint32_t v = 0;
+        for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(bytes[at + k]);
+        return v;
+    };
+    // Colour type 2 is true-colour RGB, 8 bits per channel.
+    if (bytes[24] != 8 || bytes[25] != 2) return {0, 0};
+    return {be(16), be(20)};
+}
+
+TEST_F(Cli, PreviewOfAPresetWritesOnlyAPngOfTheRequestedSize)
+{
+    const Result r = run("preview smoke --frame 3 --size 320x180 --out shots/p.png");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"shots", "shots/p.png"})) << "no cache, no temporary";
+    EXPECT_EQ(pngSize(slurp(mDir / "work/shots/p.png")), (std::pair<std::uint32_t, std::uint32_t>{320, 180}));
+    EXPECT_NE(r.err.find("frame 3 (3/3)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("wrote shots/p.png (320x180, perspective view)"), std::string::npos) << r.err;
+
+    const Result quiet = run("preview smoke --frame 2 --view side --out side.png --quiet");
+    ASSERT_EQ(quiet.exitCode, 0) << quiet.err;
+    EXPECT_EQ(quiet.err, "");
+    EXPECT_EQ(pngSize(slurp(mDir / "work/side.png")), (std::pair<std::uint32_t, std::uint32_t>{960, 540}));
+}
+
+TEST_F(Cli, PreviewOfAFrameWrittenByRun)
+{
+    ASSERT_EQ(run("run smoke --frames 2 --quiet --out c/s.####.vdb").exitCode, 0);
+    const Result r = run("preview c/s.0002.vdb --view top --size 200x100 --out top.png -q");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string png = slurp(mDir / "work/top.png");
+    EXPECT_EQ(pngSize(png), (std::pair<std::uint32_t, std::uint32_t>{200, 100}));
+    // The same frame previewed again gives the same bytes.
+    ASSERT_EQ(run("preview c/s.0002.vdb --view top --size 200x100 --out again.png -q").exitCode, 0);
+    EXPECT_TRUE(png == slurp(mDir / "work/again.png"));
+    const Result help = run("preview --help");
+    EXPECT_EQ(help.exitCode, 0);
+    for (const char* o : {"--out", "--frame", "--view", "--size", "--quiet", "Example"})
+        EXPECT_NE(help.out.find(o), std::string::npos) << o << "\n" << help.out;
+}
+
+TEST_F(Cli, PreviewRejectsBadInputWithOneLineAndWritesNothing)
+{
+    expectBadInput(run("preview smok --out a.png"), "unknown preset \"smok\"");
+    expectBadInput(run("preview smoke"), "--out");
+    expectBadInput(run("preview smoke --out a.jpg"), "--out a.jpg: the file must end in .png");
+    for (const char* size : {"10x10", "abc", "960x", "x540", "960x540x2", "100000x50", "-5x20"})
+        expectBadInput(run(std::string("preview smoke --out a.png --size ") + size), std::string("--size ") + size);
+    expectBadInput(run("preview smoke --out a.png --view diagonal"), "--view diagonal");
+    expectBadInput(run("preview smoke --out a.png --frame 0"), "--frame 0: outside the scene's frames 1-48");
+    expectBadInput(run("preview smoke --out a.png --frame 49"), "--frame 49");
+    expectBadInput(run("preview nothing.vdb --out a.png"), "nothing.vdb: no such file");
+    writeFile("junk.vdb", "not a vdb");
+    expectBadInput(run("preview junk.vdb --out a.png"), "junk.vdb: not a readable VDB file", {"junk.vdb"});
+    writeFile("file", "x");
+    expectBadInput(run("preview smoke --out file/a.png"), "file", {"junk.vdb", "file"});
+
+    ASSERT_EQ(run("field smoke --frame 1 --out wind.vdb --voxel-size 0.5 --quiet").exitCode, 0);
+    ASSERT_EQ(run("run smoke --frames 1 --quiet --out c/s.####.vdb").exitCode, 0);
+    const std::vector<std::string> inputs{"junk.vdb", "file", "wind.vdb", "c", "c/s.0001.vdb"};
+    expectBadInput(run("preview wind.vdb --out a.png"), "wind.vdb: no grid named \"points\"", inputs);
+    expectBadInput(run("preview c/s.0001.vdb --frame 1 --out a.png"), "--frame: not used with a .vdb file", inputs);
+}
+
+}  // namespace
