@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <sstream>
 #include <vector>
 
 namespace windfx {
@@ -85,6 +86,14 @@ void PreviewCamera::ray(double sx, double sy, Vec3d& origin, Vec3d& direction) c
         origin = eye;
         direction = normalized(forward + (u / scale) * right + (v / scale) * up);
     }
+}
+
+std::string PreviewCamera::describe() const
+{
+    std::ostringstream os;
+    os << previewViewName(view) << " camera " << width << "x" << height << " eye " << eye << " forward " << forward
+       << " right " << right << " up " << up << (orthographic() ? " px/m " : " focal px ") << scale;
+    return os.str();
 }
 
 PreviewCamera orthographicCamera(PreviewView view, Vec3d centre, double pixelsPerMetre, int width, int height)

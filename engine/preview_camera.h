@@ -4,6 +4,7 @@
 // are metres, z up. Screen coordinates are pixels: x to the right, y down, pixel (i, j) covers
 // [i, i + 1) × [j, j + 1), so its centre is (i + 0.5, j + 0.5).
 #include <optional>
+#include <string>
 #include <string_view>
 
 #include "core/vec3.h"
@@ -40,6 +41,8 @@ struct PreviewCamera {
     double pixelsPerMetre(double depth) const { return orthographic() ? scale : scale / depth; }
     /// The ray through screen point (sx, sy): its origin and unit direction.
     void ray(double sx, double sy, Vec3d& origin, Vec3d& direction) const;
+    /// One line, for test failures and debugging.
+    std::string describe() const;
 };
 
 /// An orthographic `view` (not Perspective) centred on `centre`.

@@ -87,7 +87,7 @@ TEST(PreviewCamera, FramingKeepsTheBoundsInsideThePictureAndFillsMostOfIt)
             minX = std::min(minX, s.x), maxX = std::max(maxX, s.x), minY = std::min(minY, s.y),
             maxY = std::max(maxY, s.y);
         }
-        const std::string name(previewViewName(view));
+        const std::string name = c.describe();
         EXPECT_GE(minX, -1e-6) << name;
         EXPECT_LE(maxX, 960 + 1e-6) << name;
         EXPECT_GE(minY, -1e-6) << name;
