@@ -31,7 +31,7 @@
 // | center    | vec3 or "partner" | m | required         | each in [−1e6, 1e6] | x₀, or the particle's partner |
 // | strength  | number        | m³/s² | required         | [−1e12, 1e12]| μ = G·M; negative repels          |
 // | softening | number        | m     | 0.1              | (0, 1e6]     | ε, Plummer softening              |
-// | emitters  | [string, …]   | —     | every dust emitter | names of second-order emitters | who feels it; required with "partner" |
+// | emitters  | [string, …]   | —     | every dust and leaves emitter | names of second-order emitters | who feels it; required with "partner" |
 //
 // Preset table [[spring]]
 // | key         | type          | unit | default          | range        | meaning                          |
@@ -40,7 +40,7 @@
 // | stiffness   | number        | 1/s² | required         | [0, 1e8]     | K per unit mass                  |
 // | rest_length | number        | m    | 0                | [0, 1e6]     | L                                |
 // | damping     | number or "critical" | 1/s | 0          | [0, 1e6]     | D along the spring; "critical" = 2√K |
-// | emitters    | [string, …]   | —    | every dust emitter | names of second-order emitters | who feels it; required with "partner" |
+// | emitters    | [string, …]   | —    | every dust and leaves emitter | names of second-order emitters | who feels it; required with "partner" |
 //
 //   [[spring]]
 //   anchor = [0.0, 0.0, 2.0]

@@ -72,5 +72,32 @@ TEST(Collisions, NoParticleEndsUpInsideAnObstacleOverAPresetRun)
     EXPECT_GT(sim.collisions(), 1000u);  // the dust does land
 }
 
+TEST(Collisions, NoParticleOfAnyKindEndsUpInsideTheBarnOrTheGroundOverTheStorm)
+{
+    // The storm has all three kinds; its leaves land on the ground and blow against the barn.
+    SceneDef scene = loadScene("storm");
+    scaleParticleCount(scene, 0.1);
+    scene.killOutsideDomain = false;
+    for (EmitterEntry& e : scene.emitters)
+        if (e.kind == ParticleKind::Leaves) e.def.rate = 400.0;
+    Simulation sim(std::move(scene));
+    std::size_t checked = 0;
+    for (int f = 0; f < 96; ++f) {
+        sim.advanceFrame();
+        for (const Population& pop : sim.populations()) {
+            const ParticleSet& p = pop.particles;
+            for (std::size_t i = 0; i < p.size(); ++i, ++checked) {
+                for (const Obstacle& o : sim.scene().wind.obstacles()) {
+                    ASSERT_GE(o.distanceAt({p.px[i], p.py[i], p.pz[i]}).distance, 0.0)
+                        << particleKindName(pop.kind) << " particle " << p.id[i] << " frame " << sim.frame();
+                }
+            }
+        }
+    }
+    EXPECT_GT(sim.particles(ParticleKind::Leaves).size(), 500u);
+    EXPECT_GT(checked, 100000u);
+    EXPECT_GT(sim.collisions(), 1000u);
+}
+
 }  // namespace
 }  // namespace windfx

@@ -8,6 +8,7 @@
 #include "core/preset_table.h"
 #include "engine/orientation.h"
 #include "engine/scene.h"
+#include "engine/simulation.h"
 
 namespace windfx {
 namespace {
@@ -222,6 +223,43 @@ TEST(LeafKind, PresetKeysAreReadAndBadValuesNamed)
     }
     EXPECT_THROW(parseScene("[leaves]\nmas = 0.001\n", "l.toml", "l"), InputError);
     EXPECT_THROW(parseScene("[leaves]\nedge_drag = 2\n", "l.toml", "l"), InputError);
+}
+
+}  // namespace
+}  // namespace windfx
+
+namespace windfx {
+namespace {
+
+TEST(LeafKind, LeavesFeelThePresetsSprings)
+{
+    // A stiff critically damped spring holds every leaf near its anchor against gravity: the sag
+    // is g/K (the leaf's drag and lift are small next to K at these speeds).
+    const SceneDef scene = parseScene(R"(
+[scene]
+frames = [1, 48]
+[[emitter]]
+name = "hung"
+kind = "leaves"
+shape = "point"
+center = [0, 0, 2]
+rate = 50
+lifetime = 100
+[[spring]]
+anchor = [0, 0, 2]
+stiffness = 400
+damping = "critical"
+)",
+                                      "s.toml", "s");
+    Simulation sim(scene);
+    for (int f = 0; f < 48; ++f) sim.advanceFrame();
+    const ParticleSet& p = sim.particles(ParticleKind::Leaves);
+    ASSERT_GT(p.size(), 50u);
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        if (p.age[i] < 1.0f) continue;  // settled: a few damping times old
+        EXPECT_NEAR(p.pz[i], 2.0 - 9.81 / 400.0, 0.01) << i;
+        EXPECT_NEAR(p.px[i], 0.0, 0.01) << i;
+    }
 }
 
 }  // namespace
