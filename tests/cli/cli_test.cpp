@@ -142,6 +142,26 @@ TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
     EXPECT_NE(json.out.find("\"frame\":{\"type\":\"int64\",\"value\":\"4\"}"), std::string::npos) << json.out;
 }
 
+TEST_F(Cli, LeavesCarryOrientAndSpinAndTheParticleScaleScalesTheCount)
+{
+    ASSERT_EQ(run("run leaves --frames 36 --quiet --out a/l.####.vdb").exitCode, 0);
+    const Result r = run("run leaves --frames 36 --quiet --particle-scale 2 --out b/l.####.vdb");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Result one = run("inspect a/l.0036.vdb"), two = run("inspect b/l.0036.vdb");
+    for (const char* fragment : {"attribute orient   quats", "attribute w        vec3s", "group leaves", "group tree"})
+        EXPECT_NE(one.out.find(fragment), std::string::npos) << fragment << "\n" << one.out;
+    auto count = [](const std::string& text) {
+        const std::size_t at = text.find(" points\n");
+        const std::size_t from = text.rfind(' ', at - 1);
+        return std::stod(text.substr(from + 1, at - from - 1));
+    };
+    // Twice the rate: twice the leaves, within the fractional carry of two rate keys' worth.
+    EXPECT_NEAR(count(two.out), 2.0 * count(one.out), 3.0) << one.out << two.out;
+    const std::vector<std::string> written{"a", "a/l.0036.vdb", "b", "b/l.0036.vdb"};
+    expectBadInput(run("run leaves --particle-scale 0 --out c/l.####.vdb"), "--particle-scale", written);
+    expectBadInput(run("run leaves --particle-scale nan --out c/l.####.vdb"), "--particle-scale", written);
+}
+
 TEST_F(Cli, TheFrameNumberCanNameAFolder)
 {
     const Result r = run("run smoke --frames 1-2 --quiet --out shot/####/smoke.vdb");
