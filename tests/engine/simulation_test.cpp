@@ -427,7 +427,8 @@ void expectIdenticalParticles(const ParticleSet& a, const ParticleSet& b, const 
 {
     ASSERT_EQ(a.size(), b.size()) << kind;
     auto same = [](const auto& x, const auto& y) {
-        return x.size() == y.size() && std::memcmp(x.data(), y.data(), x.size() * sizeof x[0]) == 0;
+        // An empty column (drift, without a staggered scheme) has no data pointer to compare.
+        return x.size() == y.size() && (x.empty() || std::memcmp(x.data(), y.data(), x.size() * sizeof x[0]) == 0);
     };
     EXPECT_TRUE(same(a.px, b.px) && same(a.py, b.py) && same(a.pz, b.pz)) << kind << " P";
     EXPECT_TRUE(same(a.vx, b.vx) && same(a.vy, b.vy) && same(a.vz, b.vz)) << kind << " v";
