@@ -28,6 +28,7 @@ add_library(windfx_engine STATIC
   first_order_scheme.cpp
   forces.cpp
   scheme_measurement.cpp
+  second_order_keys.cpp
   second_order_scheme.cpp
   simulation.cpp
   smoke_kind.cpp

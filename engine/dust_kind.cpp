@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
 #include <numbers>
 
 #include "core/largest_length.h"
@@ -127,22 +126,6 @@ void DustIntegrator::jitter(ParticleSet& p, double dt)
             p.vx[i] += float(scale * normal[0]), p.vy[i] += float(scale * normal[1]),
                 p.vz[i] += float(scale * normal[2]);
         }
-    });
-}
-
-template <class Body>
-void DustIntegrator::forEachMotionChunk(ParticleSet& p, std::size_t first, const Body& body)
-{
-    std::mutex countsMutex;
-    forEachChunk(p.size() - first, kMotionChunk, [&](std::size_t begin, std::size_t end) {
-        const std::size_t offset = first + begin, n = end - begin;
-        MotionChunk<float> chunk{p.positions().subspan(offset, n), p.velocities().subspan(offset, n),
-                                 p.tracksDrift() ? p.drift.data() + offset : nullptr, offset};
-        SolveCounts counts;
-        body(chunk, begin, counts);
-        // Integer sums: the totals do not depend on the order chunks finish in.
-        std::lock_guard lock(countsMutex);
-        mCounts.add(counts);
     });
 }
 

@@ -97,8 +97,6 @@ public:
     void finishFrame(ParticleSet& particles, double t) override;
 
 private:
-    template <class Body>
-    void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
     void jitter(ParticleSet& particles, double dt);
     /// Refreshes the forces' partner map and snapshot from the particles as they are now.
     void prepareForces(const ParticleSet& particles);

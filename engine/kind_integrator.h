@@ -4,6 +4,9 @@
 // choose Δt, then calls step(); newborns finish the step they were born in through
 // stepNewborns(); at each frame time finishFrame() brings v in step with x for output.
 #include <cstddef>
+#include <mutex>
+
+#include "core/parallel.h"
 
 #include "engine/acceleration_model.h"
 #include "engine/motion_chunk.h"
@@ -37,6 +40,24 @@ public:
     const SolveCounts& solveCounts() const { return mCounts; }
 
 protected:
+    /// Calls body(chunk, begin, counts) for the particles [first, size) in chunks of kMotionChunk,
+    /// in parallel (begin: the chunk's offset from `first`), and adds each chunk's solve counts.
+    template <class Body>
+    void forEachMotionChunk(ParticleSet& p, std::size_t first, const Body& body)
+    {
+        std::mutex countsMutex;
+        forEachChunk(p.size() - first, kMotionChunk, [&](std::size_t begin, std::size_t end) {
+            const std::size_t offset = first + begin, n = end - begin;
+            MotionChunk<float> chunk{p.positions().subspan(offset, n), p.velocities().subspan(offset, n),
+                                     p.tracksDrift() ? p.drift.data() + offset : nullptr, offset};
+            SolveCounts counts;
+            body(chunk, begin, counts);
+            // Integer sums: the totals do not depend on the order chunks finish in.
+            std::lock_guard lock(countsMutex);
+            mCounts.add(counts);
+        });
+    }
+
     SolveCounts mCounts;
 };
 

@@ -10,6 +10,7 @@
 #include "core/preset_table.h"
 #include "emitters/counter_rng.h"
 #include "engine/orientation.h"
+#include "engine/second_order_keys.h"
 #include "engine/second_order_step.h"
 
 namespace windfx {
@@ -51,21 +52,8 @@ double LeafDef::edgeOnTerminalSpeed() const
 LeafDef parseLeafDef(const PresetTable& t)
 {
     LeafDef leaf;
-    const std::string integrator =
-        t.choice("integrator", std::string(secondOrderSchemeName(leaf.method.scheme)), secondOrderSchemeNames());
-    leaf.method.scheme = *secondOrderSchemeFromName(integrator);
-    leaf.method.newmark.beta = t.number("newmark_beta", leaf.method.newmark.beta, Range::between(0.0, 0.5));
-    leaf.method.newmark.gamma = t.number("newmark_gamma", leaf.method.newmark.gamma, Range::between(0.0, 1.0));
-    leaf.allowUnstable = t.boolean("allow_unstable", leaf.allowUnstable);
-    if (leaf.method.scheme == SecondOrderScheme::CommonExplicit && !leaf.allowUnstable) {
-        t.fail("integrator",
-               "\"common-explicit\" is unstable on springs for every time step (see `windfx schemes`); set "
-               "allow_unstable = true to use it anyway");
-    }
-    if ((t.has("newmark_beta") || t.has("newmark_gamma")) && leaf.method.scheme != SecondOrderScheme::Newmark) {
-        t.fail(t.has("newmark_beta") ? "newmark_beta" : "newmark_gamma",
-               "only used with integrator = \"newmark\", got \"" + integrator + "\"");
-    }
+    const SecondOrderKeys keys = parseSecondOrderKeys(t, {leaf.method, leaf.allowUnstable, leaf.newton});
+    leaf.method = keys.method, leaf.allowUnstable = keys.allowUnstable, leaf.newton = keys.newton;
     leaf.mass = t.number("mass", leaf.mass, Range{0.0, 10.0, true});
     leaf.size = t.number("size", leaf.size, Range{0.0, 10.0, true});
     leaf.airDensity = t.number("air_density", leaf.airDensity, Range::between(0.0, 100.0));
@@ -77,8 +65,6 @@ LeafDef parseLeafDef(const PresetTable& t)
     leaf.angularDamping = t.number("angular_damping", leaf.angularDamping, Range::between(0.0, 1e4));
     leaf.spin = t.number("spin", leaf.spin, Range::between(0.0, 1e3));
     leaf.gravity = t.vec3("gravity", leaf.gravity, Range::between(-1e4, 1e4));
-    leaf.newton.tolerance = t.number("newton_tolerance", leaf.newton.tolerance, Range::between(1e-12, 0.1));
-    leaf.newton.maxIterations = static_cast<int>(t.integer("newton_iterations", leaf.newton.maxIterations, 1, 100));
     leaf.collision = parseCollisionDef(t, leaf.collision);
     t.finish();
     return leaf;
@@ -169,25 +155,10 @@ LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::u
 
 void LeafIntegrator::prepareForces(const ParticleSet& particles)
 {
+    mAcceleration.bind(&particles);  // the columns may have moved since the last pass
     if (mAcceleration.forces().empty()) return;
     mSnapshot.capture(particles, mAcceleration.forces().usesPartners());
     mAcceleration.setForceInputs(mSnapshot.inputs());
-}
-
-template <class Body>
-void LeafIntegrator::forEachMotionChunk(ParticleSet& p, std::size_t first, const Body& body)
-{
-    mAcceleration.bind(&p);
-    std::mutex countsMutex;
-    forEachChunk(p.size() - first, kMotionChunk, [&](std::size_t begin, std::size_t end) {
-        const std::size_t offset = first + begin, n = end - begin;
-        MotionChunk<float> chunk{p.positions().subspan(offset, n), p.velocities().subspan(offset, n),
-                                 p.tracksDrift() ? p.drift.data() + offset : nullptr, offset};
-        SolveCounts counts;
-        body(chunk, begin, counts);
-        std::lock_guard lock(countsMutex);
-        mCounts.add(counts);
-    });
 }
 
 void LeafIntegrator::turn(ParticleSet& p, std::size_t offset, std::size_t n, double time, float duration,

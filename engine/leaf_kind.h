@@ -125,11 +125,10 @@ public:
     void finishFrame(ParticleSet& particles, double t) override;
 
 private:
-    template <class Body>
-    void forEachMotionChunk(ParticleSet& particles, std::size_t first, const Body& body);
     /// Advances the orientation and angular velocity of particles [offset, offset + n), each by
     /// durations[i] (or `duration` when durations is null), from the wind at `time`.
-    /// Refreshes the forces' partner map and snapshot from the particles as they are now.
+    /// Points the acceleration at the particles' columns and refreshes the forces' partner map and
+    /// snapshot from the particles as they are now: before every pass that evaluates it.
     void prepareForces(const ParticleSet& particles);
     void turn(ParticleSet& particles, std::size_t offset, std::size_t n, double time, float duration,
               const float* durations) const;

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "core/preset_table.h"
 #include "engine/builtin_presets.h"
+#include "engine/second_order_keys.h"
 
 namespace windfx {
 
@@ -57,26 +58,11 @@ SmokeDef parseSmoke(const PresetTable& t)
 DustDef parseDust(const PresetTable& t)
 {
     DustDef dust;
-    const std::string integrator =
-        t.choice("integrator", std::string(secondOrderSchemeName(dust.method.scheme)), secondOrderSchemeNames());
-    dust.method.scheme = *secondOrderSchemeFromName(integrator);
-    dust.method.newmark.beta = t.number("newmark_beta", dust.method.newmark.beta, Range::between(0.0, 0.5));
-    dust.method.newmark.gamma = t.number("newmark_gamma", dust.method.newmark.gamma, Range::between(0.0, 1.0));
-    dust.allowUnstable = t.boolean("allow_unstable", dust.allowUnstable);
-    if (dust.method.scheme == SecondOrderScheme::CommonExplicit && !dust.allowUnstable) {
-        t.fail("integrator",
-               "\"common-explicit\" is unstable on springs for every time step (see `windfx schemes`); set "
-               "allow_unstable = true to use it anyway");
-    }
-    if ((t.has("newmark_beta") || t.has("newmark_gamma")) && dust.method.scheme != SecondOrderScheme::Newmark) {
-        t.fail(t.has("newmark_beta") ? "newmark_beta" : "newmark_gamma",
-               "only used with integrator = \"newmark\", got \"" + integrator + "\"");
-    }
+    const SecondOrderKeys keys = parseSecondOrderKeys(t, {dust.method, dust.allowUnstable, dust.newton});
+    dust.method = keys.method, dust.allowUnstable = keys.allowUnstable, dust.newton = keys.newton;
     dust.drag = t.number("drag", dust.drag, Range::between(0.0, 1e6));
     dust.quadraticDrag = t.number("quadratic_drag", dust.quadraticDrag, Range::between(0.0, 1e4));
     dust.gravity = t.vec3("gravity", dust.gravity, Range::between(-1e4, 1e4));
-    dust.newton.tolerance = t.number("newton_tolerance", dust.newton.tolerance, Range::between(1e-12, 0.1));
-    dust.newton.maxIterations = static_cast<int>(t.integer("newton_iterations", dust.newton.maxIterations, 1, 100));
     dust.collision = parseCollisionDef(t, dust.collision);
     dust.brownian = t.number("brownian", dust.brownian, Range::between(0.0, 1e3));
     t.finish();
