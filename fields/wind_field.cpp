@@ -22,9 +22,10 @@ WindField::WindField(std::vector<WindTerm> terms, std::vector<Obstacle> obstacle
     chooseGauges();
 }
 
-// The uniform flows' potentials ψ = ½ U × (x − o): o on the ground plane when there is one
-// (the breeze then has a boundary layer over it), and each obstacle re-centred by the gauge
-// field of obstacle_gauge.h. A bounded uniform flow is referenced to its region's centre.
+// The uniform flows' potentials ψ = ½ U × (x − o) have o on the ground plane when there is one
+// (the breeze then has a boundary layer over it: the ground is not re-centred); a bounded
+// uniform flow is referenced to its region's centre. Near obstacles the gauge field of
+// obstacle_gauge.h re-centres the whole summed potential, these included.
 void WindField::chooseGauges()
 {
     bool hasGround = false;
@@ -36,12 +37,11 @@ void WindField::chooseGauges()
             groundInfluence = o.influence;
         }
     }
-    mGaugeOrigin = {0.0, 0.0, groundHeight};
     mGaugeCentres = gaugeCentres(mObstacles, hasGround, groundHeight, groundInfluence);
     Vec3d meanWind{0.0, 0.0, 0.0};
     for (WindTerm& term : mTerms) {
         if (auto* uniform = std::get_if<UniformFlow>(&term.primitive)) {
-            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : mGaugeOrigin);
+            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : Vec3d{0.0, 0.0, groundHeight});
             meanWind = meanWind + uniform->def().velocity;
         }
     }
@@ -51,11 +51,12 @@ void WindField::chooseGauges()
 }
 
 template <class T>
-void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet) const
+void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
+                                bool withNoise) const
 {
     const std::size_t n = block.count;
     PotentialJetBlock<T> term;
-    ScalarJetBlock<T> mask, factor;
+    ScalarJetBlock<T> mask;
     auto accumulate = [&](const WindPrimitive& primitive, PotentialJetBlock<T>& into) {
         std::visit(
             [&](const auto& p) {
@@ -70,7 +71,7 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
     jet.clear(n, order);
     for (const WindTerm& t : mTerms) {
         const double w = t.window.weight(time);
-        if (w == 0.0) continue;
+        if (w == 0.0 || (!withNoise && std::holds_alternative<CurlNoise>(t.primitive))) continue;
         if (w == 1.0 && !t.bounds) {
             accumulate(t.primitive, jet);
             continue;
@@ -83,33 +84,58 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
         }
         addScaledJet(jet, term, T(w), order);
     }
-    if (!mObstacles.empty()) {
-        if (!mGaugeCentres.empty()) {
-            Vec3d wind{0.0, 0.0, 0.0};  // the unbounded uniform flows' total at this time
-            for (const WindTerm& t : mTerms) {
-                if (const auto* uniform = std::get_if<UniformFlow>(&t.primitive); uniform && !t.bounds) {
-                    wind = wind + t.window.weight(time) * uniform->velocityAt(time);
-                }
-            }
-            if (wind != Vec3d{0.0, 0.0, 0.0}) subtractGauge(jet, block, mGaugeCentres, wind, mGaugeOrigin, order);
-        }
-        mask.setOne(n);
-        for (const Obstacle& o : mObstacles) {
-            o.ramp(block, order, factor);
-            multiplyScalarJet(mask, factor, n, order);
-        }
-        multiplyJet(jet, mask, order);
+}
+
+std::vector<GaugeExpansion> WindField::gaugeAt(double time) const
+{
+    std::vector<GaugeExpansion> gauge;
+    if (mGaugeCentres.empty()) return gauge;
+    gauge.reserve(mGaugeCentres.size());
+    // Every centre's fit points in one list, evaluated a block at a time.
+    const std::size_t total = mGaugeCentres.size() * kGaugeFitPoints;
+    std::vector<double> x(total), y(total), z(total);
+    for (std::size_t i = 0; i < total; ++i) {
+        const Vec3d p = mGaugeCentres[i / kGaugeFitPoints].fitPoint(static_cast<int>(i % kGaugeFitPoints));
+        x[i] = p.x, y[i] = p.y, z[i] = p.z;
     }
+    std::vector<Vec3d> psi(total);
+    PotentialJetBlock<double> jet;
+    for (std::size_t begin = 0; begin < total; begin += kJetBlock) {
+        const std::size_t n = std::min(kJetBlock, total - begin);
+        evaluateFreeJet(time, PositionBlock<double>{&x[begin], &y[begin], &z[begin], n}, JetOrder::First, jet, false);
+        for (std::size_t i = 0; i < n; ++i) psi[begin + i] = {jet.psi[0][i], jet.psi[1][i], jet.psi[2][i]};
+    }
+    for (std::size_t c = 0; c < mGaugeCentres.size(); ++c)
+        gauge.push_back(fitGauge(mGaugeCentres[c], &psi[c * kGaugeFitPoints]));
+    return gauge;
+}
+
+template <class T>
+void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order,
+                            const std::vector<GaugeExpansion>& gauge, PotentialJetBlock<T>& jet) const
+{
+    evaluateFreeJet(time, block, order, jet);
+    if (mObstacles.empty()) return;
+    subtractGauge(jet, block, gauge, order);
+    const std::size_t n = block.count;
+    ScalarJetBlock<T> mask, factor;
+    mask.setOne(n);
+    for (const Obstacle& o : mObstacles) {
+        o.ramp(block, order, factor);
+        multiplyScalarJet(mask, factor, n, order);
+    }
+    multiplyJet(jet, mask, order);
 }
 
 template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
+    const std::vector<GaugeExpansion> gauge = gaugeAt(time);
     PotentialJetBlock<T> jet;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
-        evaluateJet(time, PositionBlock<T>{x.x + begin, x.y + begin, x.z + begin, n}, order, jet);
+        evaluateJet(time, PositionBlock<T>{x.x + begin, x.y + begin, x.z + begin, n}, order, gauge, jet);
         T* blockJacobian[9];
         if (jacobian) {
             for (int e = 0; e < 9; ++e) blockJacobian[e] = jacobian[e] + begin;
@@ -138,7 +164,7 @@ WindSample WindField::sampleAt(const Vec3d& x, double time) const
 Vec3d WindField::potentialAt(const Vec3d& x, double time) const
 {
     PotentialJetBlock<double> jet;
-    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, jet);
+    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, gaugeAt(time), jet);
     return {jet.psi[0][0], jet.psi[1][0], jet.psi[2][0]};
 }
 

@@ -78,14 +78,22 @@ public:
 
 private:
     void chooseGauges();
-    /// The summed, masked potential jet of one block (n ≤ kJetBlock).
+    /// The summed, windowed, masked potential jet of one block (n ≤ kJetBlock), before the
+    /// gauge and the obstacles; without the curl noise for the gauge's fit.
     template <class T>
-    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet) const;
+    void evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
+                         bool withNoise = true) const;
+    /// The free potential's expansion about every gauge centre at `time` (obstacle_gauge.h):
+    /// once per evaluation time, in double, whatever the sampling precision.
+    std::vector<GaugeExpansion> gaugeAt(double time) const;
+    /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A.
+    template <class T>
+    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order,
+                     const std::vector<GaugeExpansion>& gauge, PotentialJetBlock<T>& jet) const;
 
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;
-    Vec3d mGaugeOrigin{0.0, 0.0, 0.0};       // o of the uniform flows' ψ = ½ U × (x − o)
-    std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre it
+    std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre the potential
 };
 
 /// Builds the wind from a preset's [wind] table; throws InputError on a bad key or value.

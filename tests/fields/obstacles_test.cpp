@@ -194,3 +194,70 @@ TEST(Obstacles, ABreezeFlowsSymmetricallyRoundAFarAwaySphere)
 
 }  // namespace
 }  // namespace windfx
+
+namespace windfx {
+namespace {
+
+// Surface speeds of a box standing on the ground, on a grid over the inside of each face (away
+// from the rounded edges).
+struct FaceSpeeds {
+    double meanSide[2] = {0, 0};  // faces y = c.y ∓ h.y
+    double largestWall = 0;       // over the four walls
+    double largestRoof = 0;
+};
+
+FaceSpeeds boxFaceSpeeds(const WindField& wind, const BoxObstacle& box, double time)
+{
+    FaceSpeeds f;
+    const Vec3d c = box.center, h = box.halfSize;
+    auto speed = [&](const Vec3d& x) { return wind.sampleAt(x, time).velocity.norm(); };
+    constexpr int kGrid = 9;
+    for (int i = 0; i < kGrid; ++i) {
+        for (int j = 0; j < kGrid; ++j) {
+            const double a = -0.8 + 1.6 * i / (kGrid - 1), b = -0.8 + 1.6 * j / (kGrid - 1);
+            for (int side = 0; side < 2; ++side) {
+                const double s = side == 0 ? -1.0 : 1.0;
+                const double onSide = speed(c + Vec3d{a * h.x, s * h.y, b * h.z});
+                f.meanSide[side] += onSide / (kGrid * kGrid);
+                f.largestWall = std::max({f.largestWall, onSide, speed(c + Vec3d{s * h.x, a * h.y, b * h.z})});
+            }
+            f.largestRoof = std::max(f.largestRoof, speed(c + Vec3d{a * h.x, b * h.y, h.z}));
+        }
+    }
+    return f;
+}
+
+// The smoke preset's scene without its noise: a building on the ground in a 2 m/s breeze, with
+// an upright vortex 5 m downwind. The vortex's potential ψ = ẑ Φ(ρ²) g(z) is about −3 m²/s at
+// the building; ∇A × ψ turned that into a one-sided jet of 8 m/s along one wall (and 1.2 m/s
+// along the other) before the gauge re-centred every primitive, not only the breeze.
+TEST(Obstacles, ABuildingNearAVortexSeesNoSpuriousCirculation)
+{
+    const BoxObstacle box{{4.5, 0.0, 2.25}, {1.5, 2.0, 2.25}};
+    LineVortexDef vortex;
+    vortex.axis = {{9.5, 0.5, 0.0}, {0.0, 0.0, 1.0}};
+    vortex.speed = 1.0;
+    vortex.coreRadius = 1.0;
+    vortex.length = 4.0;
+    const std::vector<Obstacle> obstacles{Obstacle{box, 1.0}, Obstacle{GroundObstacle{0.0}, 1.0}};
+    const WindField wind({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}})), always(LineVortex(vortex))}, obstacles);
+    const FaceSpeeds f = boxFaceSpeeds(wind, box, 0.0);
+    const std::string report = "mean slip on y = -2: " + std::to_string(f.meanSide[0]) +
+                               " m/s, on y = +2: " + std::to_string(f.meanSide[1]) + " m/s, largest on the walls " +
+                               std::to_string(f.largestWall) + " m/s, on the roof " + std::to_string(f.largestRoof) +
+                               " m/s";
+    EXPECT_NEAR(f.meanSide[0] / f.meanSide[1], 1.0, 0.25) << report;
+    EXPECT_LT(std::max(f.meanSide[0], f.meanSide[1]), 3 * 2.0) << report;
+    EXPECT_GT(f.meanSide[0], 1.0) << report;  // and the breeze does go round it
+    // The roof and the tops of the walls are fast in the breeze alone (the gauge centre is at
+    // ground level, so ∇A × ½ U × (x − g) grows with height, see obstacle_gauge.h); the vortex
+    // must not add to that.
+    const FaceSpeeds breeze =
+        boxFaceSpeeds(WindField({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}))}, obstacles), box, 0.0);
+    EXPECT_NEAR(breeze.meanSide[0], breeze.meanSide[1], 1e-9);
+    EXPECT_LT(f.largestWall, 1.1 * breeze.largestWall) << report << "; the breeze alone: " << breeze.largestWall;
+    EXPECT_LT(f.largestRoof, 1.1 * breeze.largestRoof) << report << "; the breeze alone: " << breeze.largestRoof;
+}
+
+}  // namespace
+}  // namespace windfx
