@@ -25,7 +25,7 @@ static void gradientRow(const Vec3d& y, int a, double row[kGaugeCoefficients])
 }
 
 // The least-squares solve c = M⁺ ψ over the fit lattice, ψ stacked as (ψ_x, ψ_y, ψ_z) per point.
-// 81 equations for 19 unknowns; the lattice has three points per axis, so M has full rank.
+// 375 equations for 19 unknowns; the lattice has five points per axis, so M has full rank.
 static std::vector<double> gaugeFitSolve(const GaugeCentre& c)
 {
     Eigen::MatrixXd M(3 * kGaugeFitPoints, kGaugeCoefficients);

@@ -4,36 +4,43 @@
 // Adding a gradient ∇χ to ψ leaves the free wind ∇×ψ unchanged, but the obstacles multiply the
 // summed potential by A, and on a surface (A = 0) the wind is ∇A × ψ: it depends on the gauge.
 // A breeze ψ = ½ U × (x − o) with o far from the obstacle, or a line vortex ψ = a Φ(ρ²) with Φ
-// growing like ln ρ, put a large nearly constant ψ on an obstacle metres away, and ∇A × ψ made a
-// strong one-sided jet round it. So near each obstacle we subtract from the summed, windowed,
-// masked potential (every primitive, before the obstacles' A) the gradient part of its Taylor
-// expansion about the obstacle's gauge centre g_i, at the evaluation time t:
-//   P_i(x) = K_i·y + ½ yᵀ S_i y + ⅙ T_i:yyy,   y = x − g_i,
-//   K_i = ψ(g_i),   S_i,ab = ½ (∂_a ψ_b + ∂_b ψ_a),   T_i,abc = ⅓ (∂_bc ψ_a + ∂_ac ψ_b + ∂_ab ψ_c)
-// (all at g_i, t). ψ − ∇P_i vanishes at g_i and what is left of its expansion is the part no
-// gauge can remove: ½ u(g_i) × y to first order, the local wind seen in the gauge centred on
-// g_i, plus the antisymmetric second-order part of its gradient. For a uniform flow S = T = 0
-// and K = ½ U × (g_i − o), so ψ − ∇P_i = ½ U × (x − g_i): the breeze centred on the obstacle.
+// growing like ln ρ, put a large, slowly varying ψ on an obstacle metres away, and ∇A × ψ made
+// a strong one-sided jet round it. So near each obstacle i we subtract from the summed,
+// windowed, masked potential (before the obstacles' A) a polynomial gradient ∇P_i,
+//   P_i(x) = K·y + ½ yᵀ S y + ⅙ T:yyy,   y = x − g_i   (S, T symmetric),
+// fitted at the evaluation time t by least squares to ψ on a cubic lattice of 5³ points about
+// the gauge centre g_i that spans the obstacle and half its influence distance: the gradient
+// part of ψ over the obstacle, which is what a gauge can remove. What is left is ψ's
+// rotational part — to first order ½ u(g_i) × y, the local wind centred on the obstacle.
+//  - A uniform flow is the special case: on an isotropic lattice the rotational field
+//    ½ U × y is orthogonal to every gradient, so the fit is K = ½ U × (g_i − o), S = T = 0, and
+//    ψ − ∇P_i = ½ U × (x − g_i) exactly, the breeze centred on the obstacle (hence a cube).
+//  - A Taylor expansion at g_i alone is not enough: a vortex's axial fade exp(−s²/L²) has zero
+//    slope at g_i and changes by 70 % over a 4.5 m building (measured: walls 4.5 and 3.1 m/s
+//    instead of 3.6 and 3.6); the fit sees the whole obstacle.
+//  - Curl noise is left out of the fit. Its potential is bounded and zero-mean (not the large
+//    offset this removes), and a cubic fitted to a pattern finer than the lattice aliases it.
 //
 // Several obstacles cannot share one centre, so the gauge field is
 //   G = ∇φ,   φ = Σ_i W_i(x) P_i(x),   W_i = w_i Π_{j before i} (1 − w_j),
 // where w_i = 1 within obstacle i's reach (bounding radius plus influence) and falls to 0 beyond
 // it (a septic smoothstep in r², C³). Obstacles are ordered by reach, smallest first: where a
 // small obstacle stands within a large one's reach the small one is fully re-centred on itself,
-// and ΣW_i = 1 − Π(1 − w_i) = 1 wherever some w_i = 1, so G blends local expansions and never
-// adds two of them up. G is a gradient, so ∇×G = 0 identically and the free wind is exactly
-// unchanged; φ's derivatives are stored once per symmetric set of indices (G_l = ∂_l φ,
-// ∂_j G_l = ∂_jl φ, ∂_jk G_l = ∂_jkl φ), so that cancellation is exact in floating point too.
+// and ΣW_i = 1 − Π(1 − w_i) = 1 wherever some w_i = 1, so G blends fits and never adds two of
+// them up. G is a gradient, so ∇×G = 0 identically and the free wind is exactly unchanged;
+// φ's derivatives are stored once per symmetric set of indices (G_l = ∂_l φ, ∂_j G_l = ∂_jl φ,
+// ∂_jk G_l = ∂_jkl φ), so that cancellation is exact in floating point too.
 //
 // g_i is the obstacle's centre. With a ground plane, o is on the ground, and an obstacle whose
-// ramp zone meets the ground's has g_i at ground height too, so a building standing on the
-// ground keeps the ground's boundary layer at its foot (the flow then speeds up over its roof).
-// The ground itself has no centre and is not re-centred: beyond every obstacle's reach the
+// ramp zone meets the ground's has g_i at ground height and a lattice spanning it and its
+// mirror image, so a building standing on the ground keeps the ground's boundary layer at its
+// foot (the flow then speeds up over its roof: ∇A × ½ U × (x − g_i) grows with height). The
+// ground itself has no centre and is not re-centred: beyond every obstacle's reach the
 // horizontal part of ψ at the ground (that of a roll vortex along it, say) still enters ∇A × ψ.
 //
-// The expansion is computed once per evaluation time (WindField::sample evaluates the free jet
-// at every gauge centre, in double, before its blocks), so float and double sampling use the
-// same coefficients and the wind stays a function of position and time alone.
+// The fits are computed once per evaluation time (WindField::sample evaluates the free
+// potential at every lattice point, in double, before its blocks), so float and double
+// sampling use the same coefficients and the wind stays a function of position and time alone.
 #include <vector>
 
 #include "fields/obstacles.h"
@@ -45,10 +52,10 @@ struct GaugeCentre {
     Vec3d centre;             // g_i, m
     double inner;             // w = 1 for r ≤ inner, m
     double outer;             // w = 0 for r ≥ outer, m
-    Vec3d fitHalf;            // half extents of the fit lattice about g_i, m
+    Vec3d fitHalf;            // half extents of the fit lattice about g_i (a cube), m
     std::vector<double> fit;  // kGaugeCoefficients × 3·kGaugeFitPoints least-squares solve, row-major
 
-    /// Fit point k (k < kGaugeFitPoints): the 3 × 3 × 3 lattice g_i + fitHalf ⊙ {−1, 0, 1}³.
+    /// Fit point k (k < kGaugeFitPoints): the 5 × 5 × 5 lattice g_i + fitHalf ⊙ {−1, −½, 0, ½, 1}³.
     Vec3d fitPoint(int k) const;
 };
 

@@ -86,7 +86,22 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
     }
 }
 
-std::vector<GaugeExpansion> WindField::gaugeAt(double time) const
+std::shared_ptr<const std::vector<GaugeExpansion>> WindField::gaugeAt(double time) const
+{
+    static const auto none = std::make_shared<const std::vector<GaugeExpansion>>();
+    if (mGaugeCentres.empty()) return none;
+    {
+        std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
+        if (mGaugeCache.fits && mGaugeCache.time == time) return mGaugeCache.fits;
+    }
+    auto fits = std::make_shared<const std::vector<GaugeExpansion>>(fitGauges(time));
+    std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
+    mGaugeCache.time = time;
+    mGaugeCache.fits = fits;
+    return fits;
+}
+
+std::vector<GaugeExpansion> WindField::fitGauges(double time) const
 {
     std::vector<GaugeExpansion> gauge;
     if (mGaugeCentres.empty()) return gauge;
@@ -131,11 +146,11 @@ template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
-    const std::vector<GaugeExpansion> gauge = gaugeAt(time);
+    const std::shared_ptr<const std::vector<GaugeExpansion>> gauge = gaugeAt(time);
     PotentialJetBlock<T> jet;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
-        evaluateJet(time, PositionBlock<T>{x.x + begin, x.y + begin, x.z + begin, n}, order, gauge, jet);
+        evaluateJet(time, PositionBlock<T>{x.x + begin, x.y + begin, x.z + begin, n}, order, *gauge, jet);
         T* blockJacobian[9];
         if (jacobian) {
             for (int e = 0; e < 9; ++e) blockJacobian[e] = jacobian[e] + begin;
@@ -164,7 +179,7 @@ WindSample WindField::sampleAt(const Vec3d& x, double time) const
 Vec3d WindField::potentialAt(const Vec3d& x, double time) const
 {
     PotentialJetBlock<double> jet;
-    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, gaugeAt(time), jet);
+    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, *gaugeAt(time), jet);
     return {jet.psi[0][0], jet.psi[1][0], jet.psi[2][0]};
 }
 

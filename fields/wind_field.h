@@ -16,6 +16,8 @@
 // Every primitive table also takes start, end, fade (time_window.h) and a `bounds` table
 // (region_mask.h). With no primitive at all the air is still (u = 0).
 #include <Eigen/Core>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <variant>
@@ -83,9 +85,10 @@ private:
     template <class T>
     void evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
                          bool withNoise = true) const;
-    /// The free potential's expansion about every gauge centre at `time` (obstacle_gauge.h):
-    /// once per evaluation time, in double, whatever the sampling precision.
-    std::vector<GaugeExpansion> gaugeAt(double time) const;
+    /// The gauge fits about every centre at `time` (obstacle_gauge.h), in double whatever the
+    /// sampling precision; computed once per evaluation time and kept for the next call.
+    std::shared_ptr<const std::vector<GaugeExpansion>> gaugeAt(double time) const;
+    std::vector<GaugeExpansion> fitGauges(double time) const;
     /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A.
     template <class T>
     void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order,
@@ -94,6 +97,18 @@ private:
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;
     std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre the potential
+
+    // The fits of the last evaluation time. They are a function of the time alone, so sharing
+    // them between threads and calls changes no result; a copy of the field starts empty.
+    struct GaugeCache {
+        std::mutex mutex;
+        double time = 0.0;
+        std::shared_ptr<const std::vector<GaugeExpansion>> fits;
+        GaugeCache() = default;
+        GaugeCache(const GaugeCache&) {}
+        GaugeCache& operator=(const GaugeCache&) { return *this; }
+    };
+    mutable GaugeCache mGaugeCache;
 };
 
 /// Builds the wind from a preset's [wind] table; throws InputError on a bad key or value.
