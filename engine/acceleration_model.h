@@ -32,6 +32,14 @@ struct StepLimits {
         stiffness = std::max(stiffness, other.stiffness);
         speed = std::max(speed, other.speed);
     }
+    /// A force acting on the same particles: its damping adds to theirs, and the stiffest of the
+    /// two bounds the step.
+    void addForce(const StepLimits& force)
+    {
+        damping += force.damping;
+        stiffness = std::max(stiffness, force.stiffness);
+        speed = std::max(speed, force.speed);
+    }
 };
 
 /// accelerate(t, first, x, v, a, jacobians): a[p] = a(x[p], v[p], t) for the particles

@@ -140,9 +140,7 @@ StepLimits DustIntegrator::beginStep(ParticleSet& particles, double t)
     if (!mAcceleration.forces().empty()) {
         prepareForces(particles);
         // Bounds per particle sum; a spring's damping adds to the drag of the same particle.
-        const StepLimits forces = mAcceleration.forces().limits(particles.positions(), mSnapshot.inputs());
-        limits.damping += forces.damping;
-        limits.stiffness = std::max(limits.stiffness, forces.stiffness);
+        limits.addForce(mAcceleration.forces().limits(particles.positions(), mSnapshot.inputs()));
     }
     return limits;
 }

@@ -218,9 +218,7 @@ StepLimits LeafIntegrator::beginStep(ParticleSet& p, double t)
     });
     if (!mAcceleration.forces().empty()) {
         prepareForces(p);
-        const StepLimits forces = mAcceleration.forces().limits(p.positions(), mSnapshot.inputs());
-        limits.damping += forces.damping;
-        limits.stiffness = std::max(limits.stiffness, forces.stiffness);
+        limits.addForce(mAcceleration.forces().limits(p.positions(), mSnapshot.inputs()));
     }
     return limits;
 }

@@ -210,14 +210,23 @@ private:
     std::array<std::uint8_t, kSize> mTable{};
 };
 
+// The pixels of rows [row0, row1) a splat's extent covers, inclusive bounds (empty when x1 < x0).
+struct PixelRect {
+    int x0, x1, y0, y1;
+};
+PixelRect coveredPixels(const Splat& s, int row0, int row1, int width)
+{
+    return {std::max(0, static_cast<int>(std::floor(s.x - s.extentX))),
+            std::min(width - 1, static_cast<int>(std::floor(s.x + s.extentX))),
+            std::max(row0, static_cast<int>(std::floor(s.y - s.extentY))),
+            std::min(row1 - 1, static_cast<int>(std::floor(s.y + s.extentY)))};
+}
+
 // Adds a gaussian splat's weight exp(−q/2) to each pixel it covers: the plume's optical depth per
 // unit of peak alpha, from which smoke is exposed.
 void addWeight(const Splat& s, int row0, int row1, int width, std::vector<float>& band)
 {
-    const int x0 = std::max(0, static_cast<int>(std::floor(s.x - s.extentX)));
-    const int x1 = std::min(width - 1, static_cast<int>(std::floor(s.x + s.extentX)));
-    const int y0 = std::max(row0, static_cast<int>(std::floor(s.y - s.extentY)));
-    const int y1 = std::min(row1 - 1, static_cast<int>(std::floor(s.y + s.extentY)));
+    const auto [x0, x1, y0, y1] = coveredPixels(s, row0, row1, width);
     for (int y = y0; y <= y1; ++y) {
         const float dy = y + 0.5f - s.y;
         float* row = band.data() + static_cast<std::size_t>(y - row0) * width;
@@ -231,10 +240,7 @@ void addWeight(const Splat& s, int row0, int row1, int width, std::vector<float>
 
 void drawSplat(const Splat& s, int row0, int row1, int width, std::vector<float>& band)
 {
-    const int x0 = std::max(0, static_cast<int>(std::floor(s.x - s.extentX)));
-    const int x1 = std::min(width - 1, static_cast<int>(std::floor(s.x + s.extentX)));
-    const int y0 = std::max(row0, static_cast<int>(std::floor(s.y - s.extentY)));
-    const int y1 = std::min(row1 - 1, static_cast<int>(std::floor(s.y + s.extentY)));
+    const auto [x0, x1, y0, y1] = coveredPixels(s, row0, row1, width);
     for (int y = y0; y <= y1; ++y) {
         const float dy = y + 0.5f - s.y;
         float* row = band.data() + static_cast<std::size_t>(y - row0) * width * 3;
