@@ -65,6 +65,7 @@
 #include "engine/forces.h"
 #include "engine/leaf_kind.h"
 #include "engine/time_stepper.h"
+#include "engine/up_axis.h"
 #include "fields/wind_field.h"
 
 namespace windfx {
@@ -87,6 +88,7 @@ struct EmitterEntry {
 struct CacheOptions {
     double voxelSize = 0.0;       // m; 0 = chosen from the particle distribution
     double pointsPerVoxel = 8.0;  // target for the automatic voxel size
+    UpAxis upAxis = UpAxis::Z;    // the frame everything is written in (up_axis.h)
 };
 
 struct SceneDef {
