@@ -11,6 +11,7 @@ add_custom_command(
   VERBATIM)
 
 add_library(windfx_engine STATIC
+  atomic_file.cpp
   builtin_presets.cpp
   collisions.cpp
   dust_kind.cpp
@@ -34,6 +35,7 @@ add_library(windfx_engine STATIC
   smoke_kind.cpp
   time_stepper.cpp
   vdb_cache.cpp
+  vdb_file.cpp
   wind_grid.cpp
   wind_slice.cpp
 )

@@ -116,18 +116,6 @@ void describeAttributesInMetadata(vdbp::PointDataGrid& grid, std::size_t count)
 
 std::string systemError() { return std::strerror(errno); }
 
-// Forces the file's data to disk so the rename below never exposes a file the kernel has
-// not written yet (the usual write-fsync-rename sequence).
-void syncPath(const std::filesystem::path& path, bool directory)
-{
-    const int fd = ::open(path.c_str(), directory ? O_RDONLY | O_DIRECTORY : O_RDONLY);
-    if (fd < 0) throw RuntimeError(path.string() + ": cannot open to sync: " + systemError());
-    const int rc = ::fsync(fd);
-    const std::string error = rc != 0 ? systemError() : "";
-    ::close(fd);
-    if (rc != 0 && !directory) throw RuntimeError(path.string() + ": write failed: " + error);
-}
-
 }  // namespace
 
 namespace {
@@ -178,11 +166,6 @@ double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options
     return voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
 }
 
-std::filesystem::path temporaryFramePath(const std::filesystem::path& path)
-{
-    return path.parent_path() / ("." + path.filename().string() + ".tmp-" + std::to_string(::getpid()));
-}
-
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
                 const CacheOptions& options)
 {
@@ -231,37 +214,6 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     if (!metadata.substeps.empty()) fileMetadata.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
 
     writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, fileMetadata);
-}
-
-void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,
-                            const openvdb::MetaMap& metadata)
-{
-    initializeOpenVdb();
-    // A pattern may put the frame number in a folder name (shot/####/smoke.vdb): make the folder.
-    if (!path.parent_path().empty()) {
-        std::error_code ec;
-        std::filesystem::create_directories(path.parent_path(), ec);
-        if (ec) throw RuntimeError(path.parent_path().string() + ": cannot create the folder: " + ec.message());
-    }
-    const std::filesystem::path temporary = temporaryFramePath(path);
-    try {
-        openvdb::io::File file(temporary.string());
-        file.setCompression(openvdb::io::COMPRESS_BLOSC);
-        file.write(grids, metadata);
-        file.close();
-        syncPath(temporary, false);
-    } catch (const std::exception& e) {
-        std::error_code ignored;
-        std::filesystem::remove(temporary, ignored);
-        throw RuntimeError(path.string() + ": cannot write: " + e.what());
-    }
-    std::error_code ec;
-    std::filesystem::rename(temporary, path, ec);
-    if (ec) {
-        std::filesystem::remove(temporary, ec);
-        throw RuntimeError(path.string() + ": cannot rename the finished file into place: " + ec.message());
-    }
-    syncPath(path.parent_path().empty() ? std::filesystem::path(".") : path.parent_path(), true);
 }
 
 void checkOutputDirectory(const std::filesystem::path& directory)

@@ -52,9 +52,6 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
 /// done, so a bad output path fails fast. Throws InputError.
 void checkOutputDirectory(const std::filesystem::path& directory);
 
-/// The hidden temporary name a frame is written to before the rename.
-std::filesystem::path temporaryFramePath(const std::filesystem::path& path);
-
 // ---- Reading, for `windfx inspect` -------------------------------------------------------
 
 struct AttributeInfo {

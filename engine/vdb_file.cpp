@@ -1,0 +1,41 @@
+#include "engine/vdb_file.h"
+
+#include <openvdb/io/Archive.h>
+
+#include "core/errors.h"
+#include "engine/atomic_file.h"
+#include "engine/vdb_cache.h"
+
+namespace windfx {
+
+namespace {
+
+// io::File::write opens its own std::ofstream and never checks it: on a full disk it leaves a
+// truncated file and reports success. Writing the same seekable archive (byte for byte what
+// io::File writes) onto our checked stream makes every failure visible.
+class CheckedArchive final : public openvdb::io::Archive {
+public:
+    void writeTo(std::ostream& os, const openvdb::GridCPtrVec& grids, const openvdb::MetaMap& metadata) const
+    {
+        Archive::write(os, grids, /*seekable=*/true, metadata);
+    }
+};
+
+}  // namespace
+
+void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,
+                            const openvdb::MetaMap& metadata)
+{
+    initializeOpenVdb();
+    writeFileAtomically(path, [&](std::ostream& os) {
+        CheckedArchive archive;
+        archive.setCompression(openvdb::io::COMPRESS_BLOSC);
+        try {
+            archive.writeTo(os, grids, metadata);
+        } catch (const openvdb::Exception& e) {
+            throw RuntimeError(path.string() + ": cannot write: " + e.what());
+        }
+    });
+}
+
+}  // namespace windfx
