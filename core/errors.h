@@ -18,4 +18,15 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+/// The run was stopped on request (SIGINT, SIGTERM) with its output whole; exits with the
+/// shell's convention for the signal, 128 + its number.
+class Interrupted : public std::runtime_error {
+public:
+    Interrupted(const std::string& message, int exitCode) : std::runtime_error(message), mExitCode(exitCode) {}
+    int exitCode() const { return mExitCode; }
+
+private:
+    int mExitCode;
+};
+
 }  // namespace windfx

@@ -90,6 +90,8 @@ public:
 
     const EmitterDef& def() const { return mDef; }
     const EmitterState& state() const { return mState; }
+    /// Continues from a saved state (a resumed run): the next birth is number state.born.
+    void restoreState(const EmitterState& state) { mState = state; }
     std::uint32_t index() const { return mIndex; }
     std::string describe() const;
 

@@ -12,6 +12,7 @@ add_custom_command(
 
 add_library(windfx_engine STATIC
   atomic_file.cpp
+  background_writer.cpp
   builtin_presets.cpp
   collisions.cpp
   dust_kind.cpp
@@ -33,6 +34,7 @@ add_library(windfx_engine STATIC
   second_order_scheme.cpp
   simulation.cpp
   smoke_kind.cpp
+  state_file.cpp
   time_stepper.cpp
   vdb_cache.cpp
   vdb_file.cpp
@@ -51,6 +53,7 @@ add_executable(windfx
   cli/schemes_command.cpp
   cli/preview_command.cpp
   cli/progress.cpp
+  cli/stop_signals.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)
 set_target_properties(windfx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -96,6 +96,15 @@ public:
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
     void finishFrame(ParticleSet& particles, double t) override;
 
+protected:
+    void saveKindState(std::vector<std::uint64_t>& words) const override { words.push_back(mSteps); }
+    bool restoreKindState(std::span<const std::uint64_t> words) override
+    {
+        if (words.size() != 1) return false;
+        mSteps = words[0];
+        return true;
+    }
+
 private:
     void jitter(ParticleSet& particles, double dt);
     /// Refreshes the forces' partner map and snapshot from the particles as they are now.

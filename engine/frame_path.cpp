@@ -1,6 +1,8 @@
 #include "engine/frame_path.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 
 #include "core/errors.h"
 
@@ -50,6 +52,20 @@ std::string expandFramePattern(const std::string& pattern, std::int64_t frame)
     char digits[32];
     std::snprintf(digits, sizeof digits, "%0*lld", static_cast<int>(run.length), static_cast<long long>(frame));
     return pattern.substr(0, run.begin) + digits + pattern.substr(run.begin + run.length);
+}
+
+bool matchesFramePattern(const std::string& pattern, std::string_view name)
+{
+    const std::string file = std::filesystem::path(pattern).filename().string();
+    const HashRun run = findHashRuns(file);
+    if (run.count != 1) return false;
+    const std::string_view prefix = std::string_view(file).substr(0, run.begin);
+    const std::string_view suffix = std::string_view(file).substr(run.begin + run.length);
+    if (name.size() < prefix.size() + run.length + suffix.size() || !name.starts_with(prefix) ||
+        !name.ends_with(suffix))
+        return false;
+    const std::string_view digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    return std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
 }  // namespace windfx

@@ -4,7 +4,10 @@
 // choose Δt, then calls step(); newborns finish the step they were born in through
 // stepNewborns(); at each frame time finishFrame() brings v in step with x for output.
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
+#include <span>
+#include <vector>
 
 #include "core/parallel.h"
 
@@ -39,7 +42,27 @@ public:
     /// Implicit solves so far (zero for explicit schemes).
     const SolveCounts& solveCounts() const { return mCounts; }
 
+    /// Everything the integrator carries from one frame to the next (solve counts, the counters
+    /// that key its randomness), as words, so a resumed run continues bit for bit.
+    std::vector<std::uint64_t> saveState() const
+    {
+        std::vector<std::uint64_t> words{mCounts.solves, mCounts.iterations, mCounts.unconverged};
+        saveKindState(words);
+        return words;
+    }
+    /// Takes back what saveState() gave, at the same frame time. Returns false when the words do
+    /// not fit this integrator (a state from another preset).
+    bool restoreState(std::span<const std::uint64_t> words)
+    {
+        if (words.size() < 3) return false;
+        mCounts = {words[0], words[1], words[2]};
+        return restoreKindState(words.subspan(3));
+    }
+
 protected:
+    virtual void saveKindState(std::vector<std::uint64_t>&) const {}
+    virtual bool restoreKindState(std::span<const std::uint64_t> words) { return words.empty(); }
+
     /// Calls body(chunk, begin, counts) for the particles [first, size) in chunks of kMotionChunk,
     /// in parallel (begin: the chunk's offset from `first`), and adds each chunk's solve counts.
     template <class Body>

@@ -68,6 +68,11 @@ public:
         if (mTracksDrift) f(drift);
         if (mTracksRotation) f(qw), f(qx), f(qy), f(qz), f(wx), f(wy), f(wz);
     }
+    template <class F>
+    void forEachColumn(F&& f) const
+    {
+        const_cast<ParticleSet*>(this)->forEachColumn([&](const auto& column) { f(column); });
+    }
 
 private:
     bool mTracksDrift = false;

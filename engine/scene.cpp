@@ -8,6 +8,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "core/digest.h"
 #include "core/errors.h"
 #include "core/preset_table.h"
 #include "engine/builtin_presets.h"
@@ -104,6 +105,7 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     const PresetTable root = document.root();
     SceneDef scene;
     scene.name = defaultName;
+    scene.presetDigest = Digest().add(toml).value();
 
     if (auto t = root.table("scene")) {
         scene.name = t->string("name", scene.name);

@@ -92,9 +92,10 @@ struct CacheOptions {
 };
 
 struct SceneDef {
-    std::string name;    // preset name, used in file names and metadata
-    std::string source;  // where it came from: "builtin:smoke" or a file path
-    double fps = 24.0;   // frames per second
+    std::string name;                // preset name, used in file names and metadata
+    std::string source;              // where it came from: "builtin:smoke" or a file path
+    std::uint64_t presetDigest = 0;  // of the preset text: a resumed run must be given the same preset
+    double fps = 24.0;               // frames per second
     std::int64_t firstFrame = 1;
     std::int64_t lastFrame = 48;
     int substeps = 4;

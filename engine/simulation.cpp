@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/errors.h"
 #include "core/parallel.h"
 #include "engine/dust_kind.h"
 #include "engine/leaf_kind.h"
@@ -98,6 +99,64 @@ std::uint64_t Simulation::totalBorn() const
     for (const Population& p : mPopulations)
         for (const Emitter& e : p.emitters) born += e.state().born;
     return born;
+}
+
+SimulationState Simulation::captureState() const
+{
+    SimulationState state;
+    state.frame = mFrame, state.time = time(), state.collisions = mCollisions, state.deaths = mDeaths;
+    for (const Population& p : mPopulations) {
+        PopulationState& s = state.populations.emplace_back();
+        s.kind = p.kind;
+        s.particles = p.particles;
+        for (const Emitter& e : p.emitters) s.born.push_back(e.state().born);
+        s.previousStep = p.controller.previousStep();
+        s.integrator = p.integrator->saveState();
+    }
+    return state;
+}
+
+void Simulation::restoreState(SimulationState state)
+{
+    auto mismatch = [](const std::string& what) {
+        throw InputError("the saved state does not fit this preset (" + what + ")");
+    };
+    if (state.populations.size() != mPopulations.size()) mismatch("another set of particle kinds");
+    for (std::size_t i = 0; i < mPopulations.size(); ++i) {
+        const Population& p = mPopulations[i];
+        const PopulationState& s = state.populations[i];
+        if (s.kind != p.kind) mismatch("another set of particle kinds");
+        if (s.born.size() != p.emitters.size())
+            mismatch("another number of " + std::string(particleKindName(p.kind)) + " emitters");
+        if (s.particles.tracksDrift() != p.particles.tracksDrift() ||
+            s.particles.tracksRotation() != p.particles.tracksRotation())
+            mismatch("another " + std::string(particleKindName(p.kind)) + " integrator");
+    }
+    for (std::size_t i = 0; i < mPopulations.size(); ++i) {
+        Population& p = mPopulations[i];
+        PopulationState& s = state.populations[i];
+        if (!p.integrator->restoreState(s.integrator))
+            mismatch("another " + std::string(particleKindName(p.kind)) + " integrator");
+        p.particles = std::move(s.particles);
+        for (std::size_t e = 0; e < p.emitters.size(); ++e) p.emitters[e].restoreState(EmitterState{s.born[e]});
+        p.controller.resumeAfter(s.previousStep);
+        p.stepsLastFrame = 0;
+    }
+    mFrame = state.frame, mCollisions = state.collisions, mDeaths = state.deaths;
+}
+
+std::vector<const ParticleSet*> SimulationState::particleSets() const
+{
+    std::vector<const ParticleSet*> sets;
+    for (const PopulationState& p : populations) sets.push_back(&p.particles);
+    return sets;
+}
+
+std::size_t SimulationState::particleCount() const
+{
+    std::size_t n = 0;
+    for (const PopulationState& p : populations) n += p.particles.size();
+    return n;
 }
 
 void Simulation::advanceFrame()

@@ -41,6 +41,39 @@ struct FrameStats {
     std::uint64_t solves = 0;             // implicit solves so far
 };
 
+/// Deaths so far, by cause; a non-finite particle is removed, never written.
+struct DeathCounts {
+    std::uint64_t age = 0;        // age reached life
+    std::uint64_t outside = 0;    // left the [domain]
+    std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
+    std::uint64_t collision = 0;  // met an obstacle with collision = "kill"
+    std::uint64_t dropped = 0;    // born while max_particles were alive: never simulated
+    std::uint64_t total() const { return age + outside + nonFinite + collision + dropped; }
+};
+
+/// One population's part of SimulationState.
+struct PopulationState {
+    ParticleKind kind = ParticleKind::Smoke;
+    ParticleSet particles;
+    std::vector<std::uint64_t> born;        // births so far, per emitter of the population in order
+    double previousStep = 0.0;              // s, the step controller's last step
+    std::vector<std::uint64_t> integrator;  // KindIntegrator::saveState()
+};
+
+/// Everything a simulation carries from one frame to the next, copied out at a frame: what the
+/// cache writer writes while the next frame runs, and what a resumed run starts from
+/// (state_file.h). Restoring it and advancing gives bit for bit what the original run gave.
+struct SimulationState {
+    std::int64_t frame = 0;
+    double time = 0.0;  // s, the frame's time
+    std::uint64_t collisions = 0;
+    DeathCounts deaths;
+    std::vector<PopulationState> populations;  // in the simulation's population order
+
+    std::vector<const ParticleSet*> particleSets() const;
+    std::size_t particleCount() const;
+};
+
 class Simulation {
 public:
     explicit Simulation(SceneDef scene);
@@ -66,16 +99,14 @@ public:
     std::size_t particleCount() const;
     FrameStats lastFrameStats() const;
 
+    /// A copy of the state at the current frame.
+    SimulationState captureState() const;
+    /// Continues from a captured state of a simulation of the same scene. Throws InputError when
+    /// the state does not fit this scene (other kinds, emitters or schemes).
+    void restoreState(SimulationState state);
+
     std::uint64_t totalBorn() const;
-    /// Deaths so far, by cause; a non-finite particle is removed, never written.
-    struct Deaths {
-        std::uint64_t age = 0;        // age reached life
-        std::uint64_t outside = 0;    // left the [domain]
-        std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
-        std::uint64_t collision = 0;  // met an obstacle with collision = "kill"
-        std::uint64_t dropped = 0;    // born while max_particles were alive: never simulated
-        std::uint64_t total() const { return age + outside + nonFinite + collision + dropped; }
-    };
+    using Deaths = DeathCounts;
     /// Particles that met an obstacle so far (killed, stuck or bounced).
     std::uint64_t collisions() const { return mCollisions; }
     const Deaths& deaths() const { return mDeaths; }

@@ -1,5 +1,7 @@
 #include "engine/smoke_kind.h"
 
+#include <bit>
+
 #include "core/largest_length.h"
 #include "core/parallel.h"
 #include "engine/butcher_tableau.h"
@@ -154,6 +156,20 @@ void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)
 {
     sampleVelocity(particles, t);
     mVelocityCurrent = true, mVelocityTime = t;
+}
+
+void SmokeIntegrator::saveKindState(std::vector<std::uint64_t>& words) const
+{
+    words.push_back(mVelocityCurrent ? 1 : 0);
+    words.push_back(std::bit_cast<std::uint64_t>(mVelocityTime));
+}
+
+bool SmokeIntegrator::restoreKindState(std::span<const std::uint64_t> words)
+{
+    if (words.size() != 2 || words[0] > 1) return false;
+    mVelocityCurrent = words[0] == 1;
+    mVelocityTime = std::bit_cast<double>(words[1]);
+    return true;
 }
 
 }  // namespace windfx

@@ -42,6 +42,10 @@ public:
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
     void finishFrame(ParticleSet& particles, double t) override;
 
+protected:
+    void saveKindState(std::vector<std::uint64_t>& words) const override;
+    bool restoreKindState(std::span<const std::uint64_t> words) override;
+
 private:
     void sampleVelocity(ParticleSet& particles, double t);  // v = u(x, t) + b
 

@@ -65,6 +65,11 @@ public:
     /// Steps taken since the last call (the substeps of a frame).
     int takeStepCount();
 
+    /// The last step's length (0 before the first), which caps the next: what a resumed run
+    /// must restore to choose the same steps.
+    double previousStep() const { return mPrevious; }
+    void resumeAfter(double previousStep) { mPrevious = previousStep, mSteps = 0; }
+
 private:
     TimeStepSettings mSettings;
     SchemeLimits mLimits;

@@ -14,6 +14,8 @@ struct RunOptions {
     int threads = 0;     // 0 = all cores
     std::optional<std::int64_t> seed;
     std::optional<double> particleScale;
+    std::string up;       // "y" or "z"; empty = the preset's [cache] up_axis
+    bool resume = false;  // continue from the cache's resume state
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);

@@ -45,6 +45,12 @@ int main(int argc, char** argv)
     runCmd->add_option("--particle-scale", run.particleScale,
                        "multiplies every emitter's rate and bursts (the preset's particle_scale too), e.g. 0.1 for a "
                        "quick look, 10 for a final");
+    runCmd->add_option("--up", run.up,
+                       "y writes y-up data (P, v, w and orient turned by -90 degrees about x) for pipelines that "
+                       "expect it; z (the engine's frame) by default");
+    runCmd->add_flag("--resume", run.resume,
+                     "continue a killed or interrupted run from its last complete frame, giving the same frames as "
+                     "an uninterrupted run (starts afresh when there is nothing to resume)");
     runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
 
     PresetsOptions presets;
@@ -139,6 +145,8 @@ int main(int argc, char** argv)
         if (previewCmd->parsed()) return previewCommand(preview);
     } catch (const windfx::InputError& e) {
         return fail(2, e.what());
+    } catch (const windfx::Interrupted& e) {
+        return fail(e.exitCode(), e.what());
     } catch (const windfx::RuntimeError& e) {
         return fail(1, e.what());
     } catch (const std::exception& e) {

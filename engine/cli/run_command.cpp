@@ -7,12 +7,20 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
+#include <set>
 
+#include "core/digest.h"
 #include "core/errors.h"
+#include "core/version.h"
+#include "engine/atomic_file.h"
+#include "engine/background_writer.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/progress.h"
+#include "engine/cli/stop_signals.h"
 #include "engine/frame_path.h"
 #include "engine/simulation.h"
+#include "engine/state_file.h"
 #include "engine/vdb_cache.h"
 
 namespace windfx::cli {
@@ -56,6 +64,56 @@ std::string describeSteps(const Simulation& simulation)
     return text;
 }
 
+// What makes a run's frames what they are, beyond the preset text: a resumed run must match it.
+std::uint64_t runFingerprint(const SceneDef& scene, const RunOptions& options, const std::string& pattern)
+{
+    Digest d;
+    d.add(kEngineVersion).add("\n").add(scene.source).add("\n").add(pattern).add("\n");
+    d.addValue(scene.presetDigest).addValue(scene.seed).addValue(scene.particleScale);
+    d.addValue(static_cast<int>(scene.cache.upAxis));
+    (void)options;
+    return d.value();
+}
+
+// Hidden temporaries of this pattern's files left by a killed run: never frames, only clutter.
+void removeStaleTemporaries(const std::string& pattern, std::int64_t first, std::int64_t last)
+{
+    std::set<std::filesystem::path> folders;
+    for (std::int64_t f = first; f <= last && folders.size() < 100000; ++f)
+        folders.insert(std::filesystem::path(expandFramePattern(pattern, f)).parent_path());
+    const std::string stateName = stateFilePath(pattern).filename().string();
+    for (const std::filesystem::path& folder : folders) {
+        std::error_code ec;
+        for (const auto& entry : std::filesystem::directory_iterator(folder.empty() ? "." : folder, ec)) {
+            const std::string name = entry.path().filename().string();
+            if (!isTemporaryName(name)) continue;
+            const std::string original = name.substr(1, name.rfind(".tmp-") - 1);
+            if (matchesFramePattern(pattern, original) || "." + original == stateName) {
+                std::error_code ignored;
+                std::filesystem::remove(entry.path(), ignored);
+            }
+        }
+    }
+}
+
+// The frame a run continues from: the saved state, after checking that every frame it claims
+// is on disk. nullopt when there is nothing to resume (a first attempt): the run starts afresh.
+std::optional<SimulationState> stateToResume(const std::filesystem::path& statePath, std::uint64_t fingerprint,
+                                             const std::string& pattern, std::int64_t firstFrame)
+{
+    std::error_code ec;
+    if (!std::filesystem::exists(statePath, ec)) return std::nullopt;
+    SimulationState state = readStateFile(statePath, fingerprint);
+    for (std::int64_t f = firstFrame; f <= state.frame; ++f) {
+        const std::string frame = expandFramePattern(pattern, f);
+        if (!std::filesystem::is_regular_file(frame, ec)) {
+            throw InputError(frame + ": missing, although the resume state " + statePath.string() + " is at frame " +
+                             std::to_string(state.frame) + "; run without --resume to start again");
+        }
+    }
+    return state;
+}
+
 }  // namespace
 
 int runCommand(const RunOptions& options)
@@ -72,39 +130,97 @@ int runCommand(const RunOptions& options)
                              ": expected a number in (0, 1000]");
         scaleParticleCount(scene, *options.particleScale);
     }
+    if (!options.up.empty()) {
+        if (options.up != "y" && options.up != "z") throw InputError("--up " + options.up + ": expected y or z");
+        scene.cache.upAxis = options.up == "y" ? UpAxis::Y : UpAxis::Z;
+    }
     if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
     if (options.threads < 0)
         throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
     const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
     checkFramePattern(pattern);
     checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
+    const std::filesystem::path statePath = stateFilePath(pattern);
+    const std::uint64_t fingerprint = runFingerprint(scene, options, pattern);
+    std::optional<SimulationState> resumeFrom;
+    if (options.resume) resumeFrom = stateToResume(statePath, fingerprint, pattern, scene.firstFrame);
 
     const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+    reportFileSizeLimitAsError();
+    const StopSignals stopSignals;
 
     const auto start = std::chrono::steady_clock::now();
     const std::string presetName = scene.name;
     Simulation simulation(std::move(scene));
     const SceneDef& s = simulation.scene();
-    Progress progress(s.lastFrame, options.quiet);
+    removeStaleTemporaries(pattern, s.firstFrame, s.lastFrame);
+    if (resumeFrom) {
+        if (resumeFrom->frame >= s.lastFrame) {
+            if (!options.quiet)
+                std::fprintf(stderr, "windfx: nothing to resume: frames %s .. %s are complete\n",
+                             expandFramePattern(pattern, s.firstFrame).c_str(),
+                             expandFramePattern(pattern, resumeFrom->frame).c_str());
+            return 0;
+        }
+        simulation.restoreState(std::move(*resumeFrom));
+        if (!options.quiet)
+            std::fprintf(stderr, "windfx: resuming after frame %lld (%zu particles)\n",
+                         static_cast<long long>(simulation.frame()), simulation.particleCount());
+    } else {
+        std::error_code ignored;
+        std::filesystem::remove(statePath, ignored);  // a fresh run never continues an older one
+        if (options.resume && !options.quiet)
+            std::fprintf(stderr, "windfx: nothing to resume in %s: starting at the beginning\n",
+                         statePath.parent_path().string().c_str());
+    }
+    const std::int64_t resumedAt = simulation.frame();
+
+    Progress progress(s.lastFrame - resumedAt, options.quiet);
     FrameGroups groups;
     for (const Population& p : simulation.populations()) groups.setNames.emplace_back(particleKindName(p.kind));
     for (const EmitterEntry& e : s.emitters) groups.emitterNames.push_back(e.def.name);
     std::int64_t written = 0;
     std::uint64_t totalSteps = 0;
-    while (simulation.frame() < s.lastFrame) {
+    BackgroundWriter writer;
+    // A write error surfaces at the next frame (or the end) and stops the run; the frames before
+    // it, and the resume state that names them, are whole.
+    auto waitForWriter = [&] {
+        try {
+            writer.wait();
+        } catch (const RuntimeError& e) {
+            throw RuntimeError(std::string(e.what()) +
+                               "; the frames before it are complete, fix the cause and run "
+                               "again with --resume");
+        }
+    };
+    while (simulation.frame() < s.lastFrame && stopSignals.received() == 0) {
         simulation.advanceFrame();
         const std::int64_t f = simulation.frame();
         const std::string steps = describeSteps(simulation);
         for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
         if (f >= s.firstFrame) {
-            FrameMetadata meta{f, simulation.time(), s.fps, s.seed, presetName, steps};
-            writeFrame(expandFramePattern(pattern, f), simulation.particleSets(), meta, s.cache, &groups);
+            waitForWriter();  // at most one frame in flight: its copy is the only extra memory
+            auto state = std::make_shared<const SimulationState>(simulation.captureState());
+            FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
+            const std::string path = expandFramePattern(pattern, f);
+            writer.submit([state, meta, path, &s, &groups, &statePath, fingerprint] {
+                writeFrame(path, state->particleSets(), meta, s.cache, &groups);
+                writeStateFile(statePath, *state, fingerprint);  // last: it claims the frame's files
+            });
             ++written;
         }
-        progress.frame(f, f, simulation.particleCount(), steps);
+        progress.frame(f - resumedAt, f, simulation.particleCount(), steps);
     }
+    waitForWriter();
+    writer.finish();
     progress.finish();
+    if (const int signal = stopSignals.received()) {
+        throw Interrupted("stopped by " + std::string(stopSignalName(signal)) + " after frame " +
+                              std::to_string(simulation.frame()) +
+                              ": the frames written are complete; run the same command with --resume to continue",
+                          128 + signal);
+    }
     const FrameStats stats = simulation.lastFrameStats();
     if (stats.unconvergedSolves > 0) {
         // Never silent: a solve that hit its cap moved its particle with the last iterate.

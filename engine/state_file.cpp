@@ -1,0 +1,192 @@
+#include "engine/state_file.h"
+
+#include <bit>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "core/digest.h"
+#include "core/errors.h"
+#include "engine/atomic_file.h"
+
+namespace windfx {
+
+static_assert(std::endian::native == std::endian::little, "the state file layout is little-endian");
+
+namespace {
+
+constexpr char kMagic[8] = {'W', 'F', 'X', 'S', 'T', 'A', 'T', 'E'};
+constexpr std::uint32_t kVersion = 1;
+
+// Everything written goes through the digest too.
+class StateWriter {
+public:
+    explicit StateWriter(std::ostream& os) : mOs(os) {}
+    void bytes(const void* data, std::size_t n)
+    {
+        mOs.write(static_cast<const char*>(data), static_cast<std::streamsize>(n));
+        mDigest.add(data, n);
+    }
+    template <class T>
+    void value(const T& v)
+    {
+        bytes(&v, sizeof(T));
+    }
+    template <class T>
+    void column(const std::vector<T>& values)
+    {
+        if (!values.empty()) bytes(values.data(), values.size() * sizeof(T));
+    }
+    void finish()
+    {
+        const std::uint64_t digest = mDigest.value();
+        mOs.write(reinterpret_cast<const char*>(&digest), sizeof digest);
+    }
+
+private:
+    std::ostream& mOs;
+    Digest mDigest;
+};
+
+class StateReader {
+public:
+    StateReader(const char* data, std::size_t size, std::string file) : mData(data), mSize(size), mFile(std::move(file))
+    {
+    }
+    void bytes(void* out, std::size_t n)
+    {
+        if (n > mSize - mAt) fail("truncated");
+        if (n > 0) std::memcpy(out, mData + mAt, n);
+        mAt += n;
+    }
+    template <class T>
+    T value()
+    {
+        T v;
+        bytes(&v, sizeof(T));
+        return v;
+    }
+    // A count of items of `itemBytes` each that must fit in what is left.
+    std::uint64_t count(std::size_t itemBytes)
+    {
+        const auto n = value<std::uint64_t>();
+        if (itemBytes > 0 && n > (mSize - mAt) / itemBytes) fail("truncated");
+        return n;
+    }
+    template <class T>
+    void column(std::vector<T>& values)
+    {
+        if (!values.empty()) bytes(values.data(), values.size() * sizeof(T));
+    }
+    [[noreturn]] void fail(const std::string& what) const
+    {
+        throw InputError(mFile + ": not a usable windfx resume state (" + what + ")");
+    }
+    bool atEnd() const { return mAt == mSize; }
+
+private:
+    const char* mData;
+    std::size_t mSize;
+    std::string mFile;
+    std::size_t mAt = 0;
+};
+
+}  // namespace
+
+std::filesystem::path stateFilePath(const std::string& pattern)
+{
+    const std::filesystem::path p(pattern);
+    std::string name(1, '.');  // appended, not "." + …: g++ 12 warns falsely (-Wrestrict) on that
+    name += p.filename().string();
+    name += ".state";
+    // A pattern with #### in a folder name keeps its state in the first folder without one.
+    std::filesystem::path folder = p.parent_path();
+    while (folder.string().find('#') != std::string::npos) folder = folder.parent_path();
+    return folder / name;
+}
+
+void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::uint64_t fingerprint)
+{
+    writeFileAtomically(path, [&](std::ostream& os) {
+        StateWriter w(os);
+        w.bytes(kMagic, sizeof kMagic);
+        w.value(kVersion);
+        w.value(std::uint32_t(0));
+        w.value(fingerprint);
+        w.value(state.frame);
+        w.value(state.time);
+        w.value(state.collisions);
+        const DeathCounts& d = state.deaths;
+        for (std::uint64_t c : {d.age, d.outside, d.nonFinite, d.collision, d.dropped}) w.value(c);
+        w.value(static_cast<std::uint32_t>(state.populations.size()));
+        for (const PopulationState& p : state.populations) {
+            w.value(static_cast<std::uint32_t>(p.kind));
+            w.value(std::uint8_t(p.particles.tracksDrift()));
+            w.value(std::uint8_t(p.particles.tracksRotation()));
+            w.value(std::uint16_t(0));
+            w.value(static_cast<std::uint64_t>(p.born.size()));
+            w.column(p.born);
+            w.value(p.previousStep);
+            w.value(static_cast<std::uint64_t>(p.integrator.size()));
+            w.column(p.integrator);
+            w.value(static_cast<std::uint64_t>(p.particles.size()));
+            p.particles.forEachColumn([&](const auto& column) { w.column(column); });
+        }
+        w.finish();
+    });
+}
+
+SimulationState readStateFile(const std::filesystem::path& path, std::uint64_t fingerprint)
+{
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw InputError(path.string() + ": cannot read the resume state");
+    const std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (in.bad()) throw InputError(path.string() + ": cannot read the resume state");
+
+    const std::string file = path.string();
+    if (data.size() < sizeof kMagic + 8 || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
+        throw InputError(file + ": not a windfx resume state");
+    std::uint64_t stored;
+    std::memcpy(&stored, data.data() + data.size() - 8, 8);
+    if (Digest().add(data.data(), data.size() - 8).value() != stored)
+        throw InputError(file + ": the resume state is corrupt (its checksum does not match)");
+    StateReader r(data.data(), data.size() - 8, file);
+    char magic[8];
+    r.bytes(magic, sizeof magic);
+    if (r.value<std::uint32_t>() != kVersion) r.fail("written by another version of windfx");
+    r.value<std::uint32_t>();
+    if (r.value<std::uint64_t>() != fingerprint) {
+        throw InputError(file +
+                         ": the cache was made by a different command (preset, seed, particle scale, output or "
+                         "cache options changed); run without --resume to start again");
+    }
+    SimulationState state;
+    state.frame = r.value<std::int64_t>();
+    state.time = r.value<double>();
+    state.collisions = r.value<std::uint64_t>();
+    DeathCounts& d = state.deaths;
+    for (std::uint64_t* c : {&d.age, &d.outside, &d.nonFinite, &d.collision, &d.dropped}) *c = r.value<std::uint64_t>();
+    const auto populations = r.value<std::uint32_t>();
+    if (populations > 3) r.fail("bad population count");
+    for (std::uint32_t i = 0; i < populations; ++i) {
+        const auto kind = r.value<std::uint32_t>();
+        if (kind > static_cast<std::uint32_t>(ParticleKind::Leaves)) r.fail("bad particle kind");
+        const bool drift = r.value<std::uint8_t>() != 0, rotation = r.value<std::uint8_t>() != 0;
+        r.value<std::uint16_t>();
+        PopulationState& p = state.populations.emplace_back();
+        p.kind = static_cast<ParticleKind>(kind);
+        p.born.resize(r.count(sizeof(std::uint64_t)));
+        r.column(p.born);
+        p.previousStep = r.value<double>();
+        p.integrator.resize(r.count(sizeof(std::uint64_t)));
+        r.column(p.integrator);
+        p.particles = ParticleSet(drift, rotation);
+        p.particles.resize(r.count(sizeof(float)));
+        p.particles.forEachColumn([&](auto& column) { r.column(column); });
+    }
+    if (!r.atEnd()) r.fail("unexpected bytes at the end");
+    return state;
+}
+
+}  // namespace windfx

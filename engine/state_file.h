@@ -1,0 +1,34 @@
+#pragma once
+// The resume state of a run: a small binary sidecar next to the cache, holding everything
+// SimulationState holds at the last frame written — every particle column at full precision
+// (positions, velocities, a staggered scheme's drift and half-step velocities, leaves' orient and
+// spin), each emitter's births so far, each step controller's last step, each integrator's
+// counters (the Brownian step number) — and a fingerprint of the command that made it. It is
+// written atomically after every frame's files, so it never claims a frame that is not on disk.
+//
+// Layout (little-endian): "WFXSTATE", version u32, 0 u32, fingerprint u64, frame i64, time f64,
+// collisions u64, five death counts u64, population count u32; per population kind u32,
+// drift u8, rotation u8, 0 u16, emitter count u64 and births u64 each, previous step f64,
+// integrator word count u64 and the words, particle count u64, then each column's raw values in
+// ParticleSet::forEachColumn order; last a Digest (core/digest.h) of all bytes before it.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "engine/simulation.h"
+
+namespace windfx {
+
+/// Where a run writing frames to `pattern` keeps its state: a hidden file next to the first
+/// frame, "cache/.smoke.####.vdb.state" for "cache/smoke.####.vdb".
+std::filesystem::path stateFilePath(const std::string& pattern);
+
+/// Writes atomically; throws RuntimeError naming the file on any I/O failure.
+void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::uint64_t fingerprint);
+
+/// Reads a state written by writeStateFile. A missing, truncated or corrupted file, or one whose
+/// fingerprint differs from `fingerprint` (another preset, seed or cache options), throws
+/// InputError naming the file and what is wrong.
+SimulationState readStateFile(const std::filesystem::path& path, std::uint64_t fingerprint);
+
+}  // namespace windfx
