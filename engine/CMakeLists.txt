@@ -12,6 +12,8 @@ add_custom_command(
 
 add_library(windfx_engine STATIC
   builtin_presets.cpp
+  cache_check.cpp
+  cache_sequence.cpp
   collisions.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}

@@ -24,7 +24,8 @@ struct PresetsOptions {
 int presetsCommand(const PresetsOptions& options);
 
 struct InspectOptions {
-    std::string file;
+    std::string path;    // a .vdb file, or a folder of them
+    bool check = false;  // validate the cache (cache_check.h); exit 1 when it has problems
     bool json = false;
 };
 int inspectCommand(const InspectOptions& options);

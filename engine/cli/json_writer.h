@@ -63,6 +63,12 @@ public:
         mOut << (b ? "true" : "false");
         return *this;
     }
+    JsonWriter& null()
+    {
+        separate();
+        mOut << "null";
+        return *this;
+    }
     std::string str() const { return mOut.str(); }
 
 private:

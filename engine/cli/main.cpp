@@ -54,10 +54,16 @@ int main(int argc, char** argv)
     presetsCmd->add_option("name", presets.name, "preset to print");
 
     InspectOptions inspect;
-    CLI::App* inspectCmd = app.add_subcommand("inspect",
-                                              "Show the grids, points, attributes and metadata of a .vdb file.\n"
-                                              "Example: windfx inspect cache/smoke.0001.vdb --json");
-    inspectCmd->add_option("file", inspect.file, "the .vdb file")->required();
+    CLI::App* inspectCmd =
+        app.add_subcommand("inspect",
+                           "Show the grids, points, attributes and metadata of a .vdb file, or one line per file of a\n"
+                           "folder; with --check, validate a whole cache and exit 1 when it has problems.\n"
+                           "Example: windfx inspect cache/smoke.0001.vdb --json\n"
+                           "         windfx inspect cache --check");
+    inspectCmd->add_option("path", inspect.path, "a .vdb file, or a folder of them")->required();
+    inspectCmd->add_flag("--check", inspect.check,
+                         "validate every frame sequence: missing frames, unreadable files, metadata, non-finite "
+                         "values, ids and ages from frame to frame (docs/INSPECT.md)");
     inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
 
     VerifyCommandOptions verify;
