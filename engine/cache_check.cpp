@@ -385,9 +385,10 @@ void SequenceChecker::checkMetadata(const SequenceFrame& frame, const openvdb::M
                                     const Report& report)
 {
     std::string missing;
+    std::set<std::string> missingKeys;
     auto require = [&](const auto& keys) {
         for (const char* key : keys)
-            if (!meta[key]) missing += std::string(missing.empty() ? "" : ", ") + key;
+            if (!meta[key]) missing += std::string(missing.empty() ? "" : ", ") + key, missingKeys.insert(key);
     };
     pointFrame ? require(kPointMetadata) : require(kVolumeMetadata);
     if (!missing.empty()) report("metadata", "missing metadata: " + missing);
@@ -414,6 +415,7 @@ void SequenceChecker::checkMetadata(const SequenceFrame& frame, const openvdb::M
         if (fps && std::isfinite(*fps) && *fps > 0) mFps = *fps;
         return;
     }
+    std::string absent;  // keys the reference has and this frame lacks, beyond those required above
     for (const char* key : kAgreeingMetadata) {
         const openvdb::Metadata::ConstPtr ours = meta[key], theirs = (*mReference)[key];
         if (ours && theirs && !(*ours == *theirs)) {
@@ -421,10 +423,11 @@ void SequenceChecker::checkMetadata(const SequenceFrame& frame, const openvdb::M
                    std::string(key) + " " + ours->str() + " differs from " + theirs->str() + " in " + mReferenceName);
         } else if (ours && !theirs) {
             report("metadata", std::string(key) + " " + ours->str() + " but " + mReferenceName + " has none");
-        } else if (!ours && theirs && missing.find(key) == std::string::npos) {
-            report("metadata", "no " + std::string(key) + " metadata but " + mReferenceName + " has " + theirs->str());
+        } else if (!ours && theirs && !missingKeys.count(key)) {
+            absent += std::string(absent.empty() ? "" : ", ") + key;
         }
     }
+    if (!absent.empty()) report("metadata", "no " + absent + " metadata, which " + mReferenceName + " has");
 }
 
 void SequenceChecker::checkContinuity(const SequenceFrame& frame, PointFrame& current, const Report& report)
