@@ -8,7 +8,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev
   libopenvdb-dev libboost-dev libboost-iostreams-dev   # OpenVDB's headers need Boost
-  libopenvdb-tools                                     # vdb_print, to look at the caches
+  libopenvdb-tools                                     # vdb_print and vdb_tool: ctest runs them on our caches
   libtbb-dev
   libpng-dev                                           # true-colour PNGs of windfx preview
   libtomlplusplus-dev libcli11-dev

@@ -62,8 +62,18 @@ target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb PNG::PNG)
 target_compile_definitions(engine_tests PRIVATE
   WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")
 
-windfx_test(cli_tests cli/cli_test.cpp)
-target_link_libraries(cli_tests PRIVATE PNG::PNG)
+windfx_test(cli_tests
+  cli/cli_test.cpp
+  cli/inspect_check_test.cpp
+  cli/vdb_tools_test.cpp
+)
+target_link_libraries(cli_tests PRIVATE PNG::PNG OpenVDB::openvdb)
 add_dependencies(cli_tests windfx)
+# OpenVDB's command-line tools (Debian's libopenvdb-tools, from scripts/install-deps.sh) read our
+# frames in vdb_tools_test.cpp. A tool that is not found is passed on as its NOTFOUND path, so its
+# test fails instead of being skipped.
+find_program(WINDFX_VDB_PRINT vdb_print)
+find_program(WINDFX_VDB_TOOL vdb_tool)
 target_compile_definitions(cli_tests PRIVATE WINDFX_BINARY="$<TARGET_FILE:windfx>"
-  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")
+  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets"
+  WINDFX_VDB_PRINT="${WINDFX_VDB_PRINT}" WINDFX_VDB_TOOL="${WINDFX_VDB_TOOL}")
