@@ -56,9 +56,10 @@ struct Tally {
     {
         if (count++ == 0) first = describe();
     }
-    std::string message(const std::string& what) const
+    /// "3 nouns rest (first: …)".
+    std::string message(const std::string& noun, const std::string& rest = "") const
     {
-        return std::to_string(count) + " " + what + " (first: " + first + ")";
+        return plural(count, noun) + rest + " (first: " + first + ")";
     }
 };
 
@@ -216,8 +217,8 @@ PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
         }
         frame.count += n;
     }
-    for (const auto& [name, tally] : nonFinite) report("non_finite", tally.message("non-finite " + name + " values"));
-    if (ageRange.count) report("age_range", ageRange.message("points with age outside [0, life]"));
+    for (const auto& [name, tally] : nonFinite) report("non_finite", tally.message("non-finite value", " in " + name));
+    if (ageRange.count) report("age_range", ageRange.message("point", " with age outside [0, life]"));
 
     std::sort(frame.points.begin(), frame.points.end(),
               [](const TrackedPoint& a, const TrackedPoint& b) { return a.id < b.id; });
@@ -227,7 +228,7 @@ PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
             duplicates.add([&] { return "id " + std::to_string(frame.points[i].id); });
     }
     if (duplicates.count) {
-        report("duplicate_id", duplicates.message("duplicate ids"));
+        report("duplicate_id", duplicates.message("duplicate id"));
         frame.points.erase(std::unique(frame.points.begin(), frame.points.end(),
                                        [](const TrackedPoint& a, const TrackedPoint& b) { return a.id == b.id; }),
                            frame.points.end());
@@ -262,17 +263,21 @@ void scanValues(const GridT& grid, bool fog, const Report& report)
     for (auto it = grid.tree().cbeginValueAll(); it; ++it)
         check(*it, it.getCoord(), it.isVoxelValue() ? "voxel" : "tile");
     const std::string name = "grid " + grid.getName() + ": ";
-    if (nonFinite.count) report("non_finite", name + nonFinite.message("non-finite values"));
-    if (negative.count) report("negative_density", name + negative.message("negative values in a density"));
+    if (nonFinite.count) report("non_finite", name + nonFinite.message("non-finite value"));
+    if (negative.count) report("negative_density", name + negative.message("negative value"));
 }
 
 void scanGrid(const openvdb::GridBase& base, const Report& report)
 {
     const bool fog = base.getName() == "density" || base.getGridClass() == openvdb::GRID_FOG_VOLUME;
-    if (auto g = dynamic_cast<const openvdb::FloatGrid*>(&base)) return scanValues(*g, fog, report);
-    if (auto g = dynamic_cast<const openvdb::DoubleGrid*>(&base)) return scanValues(*g, fog, report);
-    if (auto g = dynamic_cast<const openvdb::Vec3SGrid*>(&base)) return scanValues(*g, false, report);
-    if (auto g = dynamic_cast<const openvdb::Vec3DGrid*>(&base)) return scanValues(*g, false, report);
+    // By type name, as openvdb::gridPtrCast does: safe across shared-library boundaries.
+    if (base.isType<openvdb::FloatGrid>()) return scanValues(static_cast<const openvdb::FloatGrid&>(base), fog, report);
+    if (base.isType<openvdb::DoubleGrid>())
+        return scanValues(static_cast<const openvdb::DoubleGrid&>(base), fog, report);
+    if (base.isType<openvdb::Vec3SGrid>())
+        return scanValues(static_cast<const openvdb::Vec3SGrid&>(base), false, report);
+    if (base.isType<openvdb::Vec3DGrid>())
+        return scanValues(static_cast<const openvdb::Vec3DGrid&>(base), false, report);
     // Other value types (bool, integer, point index) hold no floating-point values.
 }
 
@@ -467,14 +472,14 @@ void SequenceChecker::checkContinuity(const SequenceFrame& frame, PointFrame& cu
                 newborn.add([&] { return "id " + std::to_string(c.id) + ", age " + number(c.age) + " s"; });
             }
         }
-        if (reappearing.count) report("reappearing_id", reappearing.message("ids reappear after vanishing"));
+        if (reappearing.count) report("reappearing_id", reappearing.message("reappearing id"));
         if (ageStep.count) {
-            report("age_step", ageStep.message("particles whose age did not grow by " + number(expected) +
-                                               " s since frame " + std::to_string(*mPreviousFrame)));
+            report("age_step", ageStep.message("survivor", " whose age did not grow by " + number(expected) +
+                                                               " s since frame " + std::to_string(*mPreviousFrame)));
         }
         if (newborn.count) {
-            report("newborn_age", newborn.message("new ids older than the " + number(expected) + " s since frame " +
-                                                  std::to_string(*mPreviousFrame)));
+            report("newborn_age", newborn.message("new id", " older than the " + number(expected) + " s since frame " +
+                                                                std::to_string(*mPreviousFrame)));
         }
     }
     for (const TrackedPoint& c : current.points) {

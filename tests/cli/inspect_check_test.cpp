@@ -123,7 +123,7 @@ TEST_F(InspectCheck, ANanVelocityIsNonFinite)
     ASSERT_GT(f.particles.size(), 100u);
     f.particles.vx[17] = std::nanf("");
     rewriteFrame(frame(3), f);
-    expectOneProblem("c/smoke.0003.vdb:3: 1 non-finite v values (first: id " + std::to_string(f.particles.id[17]) +
+    expectOneProblem("c/smoke.0003.vdb:3: 1 non-finite value in v (first: id " + std::to_string(f.particles.id[17]) +
                      ")\n");
 }
 
@@ -141,7 +141,7 @@ TEST_F(InspectCheck, ADuplicateIdIsAProblem)
     ParticleSet& p = f.particles;
     p.id[1] = p.id[0], p.age[1] = p.age[0];
     rewriteFrame(frame(5), f);
-    expectOneProblem("c/smoke.0005.vdb:5: 1 duplicate ids (first: id " + std::to_string(p.id[0]) + ")\n");
+    expectOneProblem("c/smoke.0005.vdb:5: 1 duplicate id (first: id " + std::to_string(p.id[0]) + ")\n");
 }
 
 TEST_F(InspectCheck, AnIdThatReappearsIsAProblem)
@@ -153,7 +153,7 @@ TEST_F(InspectCheck, AnIdThatReappearsIsAProblem)
     const std::int64_t id = f.particles.id[5];
     f.particles.removeIf(dead);
     rewriteFrame(frame(3), f);
-    expectOneProblem("c/smoke.0004.vdb:4: 1 ids reappear after vanishing (first: id " + std::to_string(id) + ": ");
+    expectOneProblem("c/smoke.0004.vdb:4: 1 reappearing id (first: id " + std::to_string(id) + ": ");
 }
 
 TEST_F(InspectCheck, AStaleTemporaryIsAWarning)

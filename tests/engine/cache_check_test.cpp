@@ -172,7 +172,7 @@ TEST_F(CacheCheck, ANanVelocityIsNonFinite)
     });
     const CacheIssue p = onlyProblem("non_finite");
     EXPECT_EQ(*p.frame, 3);
-    EXPECT_NE(p.message.find("1 non-finite v values (first: id "), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("1 non-finite value in v (first: id "), std::string::npos) << p.message;
 }
 
 TEST_F(CacheCheck, EveryFloatingPointAttributeIsChecked)
@@ -187,9 +187,12 @@ TEST_F(CacheCheck, EveryFloatingPointAttributeIsChecked)
     std::string found;
     for (const CacheIssue& i : r.problems) {
         EXPECT_EQ(i.check, "non_finite") << i.describe();
-        found += i.message.substr(0, i.message.find(" values")) + ";";
+        found += i.message.substr(0, i.message.find(" (first")) + ";";
     }
-    EXPECT_EQ(found, "1 non-finite Cd;1 non-finite orient;1 non-finite pscale;1 non-finite w;") << describe(r);
+    EXPECT_EQ(
+        found,
+        "1 non-finite value in Cd;1 non-finite value in orient;1 non-finite value in pscale;1 non-finite value in w;")
+        << describe(r);
 }
 
 TEST_F(CacheCheck, FpsUnlikeTheFirstFrameIsOneProblem)
@@ -223,7 +226,7 @@ TEST_F(CacheCheck, ADuplicateIdIsAProblem)
     });
     const CacheIssue p = onlyProblem("duplicate_id");
     EXPECT_EQ(*p.frame, 4);
-    EXPECT_NE(p.message.find("1 duplicate ids (first: id "), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("1 duplicate id (first: id "), std::string::npos) << p.message;
 }
 
 TEST_F(CacheCheck, AnIdThatVanishedMustNotReappear)
@@ -237,7 +240,7 @@ TEST_F(CacheCheck, AnIdThatVanishedMustNotReappear)
     });
     const CacheIssue p = onlyProblem("reappearing_id");
     EXPECT_EQ(*p.frame, 4);
-    EXPECT_EQ(p.message, "1 ids reappear after vanishing (first: id 5: emitter 0, birth 5, absent from frame 3)");
+    EXPECT_EQ(p.message, "1 reappearing id (first: id 5: emitter 0, birth 5, absent from frame 3)");
 }
 
 TEST_F(CacheCheck, ASurvivorsAgeGrowsByTheFrameTime)
@@ -246,7 +249,7 @@ TEST_F(CacheCheck, ASurvivorsAgeGrowsByTheFrameTime)
         if (f == 4) p.age[1] -= float(1.0 / kFps);  // did not age since frame 3
     });
     const CacheIssue p = onlyProblem("age_step");
-    EXPECT_NE(p.message.find("1 particles whose age did not grow by 0.0416666667 s since frame 3"), std::string::npos)
+    EXPECT_NE(p.message.find("1 survivor whose age did not grow by 0.0416666667 s since frame 3"), std::string::npos)
         << p.message;
 }
 
@@ -279,7 +282,7 @@ TEST_F(CacheCheck, AgeMustNotExceedLife)
         if (f == 2) p.life[0] = 0.001f;
     });
     const CacheIssue p = onlyProblem("age_range");
-    EXPECT_NE(p.message.find("1 points with age outside [0, life] (first: id 0, age "), std::string::npos) << p.message;
+    EXPECT_NE(p.message.find("1 point with age outside [0, life] (first: id 0, age "), std::string::npos) << p.message;
 }
 
 void writeGrids(const fs::path& path, const openvdb::GridPtrVec& grids, std::int64_t frame)
@@ -317,10 +320,9 @@ TEST_F(CacheCheck, DensityAndVelocityGridsAreChecked)
     const CacheCheckReport bad = checkCache(mDir / "c");
     ASSERT_EQ(bad.problems.size(), 2u) << describe(bad);
     EXPECT_EQ(bad.problems[0].check, "negative_density");
-    EXPECT_EQ(bad.problems[0].message,
-              "grid density: 1 negative values in a density (first: -0.25 at voxel [1, 2, 3])");
+    EXPECT_EQ(bad.problems[0].message, "grid density: 1 negative value (first: -0.25 at voxel [1, 2, 3])");
     EXPECT_EQ(bad.problems[1].check, "non_finite");
-    EXPECT_EQ(bad.problems[1].message, "grid vel: 1 non-finite values (first: voxel [0, 0, 0])");
+    EXPECT_EQ(bad.problems[1].message, "grid vel: 1 non-finite value (first: voxel [0, 0, 0])");
 }
 
 TEST_F(CacheCheck, AFrameWithoutPointsInAPointSequence)
