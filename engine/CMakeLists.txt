@@ -14,6 +14,8 @@ add_library(windfx_engine STATIC
   atomic_file.cpp
   background_writer.cpp
   builtin_presets.cpp
+  cache_check.cpp
+  cache_sequence.cpp
   collisions.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
