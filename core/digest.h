@@ -15,16 +15,20 @@ public:
     {
         const auto* p = static_cast<const unsigned char*>(data);
         mLength += bytes;
-        while (bytes > 0 && mPending > 0) {  // finish a word begun by the last call
-            mWord[mPending++] = *p++, --bytes;
-            if (mPending == 8) mixPending();
+        if (mPending > 0) {  // finish a word begun by the last call
+            const std::size_t n = bytes < 8 - mPending ? bytes : 8 - mPending;
+            std::memcpy(mWord + mPending, p, n);
+            mPending += n, p += n, bytes -= n;
+            if (mPending < 8) return *this;
+            mixPending();
         }
         for (; bytes >= 8; p += 8, bytes -= 8) {
             std::uint64_t word;
             std::memcpy(&word, p, 8);
             mix(word);
         }
-        while (bytes > 0) mWord[mPending++] = *p++, --bytes;
+        std::memcpy(mWord, p, bytes);
+        mPending = bytes;
         return *this;
     }
     Digest& add(std::string_view text) { return add(text.data(), text.size()); }

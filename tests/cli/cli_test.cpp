@@ -125,9 +125,9 @@ TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
     const Result r = run("run smoke --frames 2-4 --threads 2 --quiet");
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "");
-    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/smoke.0002.vdb", "cache/smoke.0003.vdb",
-                                                   "cache/smoke.0004.vdb"}))
-        << "frames 2-4 only, nothing else";
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/.smoke.####.vdb.state", "cache/smoke.0002.vdb",
+                                                   "cache/smoke.0003.vdb", "cache/smoke.0004.vdb"}))
+        << "frames 2-4 and the resume state only, nothing else";
 
     const Result text = run("inspect cache/smoke.0004.vdb");
     ASSERT_EQ(text.exitCode, 0) << text.err;
