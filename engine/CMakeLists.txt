@@ -12,6 +12,7 @@ add_custom_command(
 
 add_library(windfx_engine STATIC
   builtin_presets.cpp
+  cache_codecs.cpp
   collisions.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}

@@ -132,6 +132,16 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     if (auto t = root.table("cache")) {
         scene.cache.voxelSize = t->number("voxel_size", scene.cache.voxelSize, Range::between(0.0, 1e4));
         scene.cache.pointsPerVoxel = t->number("points_per_voxel", scene.cache.pointsPerVoxel, Range{0.0, 1e6, true});
+        CacheOptions& c = scene.cache;
+        c.upAxis = t->choice("up_axis", std::string(upAxisName(c.upAxis)), {"z", "y"}) == "y" ? UpAxis::Y : UpAxis::Z;
+        c.positionCodec = *positionCodecFromName(
+            t->choice("position_codec", std::string(codecName(c.positionCodec)), positionCodecNames()));
+        c.velocityCodec = *vectorCodecFromName(
+            t->choice("velocity_codec", std::string(codecName(c.velocityCodec)), vectorCodecNames()));
+        c.colorCodec =
+            *colorCodecFromName(t->choice("color_codec", std::string(codecName(c.colorCodec)), colorCodecNames()));
+        c.scalarCodec =
+            *scalarCodecFromName(t->choice("scalar_codec", std::string(codecName(c.scalarCodec)), scalarCodecNames()));
         t->finish();
     }
     if (auto t = root.table("domain")) {

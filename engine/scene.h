@@ -42,10 +42,16 @@
 // | kill_outside | bool | —    | true          | particles that leave the domain die        |
 //
 // Preset table [cache]
-// | key              | type   | unit | default | range | meaning                                  |
-// |------------------|--------|------|---------|-------|------------------------------------------|
-// | voxel_size       | number | m    | 0       | ≥ 0   | point-grid voxel size; 0 = automatic     |
-// | points_per_voxel | number | —    | 8       | > 0   | target density for the automatic size    |
+// | key              | type   | unit | default   | range                      | meaning                          |
+// |------------------|--------|------|-----------|----------------------------|----------------------------------|
+// | voxel_size       | number | m    | 0         | ≥ 0                        | point-grid voxel size; 0 = automatic |
+// | points_per_voxel | number | —    | 8         | > 0                        | target density for the automatic size |
+// | up_axis          | string | —    | "z"       | z, y                       | frame written; y: (x,y,z) → (x,z,−y) |
+// | position_codec   | string | —    | "fixed16" | fixed16, fixed8, float     | how P is stored                  |
+// | velocity_codec   | string | —    | "float"   | float, half                | how v and w are stored           |
+// | color_codec      | string | —    | "float"   | float, half, unit8, unit16 | how Cd is stored; unit* clamp to [0, 1] |
+// | scalar_codec     | string | —    | "float"   | float, half                | how age, life, pscale are stored |
+// The codecs and their errors: engine/cache_codecs.h and docs/CACHE.md.
 //
 // [[attractor]] and [[spring]] are described in engine/forces.h.
 //
@@ -60,6 +66,7 @@
 #include <vector>
 
 #include "emitters/emitter.h"
+#include "engine/cache_codecs.h"
 #include "engine/dust_kind.h"
 #include "engine/first_order_scheme.h"
 #include "engine/forces.h"
@@ -86,9 +93,13 @@ struct EmitterEntry {
 };
 
 struct CacheOptions {
-    double voxelSize = 0.0;       // m; 0 = chosen from the particle distribution
-    double pointsPerVoxel = 8.0;  // target for the automatic voxel size
-    UpAxis upAxis = UpAxis::Z;    // the frame everything is written in (up_axis.h)
+    double voxelSize = 0.0;                                // m; 0 = chosen from the particle distribution
+    double pointsPerVoxel = 8.0;                           // target for the automatic voxel size
+    UpAxis upAxis = UpAxis::Z;                             // the frame everything is written in (up_axis.h)
+    PositionCodec positionCodec = PositionCodec::Fixed16;  // P
+    VectorCodec velocityCodec = VectorCodec::Float;        // v and w
+    ColorCodec colorCodec = ColorCodec::Float;             // Cd
+    ScalarCodec scalarCodec = ScalarCodec::Float;          // age, life, pscale
 };
 
 struct SceneDef {

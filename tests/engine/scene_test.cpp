@@ -74,6 +74,59 @@ TEST(Scene, BadValuesNameFileLineAndKey)
               "t.toml:2:8: scene.name: expected 1-64 characters from A-Z a-z 0-9 _ -, got \"a b\"");
 }
 
+TEST(Scene, CacheCodecsAndUpAxisHaveTheirDefaults)
+{
+    const CacheOptions cache = parseScene("", "empty.toml", "empty").cache;
+    EXPECT_EQ(cache.upAxis, UpAxis::Z);
+    EXPECT_EQ(cache.positionCodec, PositionCodec::Fixed16);
+    EXPECT_EQ(cache.velocityCodec, VectorCodec::Float);
+    EXPECT_EQ(cache.colorCodec, ColorCodec::Float);
+    EXPECT_EQ(cache.scalarCodec, ScalarCodec::Float);
+}
+
+TEST(Scene, CacheCodecsAndUpAxisAreChosenByName)
+{
+    const CacheOptions cache = parseScene(
+                                   "[cache]\nup_axis = \"y\"\nposition_codec = \"fixed8\"\nvelocity_codec = \"half\"\n"
+                                   "color_codec = \"unit16\"\nscalar_codec = \"half\"\n",
+                                   "t.toml", "t")
+                                   .cache;
+    EXPECT_EQ(cache.upAxis, UpAxis::Y);
+    EXPECT_EQ(cache.positionCodec, PositionCodec::Fixed8);
+    EXPECT_EQ(cache.velocityCodec, VectorCodec::Half);
+    EXPECT_EQ(cache.colorCodec, ColorCodec::Unit16);
+    EXPECT_EQ(cache.scalarCodec, ScalarCodec::Half);
+    // Every name of every family parses back to the codec it names.
+    for (const std::string& name : positionCodecNames()) EXPECT_EQ(codecName(*positionCodecFromName(name)), name);
+    for (const std::string& name : colorCodecNames()) {
+        const SceneDef scene = parseScene("[cache]\ncolor_codec = \"" + name + "\"\n", "t.toml", "t");
+        EXPECT_EQ(codecName(scene.cache.colorCodec), name);
+    }
+    EXPECT_EQ(positionCodecNames(), (std::vector<std::string>{"fixed16", "fixed8", "float"}));
+    EXPECT_EQ(vectorCodecNames(), (std::vector<std::string>{"float", "half"}));
+    EXPECT_EQ(colorCodecNames(), (std::vector<std::string>{"float", "half", "unit8", "unit16"}));
+    EXPECT_EQ(scalarCodecNames(), (std::vector<std::string>{"float", "half"}));
+}
+
+TEST(Scene, BadCacheCodecsAndUpAxisNameFileKeyAndTheAllowedValues)
+{
+    EXPECT_EQ(errorOf("[cache]\nposition_codec = \"fixed32\"\n"),
+              "t.toml:2:18: cache.position_codec: expected one of \"fixed16\", \"fixed8\", \"float\", got \"fixed32\" "
+              "(did you mean \"fixed16\"?)");
+    EXPECT_EQ(errorOf("[cache]\nvelocity_codec = \"trnc\"\n"),
+              "t.toml:2:18: cache.velocity_codec: expected one of \"float\", \"half\", got \"trnc\"");
+    EXPECT_EQ(errorOf("[cache]\ncolor_codec = \"unit4\"\n"),
+              "t.toml:2:15: cache.color_codec: expected one of \"float\", \"half\", \"unit8\", \"unit16\", got "
+              "\"unit4\" (did you mean \"unit8\"?)");
+    EXPECT_EQ(errorOf("[cache]\nscalar_codec = \"double\"\n"),
+              "t.toml:2:16: cache.scalar_codec: expected one of \"float\", \"half\", got \"double\"");
+    EXPECT_EQ(errorOf("[cache]\nup_axis = \"x\"\n"),
+              "t.toml:2:11: cache.up_axis: expected one of \"z\", \"y\", got \"x\" (did you mean \"z\"?)");
+    EXPECT_EQ(errorOf("[cache]\nup_axis = 1\n"), "t.toml:2:11: cache.up_axis: expected a string, got the integer 1");
+    EXPECT_EQ(errorOf("[cache]\npositions_codec = \"fixed8\"\n"),
+              "t.toml:2:1: cache.positions_codec: unknown key (did you mean \"cache.position_codec\"?)");
+}
+
 TEST(Scene, EachKindChoosesItsIntegratorByName)
 {
     const SceneDef scene = parseScene(
