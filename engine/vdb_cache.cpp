@@ -15,6 +15,7 @@
 
 #include "core/errors.h"
 #include "core/version.h"
+#include "engine/up_axis.h"
 #include "engine/vdb_file.h"
 
 namespace windfx {
@@ -38,15 +39,20 @@ std::size_t totalSize(const ParticleSets& sets)
     return n;
 }
 
-// One Vec3 array from three columns of every set, in set order.
-std::vector<openvdb::Vec3f> gatherVec3(const ParticleSets& sets, std::vector<float> ParticleSet::*x,
-                                       std::vector<float> ParticleSet::*y, std::vector<float> ParticleSet::*z)
+using Column = std::vector<float> ParticleSet::*;
+
+// One Vec3 array from three columns of every set, in set order, turned into the written frame
+// (a permutation and a sign change: exact in float).
+std::vector<openvdb::Vec3f> gatherVec3(const ParticleSets& sets, Column x, Column y, Column z, UpAxis axis = UpAxis::Z)
 {
     std::vector<openvdb::Vec3f> out(totalSize(sets));
     std::size_t at = 0;
     for (const ParticleSet* s : sets) {
         const std::vector<float>&xs = s->*x, &ys = s->*y, &zs = s->*z;
-        for (std::size_t i = 0; i < xs.size(); ++i) out[at++] = openvdb::Vec3f(xs[i], ys[i], zs[i]);
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+            const Vec3f r = toUpAxis(axis, Vec3f{xs[i], ys[i], zs[i]});
+            out[at++] = openvdb::Vec3f(r.x, r.y, r.z);
+        }
     }
     return out;
 }
@@ -63,38 +69,145 @@ const std::vector<T>& gatherColumn(const ParticleSets& sets, std::vector<T> Part
     return storage;
 }
 
-// The orientation columns of every set that turns; identity and no spin for the others, so the
-// attribute covers every point.
-std::vector<openvdb::math::Quat<float>> gatherOrientations(const ParticleSets& sets)
+// The orientation columns of every set that turns, in the written frame. The others get the
+// engine's identity turned the same way, so every point's orient means one thing: its body frame
+// in the written frame, with an unturned body's z (a leaf's normal) pointing up.
+std::vector<openvdb::math::Quat<float>> gatherOrientations(const ParticleSets& sets, UpAxis axis)
 {
     std::vector<openvdb::math::Quat<float>> out;
     out.reserve(totalSize(sets));
+    const Quatf still = toUpAxis(axis, Quatf{});
     for (const ParticleSet* s : sets) {
+        if (!s->tracksRotation()) {
+            out.insert(out.end(), s->size(), openvdb::math::Quat<float>(still.x, still.y, still.z, still.w));
+            continue;
+        }
         for (std::size_t i = 0; i < s->size(); ++i) {
-            out.push_back(s->tracksRotation() ? openvdb::math::Quat<float>(s->qx[i], s->qy[i], s->qz[i], s->qw[i])
-                                              : openvdb::math::Quat<float>(0.0f, 0.0f, 0.0f, 1.0f));
+            const Quatf q = toUpAxis(axis, Quatf{s->qw[i], s->qx[i], s->qy[i], s->qz[i]});
+            out.emplace_back(q.x, q.y, q.z, q.w);
         }
     }
     return out;
 }
 
-std::vector<openvdb::Vec3f> gatherAngularVelocities(const ParticleSets& sets)
+std::vector<openvdb::Vec3f> gatherAngularVelocities(const ParticleSets& sets, UpAxis axis)
 {
     std::vector<openvdb::Vec3f> out;
     out.reserve(totalSize(sets));
     for (const ParticleSet* s : sets) {
-        for (std::size_t i = 0; i < s->size(); ++i)
-            out.push_back(s->tracksRotation() ? openvdb::Vec3f(s->wx[i], s->wy[i], s->wz[i]) : openvdb::Vec3f(0.0f));
+        if (!s->tracksRotation()) {
+            out.insert(out.end(), s->size(), openvdb::Vec3f(0.0f));
+            continue;
+        }
+        for (std::size_t i = 0; i < s->size(); ++i) {
+            const Vec3f w = toUpAxis(axis, Vec3f{s->wx[i], s->wy[i], s->wz[i]});
+            out.emplace_back(w.x, w.y, w.z);
+        }
     }
     return out;
 }
 
-template <class T>
+template <class Codec, class T>
 void addAttribute(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
                   const std::vector<T>& values)
 {
-    vdbp::appendAttribute<T>(grid.tree(), name);
+    vdbp::appendAttribute<T, Codec>(grid.tree(), name);
     vdbp::populateAttribute(grid.tree(), index.tree(), name, vdbp::PointAttributeVector<T>(values));
+}
+
+// TruncateCodec stores IEEE half, rounded to nearest even by Imath's conversion.
+template <class T>
+void addFloatOrHalf(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
+                    const std::vector<T>& values, bool half)
+{
+    if (half) {
+        addAttribute<vdbp::TruncateCodec>(grid, index, name, values);
+    } else {
+        addAttribute<vdbp::NullCodec>(grid, index, name, values);
+    }
+}
+
+// FixedPointCodec<_, UnitRange> stores c ∈ [0, 1] as ⌊c·(2ᵇ − 1)⌋ and clamps outside it: a
+// truncation. Clamping first (NaN to 0) and adding half a step makes that floor round to nearest,
+// so the error is ≤ 1/(2·(2ᵇ − 1)) and unbiased rather than < 1/(2ᵇ − 1) and always downwards.
+void prepareUnitRange(std::vector<openvdb::Vec3f>& colours, float steps)
+{
+    const float halfStep = 0.5f / steps;
+    for (openvdb::Vec3f& c : colours) {
+        for (int a = 0; a < 3; ++a) c[a] = (c[a] > 0.0f ? (c[a] < 1.0f ? c[a] : 1.0f) : 0.0f) + halfStep;
+    }
+}
+
+void addColours(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index,
+                std::vector<openvdb::Vec3f> colours, ColorCodec codec)
+{
+    switch (codec) {
+        case ColorCodec::Float:
+        case ColorCodec::Half:
+            addFloatOrHalf(grid, index, "Cd", colours, codec == ColorCodec::Half);
+            return;
+        case ColorCodec::Unit8:
+            prepareUnitRange(colours, 255.0f);
+            addAttribute<vdbp::FixedPointCodec</*OneByte=*/true, vdbp::UnitRange>>(grid, index, "Cd", colours);
+            return;
+        case ColorCodec::Unit16:
+            prepareUnitRange(colours, 65535.0f);
+            addAttribute<vdbp::FixedPointCodec</*OneByte=*/false, vdbp::UnitRange>>(grid, index, "Cd", colours);
+            return;
+    }
+}
+
+// The written positions as OpenVDB's converters read them (the PointIndexGrid's `PosType`, the
+// point-data converter's `value_type`), each moved by `shift` metres along every axis. Double, so
+// the sub-step move is not lost to the rounding of a float coordinate far from the origin.
+class ShiftedPositions {
+public:
+    using PosType = openvdb::Vec3d;
+    using value_type = openvdb::Vec3d;
+
+    ShiftedPositions(const std::vector<openvdb::Vec3f>& positions, double shift) : mPositions(positions), mShift(shift)
+    {
+    }
+    std::size_t size() const { return mPositions.size(); }
+    void getPos(std::size_t n, openvdb::Vec3d& xyz) const { xyz = openvdb::Vec3d(mPositions[n]) + mShift; }
+
+private:
+    const std::vector<openvdb::Vec3f>& mPositions;
+    double mShift;
+};
+
+// FixedPointCodec<_, PositionRange> stores s = offset + ½ ∈ [0, 1] (the offset from the voxel
+// centre in voxels) as ⌊s·(2ᵇ − 1)⌋: a truncation. Moving every position up by half a step,
+// ½ voxel/(2ᵇ − 1), before OpenVDB assigns voxels makes that floor round to nearest: the error is
+// ≤ voxel/(2·(2ᵇ − 1)) per axis and unbiased, not < voxel/(2ᵇ − 1) towards each voxel's lower
+// corner. A point moved across a voxel face lands at the new voxel's −½, the same nearest level.
+double roundingShift(PositionCodec codec, double voxelSize)
+{
+    switch (codec) {
+        case PositionCodec::Fixed16:
+            return 0.5 * voxelSize / 65535.0;
+        case PositionCodec::Fixed8:
+            return 0.5 * voxelSize / 255.0;
+        case PositionCodec::Float:
+            return 0.0;
+    }
+    return 0.0;
+}
+
+vdbp::PointDataGrid::Ptr createPositionGrid(PositionCodec codec, const openvdb::tools::PointIndexGrid& index,
+                                            const ShiftedPositions& positions, const openvdb::math::Transform& xform)
+{
+    switch (codec) {
+        case PositionCodec::Fixed16:
+            return vdbp::createPointDataGrid<vdbp::FixedPointCodec</*OneByte=*/false>, vdbp::PointDataGrid>(
+                index, positions, xform);
+        case PositionCodec::Fixed8:
+            return vdbp::createPointDataGrid<vdbp::FixedPointCodec</*OneByte=*/true>, vdbp::PointDataGrid>(
+                index, positions, xform);
+        case PositionCodec::Float:
+            break;
+    }
+    return vdbp::createPointDataGrid<vdbp::NullCodec, vdbp::PointDataGrid>(index, positions, xform);
 }
 
 // vdb_print lists grid metadata but not point attributes: record them, with the point count,
@@ -174,7 +287,7 @@ double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
     const std::vector<openvdb::Vec3f> positions =
-        gatherVec3({&particles}, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz);
+        gatherVec3({&particles}, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, options.upAxis);
     return voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
 }
 
@@ -193,29 +306,32 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
                 const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups)
 {
     initializeOpenVdb();
+    const UpAxis axis = options.upAxis;
     const std::vector<openvdb::Vec3f> positions =
-        gatherVec3(sets, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz);
-    const vdbp::PointAttributeVector<openvdb::Vec3f> positionWrapper(positions);
-    const double voxelSize = voxelSizeFor(positionWrapper, options);
+        gatherVec3(sets, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, axis);
+    const double voxelSize = voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
-    const auto index =
-        openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(positionWrapper, *transform);
-    // 16-bit fixed point positions relative to the voxel centre: error ≤ voxel size / 2¹⁶.
-    auto grid = vdbp::createPointDataGrid<vdbp::FixedPointCodec</*OneByte=*/false>, vdbp::PointDataGrid>(
-        *index, positionWrapper, *transform);
+    const ShiftedPositions shifted(positions, roundingShift(options.positionCodec, voxelSize));
+    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(shifted, *transform);
+    auto grid = createPositionGrid(options.positionCodec, *index, shifted, *transform);
     grid->setName("points");
 
-    addAttribute(*grid, *index, "v", gatherVec3(sets, &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz));
+    const bool halfVectors = options.velocityCodec == VectorCodec::Half;
+    const bool halfScalars = options.scalarCodec == ScalarCodec::Half;
+    addFloatOrHalf(*grid, *index, "v", gatherVec3(sets, &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz, axis),
+                   halfVectors);
     std::vector<std::int64_t> ids;
     std::vector<float> floats;
-    addAttribute(*grid, *index, "id", gatherColumn(sets, &ParticleSet::id, ids));
-    addAttribute(*grid, *index, "age", gatherColumn(sets, &ParticleSet::age, floats));
-    addAttribute(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats));
-    addAttribute(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats));
-    addAttribute(*grid, *index, "Cd", gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb));
+    addAttribute<vdbp::NullCodec>(*grid, *index, "id", gatherColumn(sets, &ParticleSet::id, ids));
+    addFloatOrHalf(*grid, *index, "age", gatherColumn(sets, &ParticleSet::age, floats), halfScalars);
+    addFloatOrHalf(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats), halfScalars);
+    addFloatOrHalf(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats), halfScalars);
+    addColours(*grid, *index, gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb),
+               options.colorCodec);
     if (std::any_of(sets.begin(), sets.end(), [](const ParticleSet* s) { return s->tracksRotation(); })) {
-        addAttribute(*grid, *index, "orient", gatherOrientations(sets));
-        addAttribute(*grid, *index, "w", gatherAngularVelocities(sets));
+        // OpenVDB 10 registers no codec for quats but the null one.
+        addAttribute<vdbp::NullCodec>(*grid, *index, "orient", gatherOrientations(sets, axis));
+        addFloatOrHalf(*grid, *index, "w", gatherAngularVelocities(sets, axis), halfVectors);
     }
     describeAttributesInMetadata(*grid, positions.size());
     if (groups) addGroups(*grid, *index, sets, *groups);
@@ -226,7 +342,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     fileMetadata.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
     fileMetadata.insertMeta("seed", openvdb::Int64Metadata(static_cast<std::int64_t>(metadata.seed)));
     fileMetadata.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
-    fileMetadata.insertMeta("up_axis", openvdb::StringMetadata("z"));
+    fileMetadata.insertMeta("up_axis", openvdb::StringMetadata(std::string(upAxisName(axis))));
     fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
     if (!metadata.substeps.empty()) fileMetadata.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
 

@@ -9,9 +9,12 @@
 #include <openvdb/points/PointGroup.h>
 #include <openvdb/tools/PointIndexGrid.h>
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 
 #include "core/errors.h"
+#include "engine/orientation.h"
+#include "engine/up_axis.h"
 #include "engine/vdb_cache.h"
 
 namespace windfx {
@@ -103,6 +106,91 @@ TEST(FramePoints, LeavesGetTheNormalTheirOrientationTurnsZInto)
         EXPECT_NEAR(points.ny[i], turned ? -1.0f : 0.0f, 1e-6) << i;
         EXPECT_NEAR(points.nz[i], turned ? 0.0f : 1.0f, 1e-6) << i;
     }
+}
+
+// A y-up frame (as `[cache] up_axis = "y"` writes it) is read back into the engine's z-up world:
+// the same positions and disc normals as the z-up frame of the same particles.
+TEST(FramePoints, AYUpFrameReadsBackIntoZUp)
+{
+    ParticleSet leaves(false, /*tracksRotation=*/true);
+    leaves.resize(30);
+    for (std::size_t i = 0; i < leaves.size(); ++i) {
+        const float t = static_cast<float>(i);
+        leaves.px[i] = 0.1f * t, leaves.py[i] = 0.3f * std::sin(t), leaves.pz[i] = 2.0f + 0.05f * t;
+        leaves.cr[i] = leaves.cg[i] = leaves.cb[i] = 0.5f;
+        leaves.pscale[i] = 0.04f;
+        leaves.id[i] = static_cast<std::int64_t>(i);
+        const Quatf q = uniformOrientation(0.031 * t, 0.017 * t, 0.5 + 0.013 * t);
+        leaves.qw[i] = q.w, leaves.qx[i] = q.x, leaves.qy[i] = q.y, leaves.qz[i] = q.z;
+    }
+    const ParticleSet smoke = particles(20, 10.0f, 0.9f, 0.02f);
+    const FrameGroups groups{{"leaves", "smoke"}, {}};
+    const fs::path zPath = scratch("z_up.vdb"), yPath = scratch("y_up.vdb");
+    const CacheOptions zUp{.voxelSize = 0.25};
+    CacheOptions yUp = zUp;
+    yUp.upAxis = UpAxis::Y;
+    writeFrame(zPath, {&leaves, &smoke}, FrameMetadata{}, zUp, &groups);
+    writeFrame(yPath, {&leaves, &smoke}, FrameMetadata{}, yUp, &groups);
+    const PreviewPoints z = readFramePoints(zPath), y = readFramePoints(yPath);
+    fs::remove(zPath), fs::remove(yPath);
+
+    ASSERT_EQ(y.size(), 50u);
+    ASSERT_EQ(z.size(), y.size());
+    ASSERT_TRUE(y.hasNormals());
+    // Both frames keep x (the turn is about x) and every point has its own x: match by it.
+    auto byX = [](const PreviewPoints& p) {
+        std::vector<std::size_t> order(p.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.x[a] < p.x[b]; });
+        return order;
+    };
+    const std::vector<std::size_t> zi = byX(z), yi = byX(y);
+    const float tolerance = 0.25f / 65535.0f + 1e-6f;  // each file's 16-bit step and float rounding
+    for (std::size_t k = 0; k < zi.size(); ++k) {
+        const std::size_t a = zi[k], b = yi[k];
+        EXPECT_NEAR(y.x[b], z.x[a], tolerance) << k;
+        EXPECT_NEAR(y.y[b], z.y[a], tolerance) << k;
+        EXPECT_NEAR(y.z[b], z.z[a], tolerance) << k;
+        EXPECT_EQ(y.kind[b], z.kind[a]) << k;
+        EXPECT_EQ(y.radius[b], z.radius[a]) << k;
+        EXPECT_NEAR(y.nx[b], z.nx[a], 1e-6f) << k;
+        EXPECT_NEAR(y.ny[b], z.ny[a], 1e-6f) << k;
+        EXPECT_NEAR(y.nz[b], z.nz[a], 1e-6f) << k;
+    }
+    // And z-up is the engine's own frame: the leaves sit where the simulation put them.
+    for (std::size_t k = 0; k < leaves.size(); ++k) {
+        const std::size_t b = yi[k];  // leaves have the 30 smallest x
+        ASSERT_EQ(y.kind[b], PreviewKind::Leaves);
+        EXPECT_NEAR(y.y[b], leaves.py[k], tolerance) << k;
+        EXPECT_NEAR(y.z[b], leaves.pz[k], tolerance) << k;
+        const Vec3f n = bodyNormal(Quatf{leaves.qw[k], leaves.qx[k], leaves.qy[k], leaves.qz[k]});
+        EXPECT_NEAR(y.nx[b], n.x, 1e-6f) << k;
+        EXPECT_NEAR(y.ny[b], n.y, 1e-6f) << k;
+        EXPECT_NEAR(y.nz[b], n.z, 1e-6f) << k;
+    }
+}
+
+TEST(FramePoints, AnUnknownUpAxisIsAnInputError)
+{
+    initializeOpenVdb();
+    namespace vdbp = openvdb::points;
+    const std::vector<openvdb::Vec3f> positions{{0, 0, 1}};
+    const vdbp::PointAttributeVector<openvdb::Vec3f> wrapper(positions);
+    const auto transform = openvdb::math::Transform::createLinearTransform(0.5);
+    const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(wrapper, *transform);
+    auto grid = vdbp::createPointDataGrid<vdbp::NullCodec, vdbp::PointDataGrid>(*index, wrapper, *transform);
+    grid->setName("points");
+    openvdb::MetaMap meta;
+    meta.insertMeta("up_axis", openvdb::StringMetadata("x"));
+    const fs::path path = scratch("x_up.vdb");
+    openvdb::io::File(path.string()).write({grid}, meta);
+    try {
+        readFramePoints(path);
+        ADD_FAILURE() << "an x-up frame must be refused";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("up_axis metadata \"x\""), std::string::npos) << e.what();
+    }
+    fs::remove(path);
 }
 
 TEST(FramePoints, MissingCorruptAndPointlessFilesAreInputErrors)

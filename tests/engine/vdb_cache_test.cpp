@@ -6,12 +6,18 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <openvdb/points/PointGroup.h>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
+#include <memory>
 
 #include "core/errors.h"
+#include "emitters/counter_rng.h"
+#include "engine/orientation.h"
 #include "engine/simulation.h"
+#include "engine/up_axis.h"
 
 namespace windfx {
 namespace {
@@ -296,6 +302,400 @@ TEST_F(VdbCache, LeavesCarryTheirOrientationAndSpinAsQuatsAndVec3s)
         EXPECT_EQ(q, openvdb::math::Quat<float>(0.0f, 0.0f, 0.0f, 1.0f));
         EXPECT_EQ(w, openvdb::Vec3f(0.0f));
     }
+}
+
+}  // namespace
+}  // namespace windfx
+
+// ---- Codecs and the up axis ------------------------------------------------------------------
+//
+// Every attribute under every codec, read back through OpenVDB's own reader and matched by id,
+// against the bounds cache_codecs.h documents (derived in vdb_cache.cpp). Each lossy codec must
+// also come close to its bound, so a codec silently left out would fail.
+
+namespace windfx {
+namespace {
+
+// Float slack on a half-step bound: the codecs' own float arithmetic (s·(2ᵇ − 1) and the
+// decode's division) moves a level by at most a few 2⁻⁹ of a step.
+constexpr double kStepSlack = 1.0 / 128.0;
+constexpr double kHalfRelative = 0x1p-11;  // half's 10-bit significand, rounded to nearest
+constexpr double kHalfAbsolute = 0x1p-25;  // half of the subnormal spacing 2⁻²⁴ below 2⁻¹⁴
+
+// Particles that exercise every codec: positions over the default domain, velocities and spins
+// with magnitudes from 10⁻⁷ (half's subnormals) to 10² m/s and both signs, colours over [0, 1],
+// ages, lives and sizes as emitters give them, and, when the set turns, orientations uniform
+// over SO(3). Ids are (stream, index), as the engine packs them.
+ParticleSet codecParticles(std::size_t n, bool turns, std::uint32_t stream)
+{
+    ParticleSet set(false, turns);
+    set.resize(n);
+    auto signedMagnitude = [](CounterRng& rng) {
+        const double m = std::pow(10.0, rng.uniform(-7.0, 2.0));
+        return static_cast<float>(rng.uniform() < 0.5 ? -m : m);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+        CounterRng rng(/*seed=*/11, stream, i);
+        set.px[i] = float(rng.uniform(-10.0, 10.0)), set.py[i] = float(rng.uniform(-10.0, 10.0));
+        set.pz[i] = float(rng.uniform(0.0, 10.0));
+        set.vx[i] = signedMagnitude(rng), set.vy[i] = signedMagnitude(rng), set.vz[i] = signedMagnitude(rng);
+        set.cr[i] = float(rng.uniform()), set.cg[i] = float(rng.uniform()), set.cb[i] = float(rng.uniform());
+        set.life[i] = float(rng.uniform(1.0, 8.0));
+        set.age[i] = float(rng.uniform(0.0, set.life[i]));
+        set.pscale[i] = float(rng.uniform(0.002, 0.1));
+        set.id[i] = std::int64_t(stream) << 40 | std::int64_t(i);
+        set.emitter[i] = static_cast<std::uint16_t>(stream);
+        if (turns) {
+            const Quatf q = uniformOrientation(rng.uniform(), rng.uniform(), rng.uniform());
+            set.qw[i] = q.w, set.qx[i] = q.x, set.qy[i] = q.y, set.qz[i] = q.z;
+            set.wx[i] = signedMagnitude(rng), set.wy[i] = signedMagnitude(rng), set.wz[i] = signedMagnitude(rng);
+        }
+    }
+    return set;
+}
+
+struct ReadAttributes {
+    openvdb::Vec3d P;  // world, in double: no rounding added by the reader
+    openvdb::Vec3f v, w, Cd;
+    openvdb::math::Quat<float> orient;
+    float age = 0, life = 0, pscale = 0;
+};
+
+struct ReadFrame {
+    std::map<std::int64_t, ReadAttributes> points;
+    std::map<std::string, std::string> codecs;  // attribute → OpenVDB codec name
+    double voxelSize = 0.0;
+    openvdb::MetaMap::Ptr meta;
+};
+
+ReadFrame readFrame(const fs::path& path)
+{
+    namespace vdbp = openvdb::points;
+    ReadFrame frame;
+    openvdb::io::File file(path.string());
+    file.open(false);
+    frame.meta = file.getMetadata();
+    auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(file.readGrid("points"));
+    file.close();
+    frame.voxelSize = grid->voxelSize()[0];
+    for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+        const vdbp::AttributeSet::Descriptor& d = leaf->attributeSet().descriptor();
+        for (const auto& [name, pos] : d.map()) frame.codecs[name] = d.type(pos).second;
+        const bool turns = d.find("orient") != vdbp::AttributeSet::INVALID_POS;
+        vdbp::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v")),
+            Cd(leaf->constAttributeArray("Cd"));
+        vdbp::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
+        vdbp::AttributeHandle<float> age(leaf->constAttributeArray("age")), life(leaf->constAttributeArray("life")),
+            pscale(leaf->constAttributeArray("pscale"));
+        std::unique_ptr<vdbp::AttributeHandle<openvdb::Vec3f>> w;
+        std::unique_ptr<vdbp::AttributeHandle<openvdb::math::Quat<float>>> orient;
+        if (turns) {
+            w = std::make_unique<vdbp::AttributeHandle<openvdb::Vec3f>>(leaf->constAttributeArray("w"));
+            orient = std::make_unique<vdbp::AttributeHandle<openvdb::math::Quat<float>>>(
+                leaf->constAttributeArray("orient"));
+        }
+        for (auto index = leaf->beginIndexOn(); index; ++index) {
+            ReadAttributes r;
+            r.P = grid->transform().indexToWorld(index.getCoord().asVec3d() + openvdb::Vec3d(P.get(*index)));
+            r.v = v.get(*index), r.Cd = Cd.get(*index);
+            r.age = age.get(*index), r.life = life.get(*index), r.pscale = pscale.get(*index);
+            if (turns) r.w = w->get(*index), r.orient = orient->get(*index);
+            EXPECT_TRUE(frame.points.emplace(id.get(*index), r).second) << "duplicate id " << id.get(*index);
+        }
+    }
+    return frame;
+}
+
+/// The worst error of one attribute, as a fraction of its bound (an exact codec's bound is 0:
+/// any error makes the fraction infinite).
+struct ErrorTally {
+    double worstError = 0.0;  // in the attribute's unit
+    double worstFraction = 0.0;
+    std::int64_t worstId = -1;
+
+    void add(double original, double read, double bound, std::int64_t id)
+    {
+        const double error = std::abs(read - original);
+        const double fraction = bound > 0.0 ? error / bound : (error > 0.0 ? HUGE_VAL : 0.0);
+        if (fraction > worstFraction || (fraction == worstFraction && error > worstError))
+            worstError = error, worstFraction = fraction, worstId = id;
+    }
+};
+
+double positionBound(PositionCodec codec, double voxelSize)
+{
+    switch (codec) {
+        case PositionCodec::Fixed16:
+            return voxelSize * (0.5 + kStepSlack) / 65535.0;
+        case PositionCodec::Fixed8:
+            return voxelSize * (0.5 + kStepSlack) / 255.0;
+        case PositionCodec::Float:
+            return voxelSize * 0x1p-25;  // the float offset's rounding, |offset| ≤ ½ voxel
+    }
+    return 0.0;
+}
+
+double halfBound(bool half, double x) { return half ? std::max(std::abs(x) * kHalfRelative, kHalfAbsolute) : 0.0; }
+
+double colourBound(ColorCodec codec, double c)
+{
+    switch (codec) {
+        case ColorCodec::Float:
+            return 0.0;
+        case ColorCodec::Half:
+            return halfBound(true, c);
+        case ColorCodec::Unit8:
+            return (0.5 + kStepSlack) / 255.0;
+        case ColorCodec::Unit16:
+            return (0.5 + kStepSlack) / 65535.0;
+    }
+    return 0.0;
+}
+
+std::string expectedCodec(PositionCodec c)
+{
+    return c == PositionCodec::Fixed16 ? "fxpt16" : c == PositionCodec::Fixed8 ? "fxpt8" : "null";
+}
+std::string expectedCodec(ColorCodec c)
+{
+    return c == ColorCodec::Half     ? "trnc"
+           : c == ColorCodec::Unit8  ? "ufxpt8"
+           : c == ColorCodec::Unit16 ? "ufxpt16"
+                                     : "null";
+}
+
+struct CodecCase {
+    std::string name;
+    CacheOptions options;
+};
+
+std::ostream& operator<<(std::ostream& out, const CodecCase& c) { return out << c.name; }
+
+CodecCase codecCase(PositionCodec p, VectorCodec v, ColorCodec c, ScalarCodec s)
+{
+    const CacheOptions options{
+        .voxelSize = 0.1, .positionCodec = p, .velocityCodec = v, .colorCodec = c, .scalarCodec = s};
+    return {std::string(codecName(p)) + "_" + std::string(codecName(v)) + "_" + std::string(codecName(c)) + "_" +
+                std::string(codecName(s)),
+            options};
+}
+
+class VdbCacheCodecs : public ::testing::TestWithParam<CodecCase> {
+protected:
+    void SetUp() override
+    {
+        mDir = fs::temp_directory_path() / ("windfx_vdb_codecs_test_" + std::to_string(::getpid()) + "_" +
+                                            std::to_string(std::hash<std::string>{}(GetParam().name)));
+        fs::remove_all(mDir);
+        fs::create_directories(mDir);
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+    fs::path mDir;
+};
+
+TEST_P(VdbCacheCodecs, EveryAttributeRoundTripsWithinItsCodecsBound)
+{
+    const CacheOptions& options = GetParam().options;
+    const ParticleSet leaves = codecParticles(6000, /*turns=*/true, 1), smoke = codecParticles(4000, false, 2);
+    const fs::path path = mDir / "codecs.0001.vdb";
+    writeFrame(path, std::vector<const ParticleSet*>{&leaves, &smoke}, FrameMetadata{}, options);
+    const ReadFrame frame = readFrame(path);
+    ASSERT_EQ(frame.points.size(), leaves.size() + smoke.size());
+    ASSERT_EQ(frame.voxelSize, 0.1);
+
+    const bool halfVectors = options.velocityCodec == VectorCodec::Half;
+    const bool halfScalars = options.scalarCodec == ScalarCodec::Half;
+    const std::string vectorCodec = halfVectors ? "trnc" : "null", scalarCodec = halfScalars ? "trnc" : "null";
+    EXPECT_EQ(frame.codecs, (std::map<std::string, std::string>{{"P", expectedCodec(options.positionCodec)},
+                                                                {"v", vectorCodec},
+                                                                {"w", vectorCodec},
+                                                                {"Cd", expectedCodec(options.colorCodec)},
+                                                                {"age", scalarCodec},
+                                                                {"life", scalarCodec},
+                                                                {"pscale", scalarCodec},
+                                                                {"id", "null"},
+                                                                {"orient", "null"}}));
+
+    // Half's values below 2⁻¹⁴ are subnormal, with an absolute bound: tallied apart, so the
+    // relative bound of the normal range is measured on its own.
+    std::map<std::string, ErrorTally> tally;
+    const auto key = [](const char* name, bool half, float x) {
+        return std::string(name) + (half && std::abs(x) < 0x1p-14f ? " subnormal" : "");
+    };
+    const double pBound = positionBound(options.positionCodec, frame.voxelSize);
+    for (const ParticleSet* set : {&leaves, &smoke}) {
+        for (std::size_t i = 0; i < set->size(); ++i) {
+            const std::int64_t id = set->id[i];
+            const auto it = frame.points.find(id);
+            ASSERT_NE(it, frame.points.end()) << "id " << id << " missing";
+            const ReadAttributes& r = it->second;
+            const float P[3] = {set->px[i], set->py[i], set->pz[i]}, v[3] = {set->vx[i], set->vy[i], set->vz[i]};
+            const float Cd[3] = {set->cr[i], set->cg[i], set->cb[i]};
+            for (int a = 0; a < 3; ++a) {
+                tally["P"].add(P[a], r.P[a], pBound, id);
+                tally[key("v", halfVectors, v[a])].add(v[a], r.v[a], halfBound(halfVectors, v[a]), id);
+                tally[key("Cd", options.colorCodec == ColorCodec::Half, Cd[a])].add(
+                    Cd[a], r.Cd[a], colourBound(options.colorCodec, Cd[a]), id);
+            }
+            tally["age"].add(set->age[i], r.age, halfBound(halfScalars, set->age[i]), id);
+            tally["life"].add(set->life[i], r.life, halfBound(halfScalars, set->life[i]), id);
+            tally["pscale"].add(set->pscale[i], r.pscale, halfBound(halfScalars, set->pscale[i]), id);
+            const float q[4] = {set->tracksRotation() ? set->qx[i] : 0.0f, set->tracksRotation() ? set->qy[i] : 0.0f,
+                                set->tracksRotation() ? set->qz[i] : 0.0f, set->tracksRotation() ? set->qw[i] : 1.0f};
+            const float w[3] = {set->tracksRotation() ? set->wx[i] : 0.0f, set->tracksRotation() ? set->wy[i] : 0.0f,
+                                set->tracksRotation() ? set->wz[i] : 0.0f};
+            for (int a = 0; a < 4; ++a) tally["orient"].add(q[a], r.orient[a], 0.0, id);
+            for (int a = 0; a < 3; ++a)
+                tally[key("w", halfVectors, w[a])].add(w[a], r.w[a], halfBound(halfVectors, w[a]), id);
+        }
+    }
+    for (const auto& [name, t] : tally) {
+        std::cout << "[ codec    ] " << GetParam().name << " " << name << ": worst error " << t.worstError << " = "
+                  << t.worstFraction << " of the bound (id " << t.worstId << ")\n";
+        EXPECT_LE(t.worstFraction, 1.0) << name << ": error " << t.worstError << " at id " << t.worstId;
+    }
+    // Lossy codecs come close to their bounds (random inputs fill the rounding interval): a
+    // codec that was not applied would leave these at 0.
+    const auto nearBound = [&](const std::string& name, bool lossy) {
+        if (lossy) {
+            EXPECT_GT(tally[name].worstFraction, 0.8) << name << " looks lossless";
+        } else {
+            EXPECT_EQ(tally[name].worstError, 0.0) << name << " should be exact";
+        }
+    };
+    if (options.positionCodec != PositionCodec::Float) nearBound("P", true);
+    nearBound("v", halfVectors);
+    nearBound("w", halfVectors);
+    if (halfVectors) nearBound("v subnormal", true), nearBound("w subnormal", true);
+    nearBound("Cd", options.colorCodec != ColorCodec::Float);
+    nearBound("age", halfScalars);
+    nearBound("life", halfScalars);
+    nearBound("pscale", halfScalars);
+    nearBound("orient", false);
+}
+
+// Every codec of every family appears in some case; the first is the default.
+INSTANTIATE_TEST_SUITE_P(
+    Codecs, VdbCacheCodecs,
+    ::testing::Values(codecCase(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float),
+                      codecCase(PositionCodec::Fixed8, VectorCodec::Half, ColorCodec::Half, ScalarCodec::Half),
+                      codecCase(PositionCodec::Float, VectorCodec::Float, ColorCodec::Unit8, ScalarCodec::Half),
+                      codecCase(PositionCodec::Fixed16, VectorCodec::Half, ColorCodec::Unit16, ScalarCodec::Float)),
+    [](const ::testing::TestParamInfo<CodecCase>& info) { return info.param.name; });
+
+TEST_F(VdbCache, DefaultCacheOptionsAreTheDocumentedCodecs)
+{
+    const CacheOptions options;
+    EXPECT_EQ(options.positionCodec, PositionCodec::Fixed16);
+    EXPECT_EQ(options.velocityCodec, VectorCodec::Float);
+    EXPECT_EQ(options.colorCodec, ColorCodec::Float);
+    EXPECT_EQ(options.scalarCodec, ScalarCodec::Float);
+    EXPECT_EQ(options.upAxis, UpAxis::Z);
+}
+
+// Unit-range colours are clamped to [0, 1] (NaN to 0) and rounded to the nearest level.
+TEST_F(VdbCache, UnitRangeColoursAreClampedAndRoundedToTheNearestLevel)
+{
+    ParticleSet set;
+    set.resize(6);
+    const float red[6] = {-0.5f, 1.7f, 1000.0f, std::nanf(""), 0.5f / 255.0f * 0.98f, 1.5f / 255.0f * 1.01f};
+    for (std::size_t i = 0; i < 6; ++i) {
+        set.px[i] = float(i), set.id[i] = std::int64_t(i), set.cr[i] = red[i], set.cg[i] = 1.0f, set.cb[i] = 0.0f;
+    }
+    const float expected[6] = {0.0f, 1.0f, 1.0f, 0.0f, 0.0f, 2.0f / 255.0f};
+    for (ColorCodec codec : {ColorCodec::Unit8, ColorCodec::Unit16}) {
+        const fs::path path = mDir / ("clamp." + std::string(codecName(codec)) + ".vdb");
+        writeFrame(path, set, FrameMetadata{}, CacheOptions{.voxelSize = 1.0, .colorCodec = codec});
+        const ReadFrame frame = readFrame(path);
+        for (std::size_t i = 0; i < 4; ++i) {
+            EXPECT_EQ(frame.points.at(std::int64_t(i)).Cd, openvdb::Vec3f(expected[i], 1.0f, 0.0f))
+                << codecName(codec) << " red " << red[i];
+        }
+        if (codec == ColorCodec::Unit8) {  // just below and just above half a level: the nearest level
+            for (std::size_t i = 4; i < 6; ++i)
+                EXPECT_FLOAT_EQ(frame.points.at(std::int64_t(i)).Cd.x(), expected[i]) << "red " << red[i];
+        }
+    }
+}
+
+// The same particles written z-up and y-up: the y-up frame turned back with fromUpAxis is the
+// z-up frame to codec precision, vectors turn exactly, orientations turn with them, and what is
+// up in the engine (+z) is up in the file (+y).
+TEST_F(VdbCache, AYUpFrameIsTheZUpFrameTurned)
+{
+    const ParticleSet leaves = codecParticles(3000, true, 1), smoke = codecParticles(2000, false, 2);
+    const CacheOptions zUp{.voxelSize = 0.1};
+    CacheOptions yUp = zUp;
+    yUp.upAxis = UpAxis::Y;
+    writeFrame(mDir / "z.vdb", std::vector<const ParticleSet*>{&leaves, &smoke}, FrameMetadata{}, zUp);
+    writeFrame(mDir / "y.vdb", std::vector<const ParticleSet*>{&leaves, &smoke}, FrameMetadata{}, yUp);
+    const ReadFrame z = readFrame(mDir / "z.vdb"), y = readFrame(mDir / "y.vdb");
+    EXPECT_EQ(z.meta->metaValue<std::string>("up_axis"), "z");
+    EXPECT_EQ(y.meta->metaValue<std::string>("up_axis"), "y");
+    ASSERT_EQ(y.points.size(), z.points.size());
+
+    const double bound = positionBound(PositionCodec::Fixed16, 0.1);
+    double worstTurned = 0.0, worstNormal = 0.0, worstQuat = 0.0;
+    for (const ParticleSet* set : {&leaves, &smoke}) {
+        for (std::size_t i = 0; i < set->size(); ++i) {
+            const ReadAttributes &ry = y.points.at(set->id[i]), &rz = z.points.at(set->id[i]);
+            const Vec3d back = fromUpAxis(UpAxis::Y, Vec3d{ry.P.x(), ry.P.y(), ry.P.z()});
+            const Vec3d original{set->px[i], set->py[i], set->pz[i]};
+            for (int a = 0; a < 3; ++a) {
+                ASSERT_LE(std::abs(back[a] - original[a]), bound) << "id " << set->id[i] << " axis " << a;
+                worstTurned = std::max(worstTurned, std::abs(back[a] - rz.P[a]));
+            }
+            // Vectors: a permutation and a sign, exact in float.
+            ASSERT_EQ(ry.v, openvdb::Vec3f(set->vx[i], set->vz[i], -set->vy[i])) << "id " << set->id[i];
+            if (!set->tracksRotation()) {
+                // The engine's identity, turned: an unturned body's z is up (+y) in the file.
+                const Quatf still = toUpAxis(UpAxis::Y, Quatf{});
+                EXPECT_EQ(ry.orient, openvdb::math::Quat<float>(still.x, still.y, still.z, still.w));
+                const Vec3f up = bodyNormal(Quatf{ry.orient.w(), ry.orient.x(), ry.orient.y(), ry.orient.z()});
+                EXPECT_NEAR(up.y, 1.0f, 1e-6f);
+                EXPECT_EQ(rz.orient, openvdb::math::Quat<float>(0.0f, 0.0f, 0.0f, 1.0f)) << "z-up: the identity";
+                EXPECT_EQ(ry.w, openvdb::Vec3f(0.0f));
+                continue;
+            }
+            ASSERT_EQ(ry.w, openvdb::Vec3f(set->wx[i], set->wz[i], -set->wy[i])) << "id " << set->id[i];
+            const Quatf q{set->qw[i], set->qx[i], set->qy[i], set->qz[i]};
+            const Quatf written{ry.orient.w(), ry.orient.x(), ry.orient.y(), ry.orient.z()};
+            const Quatf unturned = fromUpAxis(UpAxis::Y, written);
+            worstQuat = std::max({worstQuat, double(std::abs(unturned.w - q.w)), double(std::abs(unturned.x - q.x)),
+                                  double(std::abs(unturned.y - q.y)), double(std::abs(unturned.z - q.z))});
+            // The written orientation turns the body normal into the written frame's normal.
+            const Vec3f n = bodyNormal(written), expected = toUpAxis(UpAxis::Y, bodyNormal(q));
+            worstNormal = std::max({worstNormal, double(std::abs(n.x - expected.x)), double(std::abs(n.y - expected.y)),
+                                    double(std::abs(n.z - expected.z))});
+        }
+    }
+    EXPECT_LE(worstTurned, 2.0 * bound);  // both files quantise the same point to ≤ bound
+    EXPECT_LE(worstQuat, 4e-7);
+    EXPECT_LE(worstNormal, 1e-6);
+    std::cout << "[ up axis  ] worst |fromUpAxis(P_y) - P_z| " << worstTurned << " m, quaternion " << worstQuat
+              << ", body normal " << worstNormal << "\n";
+}
+
+TEST_F(VdbCache, UpInTheEngineIsPlusYInAYUpFile)
+{
+    ParticleSet set;
+    set.resize(3);
+    const float z[3] = {1.0f, 3.0f, 1.0f}, y[3] = {0.0f, 0.0f, 5.0f};
+    for (std::size_t i = 0; i < 3; ++i) {
+        set.px[i] = 0.0f, set.py[i] = y[i], set.pz[i] = z[i], set.id[i] = std::int64_t(i);
+        set.vx[i] = 0.0f, set.vy[i] = 0.0f, set.vz[i] = -9.81f;  // falling
+    }
+    writeFrame(mDir / "up.vdb", set, FrameMetadata{}, CacheOptions{.voxelSize = 0.5, .upAxis = UpAxis::Y});
+    const ReadFrame frame = readFrame(mDir / "up.vdb");
+    const auto& low = frame.points.at(0).P;
+    const auto& high = frame.points.at(1).P;
+    const auto& north = frame.points.at(2).P;
+    const double tolerance = positionBound(PositionCodec::Fixed16, 0.5);
+    EXPECT_NEAR(high.y() - low.y(), 2.0, 2 * tolerance) << "2 m higher in z-up is 2 m higher along +y";
+    EXPECT_NEAR(low.y(), 1.0, tolerance);
+    EXPECT_NEAR(low.z(), 0.0, tolerance);
+    EXPECT_NEAR(north.z(), -5.0, tolerance) << "+y of the engine is −z of a y-up file";
+    EXPECT_EQ(frame.points.at(0).v, openvdb::Vec3f(0.0f, -9.81f, 0.0f)) << "falling is along −y";
 }
 
 }  // namespace
