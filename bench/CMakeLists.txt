@@ -3,7 +3,7 @@
 # hand and record the figures in docs/PERFORMANCE.md.
 #   field_bench         WindField::sample on the smoke preset, serial, parallel, vs scalar
 #   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
-#   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
+#   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point, per codec
 #   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
