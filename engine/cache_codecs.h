@@ -21,7 +21,7 @@ namespace windfx {
 enum class PositionCodec {
     Fixed16,  // 16-bit fixed point inside the voxel: error ≤ voxel / (2·65535)
     Fixed8,   // 8-bit fixed point inside the voxel: error ≤ voxel / (2·255)
-    Float,    // float offset from the voxel centre: error ≤ voxel · 2⁻²⁵ (rounding only)
+    Float,    // float offset from the voxel centre: error ≤ voxel · 2⁻²⁶ (its rounding)
 };
 
 enum class VectorCodec {

@@ -1,10 +1,16 @@
 #pragma once
 // VDB point caches: one file per frame holding one PointDataGrid named "points" with the
-// Houdini attributes P (vec3s, 16-bit fixed point inside its voxel), v (vec3s), id (int64),
-// age, life, pscale (float), Cd (vec3s, linear RGB), when a kind turns (leaves) orient (quats: the
-// rotation of the body frame, x y z w) and w (vec3s, angular velocity, rad/s; identity and zero
-// for the points of kinds that do not turn), and file metadata frame, time, fps, seed, preset, up_axis,
-// windfx_version and substeps (the steps each particle kind took in the frame).
+// Houdini attributes P (vec3s, inside its voxel: 16-bit fixed point by default), v (vec3s, m/s),
+// id (int64), age, life (float, s), pscale (float, m), Cd (vec3s, linear RGB), when a kind turns
+// (leaves) orient (quats: the rotation of the body frame, x y z w; always the null codec, the only
+// one OpenVDB 10 has for quats) and w (vec3s, angular velocity, rad/s; the engine's identity and
+// zero for the points of kinds that do not turn), and file metadata frame, time, fps, seed,
+// preset, up_axis, windfx_version and substeps (the steps each particle kind took in the frame).
+//
+// CacheOptions (scene.h) chooses each attribute's codec (cache_codecs.h: fixed-point positions
+// and unit colours are rounded to the nearest level, half a step at most; half floats round to
+// nearest) and the up axis: a y-up frame has P, v, w and orient turned by up_axis.h and
+// up_axis = "y". docs/CACHE.md has every codec's measured error and size.
 //
 // A frame is written to a hidden temporary name in the destination folder, flushed to disk and
 // renamed over the final name: a frame file is whole or absent, whatever kills the process.
@@ -31,7 +37,8 @@ struct FrameMetadata {
 void initializeOpenVdb();
 
 /// The voxel size used for a frame: options.voxelSize, or when 0 one chosen so that
-/// occupied voxels hold about options.pointsPerVoxel points.
+/// occupied voxels hold about options.pointsPerVoxel points (of the positions as written, in
+/// options.upAxis).
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options);
 
 /// Point groups of a frame: one per set (its particle kind's name) and one per emitter (its name,

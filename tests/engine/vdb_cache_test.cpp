@@ -430,7 +430,9 @@ double positionBound(PositionCodec codec, double voxelSize)
         case PositionCodec::Fixed8:
             return voxelSize * (0.5 + kStepSlack) / 255.0;
         case PositionCodec::Float:
-            return voxelSize * 0x1p-25;  // the float offset's rounding, |offset| ≤ ½ voxel
+            // The float offset's rounding, half an ulp of |offset| ≤ ½ voxel, plus the reader's
+            // double arithmetic.
+            return voxelSize * 0x1p-26 * (1.0 + 1e-5);
     }
     return 0.0;
 }
