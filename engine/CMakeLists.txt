@@ -15,6 +15,7 @@ add_library(windfx_engine STATIC
   background_writer.cpp
   builtin_presets.cpp
   cache_check.cpp
+  cache_codecs.cpp
   cache_sequence.cpp
   collisions.cpp
   dust_kind.cpp
