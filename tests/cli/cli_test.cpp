@@ -157,7 +157,8 @@ TEST_F(Cli, LeavesCarryOrientAndSpinAndTheParticleScaleScalesTheCount)
     };
     // Twice the rate: twice the leaves, within the fractional carry of two rate keys' worth.
     EXPECT_NEAR(count(two.out), 2.0 * count(one.out), 3.0) << one.out << two.out;
-    const std::vector<std::string> written{"a", "a/l.0036.vdb", "b", "b/l.0036.vdb"};
+    const std::vector<std::string> written{"a", "a/.l.####.vdb.state", "a/l.0036.vdb",
+                                           "b", "b/.l.####.vdb.state", "b/l.0036.vdb"};
     expectBadInput(run("run leaves --particle-scale 0 --out c/l.####.vdb"), "--particle-scale", written);
     expectBadInput(run("run leaves --particle-scale nan --out c/l.####.vdb"), "--particle-scale", written);
 }
@@ -166,8 +167,8 @@ TEST_F(Cli, TheFrameNumberCanNameAFolder)
 {
     const Result r = run("run smoke --frames 1-2 --quiet --out shot/####/smoke.vdb");
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(outputs(), (std::vector<std::string>{"shot", "shot/0001", "shot/0001/smoke.vdb", "shot/0002",
-                                                   "shot/0002/smoke.vdb"}));
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"shot", "shot/.smoke.vdb.state", "shot/0001", "shot/0001/smoke.vdb",
+                                                   "shot/0002", "shot/0002/smoke.vdb"}));
 }
 
 TEST_F(Cli, RunReportsProgressAndASummaryUnlessQuiet)
@@ -203,7 +204,8 @@ TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
     // What `presets smoke` prints is a preset that runs.
     writeFile("mine.toml", smoke.out);
     EXPECT_EQ(run("run mine.toml --frames 1 --quiet").exitCode, 0);
-    expectBadInput(run("presets smok"), "did you mean \"smoke\"", {"mine.toml", "cache", "cache/smoke.0001.vdb"});
+    expectBadInput(run("presets smok"), "did you mean \"smoke\"",
+                   {"mine.toml", "cache", "cache/.smoke.####.vdb.state", "cache/smoke.0001.vdb"});
 }
 
 TEST_F(Cli, InspectRejectsCorruptAndMissingFiles)
@@ -441,7 +443,7 @@ TEST_F(Cli, PreviewRejectsBadInputWithOneLineAndWritesNothing)
 
     ASSERT_EQ(run("field smoke --frame 1 --out wind.vdb --voxel-size 0.5 --quiet").exitCode, 0);
     ASSERT_EQ(run("run smoke --frames 1 --quiet --out c/s.####.vdb").exitCode, 0);
-    const std::vector<std::string> inputs{"junk.vdb", "file", "wind.vdb", "c", "c/s.0001.vdb"};
+    const std::vector<std::string> inputs{"junk.vdb", "file", "wind.vdb", "c", "c/.s.####.vdb.state", "c/s.0001.vdb"};
     expectBadInput(run("preview wind.vdb --out a.png"), "wind.vdb: no grid named \"points\"", inputs);
     expectBadInput(run("preview c/s.0001.vdb --frame 1 --out a.png"), "--frame: not used with a .vdb file", inputs);
 }
