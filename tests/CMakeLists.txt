@@ -57,6 +57,9 @@ windfx_test(engine_tests
   engine/point_preview_test.cpp
   engine/frame_points_test.cpp
   engine/rgb_png_test.cpp
+  engine/atomic_file_test.cpp
+  engine/background_writer_test.cpp
+  engine/state_file_test.cpp
 )
 target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb PNG::PNG)
 target_compile_definitions(engine_tests PRIVATE
