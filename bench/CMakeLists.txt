@@ -5,6 +5,8 @@
 #   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
 #   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point, per codec
 #   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
+#   background_write_bench   (a plain program) a preset run with nothing written, with frames
+#                       written in the loop, and written in the background: medians
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
 function(windfx_add_bench name)
@@ -24,3 +26,7 @@ target_link_libraries(step_sequence_stability PRIVATE windfx_engine Threads::Thr
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
 windfx_add_bench(primitives_bench primitives_bench.cpp)
 target_link_libraries(primitives_bench PRIVATE OpenVDB::openvdb)
+
+# Issue 6: writing frames in the background hides the writer behind the simulation.
+add_executable(background_write_bench background_write_bench.cpp)
+target_link_libraries(background_write_bench PRIVATE windfx_engine)

@@ -1,0 +1,124 @@
+// Does writing in the background hide the cache writer behind the simulation? A plain program
+// (not Google Benchmark: one measurement is a whole run): a preset is run three ways, alternating,
+// `repeats` times each, and the medians are printed.
+//
+//   simulate     advanceFrame + captureState per frame, nothing written
+//   serial       the same, then the frame's files (points + resume state) written in the loop
+//   background   the same, the files written by BackgroundWriter while the next frame simulates
+//
+// write = serial − simulate is the writing's own cost; the ideal background run takes
+// max(simulate, write). Files go to a fresh folder under $TMPDIR (else /tmp), removed afterwards.
+//
+//   background_write_bench [PRESET] [PARTICLE_SCALE] [FRAMES] [REPEATS] [THREADS]
+//   defaults:               smoke    4                48       5         all cores
+#include <tbb/global_control.h>
+#include <tbb/info.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/background_writer.h"
+#include "engine/frame_path.h"
+#include "engine/simulation.h"
+#include "engine/state_file.h"
+#include "engine/vdb_cache.h"
+
+namespace {
+
+using namespace windfx;
+namespace fs = std::filesystem;
+
+enum class Mode { Simulate, Serial, Background };
+
+struct Run {
+    double seconds = 0.0;
+    std::size_t particles = 0;  // in the last frame
+};
+
+void writeFiles(const fs::path& folder, const SimulationState& state, const SceneDef& scene)
+{
+    FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, ""};
+    const std::string pattern = (folder / "f.####.vdb").string();
+    writeFrame(expandFramePattern(pattern, state.frame), state.particleSets(), meta, scene.cache);
+    writeStateFile(stateFilePath(pattern), state, 1);
+}
+
+Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder)
+{
+    fs::remove_all(folder);
+    fs::create_directories(folder);
+    const auto start = std::chrono::steady_clock::now();
+    Simulation simulation(scene);
+    {
+        BackgroundWriter writer;
+        for (int f = 0; f < frames; ++f) {
+            simulation.advanceFrame();
+            if (mode == Mode::Background) writer.wait();
+            auto state = std::make_shared<const SimulationState>(simulation.captureState());
+            if (mode == Mode::Serial) writeFiles(folder, *state, simulation.scene());
+            if (mode == Mode::Background)
+                writer.submit([state, &folder, &simulation] { writeFiles(folder, *state, simulation.scene()); });
+        }
+        writer.finish();
+    }
+    return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+            simulation.particleCount()};
+}
+
+double median(std::vector<double> v)
+{
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv)
+{
+    const std::string preset = argc > 1 ? argv[1] : "smoke";
+    const double scale = argc > 2 ? std::atof(argv[2]) : 4.0;
+    const int frames = argc > 3 ? std::atoi(argv[3]) : 48;
+    const int repeats = argc > 4 ? std::atoi(argv[4]) : 5;
+    const int threads = argc > 5 ? std::atoi(argv[5]) : tbb::info::default_concurrency();
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
+
+    SceneDef scene = loadScene(preset);
+    scaleParticleCount(scene, scale);
+    const char* tmp = std::getenv("TMPDIR");
+    const fs::path folder =
+        fs::path(tmp && *tmp ? tmp : "/tmp") / ("windfx_background_bench_" + std::to_string(::getpid()));
+
+    std::vector<double> simulate, serial, background;
+    std::size_t particles = 0;
+    for (int r = 0; r < repeats; ++r) {
+        simulate.push_back(runOnce(scene, frames, Mode::Simulate, folder).seconds);
+        serial.push_back(runOnce(scene, frames, Mode::Serial, folder).seconds);
+        const Run b = runOnce(scene, frames, Mode::Background, folder);
+        background.push_back(b.seconds);
+        particles = b.particles;
+    }
+    fs::remove_all(folder);
+
+    const double sim = median(simulate), ser = median(serial), bg = median(background);
+    const double write = std::max(0.0, ser - sim), ideal = std::max(sim, write);
+    std::printf(
+        "preset %s, particle scale %g, %d frames, %zu particles in the last, %d thread(s), %d repeats "
+        "(medians)\n",
+        preset.c_str(), scale, frames, particles, threads, repeats);
+    std::printf("%-34s %8.3f s\n", "simulate (nothing written)", sim);
+    std::printf("%-34s %8.3f s\n", "serial (simulate, then write)", ser);
+    std::printf("%-34s %8.3f s\n", "background (write while simulating)", bg);
+    std::printf("%-34s %8.3f s\n", "write = serial - simulate", write);
+    std::printf("%-34s %8.3f s\n", "ideal = max(simulate, write)", ideal);
+    std::printf("%-34s %8.3f\n", "background / ideal", bg / ideal);
+    std::printf("%-34s %8.3f\n", "serial / background", ser / bg);
+    std::printf("%-34s %8.3f\n", "hidden = (serial - bg) / write", write > 0 ? (ser - bg) / write : 0.0);
+    return 0;
+}
