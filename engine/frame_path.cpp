@@ -52,4 +52,31 @@ std::string expandFramePattern(const std::string& pattern, std::int64_t frame)
     return pattern.substr(0, run.begin) + digits + pattern.substr(run.begin + run.length);
 }
 
+std::string derivedFramePattern(const std::string& pattern, std::string_view suffix)
+{
+    const HashRun run = findHashRuns(pattern);
+    if (run.count != 1) {
+        throw InputError(pattern + ": a frame pattern needs exactly one run of '#' for the frame number");
+    }
+    const std::size_t slash = pattern.rfind('/');
+    const std::size_t nameBegin = slash == std::string::npos ? 0 : slash + 1;
+    std::string out;
+    if (run.begin < nameBegin) {  // the run names a folder: tag the file name before its extension
+        const std::size_t dot = pattern.rfind('.');
+        const std::size_t at = dot == std::string::npos || dot <= nameBegin ? pattern.size() : dot;
+        out.append(pattern, 0, at).append("_").append(suffix).append(pattern, at);
+        return out;
+    }
+    std::size_t stemEnd = run.begin;
+    if (stemEnd > nameBegin && (pattern[stemEnd - 1] == '.' || pattern[stemEnd - 1] == '_')) --stemEnd;
+    out.append(pattern, 0, stemEnd);
+    if (stemEnd == nameBegin) {  // "####.vdb": the suffix alone is the stem, "density_####.vdb"
+        out.append(suffix).append(stemEnd == run.begin ? "_" : "");
+    } else {
+        out.append("_").append(suffix);
+    }
+    out.append(pattern, stemEnd, std::string::npos);  // the separator, the run and the rest
+    return out;
+}
+
 }  // namespace windfx

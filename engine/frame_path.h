@@ -3,6 +3,7 @@
 // "cache/smoke.####.vdb" → "cache/smoke.0001.vdb". A pattern must hold exactly one run.
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace windfx {
 
@@ -10,5 +11,13 @@ namespace windfx {
 void checkFramePattern(const std::string& pattern);
 
 std::string expandFramePattern(const std::string& pattern, std::int64_t frame);
+
+/// The pattern of a frame's extra output, named after the points' pattern so the files sort
+/// together: the file name's part before the '#' run loses one trailing '.' or '_' separator and
+/// gains "_" + suffix, then the separator and the run follow as before:
+///   cache/smoke.####.vdb → cache/smoke_density.####.vdb,  smoke####.vdb → smoke_density####.vdb.
+/// When the run is in a folder (shot/####/smoke.vdb) the suffix goes before the file's extension:
+/// shot/####/smoke_density.vdb. Throws InputError unless the pattern has exactly one '#' run.
+std::string derivedFramePattern(const std::string& pattern, std::string_view suffix);
 
 }  // namespace windfx
