@@ -34,6 +34,7 @@ add_library(windfx_engine STATIC
   smoke_kind.cpp
   time_stepper.cpp
   vdb_cache.cpp
+  vdb_file.cpp
   wind_grid.cpp
   wind_slice.cpp
 )

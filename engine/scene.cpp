@@ -12,6 +12,7 @@
 #include "core/preset_table.h"
 #include "engine/builtin_presets.h"
 #include "engine/second_order_keys.h"
+#include "engine/wind_grid.h"
 
 namespace windfx {
 
@@ -129,10 +130,18 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         throw InputError(file + ": scene.name: \"" + scene.name +
                          "\" is not a valid name (1-64 characters from A-Z a-z 0-9 _ -); set [scene] name");
     }
-    if (auto t = root.table("cache")) {
-        scene.cache.voxelSize = t->number("voxel_size", scene.cache.voxelSize, Range::between(0.0, 1e4));
-        scene.cache.pointsPerVoxel = t->number("points_per_voxel", scene.cache.pointsPerVoxel, Range{0.0, 1e6, true});
-        t->finish();
+    const std::optional<PresetTable> cacheTable = root.table("cache");
+    if (cacheTable) {
+        const PresetTable& t = *cacheTable;
+        CacheOptions& c = scene.cache;
+        c.voxelSize = t.number("voxel_size", c.voxelSize, Range::between(0.0, 1e4));
+        c.pointsPerVoxel = t.number("points_per_voxel", c.pointsPerVoxel, Range{0.0, 1e6, true});
+        c.densityVoxelSize = t.number("density_voxel_size", c.densityVoxelSize, Range::between(0.0, 1e4));
+        c.densityScale = t.number("density_scale", c.densityScale, Range{0.0, 1e6, true});
+        c.densityDustWeight = t.number("density_dust_weight", c.densityDustWeight, Range::between(0.0, 1e3));
+        c.densityRadiusScale = t.number("density_radius_scale", c.densityRadiusScale, Range::between(0.5, 100.0));
+        c.windVoxelSize = t.number("wind_voxel_size", c.windVoxelSize, Range::between(0.0, 1e4));
+        t.finish();
     }
     if (auto t = root.table("domain")) {
         scene.domainMin = t->vec3("min", scene.domainMin, Range::between(-1e6, 1e6));
@@ -142,6 +151,14 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
             if (!(scene.domainMax[a] > scene.domainMin[a])) t->fail("max", "every component of max must exceed min");
         }
         t->finish();
+    }
+    if (cacheTable) {
+        // Checked here, where the [domain] the wind grid covers is known.
+        const WindGridOptions wind = windFrameOptions(scene, 0.0);
+        if (windGridVoxelCount(wind) > kMaxWindGridVoxels) {
+            cacheTable->fail("wind_voxel_size", std::to_string(scene.cache.windVoxelSize) +
+                                                    " m would need more than 512³ voxels over the [domain]");
+        }
     }
     if (auto t = root.table("smoke")) scene.smoke = parseSmoke(*t);
     if (auto t = root.table("dust")) scene.dust = parseDust(*t);

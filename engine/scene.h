@@ -46,6 +46,11 @@
 // |------------------|--------|------|---------|-------|------------------------------------------|
 // | voxel_size       | number | m    | 0       | ≥ 0   | point-grid voxel size; 0 = automatic     |
 // | points_per_voxel | number | —    | 8       | > 0   | target density for the automatic size    |
+// | density_voxel_size | number | m  | 0       | [0, 10⁴] | density grid voxel size; 0 = automatic (density_grid.h) |
+// | density_scale    | number | —    | 1       | (0, 10⁶] | fog density of one particle's sphere    |
+// | density_dust_weight | number | — | 1       | [0, 10³] | dust's density relative to smoke's; 0 = none |
+// | density_radius_scale | number | — | 2      | [0.5, 100] | splat radius in pscales (≥ 2 voxels)  |
+// | wind_voxel_size  | number | m    | 0       | [0, 10⁴] | wind grid voxel size; 0 = longest [domain] side / 64; ≤ 512³ voxels |
 //
 // [[attractor]] and [[spring]] are described in engine/forces.h.
 //
@@ -89,6 +94,13 @@ struct CacheOptions {
     double voxelSize = 0.0;       // m; 0 = chosen from the particle distribution
     double pointsPerVoxel = 8.0;  // target for the automatic voxel size
     UpAxis upAxis = UpAxis::Z;    // the frame everything is written in (up_axis.h)
+    // The extra per-frame outputs (docs/EXTRA-OUTPUTS.md): the density grid (density_grid.h)
+    // and the wind grid (wind_grid.h).
+    double densityVoxelSize = 0.0;    // m; 0 = automatic from the particles
+    double densityScale = 1.0;        // fog density of one particle's own sphere (a renderer's density)
+    double densityDustWeight = 1.0;   // a dust particle's density relative to a smoke particle's
+    double densityRadiusScale = 2.0;  // splat radius in pscales (at least two voxels)
+    double windVoxelSize = 0.0;       // m; 0 = the longest [domain] side / 64
 };
 
 struct SceneDef {

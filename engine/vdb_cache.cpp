@@ -14,7 +14,6 @@
 #include <mutex>
 
 #include "core/errors.h"
-#include "core/version.h"
 #include "engine/vdb_file.h"
 
 namespace windfx {
@@ -220,17 +219,9 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     describeAttributesInMetadata(*grid, positions.size());
     if (groups) addGroups(*grid, *index, sets, *groups);
 
-    openvdb::MetaMap fileMetadata;
-    fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
-    fileMetadata.insertMeta("time", openvdb::DoubleMetadata(metadata.time));
-    fileMetadata.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
-    fileMetadata.insertMeta("seed", openvdb::Int64Metadata(static_cast<std::int64_t>(metadata.seed)));
-    fileMetadata.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
-    fileMetadata.insertMeta("up_axis", openvdb::StringMetadata("z"));
-    fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
-    if (!metadata.substeps.empty()) fileMetadata.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
-
-    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, fileMetadata);
+    // The points are still written in the engine's z-up frame whatever options.upAxis says, so
+    // the metadata says z until this writer turns P, v, orient and w too.
+    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, UpAxis::Z));
 }
 
 void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,

@@ -4,13 +4,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/parallel.h"
-#include "core/version.h"
 #include "engine/vdb_file.h"
 
 namespace windfx {
+
+namespace {
+
+// The lattice of the written frame that covers the box: its z-up corners turned into that
+// frame, then every voxel centre ijk·h from the floor of the low corner to the ceiling of the
+// high one.
+openvdb::CoordBBox latticeOf(const WindGridOptions& options, double h)
+{
+    const Vec3d a = toUpAxis(options.upAxis, options.min), b = toUpAxis(options.upAxis, options.max);
+    openvdb::Coord lo, hi;
+    for (int axis = 0; axis < 3; ++axis) {
+        lo[axis] = static_cast<int>(std::floor(std::min(a[axis], b[axis]) / h));
+        hi[axis] = static_cast<int>(std::ceil(std::max(a[axis], b[axis]) / h));
+    }
+    return {lo, hi};
+}
+
+}  // namespace
 
 double windGridVoxelSize(const WindGridOptions& options)
 {
@@ -19,22 +38,36 @@ double windGridVoxelSize(const WindGridOptions& options)
     return std::max({e.x, e.y, e.z}) / 64.0;
 }
 
+std::uint64_t windGridVoxelCount(const WindGridOptions& options)
+{
+    const double h = windGridVoxelSize(options);
+    const Vec3d e = options.max - options.min;
+    // A lattice too large for int coordinates is too large to sample: say so before converting.
+    if (std::max({e.x, e.y, e.z}) / h > 1e9) return ~std::uint64_t(0);
+    const openvdb::Coord dim = latticeOf(options, h).dim();
+    return std::uint64_t(dim.x()) * std::uint64_t(dim.y()) * std::uint64_t(dim.z());
+}
+
+WindGridOptions windFrameOptions(const SceneDef& scene, double time)
+{
+    WindGridOptions options;
+    options.min = scene.domainMin, options.max = scene.domainMax;
+    options.voxelSize = scene.cache.windVoxelSize;
+    options.time = time;
+    options.upAxis = scene.cache.upAxis;
+    return options;
+}
+
 void writeWindGrid(const std::filesystem::path& path, const WindField& wind, const WindGridOptions& options,
                    const FrameMetadata& metadata)
 {
     initializeOpenVdb();
     const double h = windGridVoxelSize(options);
-    const openvdb::Coord lo(static_cast<int>(std::floor(options.min.x / h)),
-                            static_cast<int>(std::floor(options.min.y / h)),
-                            static_cast<int>(std::floor(options.min.z / h)));
-    const openvdb::Coord hi(static_cast<int>(std::ceil(options.max.x / h)),
-                            static_cast<int>(std::ceil(options.max.y / h)),
-                            static_cast<int>(std::ceil(options.max.z / h)));
-    const openvdb::CoordBBox box(lo, hi);
-    const openvdb::Coord dim = box.dim();
-    if (double(dim.x()) * dim.y() * dim.z() > 512.0 * 512.0 * 512.0) {
-        throw InputError("--voxel-size " + std::to_string(h) + ": the domain would need more than 512³ voxels");
+    if (windGridVoxelCount(options) > kMaxWindGridVoxels) {
+        throw InputError("wind grid voxel size " + std::to_string(h) + " m: the box would need more than 512³ voxels");
     }
+    const openvdb::CoordBBox box = latticeOf(options, h);
+    const openvdb::Coord lo = box.min(), dim = box.dim();
     // Dense in OpenVDB's own order (LayoutZYX: z fastest), filled one x-slab per task.
     openvdb::tools::Dense<openvdb::Vec3s, openvdb::tools::LayoutZYX> dense(box);
     openvdb::Vec3s* data = dense.data();
@@ -44,27 +77,30 @@ void writeWindGrid(const std::filesystem::path& path, const WindField& wind, con
         for (int j = 0; j < dim.y(); ++j) {
             for (int k = 0; k < dim.z(); ++k) {
                 const std::size_t p = static_cast<std::size_t>(j) * dim.z() + k;
-                x[p] = float((lo.x() + int(i)) * h), y[p] = float((lo.y() + j) * h), z[p] = float((lo.z() + k) * h);
+                const Vec3d written{(lo.x() + int(i)) * h, (lo.y() + j) * h, (lo.z() + k) * h};
+                const Vec3d world = fromUpAxis(options.upAxis, written);
+                x[p] = float(world.x), y[p] = float(world.y), z[p] = float(world.z);
             }
         }
         wind.sample<float>(options.time, Vec3Span<const float>{x.data(), y.data(), z.data(), slab},
                            Vec3Span<float>{u.data(), v.data(), w.data(), slab});
-        for (std::size_t p = 0; p < slab; ++p) data[i * slab + p] = openvdb::Vec3s(u[p], v[p], w[p]);
+        for (std::size_t p = 0; p < slab; ++p) {
+            const Vec3f turned = toUpAxis(options.upAxis, Vec3f{u[p], v[p], w[p]});
+            data[i * slab + p] = openvdb::Vec3s(turned.x, turned.y, turned.z);
+        }
     });
     auto grid = openvdb::Vec3SGrid::create(openvdb::Vec3s(0.0f));
     grid->setTransform(openvdb::math::Transform::createLinearTransform(h));
     openvdb::tools::copyFromDense(dense, *grid, openvdb::Vec3s(0.0f));
     grid->setName("vel");
     grid->setVectorType(openvdb::VEC_CONTRAVARIANT_RELATIVE);
+    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis));
+}
 
-    openvdb::MetaMap meta;
-    meta.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
-    meta.insertMeta("time", openvdb::DoubleMetadata(metadata.time));
-    meta.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
-    meta.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
-    meta.insertMeta("up_axis", openvdb::StringMetadata("z"));
-    meta.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
-    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, meta);
+void writeWindFrame(const std::filesystem::path& path, const SceneDef& scene, const FrameMetadata& metadata)
+{
+    const WindField wind = scene.wind;  // a copy: its own gauge cache, see the header
+    writeWindGrid(path, wind, windFrameOptions(scene, metadata.time), metadata);
 }
 
 }  // namespace windfx

@@ -74,6 +74,42 @@ TEST(Scene, BadValuesNameFileLineAndKey)
               "t.toml:2:8: scene.name: expected 1-64 characters from A-Z a-z 0-9 _ -, got \"a b\"");
 }
 
+TEST(Scene, CacheReadsTheExtraOutputKeys)
+{
+    const SceneDef defaults = parseScene("", "empty.toml", "empty");
+    EXPECT_EQ(defaults.cache.densityVoxelSize, 0.0);
+    EXPECT_EQ(defaults.cache.densityScale, 1.0);
+    EXPECT_EQ(defaults.cache.densityDustWeight, 1.0);
+    EXPECT_EQ(defaults.cache.densityRadiusScale, 2.0);
+    EXPECT_EQ(defaults.cache.windVoxelSize, 0.0);
+    const SceneDef scene = parseScene(
+        "[cache]\ndensity_voxel_size = 0.05\ndensity_scale = 3\ndensity_dust_weight = 0.25\n"
+        "density_radius_scale = 4\nwind_voxel_size = 0.2\n",
+        "t.toml", "t");
+    EXPECT_EQ(scene.cache.densityVoxelSize, 0.05);
+    EXPECT_EQ(scene.cache.densityScale, 3.0);
+    EXPECT_EQ(scene.cache.densityDustWeight, 0.25);
+    EXPECT_EQ(scene.cache.densityRadiusScale, 4.0);
+    EXPECT_EQ(scene.cache.windVoxelSize, 0.2);
+}
+
+TEST(Scene, CacheRejectsBadExtraOutputValues)
+{
+    EXPECT_EQ(errorOf("[cache]\ndensity_scale = 0\n"),
+              "t.toml:2:17: cache.density_scale: expected a number in (0, 1e+06], got 0");
+    EXPECT_EQ(errorOf("[cache]\ndensity_voxel_size = -1\n"),
+              "t.toml:2:22: cache.density_voxel_size: expected a number in [0, 10000], got -1");
+    EXPECT_EQ(errorOf("[cache]\ndensity_radius_scale = 0.1\n"),
+              "t.toml:2:24: cache.density_radius_scale: expected a number in [0.5, 100], got 0.1");
+    EXPECT_EQ(errorOf("[cache]\ndensity_dust_weight = -0.5\n"),
+              "t.toml:2:23: cache.density_dust_weight: expected a number in [0, 1000], got -0.5");
+    // The default 20 m domain at 1 cm would be 2001³ voxels: refused at the key, before any run.
+    const std::string tooFine = errorOf("[cache]\nwind_voxel_size = 0.01\n");
+    EXPECT_NE(tooFine.find("t.toml:2:19: cache.wind_voxel_size:"), std::string::npos) << tooFine;
+    EXPECT_NE(tooFine.find("512³"), std::string::npos) << tooFine;
+    EXPECT_EQ(errorOf("[cache]\nwind_voxel_size = 0.05\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"), "(no error)");
+}
+
 TEST(Scene, EachKindChoosesItsIntegratorByName)
 {
     const SceneDef scene = parseScene(
