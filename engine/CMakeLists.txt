@@ -13,6 +13,7 @@ add_custom_command(
 add_library(windfx_engine STATIC
   builtin_presets.cpp
   collisions.cpp
+  density_grid.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
   frame_path.cpp
@@ -38,6 +39,10 @@ add_library(windfx_engine STATIC
   wind_grid.cpp
   wind_slice.cpp
 )
+# OpenVDB 10's points/PointRasterizeFrustum.h pulls in tools/GridTransformer.h, whose reduction
+# bodies take a non-const range and so fail oneTBB's C++20 parallel_reduce constraints; switch
+# the constraint checks (not the code TBB runs) off in the one file that includes it.
+set_source_files_properties(density_grid.cpp PROPERTIES COMPILE_DEFINITIONS __TBB_USE_CONSTRAINTS=0)
 target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb PNG::PNG)
 
 add_executable(windfx

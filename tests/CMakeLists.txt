@@ -49,6 +49,7 @@ windfx_test(engine_tests
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp
   engine/wind_grid_test.cpp
+  engine/density_grid_test.cpp
   engine/vdb_file_test.cpp
   engine/png_image_test.cpp
   engine/preview_camera_test.cpp
