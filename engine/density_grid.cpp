@@ -7,10 +7,12 @@
 #include <openvdb/tools/PointIndexGrid.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <string>
-#include <tuple>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -120,8 +122,9 @@ openvdb::Vec3d rasterPosition(const openvdb::math::Transform& xform, const openv
 }
 
 // Σ over voxel centres of the cone weight the rasteriser adds, float(1 − d/r) for d < r (index
-// units), with its own loop bounds and arithmetic (rasterVoxelSphere and the distance op of
-// PointRasterizeFrustumImpl.h), so mass / (h³ · coneSum) deposits the mass to float rounding.
+// units), with its own arithmetic (rasterVoxelSphere and the distance op of
+// PointRasterizeFrustumImpl.h), so mass / (h³ · coneSum) deposits the mass to float rounding. Each
+// row of k is cut to the chord |k − p_z| < √(r² − x² − y²) first; the test d² < r² stays exact.
 double coneSum(const openvdb::Vec3d& p, float radius)
 {
     namespace m = openvdb::math;
@@ -134,7 +137,10 @@ double coneSum(const openvdb::Vec3d& p, float radius)
         const double x2 = m::Pow2(i - p[0]);
         for (int j = j0; j <= j1; ++j) {
             const double x2y2 = m::Pow2(j - p[1]) + x2;
-            for (int k = k0; k <= k1; ++k) {
+            if (!(x2y2 < r2)) continue;
+            const double chord = std::sqrt(r2 - x2y2);
+            const int kLo = std::max(k0, m::Floor(p[2] - chord)), kHi = std::min(k1, m::Ceil(p[2] + chord));
+            for (int k = kLo; k <= kHi; ++k) {
                 const double d2 = x2y2 + m::Pow2(k - p[2]);
                 if (d2 < r2) sum += static_cast<float>(1.0 - std::sqrt(d2) / r);
             }
@@ -157,7 +163,8 @@ SplatShapes shapeSplats(const Splats& s, const openvdb::math::Transform& xform, 
     double visits = 0.0;
     for (std::size_t i = 0; i < s.size(); ++i) {
         shapes.radius[i] = static_cast<float>(std::max(options.densityRadiusScale * s.pscale[i], kMinRadiusVoxels * h));
-        visits += std::pow(2.0 * std::ceil(shapes.radius[i] / h) + 2.0, 3.0);
+        const double side = 2.0 * std::ceil(shapes.radius[i] / h) + 2.0;  // voxels per axis, at most
+        visits += side * side * side;
     }
     if (visits > kMaxSplatVisits) {
         throw InputError("[cache] density_voxel_size " + std::to_string(h) + " m: the particles' splats would need " +
@@ -174,27 +181,37 @@ SplatShapes shapeSplats(const Splats& s, const openvdb::math::Transform& xform, 
     return shapes;
 }
 
-// The points ordered by the cell of side kSortCellVoxels they fall in, then by index: a fixed
-// order, so consecutive runs of it are compact groups whatever the thread count.
+// The points ordered by the cell of side kSortCellVoxels they fall in (x, then y, then z), then by
+// index: a fixed order, so consecutive runs of it are compact groups whatever the thread count. A
+// frame's cloud spans few such cells, so a counting sort over the map of occupied cells is cheap.
 std::vector<std::uint32_t> spatialOrder(const Splats& s, const openvdb::math::Transform& xform)
 {
-    struct Key {
-        std::int64_t x, y, z;
-        std::uint32_t index;
-    };
-    std::vector<Key> keys(s.size());
+    using Cell = std::array<std::int64_t, 3>;
+    std::vector<Cell> cells(s.size());
     forEachChunk(s.size(), 4096, [&](std::size_t begin, std::size_t end) {
         for (std::size_t i = begin; i < end; ++i) {
             const openvdb::Vec3d c = xform.worldToIndex(openvdb::Vec3d(s.position[i])) / kSortCellVoxels;
-            keys[i] = {std::int64_t(std::floor(c[0])), std::int64_t(std::floor(c[1])), std::int64_t(std::floor(c[2])),
-                       static_cast<std::uint32_t>(i)};
+            cells[i] = {std::int64_t(std::floor(c[0])), std::int64_t(std::floor(c[1])), std::int64_t(std::floor(c[2]))};
         }
     });
-    std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
-        return std::tie(a.x, a.y, a.z, a.index) < std::tie(b.x, b.y, b.z, b.index);
-    });
+    // Neighbours in the input mostly share a cell: look the map up only when the cell changes.
+    std::map<Cell, std::size_t> start;
+    auto forEachRun = [&](auto&& f) {
+        for (std::size_t i = 0; i < cells.size();) {
+            std::size_t j = i + 1;
+            while (j < cells.size() && cells[j] == cells[i]) ++j;
+            f(i, j);
+            i = j;
+        }
+    };
+    forEachRun([&](std::size_t i, std::size_t j) { start[cells[i]] += j - i; });
+    std::size_t offset = 0;
+    for (auto& [cell, count] : start) offset += std::exchange(count, offset);
     std::vector<std::uint32_t> order(s.size());
-    for (std::size_t i = 0; i < keys.size(); ++i) order[i] = keys[i].index;
+    forEachRun([&](std::size_t i, std::size_t j) {
+        std::size_t& next = start[cells[i]];
+        for (std::size_t k = i; k < j; ++k) order[next++] = static_cast<std::uint32_t>(k);
+    });
     return order;
 }
 

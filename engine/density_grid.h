@@ -21,10 +21,12 @@
 //     m_i = density_scale · w_kind · 4/3 π pscale_i³,
 // and spreads it over a cone splat of radius R_i, so ∫ density dV = Σ m_i exactly (up to float
 // rounding), whatever the voxel size. Where particles' spheres would fill space the density is
-// about density_scale; the smoke preset's plume is ≈ 1 just above the chimney.
+// about density_scale; at frame 72 the smoke preset's plume has a median of 0.08 over its
+// voxels and peaks at 8 in the thin sheet above the chimney.
 //
 // The grid is deterministic: the same particles give the same bytes whatever the thread count.
-// Every function only reads its arguments; call them from any thread, several at a time.
+// Every function only reads its arguments; call them from any thread, several at a time (each
+// writing its own file).
 #include <cstdint>
 #include <filesystem>
 #include <vector>

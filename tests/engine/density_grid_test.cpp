@@ -6,6 +6,7 @@
 
 #include <openvdb/openvdb.h>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -306,6 +307,26 @@ TEST(DensityGrid, WritesTheGridWithTheFrameMetadata)
     auto acc = read->getConstAccessor();
     for (auto it = memory->cbeginValueOn(); it; ++it) ASSERT_EQ(acc.getValue(it.getCoord()), *it);
     fs::remove(path);
+}
+
+// Debian's own reader (openvdb-tools), when installed, opens the file and sees a fog volume.
+TEST(DensityGrid, VdbPrintReadsTheFile)
+{
+    if (!fs::exists("/usr/bin/vdb_print")) GTEST_SKIP() << "vdb_print (openvdb-tools) is not installed";
+    const ParticleSet smoke = particlesInBox(1000, {0, 0, 0}, {1, 1, 1}, 0.02f, 0.04f, 8);
+    const fs::path path = fs::temp_directory_path() / ("windfx_density_print_" + std::to_string(::getpid()) + ".vdb");
+    writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{3, 0.125, 24.0, 1, "t", ""}, CacheOptions{});
+    FILE* pipe = ::popen(("/usr/bin/vdb_print -l -m '" + path.string() + "' 2>&1").c_str(), "r");
+    ASSERT_NE(pipe, nullptr);
+    std::string out;
+    char buffer[4096];
+    for (std::size_t n; (n = std::fread(buffer, 1, sizeof buffer, pipe)) > 0;) out.append(buffer, n);
+    const int status = ::pclose(pipe);
+    fs::remove(path);
+    EXPECT_EQ(status, 0) << out;
+    EXPECT_NE(out.find("Name: density"), std::string::npos) << out;
+    EXPECT_NE(out.find("class: fog volume"), std::string::npos) << out;
+    EXPECT_NE(out.find("point_count: 1000"), std::string::npos) << out;
 }
 
 }  // namespace
