@@ -5,6 +5,8 @@
 #   smoke_step_bench    advanceSmoke (Euler, RK2) on 10⁶ particles, 1 and 2 threads
 #   cache_write_bench   writeFrame of 10⁵ and 10⁶ particles: points/s and bytes/point
 #   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
+#   density_write_bench the density grid (smoke preset at frame 72, 10⁶ plume points) and the
+#                       wind frame: rasterise, write, 1 and 2 threads
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
 function(windfx_add_bench name)
@@ -24,3 +26,7 @@ target_link_libraries(step_sequence_stability PRIVATE windfx_engine Threads::Thr
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
 windfx_add_bench(primitives_bench primitives_bench.cpp)
 target_link_libraries(primitives_bench PRIVATE OpenVDB::openvdb)
+
+# Issue 6: the extra per-frame outputs (density and wind grids).
+windfx_add_bench(density_write_bench density_write_bench.cpp plume_points.h)
+target_link_libraries(density_write_bench PRIVATE OpenVDB::openvdb)
