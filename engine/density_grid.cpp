@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <string>
@@ -41,7 +42,7 @@ namespace {
 constexpr double kMinRadiusVoxels = 2.0;        // below √3 voxels OpenVDB splats a one-voxel point, which aliases
 constexpr std::size_t kGroupPoints = 16384;     // points per rasterisation group: the unit of parallel work
 constexpr double kSortCellVoxels = 64.0;        // points are ordered by cells this wide, so a group is compact
-constexpr double kMaxSplatVisits = 2147483648;  // 2³¹ voxel visits: about a minute of rasterising
+constexpr double kMaxSplatVisits = 2147483648;  // 2³¹ voxel visits: 10–20 s of rasterising on one core
 
 // The particles that count, in the written frame.
 struct Splats {
@@ -297,6 +298,9 @@ openvdb::FloatGrid::Ptr densityGrid(const std::vector<DensitySource>& sources, c
 {
     initializeOpenVdb();
     const Splats splats = gatherSplats(sources, options);
+    if (splats.size() > std::numeric_limits<std::uint32_t>::max()) {
+        throw RuntimeError("density grid: more than 2³² particles to rasterise in one frame");
+    }
     const openvdb::math::Transform::Ptr xform =
         openvdb::math::Transform::createLinearTransform(voxelSizeFor(splats, options));
     const SplatShapes shapes = shapeSplats(splats, *xform, options);
