@@ -7,6 +7,8 @@
 #   dust_step_bench     one dust step per second-order scheme on 10⁵ particles, 1 and 2 threads
 #   background_write_bench   (a plain program) a preset run with nothing written, with frames
 #                       written in the loop, and written in the background: medians
+#   density_write_bench the density grid (smoke preset at frame 72, 10⁶ plume points) and the
+#                       wind frame: rasterise, write, 1 and 2 threads
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
 function(windfx_add_bench name)
@@ -30,3 +32,7 @@ target_link_libraries(primitives_bench PRIVATE OpenVDB::openvdb)
 # Issue 6: writing frames in the background hides the writer behind the simulation.
 add_executable(background_write_bench background_write_bench.cpp)
 target_link_libraries(background_write_bench PRIVATE windfx_engine)
+
+# Issue 6: the extra per-frame outputs (density and wind grids).
+windfx_add_bench(density_write_bench density_write_bench.cpp plume_points.h)
+target_link_libraries(density_write_bench PRIVATE OpenVDB::openvdb)

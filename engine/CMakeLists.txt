@@ -18,6 +18,7 @@ add_library(windfx_engine STATIC
   cache_codecs.cpp
   cache_sequence.cpp
   collisions.cpp
+  density_grid.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
   frame_path.cpp
@@ -44,6 +45,10 @@ add_library(windfx_engine STATIC
   wind_grid.cpp
   wind_slice.cpp
 )
+# OpenVDB 10's points/PointRasterizeFrustum.h pulls in tools/GridTransformer.h, whose reduction
+# bodies take a non-const range and so fail oneTBB's C++20 parallel_reduce constraints; switch
+# the constraint checks (not the code TBB runs) off in the one file that includes it.
+set_source_files_properties(density_grid.cpp PROPERTIES COMPILE_DEFINITIONS __TBB_USE_CONSTRAINTS=0)
 target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tbb PRIVATE OpenVDB::openvdb PNG::PNG)
 
 add_executable(windfx

@@ -20,7 +20,7 @@ bool endsWith(const std::string& s, const std::string& tail)
     return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
-// `.NAME.tmp-PID` → NAME and PID, the name temporaryFramePath gives a frame being written.
+// `.NAME.tmp-PID` → NAME and PID, the name temporaryPathFor (atomic_file.h) gives a file being written.
 std::optional<std::pair<std::string, std::int64_t>> parseTemporaryName(const std::string& name)
 {
     const std::size_t tmp = name.rfind(".tmp-");

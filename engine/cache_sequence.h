@@ -4,7 +4,7 @@
 // is its sequence's pattern, like the `####` of `windfx run --out`: smoke.0001.vdb … smoke.0072.vdb
 // are frames 1-72 of smoke.####.vdb. Hidden files are not frames, but the hidden temporaries a
 // writer leaves when it is killed between writing and renaming (`.NAME.tmp-PID`, see
-// temporaryFramePath in vdb_cache.h) are listed, so a checker can report them.
+// temporaryPathFor in atomic_file.h) are listed, so a checker can report them.
 #include <cstdint>
 #include <filesystem>
 #include <optional>

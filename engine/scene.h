@@ -51,6 +51,12 @@
 // | velocity_codec   | string | —    | "float"   | float, half                | how v and w are stored           |
 // | color_codec      | string | —    | "float"   | float, half, unit8, unit16 | how Cd is stored; unit* clamp to [0, 1] |
 // | scalar_codec     | string | —    | "float"   | float, half                | how age, life, pscale are stored |
+// | points_per_voxel | number | —    | 8       | > 0   | target density for the automatic size    |
+// | density_voxel_size | number | m  | 0       | [0, 10⁴] | density grid voxel size; 0 = automatic (density_grid.h) |
+// | density_scale    | number | —    | 1       | (0, 10⁶] | fog density of one particle's sphere    |
+// | density_dust_weight | number | — | 1       | [0, 10³] | dust's density relative to smoke's; 0 = none |
+// | density_radius_scale | number | — | 2      | [0.5, 100] | splat radius in pscales (≥ 2 voxels)  |
+// | wind_voxel_size  | number | m    | 0       | [0, 10⁴] | wind grid voxel size; 0 = longest [domain] side / 64; ≤ 512³ voxels |
 // The codecs and their errors: engine/cache_codecs.h and docs/CACHE.md.
 //
 // [[attractor]] and [[spring]] are described in engine/forces.h.
@@ -100,6 +106,13 @@ struct CacheOptions {
     VectorCodec velocityCodec = VectorCodec::Float;        // v and w
     ColorCodec colorCodec = ColorCodec::Float;             // Cd
     ScalarCodec scalarCodec = ScalarCodec::Float;          // age, life, pscale
+    // The extra per-frame outputs (docs/EXTRA-OUTPUTS.md): the density grid (density_grid.h)
+    // and the wind grid (wind_grid.h).
+    double densityVoxelSize = 0.0;    // m; 0 = automatic from the particles
+    double densityScale = 1.0;        // fog density of one particle's own sphere (a renderer's density)
+    double densityDustWeight = 1.0;   // a dust particle's density relative to a smoke particle's
+    double densityRadiusScale = 2.0;  // splat radius in pscales (at least two voxels)
+    double windVoxelSize = 0.0;       // m; 0 = the longest [domain] side / 64
 };
 
 struct SceneDef {

@@ -14,7 +14,6 @@
 #include <mutex>
 
 #include "core/errors.h"
-#include "core/version.h"
 #include "engine/up_axis.h"
 #include "engine/vdb_file.h"
 
@@ -319,17 +318,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     describeAttributesInMetadata(*grid, positions.size());
     if (groups) addGroups(*grid, *index, sets, *groups);
 
-    openvdb::MetaMap fileMetadata;
-    fileMetadata.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
-    fileMetadata.insertMeta("time", openvdb::DoubleMetadata(metadata.time));
-    fileMetadata.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
-    fileMetadata.insertMeta("seed", openvdb::Int64Metadata(static_cast<std::int64_t>(metadata.seed)));
-    fileMetadata.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
-    fileMetadata.insertMeta("up_axis", openvdb::StringMetadata(std::string(upAxisName(axis))));
-    fileMetadata.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
-    if (!metadata.substeps.empty()) fileMetadata.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
-
-    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, fileMetadata);
+    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, axis));
 }
 
 void checkOutputDirectory(const std::filesystem::path& directory)

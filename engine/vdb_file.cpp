@@ -2,7 +2,10 @@
 
 #include <openvdb/io/Archive.h>
 
+#include <string>
+
 #include "core/errors.h"
+#include "core/version.h"
 #include "engine/atomic_file.h"
 #include "engine/vdb_cache.h"
 
@@ -36,6 +39,20 @@ void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::Gr
             throw RuntimeError(path.string() + ": cannot write: " + e.what());
         }
     });
+}
+
+openvdb::MetaMap frameFileMetadata(const FrameMetadata& metadata, UpAxis upAxis)
+{
+    openvdb::MetaMap meta;
+    meta.insertMeta("frame", openvdb::Int64Metadata(metadata.frame));
+    meta.insertMeta("time", openvdb::DoubleMetadata(metadata.time));
+    meta.insertMeta("fps", openvdb::DoubleMetadata(metadata.fps));
+    meta.insertMeta("seed", openvdb::Int64Metadata(static_cast<std::int64_t>(metadata.seed)));
+    meta.insertMeta("preset", openvdb::StringMetadata(metadata.preset));
+    meta.insertMeta("up_axis", openvdb::StringMetadata(std::string(upAxisName(upAxis))));
+    meta.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
+    if (!metadata.substeps.empty()) meta.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
+    return meta;
 }
 
 }  // namespace windfx

@@ -51,6 +51,8 @@ windfx_test(engine_tests
   engine/cache_check_test.cpp
   engine/cache_sequence_test.cpp
   engine/wind_grid_test.cpp
+  engine/density_grid_test.cpp
+  engine/vdb_file_test.cpp
   engine/png_image_test.cpp
   engine/preview_camera_test.cpp
   engine/preview_points_test.cpp
