@@ -21,6 +21,7 @@ add_library(windfx_engine STATIC
   density_grid.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
+  frame_outputs.cpp
   frame_path.cpp
   frame_points.cpp
   leaf_kind.cpp

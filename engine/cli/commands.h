@@ -14,8 +14,10 @@ struct RunOptions {
     int threads = 0;     // 0 = all cores
     std::optional<std::int64_t> seed;
     std::optional<double> particleScale;
-    std::string up;       // "y" or "z"; empty = the preset's [cache] up_axis
-    bool resume = false;  // continue from the cache's resume state
+    std::string up;        // "y" or "z"; empty = the preset's [cache] up_axis
+    bool resume = false;   // continue from the cache's resume state
+    bool density = false;  // also write the smoke and dust as a fog volume per frame
+    bool wind = false;     // also write the wind as a vel grid per frame
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);

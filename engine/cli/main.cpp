@@ -48,6 +48,12 @@ int main(int argc, char** argv)
     runCmd->add_option("--up", run.up,
                        "y writes y-up data (P, v, w and orient turned by -90 degrees about x) for pipelines that "
                        "expect it; z (the engine's frame) by default");
+    runCmd->add_flag("--density", run.density,
+                     "also write the smoke and dust of each frame as a fog volume, a FloatGrid \"density\", in "
+                     "<name>_density.####.vdb beside the points (docs/EXTRA-OUTPUTS.md)");
+    runCmd->add_flag("--wind", run.wind,
+                     "also write the wind of each frame over the [domain] as a Vec3SGrid \"vel\", in "
+                     "<name>_wind.####.vdb");
     runCmd->add_flag("--resume", run.resume,
                      "continue a killed or interrupted run from its last complete frame, giving the same frames as "
                      "an uninterrupted run (starts afresh when there is nothing to resume)");

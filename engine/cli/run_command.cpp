@@ -2,6 +2,7 @@
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "engine/cli/commands.h"
 #include "engine/cli/progress.h"
 #include "engine/cli/stop_signals.h"
+#include "engine/frame_outputs.h"
 #include "engine/frame_path.h"
 #include "engine/simulation.h"
 #include "engine/state_file.h"
@@ -65,30 +67,35 @@ std::string describeSteps(const Simulation& simulation)
 }
 
 // What makes a run's frames what they are, beyond the preset text: a resumed run must match it.
-std::uint64_t runFingerprint(const SceneDef& scene, const RunOptions& options, const std::string& pattern)
+std::uint64_t runFingerprint(const SceneDef& scene, const FrameOutputs& outputs)
 {
     Digest d;
-    d.add(kEngineVersion).add("\n").add(scene.source).add("\n").add(pattern).add("\n");
+    d.add(kEngineVersion).add("\n").add(scene.source).add("\n");
+    for (const std::string& pattern : outputs.framePatterns()) d.add(pattern).add("\n");
     d.addValue(scene.presetDigest).addValue(scene.seed).addValue(scene.particleScale);
     d.addValue(static_cast<int>(scene.cache.upAxis));
-    (void)options;
     return d.value();
 }
 
 // Hidden temporaries of this pattern's files left by a killed run: never frames, only clutter.
-void removeStaleTemporaries(const std::string& pattern, std::int64_t first, std::int64_t last)
+void removeStaleTemporaries(const FrameOutputs& outputs, std::int64_t first, std::int64_t last)
 {
-    std::set<std::filesystem::path> folders;
-    for (std::int64_t f = first; f <= last && folders.size() < 100000; ++f)
-        folders.insert(std::filesystem::path(expandFramePattern(pattern, f)).parent_path());
-    const std::string stateName = stateFilePath(pattern).filename().string();
+    const std::vector<std::string> patterns = outputs.framePatterns();
+    std::set<std::filesystem::path> folders{outputs.state.parent_path()};
+    for (const std::string& pattern : patterns)
+        for (std::int64_t f = first; f <= last && folders.size() < 100000; ++f)
+            folders.insert(std::filesystem::path(expandFramePattern(pattern, f)).parent_path());
+    const std::string stateName = outputs.state.filename().string();
     for (const std::filesystem::path& folder : folders) {
         std::error_code ec;
         for (const auto& entry : std::filesystem::directory_iterator(folder.empty() ? "." : folder, ec)) {
             const std::string name = entry.path().filename().string();
             if (!isTemporaryName(name)) continue;
             const std::string original = name.substr(1, name.rfind(".tmp-") - 1);
-            if (matchesFramePattern(pattern, original) || "." + original == stateName) {
+            const bool ours = std::any_of(patterns.begin(), patterns.end(), [&](const std::string& pattern) {
+                return matchesFramePattern(pattern, original);
+            });
+            if (ours || original == stateName) {
                 std::error_code ignored;
                 std::filesystem::remove(entry.path(), ignored);
             }
@@ -98,17 +105,19 @@ void removeStaleTemporaries(const std::string& pattern, std::int64_t first, std:
 
 // The frame a run continues from: the saved state, after checking that every frame it claims
 // is on disk. nullopt when there is nothing to resume (a first attempt): the run starts afresh.
-std::optional<SimulationState> stateToResume(const std::filesystem::path& statePath, std::uint64_t fingerprint,
-                                             const std::string& pattern, std::int64_t firstFrame)
+std::optional<SimulationState> stateToResume(const FrameOutputs& outputs, std::int64_t firstFrame)
 {
     std::error_code ec;
-    if (!std::filesystem::exists(statePath, ec)) return std::nullopt;
-    SimulationState state = readStateFile(statePath, fingerprint);
-    for (std::int64_t f = firstFrame; f <= state.frame; ++f) {
-        const std::string frame = expandFramePattern(pattern, f);
-        if (!std::filesystem::is_regular_file(frame, ec)) {
-            throw InputError(frame + ": missing, although the resume state " + statePath.string() + " is at frame " +
-                             std::to_string(state.frame) + "; run without --resume to start again");
+    if (!std::filesystem::exists(outputs.state, ec)) return std::nullopt;
+    SimulationState state = readStateFile(outputs.state, outputs.fingerprint);
+    for (const std::string& pattern : outputs.framePatterns()) {
+        for (std::int64_t f = firstFrame; f <= state.frame; ++f) {
+            const std::string frame = expandFramePattern(pattern, f);
+            if (!std::filesystem::is_regular_file(frame, ec)) {
+                throw InputError(frame + ": missing, although the resume state " + outputs.state.string() +
+                                 " is at frame " + std::to_string(state.frame) +
+                                 "; run without --resume to start again");
+            }
         }
     }
     return state;
@@ -140,10 +149,14 @@ int runCommand(const RunOptions& options)
     const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
     checkFramePattern(pattern);
     checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
-    const std::filesystem::path statePath = stateFilePath(pattern);
-    const std::uint64_t fingerprint = runFingerprint(scene, options, pattern);
+    FrameOutputs outputs;
+    outputs.points = pattern;
+    if (options.density) outputs.density = derivedFramePattern(pattern, "density");
+    if (options.wind) outputs.wind = derivedFramePattern(pattern, "wind");
+    outputs.state = stateFilePath(pattern);
+    outputs.fingerprint = runFingerprint(scene, outputs);
     std::optional<SimulationState> resumeFrom;
-    if (options.resume) resumeFrom = stateToResume(statePath, fingerprint, pattern, scene.firstFrame);
+    if (options.resume) resumeFrom = stateToResume(outputs, scene.firstFrame);
 
     const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
@@ -154,7 +167,7 @@ int runCommand(const RunOptions& options)
     const std::string presetName = scene.name;
     Simulation simulation(std::move(scene));
     const SceneDef& s = simulation.scene();
-    removeStaleTemporaries(pattern, s.firstFrame, s.lastFrame);
+    removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
     if (resumeFrom) {
         if (resumeFrom->frame >= s.lastFrame) {
             if (!options.quiet)
@@ -169,17 +182,16 @@ int runCommand(const RunOptions& options)
                          static_cast<long long>(simulation.frame()), simulation.particleCount());
     } else {
         std::error_code ignored;
-        std::filesystem::remove(statePath, ignored);  // a fresh run never continues an older one
+        std::filesystem::remove(outputs.state, ignored);  // a fresh run never continues an older one
         if (options.resume && !options.quiet)
             std::fprintf(stderr, "windfx: nothing to resume in %s: starting at the beginning\n",
-                         statePath.parent_path().string().c_str());
+                         outputs.state.parent_path().string().c_str());
     }
     const std::int64_t resumedAt = simulation.frame();
 
     Progress progress(s.lastFrame - resumedAt, options.quiet);
-    FrameGroups groups;
-    for (const Population& p : simulation.populations()) groups.setNames.emplace_back(particleKindName(p.kind));
-    for (const EmitterEntry& e : s.emitters) groups.emitterNames.push_back(e.def.name);
+    for (const Population& p : simulation.populations()) outputs.groups.setNames.emplace_back(particleKindName(p.kind));
+    for (const EmitterEntry& e : s.emitters) outputs.groups.emitterNames.push_back(e.def.name);
     std::int64_t written = 0;
     std::uint64_t totalSteps = 0;
     BackgroundWriter writer;
@@ -202,12 +214,8 @@ int runCommand(const RunOptions& options)
         if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             auto state = std::make_shared<const SimulationState>(simulation.captureState());
-            FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
-            const std::string path = expandFramePattern(pattern, f);
-            writer.submit([state, meta, path, &s, &groups, &statePath, fingerprint] {
-                writeFrame(path, state->particleSets(), meta, s.cache, &groups);
-                writeStateFile(statePath, *state, fingerprint);  // last: it claims the frame's files
-            });
+            const FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
+            writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, *state, meta, s); });
             ++written;
         }
         progress.frame(f - resumedAt, f, simulation.particleCount(), steps);
@@ -246,7 +254,8 @@ int runCommand(const RunOptions& options)
         std::fprintf(stderr,
                      "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s), "
                      "%llu steps\n",
-                     static_cast<long long>(written), expandFramePattern(pattern, s.firstFrame).c_str(),
+                     static_cast<long long>(written),
+                     expandFramePattern(pattern, std::max(s.firstFrame, resumedAt + 1)).c_str(),
                      expandFramePattern(pattern, s.lastFrame).c_str(), simulation.particleCount(), seconds, threads,
                      static_cast<unsigned long long>(totalSteps));
     }

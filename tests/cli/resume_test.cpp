@@ -210,6 +210,30 @@ TEST_F(Resume, AFullDiskStopsWithAClearErrorKeepsTheWholeFramesAndResumes)
     expectSameAsReference();
 }
 
+// The density and wind grids are frame files too: a killed run resumes them, and the state is only
+// written once all of a frame's files are.
+TEST_F(Resume, TheDensityAndWindGridsResumeWithThePoints)
+{
+    const std::vector<std::string> run = {"run",   "smoke",        "--particle-scale", "0.2",    "--frames", "1-12",
+                                          "--out", "c/s.####.vdb", "--density",        "--wind", "--quiet"};
+    fs::create_directories(mDir / "ref");
+    std::string line = "cd '" + (mDir / "ref").string() + "' && '" WINDFX_BINARY "'";
+    for (const std::string& a : run) line += " " + a;
+    ASSERT_EQ(std::system(line.c_str()), 0);
+    EXPECT_EQ(cacheFiles(mDir / "ref" / "c").size(), 37u);  // 12 frames of three files, and the state
+
+    const pid_t pid = start(run);
+    waitForFile(work() / "c" / "s_wind.0004.vdb");
+    ::kill(pid, SIGKILL);
+    wait(pid);
+    expectOnlyWholeFrames();
+    const CommandResult changed = windfx("run smoke --particle-scale 0.2 --frames 1-12 --out c/s.####.vdb --resume");
+    EXPECT_EQ(changed.exitCode, 2) << "the same run without --density --wind is another command";
+    const int status = wait(start(withResume(run)));
+    ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << err();
+    expectSameAsReference();
+}
+
 TEST_F(Resume, ADifferentCommandIsRefusedAndACompleteCacheIsLeftAlone)
 {
     const CommandResult first = windfx("run smoke --frames 1-4 --particle-scale 0.1 --quiet");

@@ -1,0 +1,32 @@
+#pragma once
+// Everything a run writes for one frame, in order: the point frame, the density and wind grids
+// when asked for, and last the resume state, so the state never names a frame whose files are not
+// all on disk. The writer thread calls it with the frame's own copy of the state.
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "engine/scene.h"
+#include "engine/simulation.h"
+#include "engine/vdb_cache.h"
+
+namespace windfx {
+
+struct FrameOutputs {
+    std::string points;             // pattern with ####
+    std::string density;            // fog-volume pattern; empty = not written
+    std::string wind;               // wind-grid pattern; empty = not written
+    std::filesystem::path state;    // the resume state; empty = not written
+    std::uint64_t fingerprint = 0;  // of the command, stored in the state
+    FrameGroups groups;             // the point groups: each kind, each emitter
+
+    /// The patterns of the frame files (points, then density and wind when written).
+    std::vector<std::string> framePatterns() const;
+};
+
+/// Writes frame state.frame's files. Throws RuntimeError naming the file on an I/O failure.
+void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                       const SceneDef& scene);
+
+}  // namespace windfx
