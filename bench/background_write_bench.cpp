@@ -9,8 +9,9 @@
 // write = serial − simulate is the writing's own cost; the ideal background run takes
 // max(simulate, write). Files go to a fresh folder under $TMPDIR (else /tmp), removed afterwards.
 //
-//   background_write_bench [PRESET] [PARTICLE_SCALE] [FRAMES] [REPEATS] [THREADS]
-//   defaults:               smoke    4                48       5         all cores
+//   background_write_bench [PRESET] [PARTICLE_SCALE] [FRAMES] [REPEATS] [THREADS] [all]
+//   defaults:               smoke    4                48       5         all cores  points + state
+// `all` also writes the density and wind grids, as `windfx run --density --wind`.
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 #include <unistd.h>
@@ -25,10 +26,9 @@
 #include <vector>
 
 #include "engine/background_writer.h"
-#include "engine/frame_path.h"
+#include "engine/frame_outputs.h"
 #include "engine/simulation.h"
 #include "engine/state_file.h"
-#include "engine/vdb_cache.h"
 
 namespace {
 
@@ -42,12 +42,18 @@ struct Run {
     std::size_t particles = 0;  // in the last frame
 };
 
+bool gExtraOutputs = false;  // also the density and wind grids (--density --wind)
+
+// What `windfx run` writes per frame: the points, the extra grids when asked, the resume state.
 void writeFiles(const fs::path& folder, const SimulationState& state, const SceneDef& scene)
 {
-    FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, ""};
-    const std::string pattern = (folder / "f.####.vdb").string();
-    writeFrame(expandFramePattern(pattern, state.frame), state.particleSets(), meta, scene.cache);
-    writeStateFile(stateFilePath(pattern), state, 1);
+    FrameOutputs outputs;
+    outputs.points = (folder / "f.####.vdb").string();
+    if (gExtraOutputs) outputs.density = (folder / "f_density.####.vdb").string();
+    if (gExtraOutputs) outputs.wind = (folder / "f_wind.####.vdb").string();
+    outputs.state = stateFilePath(outputs.points);
+    writeFrameOutputs(outputs, state, FrameMetadata{state.frame, state.time, scene.fps, scene.seed, scene.name, ""},
+                      scene);
 }
 
 Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder)
@@ -86,7 +92,8 @@ int main(int argc, char** argv)
     const double scale = argc > 2 ? std::atof(argv[2]) : 4.0;
     const int frames = argc > 3 ? std::atoi(argv[3]) : 48;
     const int repeats = argc > 4 ? std::atoi(argv[4]) : 5;
-    const int threads = argc > 5 ? std::atoi(argv[5]) : tbb::info::default_concurrency();
+    const int threads = argc > 5 && std::atoi(argv[5]) > 0 ? std::atoi(argv[5]) : tbb::info::default_concurrency();
+    gExtraOutputs = argc > 6 && std::string(argv[6]) == "all";
     tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
 
     SceneDef scene = loadScene(preset);
@@ -110,8 +117,9 @@ int main(int argc, char** argv)
     const double write = std::max(0.0, ser - sim), ideal = std::max(sim, write);
     std::printf(
         "preset %s, particle scale %g, %d frames, %zu particles in the last, %d thread(s), %d repeats "
-        "(medians)\n",
-        preset.c_str(), scale, frames, particles, threads, repeats);
+        "(medians), writing %s\n",
+        preset.c_str(), scale, frames, particles, threads, repeats,
+        gExtraOutputs ? "points, density, wind, state" : "points, state");
     std::printf("%-34s %8.3f s\n", "simulate (nothing written)", sim);
     std::printf("%-34s %8.3f s\n", "serial (simulate, then write)", ser);
     std::printf("%-34s %8.3f s\n", "background (write while simulating)", bg);
