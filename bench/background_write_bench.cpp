@@ -7,7 +7,7 @@
 //   background   the same, the files written by BackgroundWriter while the next frame simulates
 //
 // write = serial − simulate is the writing's own cost; the ideal background run takes
-// max(simulate, write). Files go to a fresh folder under $TMPDIR (else /tmp), removed afterwards.
+// max(simulate, write). Files go to a ScratchFolder (bench/scratch_folder.h), removed afterwards.
 //
 //   background_write_bench [PRESET] [PARTICLE_SCALE] [FRAMES] [REPEATS] [THREADS] [all]
 //   defaults:               smoke    4                48       5         all cores  points + state
@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "bench/scratch_folder.h"
 #include "engine/background_writer.h"
 #include "engine/frame_outputs.h"
 #include "engine/simulation.h"
@@ -98,9 +99,8 @@ int main(int argc, char** argv)
 
     SceneDef scene = loadScene(preset);
     scaleParticleCount(scene, scale);
-    const char* tmp = std::getenv("TMPDIR");
-    const fs::path folder =
-        fs::path(tmp && *tmp ? tmp : "/tmp") / ("windfx_background_bench_" + std::to_string(::getpid()));
+    const windfx::bench::ScratchFolder scratch("background-bench");
+    const fs::path folder = scratch.path() / "run";
 
     std::vector<double> simulate, serial, background;
     std::size_t particles = 0;
@@ -111,7 +111,6 @@ int main(int argc, char** argv)
         background.push_back(b.seconds);
         particles = b.particles;
     }
-    fs::remove_all(folder);
 
     const double sim = median(simulate), ser = median(serial), bg = median(background);
     const double write = std::max(0.0, ser - sim), ideal = std::max(sim, write);

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "bench/plume_points.h"
+#include "bench/scratch_folder.h"
 #include "emitters/counter_rng.h"
 #include "engine/particle_set.h"
 #include "engine/scene.h"
@@ -36,28 +37,6 @@ namespace windfx::bench {
 namespace {
 
 constexpr double kTime = 1.0;  // s: the frame's time
-
-/// A folder of its own under the temporary directory, removed with everything in it.
-class ScratchFolder {
-public:
-    ScratchFolder()
-        : mPath(std::filesystem::temp_directory_path() / ("windfx-cache-bench-" + std::to_string(::getpid())))
-    {
-        std::filesystem::create_directories(mPath);
-    }
-    ~ScratchFolder()
-    {
-        std::error_code ignored;
-        std::filesystem::remove_all(mPath, ignored);
-    }
-    ScratchFolder(const ScratchFolder&) = delete;
-    ScratchFolder& operator=(const ScratchFolder&) = delete;
-
-    const std::filesystem::path& path() const { return mPath; }
-
-private:
-    std::filesystem::path mPath;
-};
 
 /// A frame's particles as the simulation would hand them over: plume positions, v = the wind
 /// there, ids 0…n−1, and lifetimes and sizes spread like the first emitter's, each particle's
@@ -95,7 +74,7 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     CacheOptions options = scene.cache;
     if (fixedVoxel) options.voxelSize = voxelSize;
-    const ScratchFolder folder;
+    const ScratchFolder folder("cache-bench");
     const std::filesystem::path file = folder.path() / "smoke.0024.vdb";
     try {
         writeFrame(file, particles, metadata,
@@ -135,7 +114,7 @@ void BM_WriteFrameCodecs(benchmark::State& state, CacheOptions codecs)
     const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, ""};
     initializeOpenVdb();
     codecs.voxelSize = chooseVoxelSize(particles, scene.cache);  // m
-    const ScratchFolder folder;
+    const ScratchFolder folder("cache-bench");
     const std::filesystem::path file = folder.path() / "smoke.0024.vdb";
     try {
         writeFrame(file, particles, metadata, codecs);  // first touch of the file and folder, untimed

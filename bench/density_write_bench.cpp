@@ -20,6 +20,7 @@
 #include <string>
 
 #include "bench/plume_points.h"
+#include "bench/scratch_folder.h"
 #include "emitters/counter_rng.h"
 #include "engine/density_grid.h"
 #include "engine/density_grid_vdb.h"
@@ -28,26 +29,6 @@
 
 namespace windfx::bench {
 namespace {
-
-class ScratchFolder {
-public:
-    ScratchFolder()
-        : mPath(std::filesystem::temp_directory_path() / ("windfx-density-bench-" + std::to_string(::getpid())))
-    {
-        std::filesystem::create_directories(mPath);
-    }
-    ~ScratchFolder()
-    {
-        std::error_code ignored;
-        std::filesystem::remove_all(mPath, ignored);
-    }
-    ScratchFolder(const ScratchFolder&) = delete;
-    ScratchFolder& operator=(const ScratchFolder&) = delete;
-    const std::filesystem::path& path() const { return mPath; }
-
-private:
-    std::filesystem::path mPath;
-};
 
 const Simulation& smokeAtFrame72()
 {
@@ -91,7 +72,7 @@ void BM_Density(benchmark::State& state, bool smokeFrame, bool write)
         sources = {{&plumeMillion(), ParticleKind::Smoke}};
     }
     const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, ""};
-    const ScratchFolder folder;
+    const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_density.0072.vdb";
     const openvdb::FloatGrid::Ptr grid = densityGrid(sources, scene.cache);  // untimed: the counters' grid
     try {
@@ -122,7 +103,7 @@ void BM_WindFrame(benchmark::State& state)
                                       static_cast<std::size_t>(state.range(0)));
     const SceneDef scene = loadScene("smoke");
     const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, ""};
-    const ScratchFolder folder;
+    const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_wind.0072.vdb";
     for (auto _ : state) writeWindFrame(file, scene, metadata);
     state.counters["voxels"] = static_cast<double>(windGridVoxelCount(windFrameOptions(scene, 3.0)));

@@ -310,10 +310,11 @@ TEST(DensityGrid, WritesTheGridWithTheFrameMetadata)
     fs::remove(path);
 }
 
-// Debian's own reader (openvdb-tools), when installed, opens the file and sees a fog volume.
+// Debian's own reader (openvdb-tools) opens the file and sees a fog volume.
 TEST(DensityGrid, VdbPrintReadsTheFile)
 {
-    if (!fs::exists("/usr/bin/vdb_print")) GTEST_SKIP() << "vdb_print (openvdb-tools) is not installed";
+    // scripts/install-deps.sh installs Debian's libopenvdb-tools: a missing tool fails, never skips.
+    ASSERT_TRUE(fs::exists("/usr/bin/vdb_print")) << "vdb_print (libopenvdb-tools) is not installed";
     const ParticleSet smoke = particlesInBox(1000, {0, 0, 0}, {1, 1, 1}, 0.02f, 0.04f, 8);
     const fs::path path = fs::temp_directory_path() / ("windfx_density_print_" + std::to_string(::getpid()) + ".vdb");
     writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{3, 0.125, 24.0, 1, "t", ""}, CacheOptions{});
