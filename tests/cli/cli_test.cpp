@@ -116,8 +116,26 @@ TEST_F(Cli, BadOptionValuesAreBadInput)
     expectBadInput(run("run smoke --out cache/smoke.vdb"), "exactly one run of '#'");
     expectBadInput(run("run smoke --seed -4"), "--seed");
     expectBadInput(run("run smoke --threads -1"), "--threads");
+    expectBadInput(run("run smoke --up x"), "--up x: expected y or z");
+    // /proc refuses new folders even to root: an unwritable output folder, found before any work.
+    expectBadInput(run("run smoke --out /proc/windfx_cli_test/s.####.vdb"), "/proc/windfx_cli_test");
     writeFile("file", "x");
     expectBadInput(run("run smoke --out file/smoke.####.vdb"), "file", {"file"});
+}
+
+TEST_F(Cli, UpYWritesAYUpCacheAndTheExtraGrids)
+{
+    const Result r = run("run smoke --frames 2-2 --up y --density --wind --quiet");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"cache", "cache/.smoke.####.vdb.state", "cache/smoke.0002.vdb",
+                                                   "cache/smoke_density.0002.vdb", "cache/smoke_wind.0002.vdb"}));
+    for (const char* file : {"cache/smoke.0002.vdb", "cache/smoke_density.0002.vdb", "cache/smoke_wind.0002.vdb"}) {
+        const Result text = run(std::string("inspect ") + file);
+        ASSERT_EQ(text.exitCode, 0) << text.err;
+        EXPECT_NE(text.out.find("up_axis          string   y"), std::string::npos) << file << "\n" << text.out;
+    }
+    EXPECT_NE(run("inspect cache/smoke_density.0002.vdb").out.find("grid \"density\""), std::string::npos);
+    EXPECT_NE(run("inspect cache/smoke_wind.0002.vdb").out.find("grid \"vel\""), std::string::npos);
 }
 
 TEST_F(Cli, RunWritesEveryFrameAndInspectReadsThem)
