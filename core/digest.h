@@ -13,6 +13,7 @@ class Digest {
 public:
     Digest& add(const void* data, std::size_t bytes)
     {
+        if (bytes == 0) return *this;  // data may be null
         const auto* p = static_cast<const unsigned char*>(data);
         mLength += bytes;
         if (mPending > 0) {  // finish a word begun by the last call

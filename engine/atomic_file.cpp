@@ -176,7 +176,8 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
         if (buffer.error() != 0) throw RuntimeError(path.string() + ": cannot write: " + reason(buffer.error()));
         throw;
     }
-    if (::close(fd) != 0 && error == 0) error = errno;  // NFS may report a failed write only here
+    // NFS may report a failed write only here; EINTR still closes the descriptor on Linux.
+    if (::close(fd) != 0 && errno != EINTR && error == 0) error = errno;
     if (error != 0) {
         ::unlink(temporary.c_str());
         throw RuntimeError(path.string() + ": cannot write: " + reason(error));

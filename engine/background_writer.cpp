@@ -1,6 +1,9 @@
 #include "engine/background_writer.h"
 
+#include <pthread.h>
+
 #include <chrono>
+#include <csignal>
 #include <utility>
 
 namespace windfx {
@@ -57,13 +60,20 @@ double BackgroundWriter::busySeconds() const
 
 void BackgroundWriter::run()
 {
+    // Stop signals are for the main thread (stop_signals.h): here they would only interrupt a
+    // write or an fsync and turn a clean stop into an I/O error.
+    sigset_t stops;
+    sigemptyset(&stops);
+    sigaddset(&stops, SIGINT);
+    sigaddset(&stops, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &stops, nullptr);
     for (;;) {
         std::function<void()> job;
         {
             std::unique_lock lock(mMutex);
             mChanged.wait(lock, [this] { return mStopping || mBusy; });
             if (!mBusy) return;  // stopping with nothing to do
-            job = std::move(mJob);
+            job = std::exchange(mJob, nullptr);
         }
         const auto start = std::chrono::steady_clock::now();
         std::exception_ptr error;

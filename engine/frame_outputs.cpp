@@ -26,7 +26,7 @@ void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state
         writeDensityFrame(expandFramePattern(outputs.density, state.frame), sources, metadata, scene.cache);
     }
     if (!outputs.wind.empty()) writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene, metadata);
-    if (!outputs.state.empty()) writeStateFile(outputs.state, state, outputs.fingerprint);
+    if (!outputs.state.empty()) writeStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint);
 }
 
 }  // namespace windfx

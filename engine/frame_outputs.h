@@ -19,6 +19,7 @@ struct FrameOutputs {
     std::string wind;               // wind-grid pattern; empty = not written
     std::filesystem::path state;    // the resume state; empty = not written
     std::uint64_t fingerprint = 0;  // of the command, stored in the state
+    std::int64_t firstFrame = 0;    // of the run (kept through resumes), stored in the state
     FrameGroups groups;             // the point groups: each kind, each emitter
 
     /// The patterns of the frame files (points, then density and wind when written).

@@ -58,6 +58,7 @@ bool matchesFramePattern(const std::string& pattern, std::string_view name)
 {
     const std::string file = std::filesystem::path(pattern).filename().string();
     const HashRun run = findHashRuns(file);
+    if (run.count == 0) return name == file;  // the frame number names a folder: shot/####/smoke.vdb
     if (run.count != 1) return false;
     const std::string_view prefix = std::string_view(file).substr(0, run.begin);
     const std::string_view suffix = std::string_view(file).substr(run.begin + run.length);

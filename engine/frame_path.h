@@ -13,7 +13,8 @@ void checkFramePattern(const std::string& pattern);
 std::string expandFramePattern(const std::string& pattern, std::int64_t frame);
 
 /// Whether `name` is a file name the pattern's file name part can expand to (any frame number
-/// of at least the run's width), e.g. "smoke.0012.vdb" for "cache/smoke.####.vdb".
+/// of at least the run's width), e.g. "smoke.0012.vdb" for "cache/smoke.####.vdb"; for a pattern
+/// whose run names a folder, the file name itself ("smoke.vdb" for "shot/####/smoke.vdb").
 bool matchesFramePattern(const std::string& pattern, std::string_view name);
 
 /// The pattern of a frame's extra output, named after the points' pattern so the files sort

@@ -121,6 +121,7 @@ void Simulation::restoreState(SimulationState state)
     auto mismatch = [](const std::string& what) {
         throw InputError("the saved state does not fit this preset (" + what + ")");
     };
+    if (state.frame < 0 || state.time != mClock.frameTime(state.frame)) mismatch("another frame rate");
     if (state.populations.size() != mPopulations.size()) mismatch("another set of particle kinds");
     for (std::size_t i = 0; i < mPopulations.size(); ++i) {
         const Population& p = mPopulations[i];

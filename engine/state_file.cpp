@@ -3,7 +3,6 @@
 #include <bit>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <vector>
 
 #include "core/digest.h"
@@ -97,16 +96,16 @@ private:
 std::filesystem::path stateFilePath(const std::string& pattern)
 {
     const std::filesystem::path p(pattern);
-    std::string name(1, '.');  // appended, not "." + …: g++ 12 warns falsely (-Wrestrict) on that
-    name += p.filename().string();
-    name += ".state";
-    // A pattern with #### in a folder name keeps its state in the first folder without one.
     std::filesystem::path folder = p.parent_path();
     while (folder.string().find('#') != std::string::npos) folder = folder.parent_path();
+    std::string name(1, '.');  // appended, not "." + …: g++ 12 warns falsely (-Wrestrict) on that
+    for (const char c : p.lexically_relative(folder).generic_string()) name += c == '/' ? '_' : c;
+    name += ".state";
     return folder / name;
 }
 
-void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::uint64_t fingerprint)
+void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::int64_t firstFrame,
+                    std::uint64_t fingerprint)
 {
     writeFileAtomically(path, [&](std::ostream& os) {
         StateWriter w(os);
@@ -114,6 +113,7 @@ void writeStateFile(const std::filesystem::path& path, const SimulationState& st
         w.value(kVersion);
         w.value(std::uint32_t(0));
         w.value(fingerprint);
+        w.value(firstFrame);
         w.value(state.frame);
         w.value(state.time);
         w.value(state.collisions);
@@ -137,12 +137,14 @@ void writeStateFile(const std::filesystem::path& path, const SimulationState& st
     });
 }
 
-SimulationState readStateFile(const std::filesystem::path& path, std::uint64_t fingerprint)
+SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerprint)
 {
-    std::ifstream in(path, std::ios::binary);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) throw InputError(path.string() + ": cannot read the resume state");
-    const std::vector<char> data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    if (in.bad()) throw InputError(path.string() + ": cannot read the resume state");
+    std::vector<char> data(static_cast<std::size_t>(in.tellg()));
+    in.seekg(0);
+    if (!in.read(data.data(), static_cast<std::streamsize>(data.size())))
+        throw InputError(path.string() + ": cannot read the resume state");
 
     const std::string file = path.string();
     if (data.size() < sizeof kMagic + 8 || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0)
@@ -161,7 +163,9 @@ SimulationState readStateFile(const std::filesystem::path& path, std::uint64_t f
                          ": the cache was made by a different command (preset, seed, particle scale, output or "
                          "cache options changed); run without --resume to start again");
     }
-    SimulationState state;
+    SavedRun saved;
+    saved.firstFrame = r.value<std::int64_t>();
+    SimulationState& state = saved.state;
     state.frame = r.value<std::int64_t>();
     state.time = r.value<double>();
     state.collisions = r.value<std::uint64_t>();
@@ -186,7 +190,8 @@ SimulationState readStateFile(const std::filesystem::path& path, std::uint64_t f
         p.particles.forEachColumn([&](auto& column) { r.column(column); });
     }
     if (!r.atEnd()) r.fail("unexpected bytes at the end");
-    return state;
+    if (saved.firstFrame > state.frame) r.fail("its first frame is after its last");
+    return saved;
 }
 
 }  // namespace windfx

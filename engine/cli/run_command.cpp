@@ -66,11 +66,12 @@ std::string describeSteps(const Simulation& simulation)
     return text;
 }
 
-// What makes a run's frames what they are, beyond the preset text: a resumed run must match it.
+// What makes a run's frames what they are: the preset text (wherever it now lives), the engine and
+// every option that changes a frame. A resumed run must match it.
 std::uint64_t runFingerprint(const SceneDef& scene, const FrameOutputs& outputs)
 {
     Digest d;
-    d.add(kEngineVersion).add("\n").add(scene.source).add("\n");
+    d.add(kEngineVersion).add("\n");
     for (const std::string& pattern : outputs.framePatterns()) d.add(pattern).add("\n");
     d.addValue(scene.presetDigest).addValue(scene.seed).addValue(scene.particleScale);
     d.addValue(static_cast<int>(scene.cache.upAxis));
@@ -103,15 +104,24 @@ void removeStaleTemporaries(const FrameOutputs& outputs, std::int64_t first, std
     }
 }
 
-// The frame a run continues from: the saved state, after checking that every frame it claims
-// is on disk. nullopt when there is nothing to resume (a first attempt): the run starts afresh.
-std::optional<SimulationState> stateToResume(const FrameOutputs& outputs, std::int64_t firstFrame)
+// The frame a run continues from: the saved state, after checking that the frames asked for
+// begin within the saved run's frames and that every frame it claims is on disk. nullopt when
+// there is nothing to resume (a first attempt): the run starts afresh.
+std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t firstFrame)
 {
     std::error_code ec;
     if (!std::filesystem::exists(outputs.state, ec)) return std::nullopt;
-    SimulationState state = readStateFile(outputs.state, outputs.fingerprint);
+    SavedRun saved = readStateFile(outputs.state, outputs.fingerprint);
+    const SimulationState& state = saved.state;
+    if (firstFrame < saved.firstFrame || firstFrame > state.frame + 1) {
+        // Frames outside the saved run's were never written by it (or would leave a gap).
+        throw InputError("--frames: the resume state " + outputs.state.string() + " continues frames " +
+                         std::to_string(saved.firstFrame) + "-" + std::to_string(state.frame) +
+                         "; resume with a first frame in " + std::to_string(saved.firstFrame) + "-" +
+                         std::to_string(state.frame + 1) + ", or run without --resume to start again");
+    }
     for (const std::string& pattern : outputs.framePatterns()) {
-        for (std::int64_t f = firstFrame; f <= state.frame; ++f) {
+        for (std::int64_t f = saved.firstFrame; f <= state.frame; ++f) {
             const std::string frame = expandFramePattern(pattern, f);
             if (!std::filesystem::is_regular_file(frame, ec)) {
                 throw InputError(frame + ": missing, although the resume state " + outputs.state.string() +
@@ -120,7 +130,7 @@ std::optional<SimulationState> stateToResume(const FrameOutputs& outputs, std::i
             }
         }
     }
-    return state;
+    return saved;
 }
 
 }  // namespace
@@ -155,8 +165,10 @@ int runCommand(const RunOptions& options)
     if (options.wind) outputs.wind = derivedFramePattern(pattern, "wind");
     outputs.state = stateFilePath(pattern);
     outputs.fingerprint = runFingerprint(scene, outputs);
-    std::optional<SimulationState> resumeFrom;
+    outputs.firstFrame = scene.firstFrame;
+    std::optional<SavedRun> resumeFrom;
     if (options.resume) resumeFrom = stateToResume(outputs, scene.firstFrame);
+    if (resumeFrom) outputs.firstFrame = resumeFrom->firstFrame;  // the state keeps naming all its frames
 
     const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
     tbb::global_control threadLimit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
@@ -169,14 +181,14 @@ int runCommand(const RunOptions& options)
     const SceneDef& s = simulation.scene();
     removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
     if (resumeFrom) {
-        if (resumeFrom->frame >= s.lastFrame) {
+        if (resumeFrom->state.frame >= s.lastFrame) {
             if (!options.quiet)
                 std::fprintf(stderr, "windfx: nothing to resume: frames %s .. %s are complete\n",
-                             expandFramePattern(pattern, s.firstFrame).c_str(),
-                             expandFramePattern(pattern, resumeFrom->frame).c_str());
+                             expandFramePattern(pattern, resumeFrom->firstFrame).c_str(),
+                             expandFramePattern(pattern, resumeFrom->state.frame).c_str());
             return 0;
         }
-        simulation.restoreState(std::move(*resumeFrom));
+        simulation.restoreState(std::move(resumeFrom->state));
         if (!options.quiet)
             std::fprintf(stderr, "windfx: resuming after frame %lld (%zu particles)\n",
                          static_cast<long long>(simulation.frame()), simulation.particleCount());
@@ -223,7 +235,8 @@ int runCommand(const RunOptions& options)
     waitForWriter();
     writer.finish();
     progress.finish();
-    if (const int signal = stopSignals.received()) {
+    // A signal after the last frame stopped nothing: the run is complete.
+    if (const int signal = stopSignals.received(); signal != 0 && simulation.frame() < s.lastFrame) {
         throw Interrupted("stopped by " + std::string(stopSignalName(signal)) + " after frame " +
                               std::to_string(simulation.frame()) +
                               ": the frames written are complete; run the same command with --resume to continue",

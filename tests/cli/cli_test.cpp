@@ -185,8 +185,8 @@ TEST_F(Cli, TheFrameNumberCanNameAFolder)
 {
     const Result r = run("run smoke --frames 1-2 --quiet --out shot/####/smoke.vdb");
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(outputs(), (std::vector<std::string>{"shot", "shot/.smoke.vdb.state", "shot/0001", "shot/0001/smoke.vdb",
-                                                   "shot/0002", "shot/0002/smoke.vdb"}));
+    EXPECT_EQ(outputs(), (std::vector<std::string>{"shot", "shot/.####_smoke.vdb.state", "shot/0001",
+                                                   "shot/0001/smoke.vdb", "shot/0002", "shot/0002/smoke.vdb"}));
 }
 
 TEST_F(Cli, RunReportsProgressAndASummaryUnlessQuiet)

@@ -276,6 +276,33 @@ TEST_F(Resume, ADifferentCommandIsRefusedAndACompleteCacheIsLeftAlone)
     EXPECT_NE(corrupt.err.find(".smoke.####.vdb.state: the resume state is corrupt"), std::string::npos) << corrupt.err;
 }
 
+// The state vouches for the frames its own run wrote and nothing else: a resume that begins
+// earlier (frames another command may have left), or after a gap, is refused; one that begins
+// later keeps the state's first frame.
+TEST_F(Resume, OnlyTheFramesTheSavedRunWroteAreTrusted)
+{
+    const CommandResult first = windfx("run smoke --frames 3-5 --particle-scale 0.1 --quiet");
+    ASSERT_EQ(first.exitCode, 0) << first.err;
+    for (const char* name : {"smoke.0001.vdb", "smoke.0002.vdb"})  // as if left by another command
+        fs::copy_file(work() / "cache" / "smoke.0003.vdb", work() / "cache" / name);
+
+    const CommandResult earlier = windfx("run smoke --frames 1-8 --particle-scale 0.1 --resume --quiet");
+    EXPECT_EQ(earlier.exitCode, 2);
+    EXPECT_NE(earlier.err.find("continues frames 3-5"), std::string::npos) << earlier.err;
+    const CommandResult gap = windfx("run smoke --frames 7-8 --particle-scale 0.1 --resume --quiet");
+    EXPECT_EQ(gap.exitCode, 2);
+    EXPECT_NE(gap.err.find("first frame in 3-6"), std::string::npos) << gap.err;
+    EXPECT_FALSE(fs::exists(work() / "cache" / "smoke.0006.vdb")) << "a refused resume writes nothing";
+
+    const CommandResult later = windfx("run smoke --frames 4-6 --particle-scale 0.1 --resume --quiet");
+    ASSERT_EQ(later.exitCode, 0) << later.err;
+    EXPECT_TRUE(fs::exists(work() / "cache" / "smoke.0006.vdb"));
+    fs::remove(work() / "cache" / "smoke.0003.vdb");  // still the state's first frame: now missing
+    const CommandResult missing = windfx("run smoke --frames 4-8 --particle-scale 0.1 --resume --quiet");
+    EXPECT_EQ(missing.exitCode, 2);
+    EXPECT_NE(missing.err.find("smoke.0003.vdb: missing"), std::string::npos) << missing.err;
+}
+
 TEST_F(Resume, WithNothingToResumeTheRunStartsAtTheBeginning)
 {
     const CommandResult r = windfx("run smoke --frames 1-3 --particle-scale 0.1 --resume");

@@ -92,8 +92,10 @@ TEST_F(StateFile, RoundTripsEveryColumnAndCounterBitForBit)
     EXPECT_TRUE(state.populations[2].particles.tracksRotation());
 
     const fs::path path = mDir / ".s.####.vdb.state";
-    writeStateFile(path, state, 42);
-    expectSameState(readStateFile(path, 42), state);
+    writeStateFile(path, state, 12, 42);
+    const SavedRun saved = readStateFile(path, 42);
+    EXPECT_EQ(saved.firstFrame, 12);
+    expectSameState(saved.state, state);
     for (const auto& e : fs::directory_iterator(mDir)) EXPECT_EQ(e.path(), path) << "only the state is left";
 }
 
@@ -102,7 +104,7 @@ TEST_F(StateFile, CorruptTruncatedForeignAndOtherCommandsAreRejected)
     Simulation sim(smallStorm());
     for (int f = 0; f < 5; ++f) sim.advanceFrame();
     const fs::path path = mDir / "state";
-    writeStateFile(path, sim.captureState(), 7);
+    writeStateFile(path, sim.captureState(), 1, 7);
     std::string bytes;
     {
         std::ifstream in(path, std::ios::binary);
@@ -135,7 +137,10 @@ TEST(StateFilePath, IsHiddenNextToTheFirstFrameFolder)
 {
     EXPECT_EQ(stateFilePath("cache/smoke.####.vdb"), fs::path("cache/.smoke.####.vdb.state"));
     EXPECT_EQ(stateFilePath("smoke.####.vdb"), fs::path(".smoke.####.vdb.state"));
-    EXPECT_EQ(stateFilePath("shot/####/smoke.vdb"), fs::path("shot/.smoke.vdb.state"));
+    EXPECT_EQ(stateFilePath("shot/####/smoke.vdb"), fs::path("shot/.####_smoke.vdb.state"));
+    EXPECT_EQ(stateFilePath("cache/s_####/a/p.vdb"), fs::path("cache/.s_####_a_p.vdb.state"));
+    EXPECT_NE(stateFilePath("shot/####/smoke.vdb"), stateFilePath("shot/####/dust.vdb"))
+        << "two runs in the same frame folders keep their own states";
 }
 
 // Run A straight to frame 36; run B to frame 13, save, read back into a fresh simulation C and go on
@@ -150,8 +155,8 @@ TEST(SimulationResume, ContinuesBitForBitFromASavedState)
         Simulation straight(scene), interrupted(scene), resumed(scene);
         for (int f = 0; f < 36; ++f) straight.advanceFrame();
         for (int f = 0; f < 13; ++f) interrupted.advanceFrame();
-        writeStateFile(path, interrupted.captureState(), 1);
-        resumed.restoreState(readStateFile(path, 1));
+        writeStateFile(path, interrupted.captureState(), 1, 1);
+        resumed.restoreState(readStateFile(path, 1).state);
         EXPECT_EQ(resumed.frame(), 13);
         while (resumed.frame() < 36) resumed.advanceFrame();
         const SimulationState a = straight.captureState(), c = resumed.captureState();
