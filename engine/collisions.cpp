@@ -16,6 +16,37 @@ constexpr double kSkin = 1e-4;  // m
 // may need another.
 constexpr int kProjections = 3;
 
+// Where a particle inside `box` leaves it: through the nearest face whose exit point is outside
+// every other obstacle. The nearest face alone can be one that another obstacle covers — the
+// floor of a barn standing on the ground — and pushing through it would trade one obstacle for
+// the other forever. Sets `normal` to the chosen face's outward normal.
+Vec3d exitFromBox(const BoxObstacle& box, const Obstacle& self, const std::vector<Obstacle>& obstacles, const Vec3d& x,
+                  Vec3d& normal)
+{
+    const double c[3] = {box.center.x, box.center.y, box.center.z};
+    const double h[3] = {box.halfSize.x, box.halfSize.y, box.halfSize.z};
+    const double p[3] = {x.x, x.y, x.z};
+    double bestDepth = 0.0;
+    Vec3d best = x;
+    bool found = false, foundFree = false;
+    for (int axis = 0; axis < 3; ++axis) {
+        for (const double side : {-1.0, 1.0}) {
+            const double depth = h[axis] - side * (p[axis] - c[axis]);  // how far inside this face
+            double q[3] = {p[0], p[1], p[2]};
+            q[axis] = c[axis] + side * (h[axis] + kSkin);
+            const Vec3d exit{q[0], q[1], q[2]};
+            bool free = true;
+            for (const Obstacle& o : obstacles)
+                if (&o != &self && o.distanceAt(exit).distance < 0.0) free = false;
+            if (found && (foundFree && !free)) continue;
+            if (found && foundFree == free && depth >= bestDepth) continue;
+            found = true, foundFree = free, bestDepth = depth, best = exit;
+            normal = Vec3d{axis == 0 ? side : 0.0, axis == 1 ? side : 0.0, axis == 2 ? side : 0.0};
+        }
+    }
+    return best;
+}
+
 }  // namespace
 
 CollisionDef parseCollisionDef(const PresetTable& table, CollisionDef fallback)
@@ -56,8 +87,12 @@ std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const Co
                             break;
                         }
                         const double g = length(d.gradient);
-                        const Vec3d normal = g > 0.0 ? (1.0 / g) * d.gradient : Vec3d{0.0, 0.0, 1.0};
-                        x = x + (kSkin - d.distance) * normal;
+                        Vec3d normal = g > 0.0 ? (1.0 / g) * d.gradient : Vec3d{0.0, 0.0, 1.0};
+                        if (const auto* box = std::get_if<BoxObstacle>(&o.shape)) {
+                            x = exitFromBox(*box, o, obstacles, x, normal);
+                        } else {
+                            x = x + (kSkin - d.distance) * normal;
+                        }
                         if (!hasVelocity) continue;
                         if (def.response == CollisionResponse::Stick) {
                             v = {};

@@ -4,6 +4,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/errors.h"
 #include "core/preset_table.h"
 #include "fields/smooth_step.h"
 
@@ -28,15 +29,15 @@ CurlNoiseDef parseCurlNoiseDef(const PresetTable& table)
 
 CurlNoise::CurlNoise(const CurlNoiseDef& def) : mDef(def)
 {
+    if (def.octaves < 1 || def.octaves > kMaxOctaves)
+        throw InputError("curl noise: octaves = " + std::to_string(def.octaves) + ": expected 1 to 12");
     for (int o = 0; o < def.octaves; ++o) {
         Octave octave{};
         octave.frequency = std::pow(def.lacunarity, o) / def.featureSize;
         octave.amplitude = def.amplitude * std::pow(def.gain, o);
-        for (int c = 0; c < 3; ++c) {
-            // A distinct, decorrelated lattice per (seed, octave, channel).
-            octave.channelSeed[c] = detail::hash32(def.seed * 0x9e3779b9U +
-                                                   static_cast<std::uint32_t>(o * 3 + c) * 0x85ebca6bU + 0x2545f491U);
-        }
+        // A distinct, decorrelated lattice per (seed, octave).
+        octave.seed =
+            detail::hash32(def.seed * 0x9e3779b9U + static_cast<std::uint32_t>(o) * 0x85ebca6bU + 0x2545f491U);
         mOctaves.push_back(octave);
     }
 }

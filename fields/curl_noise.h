@@ -38,11 +38,13 @@
 //   octaves = 3
 #include <cstdint>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "core/vec3.h"
 #include "fields/gradient_noise.h"
 #include "fields/potential_jet.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -74,28 +76,47 @@ public:
     void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
         const Vec3d drift = mDef.advectWithWind ? mDef.drift + mMeanWind : mDef.drift;
-        const T ox = T(drift.x * time), oy = T(drift.y * time), oz = T(drift.z * time);
+        const T offset[3] = {T(drift.x * time), T(drift.y * time), T(drift.z * time)};
         const T inv[3] = {T(1.0 / mDef.scale.x), T(1.0 / mDef.scale.y), T(1.0 / mDef.scale.z)};
         Layer layers[2];
         const int layerCount = layersAt(time, layers);
+        if constexpr (Order == JetOrder::First && std::is_same_v<T, float>) {
+            // Advection's case: the SIMD kernel, same function in float (simd_kernels.h).
+            NoiseOctaveKernel octaves[2 * kMaxOctaves];
+            int count = 0;
+            for (int l = 0; l < layerCount; ++l) {
+                for (const Octave& octave : mOctaves) {
+                    const T f = T(octave.frequency), a = T(octave.amplitude * layers[l].weight);
+                    octaves[count++] = {{f * inv[0], f * inv[1], f * inv[2]},
+                                        a / f,
+                                        {a * inv[0], a * inv[1], a * inv[2]},
+                                        layerSeed(octave.seed, layers[l].slot)};
+                }
+            }
+            FirstJetBlockRef block{x.x, x.y, x.z, x.count, {jet.psi[0], jet.psi[1], jet.psi[2]}, {}};
+            for (int c = 0; c < 3; ++c)
+                for (int j = 0; j < 3; ++j) block.grad[c][j] = jet.grad[c][j];
+            simdKernels().curlNoiseFirst(octaves, count, offset, block);
+            return;
+        }
         for (int l = 0; l < layerCount; ++l) {
             for (const Octave& octave : mOctaves) {
-                std::uint32_t seeds[3];
-                for (int c = 0; c < 3; ++c) seeds[c] = layerSeed(octave.channelSeed[c], layers[l].slot);
+                const std::uint32_t seed = layerSeed(octave.seed, layers[l].slot);
                 const T f = T(octave.frequency), a = T(octave.amplitude * layers[l].weight);
                 const T psiScale = a / f, hessScale = a * f;
                 const T fx = f * inv[0], fy = f * inv[1], fz = f * inv[2];
                 for (std::size_t p = 0; p < x.count; ++p) {
-                    const T px = fx * (x.x[p] - ox), py = fy * (x.y[p] - oy), pz = fz * (x.z[p] - oz);
+                    NoiseJet<T> n[3];
+                    gradientNoise3<T, Order == JetOrder::Second>(fx * (x.x[p] - offset[0]), fy * (x.y[p] - offset[1]),
+                                                                 fz * (x.z[p] - offset[2]), seed, n);
                     for (int c = 0; c < 3; ++c) {
-                        const NoiseJet<T> n = gradientNoise<T, Order == JetOrder::Second>(px, py, pz, seeds[c]);
-                        jet.psi[c][p] += psiScale * n.value;
-                        for (int j = 0; j < 3; ++j) jet.grad[c][j][p] += a * n.grad[j] * inv[j];
+                        jet.psi[c][p] += psiScale * n[c].value;
+                        for (int j = 0; j < 3; ++j) jet.grad[c][j][p] += a * inv[j] * n[c].grad[j];
                         if constexpr (Order == JetOrder::Second) {
                             for (int j = 0; j < 3; ++j)
                                 for (int k = j; k < 3; ++k) {
                                     const int h = hessianIndex(j, k);
-                                    jet.hess[c][h][p] += hessScale * n.hess[h] * inv[j] * inv[k];
+                                    jet.hess[c][h][p] += hessScale * n[c].hess[h] * inv[j] * inv[k];
                                 }
                         }
                     }
@@ -108,10 +129,11 @@ public:
     std::string describe() const;
 
 private:
+    static constexpr int kMaxOctaves = 12;
     struct Octave {
-        double frequency;  // 1/m
-        double amplitude;  // m/s
-        std::uint32_t channelSeed[3];
+        double frequency;    // 1/m
+        double amplitude;    // m/s
+        std::uint32_t seed;  // of its lattice; the three channels use three fields of its hash
     };
     struct Layer {
         std::int64_t slot;  // which time slot's pattern; 0 when the pattern is frozen
@@ -119,10 +141,10 @@ private:
     };
     /// The one or two patterns active at `time` and their weights.
     int layersAt(double time, Layer layers[2]) const;
-    static std::uint32_t layerSeed(std::uint32_t channelSeed, std::int64_t slot)
+    static std::uint32_t layerSeed(std::uint32_t octaveSeed, std::int64_t slot)
     {
-        if (slot == 0) return channelSeed;
-        return detail::hash32(channelSeed ^
+        if (slot == 0) return octaveSeed;
+        return detail::hash32(octaveSeed ^
                               detail::hash32(static_cast<std::uint32_t>(slot) * 0x9e3779b9U + 0x632be5abU));
     }
 

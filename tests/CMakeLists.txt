@@ -14,6 +14,7 @@ windfx_test(core_tests
 windfx_test(fields_tests
   fields/field_test_support.cpp
   fields/gradient_noise_test.cpp
+  fields/simd_kernels_test.cpp
   fields/uniform_flow_test.cpp
   fields/curl_noise_test.cpp
   fields/vortices_test.cpp
@@ -26,6 +27,13 @@ windfx_test(fields_tests
   fields/time_smoothness_test.cpp
 )
 target_link_libraries(fields_tests PRIVATE OpenVDB::openvdb)
+# The wind's tests again on the other SIMD paths (fields/simd_kernels.h): the paths this CPU
+# lacks fall back to the best, so these never skip; on an AVX-512 machine they cover all three.
+foreach(path avx2 portable)
+  add_test(NAME fields_tests.simd_${path}
+           COMMAND fields_tests)
+  set_tests_properties(fields_tests.simd_${path} PROPERTIES ENVIRONMENT WINDFX_SIMD=${path} TIMEOUT 600)
+endforeach()
 windfx_test(emitters_tests
   emitters/counter_rng_test.cpp
   emitters/emission_schedule_test.cpp

@@ -49,6 +49,25 @@ TEST(Collisions, StickAndKill)
     EXPECT_EQ(killed[0], 0);
 }
 
+// A particle just inside a barn that stands on the ground, nearer the barn's floor than its
+// wall: leaving through the floor would put it under the ground, and the ground would push it
+// back in. It leaves through the wall.
+TEST(Collisions, AParticleInsideABoxOnTheGroundLeavesThroughAFreeFace)
+{
+    const std::vector<Obstacle> barn = {Obstacle{BoxObstacle{{0.0, 0.0, 1.0}, {1.0, 1.0, 1.0}}, 0.5},
+                                        Obstacle{GroundObstacle{0.0}, 0.5}};
+    for (const CollisionResponse response : {CollisionResponse::Bounce, CollisionResponse::Stick}) {
+        ParticleSet p = oneParticle({0.9997f, 0.2f, 0.0001f}, {-1.0f, 0.0f, -0.5f});  // came in through x = 1
+        std::vector<std::uint8_t> killed;
+        EXPECT_EQ(resolveCollisions(barn, {response, 0.0, 0.0}, true, p, killed), 1u);
+        const Vec3d x{p.px[0], p.py[0], p.pz[0]};
+        for (const Obstacle& o : barn) EXPECT_GE(o.distanceAt(x).distance, 0.0) << o.describe();
+        EXPECT_NEAR(x.x, 1.0 + 1e-4, 1e-6) << "through the wall at x = 1";
+        EXPECT_FLOAT_EQ(p.pz[0], 0.0001f) << "still on the ground";
+        EXPECT_GE(p.vx[0], 0.0f) << "no longer moving into the barn";
+    }
+}
+
 // The courtyard's smoke and dust over a whole run: after every frame no particle is inside the
 // building, the tree or under the floor.
 TEST(Collisions, NoParticleEndsUpInsideAnObstacleOverAPresetRun)

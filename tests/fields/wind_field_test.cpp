@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "core/errors.h"
@@ -50,7 +52,8 @@ TEST(WindField, BatchFloatPathAgreesWithDoublePerPointPath)
     }
 }
 
-// Asking for the Jacobian must not change the velocity: the first-order path skips only Hessians.
+// Asking for the Jacobian must not change the velocity beyond float rounding: the first-order
+// path skips only Hessians (and evaluates the noise with the SIMD kernels, simd_kernels.h).
 TEST(WindField, VelocityIsTheSameWithAndWithoutTheJacobian)
 {
     const WindField wind = twoPrimitives();
@@ -65,9 +68,14 @@ TEST(WindField, VelocityIsTheSameWithAndWithoutTheJacobian)
     const Vec3Span<const float> points{x.data(), y.data(), z.data(), n};
     wind.sample<float>(0.25, points, Vec3Span<float>{u1.data(), v1.data(), w1.data(), n});
     wind.sample<float>(0.25, points, Vec3Span<float>{u2.data(), v2.data(), w2.data(), n}, jacobian);
-    EXPECT_EQ(u1, u2);
-    EXPECT_EQ(v1, v2);
-    EXPECT_EQ(w1, w2);
+    double worst = 0.0, largest = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+        worst = std::max(
+            {worst, double(std::abs(u1[i] - u2[i])), double(std::abs(v1[i] - v2[i])), double(std::abs(w1[i] - w2[i]))});
+        largest = std::max({largest, double(std::abs(u2[i])), double(std::abs(v2[i])), double(std::abs(w2[i]))});
+    }
+    EXPECT_LT(worst, 4e-6 * largest) << "the two paths agree to float rounding";
+    EXPECT_GT(largest, 0.5);
 }
 
 TEST(WindField, NoPrimitivesIsStillAir)

@@ -1,0 +1,62 @@
+#pragma once
+// The explicitly vectorised kernels of the wind's hot path, compiled once per instruction set
+// (simd_kernels_impl.h, built by simd_kernels_v4.cpp for AVX-512, _v3.cpp for AVX2 + FMA and
+// _portable.cpp for the compiler's baseline) and chosen once at start-up, so one binary runs
+// everywhere and uses what the CPU has. They evaluate the same functions as the scalar
+// reference code (gradient_noise.h …) in float, 16 points at a time, each lane on its own:
+// a point's result never depends on its neighbours, the block size or the thread count.
+// Paths differ from each other and from the reference only by float rounding (FMA contraction,
+// summation order); simd_kernels_test.cpp states and checks the tolerance.
+//
+// WINDFX_SIMD=avx512|avx2|portable in the environment picks a path (for tests and benchmarks);
+// a path the CPU lacks is refused.
+#include <cstddef>
+#include <cstdint>
+#include <string_view>
+
+namespace windfx {
+
+/// One octave of one curl-noise pattern, with every per-call constant folded in: the noise is
+/// evaluated at q = frequency ⊙ (x − offset), ψ_c += psiScale n_c(q), ∂_j ψ_c += gradScale_j ∂_j n_c(q).
+struct NoiseOctaveKernel {
+    float frequency[3];  // per axis: octave frequency / scale
+    float psiScale;      // amplitude · weight / frequency
+    float gradScale[3];  // amplitude · weight / scale
+    std::uint32_t seed;
+};
+
+/// A block of points (count ≤ 64) and the potential jet it adds into (JetOrder::First: ψ and
+/// ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
+struct FirstJetBlockRef {
+    const float* x;
+    const float* y;
+    const float* z;
+    std::size_t count;
+    float* psi[3];
+    float* grad[3][3];
+};
+
+struct SimdKernels {
+    std::string_view name;  // "avx512", "avx2" or "portable"
+    /// Adds the octaves' ψ and ∇ψ at every point of the block; all octaves share `offset`.
+    void (*curlNoiseFirst)(const NoiseOctaveKernel* octaves, int octaveCount, const float offset[3],
+                           const FirstJetBlockRef& block);
+};
+
+/// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.
+const SimdKernels& simdKernels();
+
+/// Every path this CPU can run, best first: for tests that compare them.
+std::size_t availableSimdKernels(const SimdKernels* out[3]);
+
+namespace simd_v4 {
+extern const SimdKernels kKernels;
+}
+namespace simd_v3 {
+extern const SimdKernels kKernels;
+}
+namespace simd_portable {
+extern const SimdKernels kKernels;
+}
+
+}  // namespace windfx

@@ -1,0 +1,185 @@
+#include "fields/simd_kernels.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "emitters/counter_rng.h"
+#include "fields/gradient_noise.h"
+
+namespace windfx {
+namespace {
+
+// The tolerance every path meets against the double reference, relative to the octaves' summed
+// scales (|n| ≤ 1.5 and |∇n| ≤ 4 for one octave): float rounding of the fade, the weights and
+// an 8-corner sum, with or without FMA contraction.
+constexpr double kRelativeTolerance = 1e-6;
+
+struct Jet {
+    std::vector<float> values[12];  // ψ_0..2, then ∂_j ψ_c at 3 + 3c + j
+    explicit Jet(std::size_t n)
+    {
+        for (auto& v : values) v.assign(n, 0.0f);
+    }
+    FirstJetBlockRef block(const std::vector<float>& x, const std::vector<float>& y, const std::vector<float>& z,
+                           std::size_t begin, std::size_t count)
+    {
+        FirstJetBlockRef b{&x[begin], &y[begin], &z[begin], count, {}, {}};
+        for (int c = 0; c < 3; ++c) {
+            b.psi[c] = &values[c][begin];
+            for (int j = 0; j < 3; ++j) b.grad[c][j] = &values[3 + 3 * c + j][begin];
+        }
+        return b;
+    }
+};
+
+struct Octaves {
+    std::vector<NoiseOctaveKernel> octaves;
+    float offset[3];
+};
+
+Octaves someOctaves(std::uint64_t seed)
+{
+    CounterRng rng(seed, 0, 0);
+    Octaves o;
+    for (float& c : o.offset) c = float(rng.uniform(-30, 30));
+    for (int k = 0; k < 3; ++k) {
+        const float f = float(std::pow(2.0, k) / rng.uniform(0.5, 3.0));
+        o.octaves.push_back({{f, f * float(rng.uniform(0.5, 2)), f * float(rng.uniform(0.5, 2))},
+                             float(rng.uniform(0.2, 2)) / f,
+                             {float(rng.uniform(0.2, 2)), float(rng.uniform(0.2, 2)), float(rng.uniform(0.2, 2))},
+                             static_cast<std::uint32_t>(rng.uniform(0, 4e9))});
+    }
+    return o;
+}
+
+// The reference: gradient_noise.h in double at the point the kernels evaluate, q = f (x − offset)
+// rounded to float as they round it.
+void reference(const Octaves& o, float x, float y, float z, double out[12])
+{
+    std::fill(out, out + 12, 0.0);
+    const float p[3] = {x - o.offset[0], y - o.offset[1], z - o.offset[2]};
+    for (const NoiseOctaveKernel& k : o.octaves) {
+        const float q[3] = {k.frequency[0] * p[0], k.frequency[1] * p[1], k.frequency[2] * p[2]};
+        NoiseJet<double> n[3];
+        gradientNoise3<double, false>(q[0], q[1], q[2], k.seed, n);
+        for (int c = 0; c < 3; ++c) {
+            out[c] += double(k.psiScale) * n[c].value;
+            for (int j = 0; j < 3; ++j) out[3 + 3 * c + j] += double(k.gradScale[j]) * n[c].grad[j];
+        }
+    }
+}
+
+TEST(SimdKernels, TheBestPathIsChosenAndThePortableOneIsAlwaysThere)
+{
+    const SimdKernels* paths[3];
+    const std::size_t count = availableSimdKernels(paths);
+    ASSERT_GE(count, 1u);
+    EXPECT_EQ(paths[count - 1]->name, "portable");
+    // WINDFX_SIMD picks a path this CPU runs; otherwise (unset, or a path it lacks) the best runs.
+    const char* wanted = std::getenv("WINDFX_SIMD");
+    std::string_view expected = paths[0]->name;
+    for (std::size_t i = 0; wanted && i < count; ++i)
+        if (paths[i]->name == wanted) expected = paths[i]->name;
+    EXPECT_EQ(simdKernels().name, expected);
+#if defined(__x86_64__)
+    __builtin_cpu_init();
+    if (__builtin_cpu_supports("x86-64-v4")) {
+        EXPECT_EQ(paths[0]->name, "avx512");
+    }
+    if (__builtin_cpu_supports("x86-64-v3")) {
+        EXPECT_GE(count, 2u) << "an AVX2 machine runs the AVX2 path too";
+    }
+#endif
+}
+
+TEST(SimdKernels, EveryPathMatchesTheDoubleReference)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    for (std::uint64_t trial = 0; trial < 6; ++trial) {
+        const Octaves o = someOctaves(trial);
+        CounterRng rng(100 + trial, 0, 0);
+        const std::size_t n = 64;
+        std::vector<float> x(n), y(n), z(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            // Far and near, negative and positive, some points on lattice planes.
+            const double range = trial % 2 ? 200.0 : 8.0;
+            x[i] = float(rng.uniform(-range, range)), y[i] = float(rng.uniform(-range, range));
+            z[i] = i % 9 == 0 ? o.offset[2] : float(rng.uniform(-range, range));
+        }
+        for (std::size_t k = 0; k < pathCount; ++k) {
+            SCOPED_TRACE(std::string(paths[k]->name) + " trial " + std::to_string(trial));
+            Jet jet(n);
+            paths[k]->curlNoiseFirst(o.octaves.data(), int(o.octaves.size()), o.offset, jet.block(x, y, z, 0, n));
+            double scale[12] = {};
+            for (const NoiseOctaveKernel& k : o.octaves)
+                for (int c = 0; c < 3; ++c) {
+                    scale[c] += std::abs(k.psiScale);
+                    for (int j = 0; j < 3; ++j) scale[3 + 3 * c + j] += std::abs(k.gradScale[j]);
+                }
+            double worst = 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                double want[12];
+                reference(o, x[i], y[i], z[i], want);
+                for (int e = 0; e < 12; ++e)
+                    worst = std::max(worst, std::abs(double(jet.values[e][i]) - want[e]) / scale[e]);
+            }
+            EXPECT_LT(worst, kRelativeTolerance);
+            EXPECT_GT(worst, 0.0) << "float against double must differ a little, or this compares a path with itself";
+        }
+    }
+}
+
+TEST(SimdKernels, APointsResultNeverDependsOnItsBlockOrNeighbours)
+{
+    // Bit for bit: alone, in a full block, at any lane, in a short tail. This is what keeps
+    // results independent of the thread count and of the particle count.
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    const Octaves o = someOctaves(9);
+    CounterRng rng(7, 0, 0);
+    const std::size_t n = 64;
+    std::vector<float> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i)
+        x[i] = float(rng.uniform(-5, 5)), y[i] = float(rng.uniform(-5, 5)), z[i] = float(rng.uniform(-5, 5));
+    for (std::size_t k = 0; k < pathCount; ++k) {
+        SCOPED_TRACE(std::string(paths[k]->name));
+        Jet whole(n), pieces(n);
+        paths[k]->curlNoiseFirst(o.octaves.data(), 3, o.offset, whole.block(x, y, z, 0, n));
+        // Blocks of 1, 2, 3, … points.
+        for (std::size_t begin = 0, size = 1; begin < n; begin += size, ++size) {
+            const std::size_t count = std::min(size, n - begin);
+            paths[k]->curlNoiseFirst(o.octaves.data(), 3, o.offset, pieces.block(x, y, z, begin, count));
+        }
+        for (int e = 0; e < 12; ++e)
+            EXPECT_EQ(std::memcmp(whole.values[e].data(), pieces.values[e].data(), n * sizeof(float)), 0) << e;
+    }
+}
+
+TEST(SimdKernels, AddsIntoTheJetWithoutTouchingPastTheBlock)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    const Octaves o = someOctaves(3);
+    std::vector<float> x(64, 0.3f), y(64, -1.7f), z(64, 2.2f);
+    for (std::size_t k = 0; k < pathCount; ++k) {
+        Jet jet(64);
+        for (auto& v : jet.values) std::fill(v.begin(), v.end(), 1.0f);
+        paths[k]->curlNoiseFirst(o.octaves.data(), 3, o.offset, jet.block(x, y, z, 0, 5));
+        double want[12];
+        reference(o, 0.3f, -1.7f, 2.2f, want);
+        for (int e = 0; e < 12; ++e) {
+            EXPECT_NEAR(jet.values[e][4], 1.0 + want[e], 1e-5) << paths[k]->name << " " << e;
+            EXPECT_EQ(jet.values[e][5], 1.0f) << paths[k]->name << ": lane 5 is past the block";
+        }
+    }
+}
+
+}  // namespace
+}  // namespace windfx
