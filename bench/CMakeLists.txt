@@ -11,6 +11,11 @@
 #                       wind frame: rasterise, write, 1 and 2 threads
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
+#   write_floor_bench   (a plain program) the floor for a cache frame: OpenVDB's own point grid
+#                       build + io::File write of the same points, with and without fsync, next
+#                       to writeFrame, interleaved; 10⁵ and 10⁶ points, 1 and 2 threads
+#   memory_bench        (a plain program) peak RSS per live smoke particle at 10⁷ particles as
+#                       `windfx run` holds them: setup, a step, a step with the write in flight
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -36,3 +41,9 @@ target_link_libraries(background_write_bench PRIVATE windfx_engine)
 # Issue 6: the extra per-frame outputs (density and wind grids).
 windfx_add_bench(density_write_bench density_write_bench.cpp plume_points.h)
 target_link_libraries(density_write_bench PRIVATE OpenVDB::openvdb)
+
+# Issue 7: the floor for writing a frame, and peak memory per particle.
+add_executable(write_floor_bench write_floor_bench.cpp plume_particles.h plume_points.h)
+target_link_libraries(write_floor_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb)
+add_executable(memory_bench memory_bench.cpp plume_particles.h plume_points.h)
+target_link_libraries(memory_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb Threads::Threads)
