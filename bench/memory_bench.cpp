@@ -244,7 +244,7 @@ int main(int argc, char** argv)
                 threads, writer.busySeconds());
     std::printf(
         "| phase | seconds | RSS after, MiB | peak RSS, MiB | peak B/particle | RSS after B/particle | "
-        "(peak − baseline) B/particle |\n|---|---|---|---|---|---|---|\n");
+        "(peak − baseline) B/particle | malloc in use after, B/particle |\n|---|---|---|---|---|---|---|---|\n");
     double runPeak = 0.0;
     const double baseline = gPhases.front().rss.current;
     for (const Phase& p : gPhases) {
