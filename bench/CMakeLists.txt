@@ -11,6 +11,9 @@
 #                       wind frame: rasterise, write, 1 and 2 threads
 #   step_sequence_stability   (a plain program) the spring's stability under the steps the
 #                       controller really takes; chooses the time-step defaults
+#   workloads_bench     (a plain program) issue 7's workloads side by side, 1 and 2 threads: W1 smoke
+#                       RK2 through advanceFrame vs the bare field and OpenVDB advectPoints (128³
+#                       resampled wind), W2 dust per CPU-second vs Blender; medians
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -36,3 +39,7 @@ target_link_libraries(background_write_bench PRIVATE windfx_engine)
 # Issue 6: the extra per-frame outputs (density and wind grids).
 windfx_add_bench(density_write_bench density_write_bench.cpp plume_points.h)
 target_link_libraries(density_write_bench PRIVATE OpenVDB::openvdb)
+
+# Issue 7: the W1/W2 workloads against the bare field, OpenVDB advectPoints and Blender's figure.
+add_executable(workloads_bench workloads_bench.cpp plume_points.h)
+target_link_libraries(workloads_bench PRIVATE windfx_engine TBB::tbb OpenVDB::openvdb)
