@@ -16,6 +16,9 @@
 #                       to writeFrame, interleaved; 10⁵ and 10⁶ points, 1 and 2 threads
 #   memory_bench        (a plain program) peak RSS per live smoke particle at 10⁷ particles as
 #                       `windfx run` holds them: setup, a step, a step with the write in flight
+#   workloads_bench     (a plain program) issue 7's workloads side by side, 1 and 2 threads: W1 smoke
+#                       RK2 through advanceFrame vs the bare field and OpenVDB advectPoints (128³
+#                       resampled wind), W2 dust per CPU-second vs Blender; medians
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -47,3 +50,6 @@ add_executable(write_floor_bench write_floor_bench.cpp plume_particles.h plume_p
 target_link_libraries(write_floor_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb)
 add_executable(memory_bench memory_bench.cpp plume_particles.h plume_points.h)
 target_link_libraries(memory_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb Threads::Threads)
+# Issue 7: the W1/W2 workloads against the bare field, OpenVDB advectPoints and Blender's figure.
+add_executable(workloads_bench workloads_bench.cpp plume_points.h)
+target_link_libraries(workloads_bench PRIVATE windfx_engine TBB::tbb OpenVDB::openvdb)
