@@ -44,7 +44,6 @@
 #include "core/vec3.h"
 #include "fields/gradient_noise.h"
 #include "fields/potential_jet.h"
-#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -93,10 +92,7 @@ public:
                                         layerSeed(octave.seed, layers[l].slot)};
                 }
             }
-            FirstJetBlockRef block{x.x, x.y, x.z, x.count, {jet.psi[0], jet.psi[1], jet.psi[2]}, {}};
-            for (int c = 0; c < 3; ++c)
-                for (int j = 0; j < 3; ++j) block.grad[c][j] = jet.grad[c][j];
-            simdKernels().curlNoiseFirst(octaves, count, offset, block);
+            simdKernels().curlNoiseFirst(octaves, count, offset, firstJetBlock(x, jet));
             return;
         }
         for (int l = 0; l < layerCount; ++l) {

@@ -19,8 +19,10 @@
 //   speed = 2.5
 //   core_radius = 0.6
 #include <string>
+#include <type_traits>
 
 #include "fields/axisymmetric_potential.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -45,6 +47,18 @@ public:
         const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * mDef.speed);
         const T rc = T(mDef.coreRadius);
         const T invL2 = mDef.length > 0 ? T(1) / T(mDef.length * mDef.length) : T(0);
+        if constexpr (Order == JetOrder::First && std::is_same_v<T, float>) {
+            // Advection's case: the SIMD kernel, the same function in float (simd_kernels.h).
+            const Vec3d& c = mDef.axis.center;
+            const Vec3d& a = mDef.axis.direction;
+            const LineVortexKernel kernel{{float(c.x), float(c.y), float(c.z)},
+                                          {float(a.x), float(a.y), float(a.z)},
+                                          circulation / float(4 * 3.14159265358979323846),
+                                          rc * rc,
+                                          invL2};
+            simdKernels().lineVortexFirst(kernel, firstJetBlock(x, jet));
+            return;
+        }
         accumulateAxisymmetric<Order, true, false>(
             x, mDef.axis,
             [&](T w, T s, AxialProfile<T>& F, AxialProfile<T>&) {

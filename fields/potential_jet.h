@@ -12,6 +12,7 @@
 #include <cstddef>
 
 #include "core/vec3.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -60,6 +61,15 @@ struct PositionBlock {
     const T* z;
     std::size_t count;
 };
+
+/// The float jet's ψ and ∇ψ as the SIMD kernels take them (simd_kernels.h).
+inline FirstJetBlockRef firstJetBlock(const PositionBlock<float>& x, PotentialJetBlock<float>& jet)
+{
+    FirstJetBlockRef block{x.x, x.y, x.z, x.count, {jet.psi[0], jet.psi[1], jet.psi[2]}, {}};
+    for (int c = 0; c < 3; ++c)
+        for (int j = 0; j < 3; ++j) block.grad[c][j] = jet.grad[c][j];
+    return block;
+}
 
 /// Writes u = ∇×ψ, and when `jacobian` is non-null (the jet must then be JetOrder::Second) J[3i+k] = ∂u_i/∂x_k, for the block's points.
 template <class T>

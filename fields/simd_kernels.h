@@ -3,7 +3,8 @@
 // (simd_kernels_impl.h, built by simd_kernels_v4.cpp for AVX-512, _v3.cpp for AVX2 + FMA and
 // _portable.cpp for the compiler's baseline) and chosen once at start-up, so one binary runs
 // everywhere and uses what the CPU has. They evaluate the same functions as the scalar
-// reference code (gradient_noise.h …) in float, 16 points at a time, each lane on its own:
+// reference code (gradient_noise.h, line_vortex.h) in float, a register of points at a time,
+// each lane on its own:
 // a point's result never depends on its neighbours, the block size or the thread count.
 // Paths differ from each other and from the reference only by float rounding (FMA contraction,
 // summation order); simd_kernels_test.cpp states and checks the tolerance.
@@ -25,6 +26,16 @@ struct NoiseOctaveKernel {
     std::uint32_t seed;
 };
 
+/// A line vortex (line_vortex.h) with its constants in float: ψ = a Φ(ρ²) g(s),
+/// Φ = −k ln(r_c² + ρ²), g = exp(−s² / L²).
+struct LineVortexKernel {
+    float center[3];
+    float axis[3];      // unit
+    float k;            // Γ / (4π), m²/s
+    float coreRadius2;  // r_c², m²
+    float invLength2;   // 1 / L², 1/m²; 0 = no axial fade
+};
+
 /// A block of points (count ≤ 64) and the potential jet it adds into (JetOrder::First: ψ and
 /// ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
 struct FirstJetBlockRef {
@@ -41,6 +52,8 @@ struct SimdKernels {
     /// Adds the octaves' ψ and ∇ψ at every point of the block; all octaves share `offset`.
     void (*curlNoiseFirst)(const NoiseOctaveKernel* octaves, int octaveCount, const float offset[3],
                            const FirstJetBlockRef& block);
+    /// Adds the vortex's ψ and ∇ψ at every point of the block.
+    void (*lineVortexFirst)(const LineVortexKernel& vortex, const FirstJetBlockRef& block);
 };
 
 /// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.

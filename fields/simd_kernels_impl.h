@@ -155,6 +155,82 @@ inline void noiseOctave(vf px, vf py, vf pz, std::uint32_t seed, const GradientA
     }
 }
 
+/// eˣ to about 2 ulp (Cephes' expf: e^x = 2ⁿ e^r, |r| ≤ ln 2 / 2, a degree-5 polynomial);
+/// 0 below −87 (where float underflows), for the vortices' axial fade.
+inline vf expNegative(vf x)
+{
+    const vf clamped = x < -87.0f ? vf{} - 87.0f : x;
+    const vf n = __builtin_convertvector(floorToInt(clamped * 1.44269504088896341f + 0.5f), vf);
+    const vf r = (clamped - n * 0.693359375f) + n * 2.12194440e-4f;  // ln 2 in two parts, exactly
+    vf p = vf{} + 1.9875691500e-4f;
+    p = p * r + 1.3981999507e-3f;
+    p = p * r + 8.3334519073e-3f;
+    p = p * r + 4.1665795894e-2f;
+    p = p * r + 1.6666665459e-1f;
+    p = p * r + 5.0000001201e-1f;
+    const vf e = (p * r) * r + r + 1.0f;
+    const vi scale = (__builtin_convertvector(n, vi) + 127) << 23;  // 2ⁿ, n ≥ −126 here
+    return x < -87.0f ? vf{} : e * (vf)scale;
+}
+
+/// ln x for x > 0 (normal floats) to about 2 ulp (Cephes' logf: x = 2ᵉ m, m ∈ [√½, √2)).
+inline vf logPositive(vf x)
+{
+    const vi bits = (vi)x;
+    vi e = ((bits >> 23) & 0xff) - 126;
+    vf m = (vf)((bits & 0x007fffff) | 0x3f000000);  // in [½, 1)
+    const vi small = m < 0.707106781186547524f;
+    e += small;                      // −1 where m is below √½
+    m = (small ? m + m : m) - 1.0f;  // 2m − 1 or m − 1, in [√½ − 1, √2 − 1)
+    const vf z = m * m;
+    vf p = vf{} + 7.0376836292e-2f;
+    p = p * m - 1.1514610310e-1f;
+    p = p * m + 1.1676998740e-1f;
+    p = p * m - 1.2420140846e-1f;
+    p = p * m + 1.4249322787e-1f;
+    p = p * m - 1.6668057665e-1f;
+    p = p * m + 2.0000714765e-1f;
+    p = p * m - 2.4999993993e-1f;
+    p = p * m + 3.3333331174e-1f;
+    const vf ef = __builtin_convertvector(e, vf);
+    vf y = p * m * z + ef * -2.12194440e-4f - 0.5f * z;
+    return (m + y) + ef * 0.693359375f;
+}
+
+/// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²).
+void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
+{
+    const float a[3] = {v.axis[0], v.axis[1], v.axis[2]};
+    for (std::size_t begin = 0; begin < block.count; begin += kLanes) {
+        const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
+        vf y[3];
+        const float* source[3] = {block.x, block.y, block.z};
+        for (int j = 0; j < 3; ++j) {
+            vf p = vf{} + source[j][begin];
+            for (std::size_t i = 0; i < n; ++i) p[i] = source[j][begin + i];
+            y[j] = p - v.center[j];
+        }
+        const vf s = a[0] * y[0] + a[1] * y[1] + a[2] * y[2];
+        const vf perp[3] = {y[0] - s * a[0], y[1] - s * a[1], y[2] - s * a[2]};
+        const vf w = perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2];
+        const vf q = v.coreRadius2 + w;
+        const vf phi = -v.k * logPositive(q);
+        const vf phiW = -v.k / q;
+        const vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
+        const vf gs = -2.0f * s * v.invLength2 * g;
+        const vf F = phi * g, Fw = phiW * g, Fs = phi * gs;
+        for (int l = 0; l < 3; ++l) {
+            const vf psi = a[l] * F;
+            for (std::size_t i = 0; i < n; ++i) block.psi[l][begin + i] += psi[i];
+            for (int j = 0; j < 3; ++j) {
+                const vf dF = Fw * (2.0f * perp[j]) + Fs * a[j];
+                const vf grad = a[l] * dF;
+                for (std::size_t i = 0; i < n; ++i) block.grad[l][j][begin + i] += grad[i];
+            }
+        }
+    }
+}
+
 void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const float offset[3],
                     const FirstJetBlockRef& block)
 {
@@ -198,6 +274,6 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

@@ -11,6 +11,7 @@
 
 #include "emitters/counter_rng.h"
 #include "fields/gradient_noise.h"
+#include "fields/line_vortex.h"
 
 namespace windfx {
 namespace {
@@ -177,6 +178,59 @@ TEST(SimdKernels, AddsIntoTheJetWithoutTouchingPastTheBlock)
         for (int e = 0; e < 12; ++e) {
             EXPECT_NEAR(jet.values[e][4], 1.0 + want[e], 1e-5) << paths[k]->name << " " << e;
             EXPECT_EQ(jet.values[e][5], 1.0f) << paths[k]->name << ": lane 5 is past the block";
+        }
+    }
+}
+
+// The line vortex against LineVortex's double path, with and without the axial fade: near the
+// axis, in the core, far out (where ln and the fade's exp matter most).
+TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    for (const double length : {0.0, 3.0}) {
+        LineVortexDef def;
+        def.axis = {{1.5, -0.5, 2.0}, {0.6, 0.0, 0.8}};
+        def.speed = 1.3;
+        def.coreRadius = 0.7;
+        def.length = length;
+        const LineVortex vortex(def);
+        CounterRng rng(11, 0, 0);
+        const std::size_t n = 61;
+        std::vector<float> x(n), y(n), z(n);
+        std::vector<double> xd(n), yd(n), zd(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const double r = i < 20 ? 0.05 : (i < 40 ? 1.0 : 25.0);
+            x[i] = float(1.5 + rng.uniform(-r, r)), y[i] = float(-0.5 + rng.uniform(-r, r));
+            z[i] = float(2.0 + rng.uniform(-r, r));
+            xd[i] = x[i], yd[i] = y[i], zd[i] = z[i];
+        }
+        PotentialJetBlock<double> want;
+        want.clear(n, JetOrder::First);
+        vortex.accumulate<JetOrder::First>(PositionBlock<double>{xd.data(), yd.data(), zd.data(), n}, 0.0, want);
+        const double speedScale = def.speed * def.coreRadius;  // ψ ~ k ln(·), ∇ψ ~ speed
+        for (std::size_t k = 0; k < pathCount; ++k) {
+            SCOPED_TRACE(std::string(paths[k]->name) + " length " + std::to_string(length));
+            Jet jet(n);
+            paths[k]->lineVortexFirst(LineVortexKernel{{1.5f, -0.5f, 2.0f},
+                                                       {0.6f, 0.0f, 0.8f},
+                                                       float(def.coreRadius * def.speed),
+                                                       float(def.coreRadius * def.coreRadius),
+                                                       length > 0 ? float(1.0 / (length * length)) : 0.0f},
+                                      jet.block(x, y, z, 0, n));
+            double worstPsi = 0.0, worstGrad = 0.0;
+            for (std::size_t i = 0; i < n; ++i) {
+                for (int c = 0; c < 3; ++c) {
+                    worstPsi = std::max(worstPsi, std::abs(jet.values[c][i] - want.psi[c][i]) /
+                                                      (speedScale * (1.0 + std::abs(want.psi[c][i]))));
+                    for (int j = 0; j < 3; ++j)
+                        worstGrad = std::max(worstGrad,
+                                             std::abs(jet.values[3 + 3 * c + j][i] - want.grad[c][j][i]) / def.speed);
+                }
+            }
+            EXPECT_LT(worstPsi, 1e-6);
+            EXPECT_LT(worstGrad, 1e-6);
+            EXPECT_GT(worstPsi + worstGrad, 0.0);
         }
     }
 }
