@@ -43,6 +43,7 @@ add_library(windfx_engine STATIC
   time_stepper.cpp
   vdb_cache.cpp
   vdb_file.cpp
+  vdb_file_check.cpp
   wind_grid.cpp
   wind_slice.cpp
 )

@@ -19,6 +19,7 @@
 #include "core/errors.h"
 #include "engine/cache_sequence.h"
 #include "engine/vdb_cache.h"
+#include "engine/vdb_file_check.h"
 
 namespace windfx {
 
@@ -348,9 +349,10 @@ void SequenceChecker::check(const SequenceFrame& frame)
 
     openvdb::MetaMap::Ptr meta;
     openvdb::GridPtrVecPtr grids;
+    if (const auto why = vdbFileLayoutProblem(file)) return report("unreadable", "not a readable VDB file: " + *why);
     try {
         openvdb::io::File in(file);
-        in.open(/*delayLoad=*/false);  // read everything now: a truncated file fails here
+        in.open(/*delayLoad=*/false);  // read everything now: a damaged file fails here
         meta = in.getMetadata();
         grids = in.getGrids();
         in.close();

@@ -11,6 +11,7 @@
 #include "core/errors.h"
 #include "engine/up_axis.h"
 #include "engine/vdb_cache.h"
+#include "engine/vdb_file_check.h"
 
 namespace windfx {
 
@@ -47,6 +48,7 @@ UpAxis upAxisOf(const openvdb::MetaMap& meta, const std::filesystem::path& path)
 
 FrameGrid readPointsGrid(const std::filesystem::path& path)
 {
+    checkVdbFileIsWhole(path);
     openvdb::io::File file(path.string());
     file.open(/*delayLoad=*/false);
     if (!file.hasGrid("points")) {

@@ -16,6 +16,7 @@
 #include "core/errors.h"
 #include "engine/up_axis.h"
 #include "engine/vdb_file.h"
+#include "engine/vdb_file_check.h"
 
 namespace windfx {
 
@@ -345,6 +346,7 @@ CacheFileInfo inspectCacheFile(const std::filesystem::path& path)
     CacheFileInfo info;
     info.path = path.string();
     info.bytes = std::filesystem::file_size(path, ec);
+    checkVdbFileIsWhole(path);
     try {
         openvdb::io::File file(path.string());
         file.open(/*delayLoad=*/false);
