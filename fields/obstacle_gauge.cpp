@@ -118,4 +118,14 @@ GaugeExpansion fitGauge(const GaugeCentre& where, const Vec3d* psi)
     return e;
 }
 
+GaugeKernel gaugeKernel(const GaugeExpansion& e)
+{
+    const float s0 = float(e.inner * e.inner), s1 = float(e.outer * e.outer);
+    GaugeKernel k{{float(e.centre.x), float(e.centre.y), float(e.centre.z)}, s0, 1.0f / (s1 - s0), {}, {}, {}};
+    for (int i = 0; i < 3; ++i) k.value[i] = float(e.value[i]);
+    for (int i = 0; i < 6; ++i) k.strain[i] = float(e.strain[i]);
+    for (int i = 0; i < 10; ++i) k.third[i] = float(e.third[i]);
+    return k;
+}
+
 }  // namespace windfx

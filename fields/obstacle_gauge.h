@@ -79,6 +79,9 @@ struct GaugeExpansion {
 /// Fits ∇P to the free potential ψ(fitPoint(k)) = psi[k] (least squares).
 GaugeExpansion fitGauge(const GaugeCentre& where, const Vec3d* psi);
 
+/// The expansion in float for the SIMD kernel, rounded as the scalar float path rounds it.
+GaugeKernel gaugeKernel(const GaugeExpansion& e);
+
 namespace detail {
 
 /// A scalar with its derivatives up to the third at one point (symmetric, each stored once).

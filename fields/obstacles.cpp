@@ -46,6 +46,25 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
     return obstacle;
 }
 
+std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o)
+{
+    ObstacleKernel k{ObstacleKernel::Shape::Ground, {0, 0, 0}, {0, 0, 0}, 1.0f / float(o.influence)};
+    if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
+        k.shape = ObstacleKernel::Shape::Sphere;
+        k.center[0] = float(s->center.x), k.center[1] = float(s->center.y), k.center[2] = float(s->center.z);
+        k.size[0] = float(s->radius);
+    } else if (const auto* b = std::get_if<BoxObstacle>(&o.shape)) {
+        k.shape = ObstacleKernel::Shape::Box;
+        k.center[0] = float(b->center.x), k.center[1] = float(b->center.y), k.center[2] = float(b->center.z);
+        k.size[0] = float(b->halfSize.x), k.size[1] = float(b->halfSize.y), k.size[2] = float(b->halfSize.z);
+    } else if (const auto* g = std::get_if<GroundObstacle>(&o.shape)) {
+        k.center[2] = float(g->height);
+    } else {
+        return std::nullopt;
+    }
+    return k;
+}
+
 DistanceSample Obstacle::distanceAt(const Vec3d& x) const
 {
     ScalarJetBlock<double> d;

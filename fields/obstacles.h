@@ -25,6 +25,7 @@
 //   center = [2, 0, 1]
 //   radius = 0.8
 #include <memory>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -113,6 +114,9 @@ struct Obstacle {
     void ramp(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& a) const;
     std::string describe() const;
 };
+
+/// The obstacle as the SIMD kernel takes it (simd_kernels.h); none for a level set.
+std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o);
 
 /// `presetDirectory` resolves relative level-set paths.
 Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory);

@@ -3,7 +3,7 @@
 // (simd_kernels_impl.h, built by simd_kernels_v4.cpp for AVX-512, _v3.cpp for AVX2 + FMA and
 // _portable.cpp for the compiler's baseline) and chosen once at start-up, so one binary runs
 // everywhere and uses what the CPU has. They evaluate the same functions as the scalar
-// reference code (gradient_noise.h, line_vortex.h) in float, a register of points at a time,
+// reference code (gradient_noise.h, line_vortex.h, obstacle_gauge.h, obstacles.h) in float, a register of points at a time,
 // each lane on its own:
 // a point's result never depends on its neighbours, the block size or the thread count.
 // Paths differ from each other and from the reference only by float rounding (FMA contraction,
@@ -36,6 +36,38 @@ struct LineVortexKernel {
     float invLength2;   // 1 / L², 1/m²; 0 = no axial fade
 };
 
+/// One gauge expansion of obstacle_gauge.h in float: the blend weight w(|y|²), y = x − centre,
+/// and the polynomial P's coefficients (K, S, T in hessianIndex / thirdIndex order).
+struct GaugeKernel {
+    float centre[3];
+    float inner2;   // inner², m²: w = 1 within
+    float invSpan;  // 1 / (outer² − inner²), 1/m²: w = 0 beyond outer
+    float value[3];
+    float strain[6];
+    float third[10];
+};
+
+/// An analytic obstacle's ramp A = ramp(d / d0) (obstacles.h).
+struct ObstacleKernel {
+    enum class Shape : std::uint32_t { Sphere, Box, Ground };
+    Shape shape;
+    float center[3];     // sphere or box centre; the ground: (0, 0, height)
+    float size[3];       // the sphere's radius in size[0]; the box's half extents
+    float invInfluence;  // 1 / d0, 1/m
+};
+
+/// What the obstacles do to a block's free potential jet, in order: subtract the gauge
+/// (obstacle_gauge.h), then multiply by A = Π ramps of the analytic obstacles times, when
+/// `extraFactor` is non-null, a factor computed elsewhere (the level sets' ramps: value and
+/// three derivatives per point).
+struct ObstacleStage {
+    const GaugeKernel* gauge;
+    std::size_t gaugeCount;
+    const ObstacleKernel* obstacles;
+    std::size_t obstacleCount;
+    const float* extraFactor[4];  // value, ∂x, ∂y, ∂z; all null for none
+};
+
 /// A block of points (count ≤ 64) and the potential jet it adds into (JetOrder::First: ψ and
 /// ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
 struct FirstJetBlockRef {
@@ -54,6 +86,8 @@ struct SimdKernels {
                            const FirstJetBlockRef& block);
     /// Adds the vortex's ψ and ∇ψ at every point of the block.
     void (*lineVortexFirst)(const LineVortexKernel& vortex, const FirstJetBlockRef& block);
+    /// Applies the gauge and the obstacles to the block's free ψ and ∇ψ, in place.
+    void (*obstaclesFirst)(const ObstacleStage& stage, const FirstJetBlockRef& block);
 };
 
 /// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.

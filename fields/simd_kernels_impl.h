@@ -197,6 +197,61 @@ inline vf logPositive(vf x)
     return (m + y) + ef * 0.693359375f;
 }
 
+inline vf sqrtLanes(vf x)
+{
+#if defined(__AVX512F__)
+    return (vf)_mm512_sqrt_ps((__m512)x);
+#elif defined(__AVX2__)
+    return (vf)_mm256_sqrt_ps((__m256)x);
+#else
+    for (std::size_t i = 0; i < kLanes; ++i) x[i] = __builtin_sqrtf(x[i]);
+    return x;
+#endif
+}
+
+inline bool anyLane(vi mask)
+{
+#if defined(__AVX512F__)
+    return _mm512_test_epi32_mask((__m512i)mask, (__m512i)mask) != 0;
+#elif defined(__AVX2__)
+    return !_mm256_testz_si256((__m256i)mask, (__m256i)mask);
+#else
+    int any = 0;
+    for (std::size_t i = 0; i < kLanes; ++i) any |= mask[i];
+    return any != 0;
+#endif
+}
+
+inline bool allLanes(vi mask)
+{
+#if defined(__AVX512F__)
+    return _mm512_test_epi32_mask((__m512i)mask, (__m512i)mask) == 0xffff;
+#elif defined(__AVX2__)
+    return _mm256_movemask_ps((__m256)mask) == 0xff;
+#else
+    int all = -1;
+    for (std::size_t i = 0; i < kLanes; ++i) all &= mask[i];
+    return all != 0;
+#endif
+}
+
+inline vf clampLanes(vf x, float lo, float hi) { return x < lo ? vf{} + lo : (x > hi ? vf{} + hi : x); }
+
+/// n ≤ kLanes values, the missing lanes set to `fill`.
+inline vf loadPart(const float* p, std::size_t n, float fill)
+{
+    if (n == kLanes) return load(p);
+    vf v = vf{} + fill;
+    for (std::size_t i = 0; i < n; ++i) v[i] = p[i];
+    return v;
+}
+
+inline void storePart(float* p, vf v, std::size_t n)
+{
+    if (n == kLanes) return store(p, v);
+    for (std::size_t i = 0; i < n; ++i) p[i] = v[i];
+}
+
 /// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²).
 void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
 {
@@ -205,11 +260,7 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
         vf y[3];
         const float* source[3] = {block.x, block.y, block.z};
-        for (int j = 0; j < 3; ++j) {
-            vf p = vf{} + source[j][begin];
-            for (std::size_t i = 0; i < n; ++i) p[i] = source[j][begin + i];
-            y[j] = p - v.center[j];
-        }
+        for (int j = 0; j < 3; ++j) y[j] = loadPart(source[j] + begin, n, source[j][begin]) - v.center[j];
         const vf s = a[0] * y[0] + a[1] * y[1] + a[2] * y[2];
         const vf perp[3] = {y[0] - s * a[0], y[1] - s * a[1], y[2] - s * a[2]};
         const vf w = perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2];
@@ -219,13 +270,14 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
         const vf gs = -2.0f * s * v.invLength2 * g;
         const vf F = phi * g, Fw = phiW * g, Fs = phi * gs;
+        vf dF[3];
+        for (int j = 0; j < 3; ++j) dF[j] = Fw * (2.0f * perp[j]) + Fs * a[j];
         for (int l = 0; l < 3; ++l) {
-            const vf psi = a[l] * F;
-            for (std::size_t i = 0; i < n; ++i) block.psi[l][begin + i] += psi[i];
+            float* psi = block.psi[l] + begin;
+            storePart(psi, loadPart(psi, n, 0.0f) + a[l] * F, n);
             for (int j = 0; j < 3; ++j) {
-                const vf dF = Fw * (2.0f * perp[j]) + Fs * a[j];
-                const vf grad = a[l] * dF;
-                for (std::size_t i = 0; i < n; ++i) block.grad[l][j][begin + i] += grad[i];
+                float* grad = block.grad[l][j] + begin;
+                storePart(grad, loadPart(grad, n, 0.0f) + a[l] * dF[j], n);
             }
         }
     }
@@ -271,9 +323,192 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
     }
 }
 
+constexpr int kHessian[3][3] = {{0, 3, 4}, {3, 1, 5}, {4, 5, 2}};  // potential_jet.h's hessianIndex
+constexpr int kThird[3][3][3] = {                                  // obstacle_gauge.h's thirdIndex
+    {{0, 3, 4}, {3, 5, 9}, {4, 9, 7}},
+    {{3, 5, 9}, {5, 1, 6}, {9, 6, 8}},
+    {{4, 9, 7}, {9, 6, 8}, {7, 8, 2}}};
+
+/// A scalar with its gradient and Hessian (each symmetric pair once).
+struct SecondJet {
+    vf v, g[3], h[6];
+};
+
+/// f ← f g by the product rule.
+inline void multiplyInto(SecondJet& f, const SecondJet& g)
+{
+    for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b) {
+            const int ab = kHessian[a][b];
+            f.h[ab] = f.h[ab] * g.v + f.g[a] * g.g[b] + f.g[b] * g.g[a] + f.v * g.h[ab];
+        }
+    for (int a = 0; a < 3; ++a) f.g[a] = f.g[a] * g.v + f.v * g.g[a];
+    f.v *= g.v;
+}
+
+/// P = K·y + ½ yᵀSy + ⅙ T:yyy with its gradient and Hessian; the value only when asked.
+inline void expansionJet(const GaugeKernel& e, const vf y[3], bool withValue, SecondJet& P)
+{
+    vf Ty[3][3];
+    for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b) {
+            Ty[a][b] =
+                e.third[kThird[a][b][0]] * y[0] + e.third[kThird[a][b][1]] * y[1] + e.third[kThird[a][b][2]] * y[2];
+            Ty[b][a] = Ty[a][b];
+        }
+    P.v = vf{};
+    for (int a = 0; a < 3; ++a) {
+        const vf Sy =
+            e.strain[kHessian[a][0]] * y[0] + e.strain[kHessian[a][1]] * y[1] + e.strain[kHessian[a][2]] * y[2];
+        const vf Tyy = Ty[a][0] * y[0] + Ty[a][1] * y[1] + Ty[a][2] * y[2];
+        P.g[a] = e.value[a] + Sy + 0.5f * Tyy;
+        if (withValue) P.v += (e.value[a] + 0.5f * Sy + Tyy * (1.0f / 6.0f)) * y[a];
+    }
+    for (int a = 0; a < 3; ++a)
+        for (int b = a; b < 3; ++b) P.h[kHessian[a][b]] = e.strain[kHessian[a][b]] + Ty[a][b];
+}
+
+/// The gauge G = ∇φ, φ = Σ_i W_i P_i, subtracted from ψ and ∇ψ (obstacle_gauge.h): a centre's
+/// weight and polynomial for every lane, zero where the lane is beyond its reach.
+inline void subtractGauge(const GaugeKernel* gauge, std::size_t count, const vf x[3], vf psi[3], vf grad[3][3])
+{
+    SecondJet phi{}, rest{};
+    rest.v = vf{} + 1.0f;
+    bool any = false;
+    for (std::size_t i = 0; i < count; ++i) {
+        const GaugeKernel& e = gauge[i];
+        const vf y[3] = {x[0] - e.centre[0], x[1] - e.centre[1], x[2] - e.centre[2]};
+        const vf t = (y[0] * y[0] + y[1] * y[1] + y[2] * y[2] - e.inner2) * e.invSpan;
+        if (!anyLane(t < 1.0f)) continue;
+        if (!any && allLanes(t <= 0.0f)) {
+            // Every lane has full weight on the first centre it meets: W = 1, φ = P (exactly what
+            // the products below give), and rest = 0, so no later centre adds anything.
+            expansionJet(e, y, false, phi);
+            any = true;
+            break;
+        }
+        // w = 1 − S(t) clamped to [0, 1] is exactly 1 (t ≤ 0) and 0 (t ≥ 1) with zero slopes.
+        const vf c = clampLanes(t, 0.0f, 1.0f), c2 = c * c, u = 1.0f - c;
+        SecondJet w;
+        w.v = 1.0f - c2 * c2 * (35.0f - c * (84.0f - c * (70.0f - 20.0f * c)));
+        const vf w1 = -140.0f * (c2 * c) * (u * u * u) * e.invSpan;
+        const vf w2 = -420.0f * c2 * (u * u) * (1.0f - 2.0f * c) * (e.invSpan * e.invSpan);
+        for (int a = 0; a < 3; ++a) w.g[a] = 2.0f * w1 * y[a];
+        for (int a = 0; a < 3; ++a)
+            for (int b = a; b < 3; ++b) {
+                const vf yy = 4.0f * w2 * y[a] * y[b];
+                w.h[kHessian[a][b]] = a == b ? yy + 2.0f * w1 : yy;
+            }
+        SecondJet P;
+        expansionJet(e, y, true, P);
+        // φ += W P with W = w · rest; then rest ← rest (1 − w). Where w = 1, rest becomes 0 and
+        // later centres add nothing, as the reference's early exit.
+        SecondJet W = w;
+        if (any) multiplyInto(W, rest);
+        multiplyInto(W, P);
+        phi.v += W.v;
+        for (int a = 0; a < 3; ++a) phi.g[a] += W.g[a];
+        for (int s = 0; s < 6; ++s) phi.h[s] += W.h[s];
+        w.v = 1.0f - w.v;
+        for (vf& g : w.g) g = -g;
+        for (vf& h : w.h) h = -h;
+        if (any) {
+            multiplyInto(rest, w);
+        } else {
+            rest = w;
+        }
+        any = true;
+    }
+    if (!any) return;
+    for (int l = 0; l < 3; ++l) {
+        psi[l] -= phi.g[l];
+        for (int j = 0; j < 3; ++j) grad[l][j] -= phi.h[kHessian[j][l]];
+    }
+}
+
+/// An obstacle's signed distance d and its gradient n (obstacles.h), branch-free.
+inline void signedDistance(const ObstacleKernel& o, const vf x[3], vf& d, vf n[3])
+{
+    const vf one = vf{} + 1.0f;
+    if (o.shape == ObstacleKernel::Shape::Sphere) {
+        const vf y[3] = {x[0] - o.center[0], x[1] - o.center[1], x[2] - o.center[2]};
+        const vf r = sqrtLanes(y[0] * y[0] + y[1] * y[1] + y[2] * y[2]);
+        const vf inv = 1.0f / (r > 0.0f ? r : one);
+        for (int a = 0; a < 3; ++a) n[a] = y[a] * inv;
+        d = r - o.size[0];
+        return;
+    }
+    if (o.shape == ObstacleKernel::Shape::Box) {
+        vf q[3], sign[3], qp[3];
+        for (int a = 0; a < 3; ++a) {
+            const vf y = x[a] - o.center[a];
+            sign[a] = y < 0.0f ? -one : one;
+            q[a] = (vf)((vi)y & 0x7fffffff) - o.size[a];
+            qp[a] = q[a] > 0.0f ? q[a] : vf{};
+        }
+        const vi outside = (q[0] > 0.0f) | (q[1] > 0.0f) | (q[2] > 0.0f);
+        // Outside: d = (Σ q⁺⁴)^¼, n = σ q⁺³ / d³.
+        const vf q4 =
+            qp[0] * qp[0] * (qp[0] * qp[0]) + qp[1] * qp[1] * (qp[1] * qp[1]) + qp[2] * qp[2] * (qp[2] * qp[2]);
+        const vf dist = sqrtLanes(sqrtLanes(q4));
+        const vf inv = 1.0f / (outside ? dist : one), inv3 = inv * inv * inv;
+        // Inside: d = max q, n = σ along the first axis of the largest q.
+        const vi yOverX = q[1] > q[0];
+        const vf q01 = yOverX ? q[1] : q[0];
+        const vi zOverXY = q[2] > q01;
+        const vf inner = zOverXY ? q[2] : q01;
+        const vi pick[3] = {~yOverX & ~zOverXY, yOverX & ~zOverXY, zOverXY};
+        d = outside ? dist : inner;
+        for (int a = 0; a < 3; ++a)
+            n[a] = outside ? sign[a] * (qp[a] * qp[a] * qp[a]) * inv3 : (pick[a] ? sign[a] : vf{});
+        return;
+    }
+    d = x[2] - o.center[2];  // the ground
+    n[0] = vf{}, n[1] = vf{}, n[2] = one;
+}
+
+void obstaclesFirst(const ObstacleStage& stage, const FirstJetBlockRef& block)
+{
+    const float* source[3] = {block.x, block.y, block.z};
+    for (std::size_t begin = 0; begin < block.count; begin += kLanes) {
+        const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
+        vf x[3], psi[3], grad[3][3];
+        for (int a = 0; a < 3; ++a) x[a] = loadPart(source[a] + begin, n, source[a][begin]);
+        for (int l = 0; l < 3; ++l) {
+            psi[l] = loadPart(block.psi[l] + begin, n, 0.0f);
+            for (int j = 0; j < 3; ++j) grad[l][j] = loadPart(block.grad[l][j] + begin, n, 0.0f);
+        }
+        subtractGauge(stage.gauge, stage.gaugeCount, x, psi, grad);
+        // A = Π ramp(d_i / d0_i); ramp(r) = (15r − 10r³ + 3r⁵)/8 on [−1, 1], ±1 beyond.
+        vf A = vf{} + 1.0f, dA[3] = {vf{}, vf{}, vf{}};
+        for (std::size_t i = 0; i < stage.obstacleCount; ++i) {
+            const ObstacleKernel& o = stage.obstacles[i];
+            vf d, normal[3];
+            signedDistance(o, x, d, normal);
+            const vf unclamped = d * o.invInfluence;
+            if (allLanes(unclamped >= 1.0f)) continue;  // A × 1, ∇A × 1 + A × 0: unchanged
+            const vf r = clampLanes(unclamped, -1.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
+            const vf f = r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
+            const vf slope = 1.875f * (q * q) * o.invInfluence;
+            for (int a = 0; a < 3; ++a) dA[a] = A * (slope * normal[a]) + f * dA[a];
+            A *= f;
+        }
+        if (stage.extraFactor[0]) {
+            const vf e = loadPart(stage.extraFactor[0] + begin, n, 1.0f);
+            for (int a = 0; a < 3; ++a) dA[a] = A * loadPart(stage.extraFactor[1 + a] + begin, n, 0.0f) + e * dA[a];
+            A *= e;
+        }
+        // ψ ← A ψ: ∂_j(A ψ_l) = A ∂_j ψ_l + ∂_j A ψ_l.
+        for (int l = 0; l < 3; ++l) {
+            for (int j = 0; j < 3; ++j) storePart(block.grad[l][j] + begin, A * grad[l][j] + dA[j] * psi[l], n);
+            storePart(block.psi[l] + begin, A * psi[l], n);
+        }
+    }
+}
+
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &obstaclesFirst};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

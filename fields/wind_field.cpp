@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "core/preset_table.h"
 #include "fields/obstacle_gauge.h"
@@ -38,6 +39,15 @@ void WindField::chooseGauges()
         }
     }
     mGaugeCentres = gaugeCentres(mObstacles, hasGround, groundHeight, groundInfluence);
+    mObstacleKernels.clear();
+    mLevelSets.clear();
+    for (std::size_t i = 0; i < mObstacles.size(); ++i) {
+        if (const std::optional<ObstacleKernel> k = obstacleKernel(mObstacles[i])) {
+            mObstacleKernels.push_back(*k);
+        } else {
+            mLevelSets.push_back(i);
+        }
+    }
     Vec3d meanWind{0.0, 0.0, 0.0};
     for (WindTerm& term : mTerms) {
         if (auto* uniform = std::get_if<UniformFlow>(&term.primitive)) {
@@ -86,25 +96,26 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
     }
 }
 
-std::shared_ptr<const std::vector<GaugeExpansion>> WindField::gaugeAt(double time) const
+std::shared_ptr<const WindField::GaugeFits> WindField::gaugeAt(double time) const
 {
-    static const auto none = std::make_shared<const std::vector<GaugeExpansion>>();
+    static const auto none = std::make_shared<const GaugeFits>();
     if (mGaugeCentres.empty()) return none;
     {
         std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
         if (mGaugeCache.fits && mGaugeCache.time == time) return mGaugeCache.fits;
     }
-    auto fits = std::make_shared<const std::vector<GaugeExpansion>>(fitGauges(time));
+    auto fits = std::make_shared<const GaugeFits>(fitGauges(time));
     std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
     mGaugeCache.time = time;
     mGaugeCache.fits = fits;
     return fits;
 }
 
-std::vector<GaugeExpansion> WindField::fitGauges(double time) const
+WindField::GaugeFits WindField::fitGauges(double time) const
 {
-    std::vector<GaugeExpansion> gauge;
-    if (mGaugeCentres.empty()) return gauge;
+    GaugeFits fits;
+    std::vector<GaugeExpansion>& gauge = fits.expansions;
+    if (mGaugeCentres.empty()) return fits;
     gauge.reserve(mGaugeCentres.size());
     // Every centre's fit points in one list, evaluated a block at a time.
     const std::size_t total = mGaugeCentres.size() * kGaugeFitPoints;
@@ -122,18 +133,36 @@ std::vector<GaugeExpansion> WindField::fitGauges(double time) const
     }
     for (std::size_t c = 0; c < mGaugeCentres.size(); ++c)
         gauge.push_back(fitGauge(mGaugeCentres[c], &psi[c * kGaugeFitPoints]));
-    return gauge;
+    for (const GaugeExpansion& e : gauge) fits.kernels.push_back(gaugeKernel(e));
+    return fits;
 }
 
 template <class T>
-void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order,
-                            const std::vector<GaugeExpansion>& gauge, PotentialJetBlock<T>& jet) const
+void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,
+                            PotentialJetBlock<T>& jet) const
 {
     evaluateFreeJet(time, block, order, jet);
     if (mObstacles.empty()) return;
-    subtractGauge(jet, block, gauge, order);
     const std::size_t n = block.count;
     ScalarJetBlock<T> mask, factor;
+    if constexpr (std::is_same_v<T, float>) {
+        if (order == JetOrder::First) {
+            ObstacleStage stage{
+                gauge.kernels.data(), gauge.kernels.size(), mObstacleKernels.data(), mObstacleKernels.size(), {}};
+            if (!mLevelSets.empty()) {
+                mask.setOne(n);
+                for (std::size_t i : mLevelSets) {
+                    mObstacles[i].ramp(block, order, factor);
+                    multiplyScalarJet(mask, factor, n, order);
+                }
+                stage.extraFactor[0] = mask.value;
+                for (int a = 0; a < 3; ++a) stage.extraFactor[1 + a] = mask.grad[a];
+            }
+            simdKernels().obstaclesFirst(stage, firstJetBlock(block, jet));
+            return;
+        }
+    }
+    subtractGauge(jet, block, gauge.expansions, order);
     mask.setOne(n);
     for (const Obstacle& o : mObstacles) {
         o.ramp(block, order, factor);
@@ -146,7 +175,7 @@ template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
-    const std::shared_ptr<const std::vector<GaugeExpansion>> gauge = gaugeAt(time);
+    const std::shared_ptr<const GaugeFits> gauge = gaugeAt(time);
     PotentialJetBlock<T> jet;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);

@@ -85,25 +85,33 @@ private:
     template <class T>
     void evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
                          bool withNoise = true) const;
-    /// The gauge fits about every centre at `time` (obstacle_gauge.h), in double whatever the
-    /// sampling precision; computed once per evaluation time and kept for the next call.
-    std::shared_ptr<const std::vector<GaugeExpansion>> gaugeAt(double time) const;
-    std::vector<GaugeExpansion> fitGauges(double time) const;
+    /// The gauge fits about every centre at one time (obstacle_gauge.h), in double whatever the
+    /// sampling precision, and the same in float for the SIMD kernels.
+    struct GaugeFits {
+        std::vector<GaugeExpansion> expansions;
+        std::vector<GaugeKernel> kernels;
+    };
+    /// The fits at `time`: computed once per evaluation time and kept for the next call.
+    std::shared_ptr<const GaugeFits> gaugeAt(double time) const;
+    GaugeFits fitGauges(double time) const;
     /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A.
     template <class T>
-    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order,
-                     const std::vector<GaugeExpansion>& gauge, PotentialJetBlock<T>& jet) const;
+    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,
+                     PotentialJetBlock<T>& jet) const;
 
     std::vector<WindTerm> mTerms;
     std::vector<Obstacle> mObstacles;
     std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre the potential
+    // The analytic obstacles as the SIMD kernel takes them; the level sets are ramped apart.
+    std::vector<ObstacleKernel> mObstacleKernels;
+    std::vector<std::size_t> mLevelSets;  // indices into mObstacles
 
     // The fits of the last evaluation time. They are a function of the time alone, so sharing
     // them between threads and calls changes no result; a copy of the field starts empty.
     struct GaugeCache {
         std::mutex mutex;
         double time = 0.0;
-        std::shared_ptr<const std::vector<GaugeExpansion>> fits;
+        std::shared_ptr<const GaugeFits> fits;
         GaugeCache() = default;
         GaugeCache(const GaugeCache&) {}
         GaugeCache& operator=(const GaugeCache&) { return *this; }

@@ -12,6 +12,8 @@
 #include "emitters/counter_rng.h"
 #include "fields/gradient_noise.h"
 #include "fields/line_vortex.h"
+#include "fields/obstacle_gauge.h"
+#include "fields/obstacles.h"
 
 namespace windfx {
 namespace {
@@ -231,6 +233,118 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
             EXPECT_LT(worstPsi, 1e-6);
             EXPECT_LT(worstGrad, 1e-6);
             EXPECT_GT(worstPsi + worstGrad, 0.0);
+        }
+    }
+}
+
+// The obstacles' stage (gauge, ramps, the level sets' factor, the product) against the scalar
+// double path of obstacle_gauge.h and obstacles.h on random free jets: two gauge centres whose
+// blends overlap, a sphere, a box and the ground, points inside, in the ramps and beyond.
+TEST(SimdKernels, TheObstacleStageMatchesTheDoubleReference)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    for (std::uint64_t trial = 0; trial < 4; ++trial) {
+        CounterRng rng(40 + trial, 0, 0);
+        std::vector<GaugeExpansion> gauge;
+        for (int g = 0; g < 2; ++g) {
+            GaugeExpansion e{{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 1)}, 0.0, 0.0, {}, {}, {}};
+            e.inner = rng.uniform(0.5, 1.5);
+            e.outer = e.inner + rng.uniform(0.5, 1.5);
+            for (double& c : e.value) c = rng.uniform(-3, 3);
+            for (double& c : e.strain) c = rng.uniform(-2, 2);
+            for (double& c : e.third) c = rng.uniform(-1, 1);
+            gauge.push_back(e);
+        }
+        const std::vector<Obstacle> obstacles = {
+            Obstacle{SphereObstacle{{0.5, -0.5, 1.0}, 0.6}, 0.5},
+            Obstacle{BoxObstacle{{-0.5, 0.5, 0.8}, {0.7, 0.4, 0.9}}, 0.6},
+            Obstacle{GroundObstacle{-0.5}, 0.8},
+        };
+        std::vector<GaugeKernel> gaugeKernels;
+        for (const GaugeExpansion& e : gauge) gaugeKernels.push_back(gaugeKernel(e));
+        std::vector<ObstacleKernel> obstacleKernels;
+        for (const Obstacle& o : obstacles) obstacleKernels.push_back(*obstacleKernel(o));
+
+        const std::size_t n = 64 - trial;  // a short tail in most trials
+        std::vector<float> x(n), y(n), z(n);
+        std::vector<double> xd(n), yd(n), zd(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            x[i] = float(rng.uniform(-2.5, 2.5)), y[i] = float(rng.uniform(-2.5, 2.5));
+            z[i] = float(rng.uniform(-1.0, 2.5));
+            xd[i] = x[i], yd[i] = y[i], zd[i] = z[i];
+        }
+        const PositionBlock<double> points{xd.data(), yd.data(), zd.data(), n};
+        // A free jet and, in odd trials, a level set's factor (any smooth positive scalar will do).
+        Jet free(n);
+        PotentialJetBlock<double> want;
+        want.clear(n, JetOrder::First);
+        ScalarJetBlock<double> extra;
+        std::vector<float> extraValues[4];
+        for (auto& v : extraValues) v.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            for (int e = 0; e < 12; ++e) free.values[e][i] = float(rng.uniform(-3, 3));
+            for (int c = 0; c < 3; ++c) {
+                want.psi[c][i] = free.values[c][i];
+                for (int j = 0; j < 3; ++j) want.grad[c][j][i] = free.values[3 + 3 * c + j][i];
+            }
+            extraValues[0][i] = float(rng.uniform(0.2, 1.0));
+            for (int a = 1; a < 4; ++a) extraValues[a][i] = float(rng.uniform(-1.0, 1.0));
+            extra.value[i] = extraValues[0][i];
+            for (int a = 0; a < 3; ++a) extra.grad[a][i] = extraValues[1 + a][i];
+            for (int h = 0; h < 6; ++h) extra.hess[h][i] = 0.0;
+        }
+        const bool withExtra = trial % 2 == 1;
+        subtractGauge(want, points, gauge, JetOrder::First);
+        ScalarJetBlock<double> mask, factor;
+        mask.setOne(n);
+        for (const Obstacle& o : obstacles) {
+            o.ramp(points, JetOrder::First, factor);
+            multiplyScalarJet(mask, factor, n, JetOrder::First);
+        }
+        if (withExtra) multiplyScalarJet(mask, extra, n, JetOrder::First);
+        multiplyJet(want, mask, JetOrder::First);
+
+        // The trial must reach every regime: blends, ramps, insides.
+        int blending = 0, ramping = 0, inside = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3d p{xd[i], yd[i], zd[i]};
+            for (const GaugeExpansion& e : gauge) {
+                const double r = length(p - e.centre);
+                blending += r > e.inner && r < e.outer;
+            }
+            for (const Obstacle& o : obstacles) {
+                const double d = o.distanceAt(p).distance;
+                ramping += d > 0 && d < o.influence;
+                inside += d < 0;
+            }
+        }
+        EXPECT_GT(blending, 10);
+        EXPECT_GT(ramping, 10);
+        EXPECT_GT(inside, 3);
+
+        for (std::size_t k = 0; k < pathCount; ++k) {
+            SCOPED_TRACE(std::string(paths[k]->name) + " trial " + std::to_string(trial));
+            Jet jet = free;
+            ObstacleStage stage{
+                gaugeKernels.data(), gaugeKernels.size(), obstacleKernels.data(), obstacleKernels.size(), {}};
+            if (withExtra)
+                for (int a = 0; a < 4; ++a) stage.extraFactor[a] = extraValues[a].data();
+            paths[k]->obstaclesFirst(stage, jet.block(x, y, z, 0, n));
+            // Relative to the block's largest value: the gauge's polynomial reaches ~20 here.
+            double worst = 0.0, largest = 0.0;
+            for (std::size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c) {
+                    largest = std::max(largest, std::abs(want.psi[c][i]));
+                    worst = std::max(worst, std::abs(jet.values[c][i] - want.psi[c][i]));
+                    for (int j = 0; j < 3; ++j) {
+                        largest = std::max(largest, std::abs(want.grad[c][j][i]));
+                        worst = std::max(worst, std::abs(jet.values[3 + 3 * c + j][i] - want.grad[c][j][i]));
+                    }
+                }
+            EXPECT_LT(worst, 4e-6 * largest);
+            EXPECT_GT(worst, 0.0);
+            EXPECT_GT(largest, 1.0);
         }
     }
 }

@@ -121,6 +121,22 @@ std::vector<Case> cases()
              return WindField({always(UniformFlow(UniformFlowDef{{2, 0, 0}})), always(CurlNoise(noise()))},
                               {Obstacle{LevelSetObstacle(file.string(), "", 0.6), 0.6}});
          }});
+    // Two gauge centres whose reaches overlap (the blend of obstacle_gauge.h), a level set and
+    // the ground: every branch of the obstacles' SIMD stage at once.
+    c.push_back({"SeveralObstacles", [] {
+                     static const auto file = [] {
+                         static const auto path =
+                             test::writeSphereLevelSet("windfx_props_sphere2", 0.5, {-1.5, 1.5, 0.5}, 0.05);
+                         std::atexit([] { std::filesystem::remove(path); });
+                         return path;
+                     }();
+                     return WindField({always(UniformFlow(UniformFlowDef{{2, 0.5, 0}})), always(CurlNoise(noise())),
+                                       always(LineVortex(LineVortexDef{}))},
+                                      {Obstacle{BoxObstacle{{0.5, 0, 0}, {0.6, 0.5, 1.0}}, 0.6},
+                                       Obstacle{SphereObstacle{{-1.0, -1.2, 0.6}, 0.5}, 0.5},
+                                       Obstacle{LevelSetObstacle(file.string(), "", 0.5), 0.5},
+                                       Obstacle{GroundObstacle{-1.0}, 0.7}});
+                 }});
     c.push_back({"Everything", [] {
                      RegionMaskDef m;
                      m.radius = 2.0;
