@@ -1,7 +1,9 @@
 #include "engine/collisions.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <optional>
 
 #include "core/parallel.h"
 #include "core/preset_table.h"
@@ -68,10 +70,34 @@ std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const Co
     const std::size_t n = p.size();
     killed.assign(n, 0);
     if (obstacles.empty() || def.response == CollisionResponse::None) return 0;
+    // Most particles are far from every obstacle: a float test without square roots (the SIMD
+    // kernels' nearObstacles) clears them, and only the rest take the exact double path. Its
+    // margin covers float rounding at the obstacles' distance from the origin, so a particle it
+    // clears has a positive exact distance and the results are those of the exact path alone.
+    // Level sets have no cheap test: with one, every particle takes the exact path.
+    std::vector<ObstacleKernel> kernels;
+    double reach = 0.0;
+    for (const Obstacle& o : obstacles) {
+        const std::optional<ObstacleKernel> k = obstacleKernel(o);
+        if (!k) {
+            kernels.clear();
+            break;
+        }
+        kernels.push_back(*k);
+        for (int a = 0; a < 3; ++a) reach = std::max(reach, double(std::abs(k->center[a])) + double(k->size[a]));
+    }
+    const float margin = float(1e-3 + 1e-6 * reach);
+    constexpr std::size_t kChunk = 1024;
     std::atomic<std::uint64_t> collisions{0};
-    forEachChunk(n, 1024, [&](std::size_t begin, std::size_t end) {
+    forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
+        std::uint8_t near[kChunk];
+        if (!kernels.empty()) {
+            simdKernels().nearObstacles(kernels.data(), kernels.size(), margin, &p.px[begin], &p.py[begin],
+                                        &p.pz[begin], end - begin, near);
+        }
         std::uint64_t local = 0;
         for (std::size_t i = begin; i < end; ++i) {
+            if (!kernels.empty() && !near[i - begin]) continue;
             Vec3d x{p.px[i], p.py[i], p.pz[i]};
             Vec3d v{p.vx[i], p.vy[i], p.vz[i]};
             bool hit = false;

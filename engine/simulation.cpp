@@ -262,17 +262,15 @@ void Simulation::reap(Population& population)
     const std::uint8_t* killed = mKilled.data();
     // 1 = age, 2 = outside, 3 = non-finite, 4 = collision: the cause, so deaths are counted by it.
     forEachChunk(n, 4096, [&](std::size_t begin, std::size_t end) {
+        // Branch-free, so the loop vectorises: s − s is 0 for a finite sum, NaN otherwise.
         for (std::size_t i = begin; i < end; ++i) {
             const float x = p.px[i], y = p.py[i], z = p.pz[i];
-            if (killed[i]) {
-                dead[i] = 4;
-            } else if (!std::isfinite(x + y + z + p.vx[i] + p.vy[i] + p.vz[i])) {
-                dead[i] = 3;
-            } else if (bounded && !(x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z)) {
-                dead[i] = 2;
-            } else {
-                dead[i] = p.age[i] >= p.life[i] ? 1 : 0;
-            }
+            const float sum = x + y + z + p.vx[i] + p.vy[i] + p.vz[i];
+            const bool finite = sum - sum == 0.0f;
+            const bool inside =
+                !bounded || (x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z);
+            const std::uint8_t cause = !finite ? 3 : (!inside ? 2 : (p.age[i] >= p.life[i] ? 1 : 0));
+            dead[i] = killed[i] ? 4 : cause;
         }
     });
     for (std::size_t i = 0; i < n; ++i) {

@@ -88,6 +88,10 @@ struct SimdKernels {
     void (*lineVortexFirst)(const LineVortexKernel& vortex, const FirstJetBlockRef& block);
     /// Applies the gauge and the obstacles to the block's free ψ and ∇ψ, in place.
     void (*obstaclesFirst)(const ObstacleStage& stage, const FirstJetBlockRef& block);
+    /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
+    /// cheap test (no square roots) that lets collision handling skip most particles.
+    void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,
+                          const float* y, const float* z, std::size_t count, std::uint8_t* near);
 };
 
 /// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.
