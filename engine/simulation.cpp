@@ -258,25 +258,31 @@ void Simulation::reap(Population& population)
     const Vec3f lo{float(mScene.domainMin.x), float(mScene.domainMin.y), float(mScene.domainMin.z)};
     const Vec3f hi{float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)};
     const bool bounded = mScene.killOutsideDomain;
-    std::uint8_t* dead = mDead.data();
-    const std::uint8_t* killed = mKilled.data();
     // 1 = age, 2 = outside, 3 = non-finite, 4 = collision: the cause, so deaths are counted by it.
-    forEachChunk(n, 4096, [&](std::size_t begin, std::size_t end) {
+    // Local restrict pointers: a byte store may alias anything, and would keep the loop scalar.
+    const float* __restrict px = p.px.data(), * __restrict py = p.py.data(), * __restrict pz = p.pz.data();
+    const float* __restrict vx = p.vx.data(), * __restrict vy = p.vy.data(), * __restrict vz = p.vz.data();
+    const float* __restrict age = p.age.data(), * __restrict life = p.life.data();
+    std::uint8_t* __restrict dead = mDead.data();
+    const std::uint8_t* __restrict killed = mKilled.data();
+    forEachChunk(n, 4096, [=](std::size_t begin, std::size_t end) {
         // Branch-free, so the loop vectorises: s − s is 0 for a finite sum, NaN otherwise.
         for (std::size_t i = begin; i < end; ++i) {
-            const float x = p.px[i], y = p.py[i], z = p.pz[i];
-            const float sum = x + y + z + p.vx[i] + p.vy[i] + p.vz[i];
+            const float x = px[i], y = py[i], z = pz[i];
+            const float sum = x + y + z + vx[i] + vy[i] + vz[i];
             const bool finite = sum - sum == 0.0f;
             const bool inside =
                 !bounded || (x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z);
-            const std::uint8_t cause = !finite ? 3 : (!inside ? 2 : (p.age[i] >= p.life[i] ? 1 : 0));
+            const std::uint8_t cause = !finite ? 3 : (!inside ? 2 : (age[i] >= life[i] ? 1 : 0));
             dead[i] = killed[i] ? 4 : cause;
         }
     });
+    std::uint64_t byAge = 0, outside = 0, nonFinite = 0, collision = 0;
     for (std::size_t i = 0; i < n; ++i) {
-        mDeaths.age += dead[i] == 1, mDeaths.outside += dead[i] == 2, mDeaths.nonFinite += dead[i] == 3;
-        mDeaths.collision += dead[i] == 4;
+        byAge += dead[i] == 1, outside += dead[i] == 2, nonFinite += dead[i] == 3, collision += dead[i] == 4;
     }
+    mDeaths.age += byAge, mDeaths.outside += outside, mDeaths.nonFinite += nonFinite, mDeaths.collision += collision;
+    if (byAge + outside + nonFinite + collision == 0) return;
     particles.removeIf(mDead);
 }
 

@@ -68,6 +68,15 @@ struct ObstacleStage {
     const float* extraFactor[4];  // value, ∂x, ∂y, ∂z; all null for none
 };
 
+/// The last stage of a block's first-order wind: the unbounded uniform flows, summed into one
+/// ψ = H × (x − o) + c (H = ½ Σ w_k U_k, c = Σ ½ w_k U_k × (o − o_k)), then the obstacles.
+struct FirstFinish {
+    float halfWind[3];  // H, m/s
+    float origin[3];    // o, m
+    float offset[3];    // c, m²/s
+    ObstacleStage obstacles;
+};
+
 /// A block of points (count ≤ 64) and the potential jet it adds into (JetOrder::First: ψ and
 /// ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
 struct FirstJetBlockRef {
@@ -86,8 +95,9 @@ struct SimdKernels {
                            const FirstJetBlockRef& block);
     /// Adds the vortex's ψ and ∇ψ at every point of the block.
     void (*lineVortexFirst)(const LineVortexKernel& vortex, const FirstJetBlockRef& block);
-    /// Applies the gauge and the obstacles to the block's free ψ and ∇ψ, in place.
-    void (*obstaclesFirst)(const ObstacleStage& stage, const FirstJetBlockRef& block);
+    /// Adds the uniform flows to the block's free ψ and ∇ψ, applies the gauge and the obstacles,
+    /// and writes the wind u = ∇×ψ of every point to u[0..2] (the jet's arrays are read only).
+    void (*finishFirst)(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3]);
     /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,

@@ -103,55 +103,97 @@ inline vu mixLatticeKey(vu x)
     return x;
 }
 
-/// One octave of the three channels, value and gradient, at 16 points (gradient_noise.h).
+/// A lattice corner's contribution to one channel: a = g · (r − corner) and g itself.
+struct NoiseCorner {
+    vf a, g[3];
+};
+
+/// Two corners along x blended by the fade fx: the value, its x-difference a₁ − a₀ (for ∂x) and
+/// the blended gradient. Blending by nested lerps, x then y then z, rather than summing eight
+/// weighted corners, turns half the multiply-adds into plain subtractions, which run on the
+/// adder pipes next to the FMA ones.
+struct NoiseLerpX {
+    vf A, Dx, G[3];
+};
+
+struct NoiseLerpY {
+    vf A, Dx, Dy, G[3];
+};
+
+inline NoiseCorner noiseCorner(const GradientAxis gradient[3], vu hash, int channel, vf rx, vf ry, vf rz)
+{
+    const vi index = (vi)(hash >> (28 - 4 * channel));
+    NoiseCorner k{vf{}, {gradient[0][index], gradient[1][index], gradient[2][index]}};
+    k.a = k.g[0] * rx + k.g[1] * ry + k.g[2] * rz;
+    return k;
+}
+
+inline vf lerp(vf a, vf b, vf t) { return a + t * (b - a); }
+
+inline NoiseLerpX lerpX(const NoiseCorner& c0, const NoiseCorner& c1, vf fx)
+{
+    NoiseLerpX p;
+    p.Dx = c1.a - c0.a;
+    p.A = c0.a + fx * p.Dx;
+    for (int j = 0; j < 3; ++j) p.G[j] = lerp(c0.g[j], c1.g[j], fx);
+    return p;
+}
+
+inline NoiseLerpY lerpY(const NoiseLerpX& p0, const NoiseLerpX& p1, vf fy)
+{
+    NoiseLerpY q;
+    q.Dy = p1.A - p0.A;
+    q.A = p0.A + fy * q.Dy;
+    q.Dx = lerp(p0.Dx, p1.Dx, fy);
+    for (int j = 0; j < 3; ++j) q.G[j] = lerp(p0.G[j], p1.G[j], fy);
+    return q;
+}
+
+/// One octave of the three channels, value and gradient, at 16 points (gradient_noise.h):
+///   n = Σ_k W_k a_k,  ∂_j n = Σ_k ∂_j W_k a_k + Σ_k W_k g_kj,  W_k = Π_axes (1 − f or f),
+/// and Σ_k ∂_x W_k a_k = f'(r_x) · (the y–z blend of a₁ − a₀), likewise for y and z.
 inline void noiseOctave(vf px, vf py, vf pz, std::uint32_t seed, const GradientAxis gradient[3], vf value[3],
                         vf grad[3][3])
 {
     const vi ix = floorToInt(px), iy = floorToInt(py), iz = floorToInt(pz);
     const vf r[3] = {px - __builtin_convertvector(ix, vf), py - __builtin_convertvector(iy, vf),
                      pz - __builtin_convertvector(iz, vf)};
-    vf rr[3][2], w[3][2], dw[3][2];  // per axis, for the corner at +0 and at +1
+    vf f[3], df[3], r1[3];
     for (int a = 0; a < 3; ++a) {
-        rr[a][0] = r[a];
-        rr[a][1] = r[a] - 1.0f;
-        vf f, df;
-        fade(r[a], f, df);
-        w[a][0] = 1.0f - f, w[a][1] = f;
-        dw[a][0] = -df, dw[a][1] = df;
+        fade(r[a], f[a], df[a]);
+        r1[a] = r[a] - 1.0f;
     }
     // A corner's key is (ix + cx)·X ^ (iy + cy)·Y ^ (iz + cz)·Z ^ seed, and (i + 1)·M = i·M + M.
     const vu hx0 = ((vu)ix * detail::kLatticeX) ^ seed, hx1 = (((vu)ix * detail::kLatticeX) + detail::kLatticeX) ^ seed;
-    const vu hy[2] = {(vu)iy * detail::kLatticeY, (vu)iy * detail::kLatticeY + detail::kLatticeY};
-    const vu hz[2] = {(vu)iz * detail::kLatticeZ, (vu)iz * detail::kLatticeZ + detail::kLatticeZ};
-    const vu hx[2] = {hx0, hx1};
-    for (int c = 0; c < 3; ++c) {
-        value[c] = vf{};
-        for (int j = 0; j < 3; ++j) grad[c][j] = vf{};
-    }
-#pragma GCC unroll 2
-    for (int cz = 0; cz < 2; ++cz) {
-#pragma GCC unroll 2
+    const vu hy0 = (vu)iy * detail::kLatticeY, hy1 = hy0 + detail::kLatticeY;
+    const vu hz0 = (vu)iz * detail::kLatticeZ, hz1 = hz0 + detail::kLatticeZ;
+    vu hash[2][2][2];  // [cz][cy][cx], shared by the three channels
+    for (int cz = 0; cz < 2; ++cz)
         for (int cy = 0; cy < 2; ++cy) {
-            const vu hyz = hy[cy] ^ hz[cz];
-            const vf wyz = w[1][cy] * w[2][cz], dwyWz = dw[1][cy] * w[2][cz], wyDwz = w[1][cy] * dw[2][cz];
-#pragma GCC unroll 2
-            for (int cx = 0; cx < 2; ++cx) {
-                const vu h = mixLatticeKey(hx[cx] ^ hyz);
-                const vf W = w[0][cx] * wyz;
-                const vf dW[3] = {dw[0][cx] * wyz, w[0][cx] * dwyWz, w[0][cx] * wyDwz};
-#pragma GCC unroll 3
-                for (int c = 0; c < 3; ++c) {
-                    const vi index = (vi)(h >> (28 - 4 * c));
-                    const vf g[3] = {gradient[0][index], gradient[1][index], gradient[2][index]};
-                    const vf a = g[0] * rr[0][cx] + g[1] * rr[1][cy] + g[2] * rr[2][cz];
-                    value[c] += W * a;
-                    for (int j = 0; j < 3; ++j) {  // two statements: two FMAs, no add
-                        grad[c][j] += dW[j] * a;
-                        grad[c][j] += W * g[j];
-                    }
-                }
-            }
+            const vu hyz = (cy ? hy1 : hy0) ^ (cz ? hz1 : hz0);
+            hash[cz][cy][0] = mixLatticeKey(hx0 ^ hyz);
+            hash[cz][cy][1] = mixLatticeKey(hx1 ^ hyz);
         }
+#pragma GCC unroll 3
+    for (int c = 0; c < 3; ++c) {
+        NoiseLerpY yz[2];
+#pragma GCC unroll 2
+        for (int cz = 0; cz < 2; ++cz) {
+            const vf rz = cz ? r1[2] : r[2];
+            NoiseLerpX x[2];
+#pragma GCC unroll 2
+            for (int cy = 0; cy < 2; ++cy) {
+                const vf ry = cy ? r1[1] : r[1];
+                x[cy] = lerpX(noiseCorner(gradient, hash[cz][cy][0], c, r[0], ry, rz),
+                              noiseCorner(gradient, hash[cz][cy][1], c, r1[0], ry, rz), f[0]);
+            }
+            yz[cz] = lerpY(x[0], x[1], f[1]);
+        }
+        const vf Dz = yz[1].A - yz[0].A;
+        value[c] = yz[0].A + f[2] * Dz;
+        grad[c][0] = lerp(yz[0].G[0], yz[1].G[0], f[2]) + df[0] * lerp(yz[0].Dx, yz[1].Dx, f[2]);
+        grad[c][1] = lerp(yz[0].G[1], yz[1].G[1], f[2]) + df[1] * lerp(yz[0].Dy, yz[1].Dy, f[2]);
+        grad[c][2] = lerp(yz[0].G[2], yz[1].G[2], f[2]) + df[2] * Dz;
     }
 }
 
@@ -467,8 +509,11 @@ inline void signedDistance(const ObstacleKernel& o, const vf x[3], vf& d, vf n[3
     n[0] = vf{}, n[1] = vf{}, n[2] = one;
 }
 
-void obstaclesFirst(const ObstacleStage& stage, const FirstJetBlockRef& block)
+void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3])
 {
+    const ObstacleStage& stage = finish.obstacles;
+    const bool obstacles = stage.gaugeCount + stage.obstacleCount > 0 || stage.extraFactor[0];
+    const float* H = finish.halfWind;
     const float* source[3] = {block.x, block.y, block.z};
     for (std::size_t begin = 0; begin < block.count; begin += kLanes) {
         const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
@@ -478,31 +523,42 @@ void obstaclesFirst(const ObstacleStage& stage, const FirstJetBlockRef& block)
             psi[l] = loadPart(block.psi[l] + begin, n, 0.0f);
             for (int j = 0; j < 3; ++j) grad[l][j] = loadPart(block.grad[l][j] + begin, n, 0.0f);
         }
-        subtractGauge(stage.gauge, stage.gaugeCount, x, psi, grad);
-        // A = Π ramp(d_i / d0_i); ramp(r) = (15r − 10r³ + 3r⁵)/8 on [−1, 1], ±1 beyond.
-        vf A = vf{} + 1.0f, dA[3] = {vf{}, vf{}, vf{}};
-        for (std::size_t i = 0; i < stage.obstacleCount; ++i) {
-            const ObstacleKernel& o = stage.obstacles[i];
-            vf d, normal[3];
-            signedDistance(o, x, d, normal);
-            const vf unclamped = d * o.invInfluence;
-            if (allLanes(unclamped >= 1.0f)) continue;  // A × 1, ∇A × 1 + A × 0: unchanged
-            const vf r = clampLanes(unclamped, -1.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
-            const vf f = r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
-            const vf slope = 1.875f * (q * q) * o.invInfluence;
-            for (int a = 0; a < 3; ++a) dA[a] = A * (slope * normal[a]) + f * dA[a];
-            A *= f;
+        // The uniform flows: ψ += H × (x − o) + c, ∇ψ += the constant antisymmetric part.
+        const vf y[3] = {x[0] - finish.origin[0], x[1] - finish.origin[1], x[2] - finish.origin[2]};
+        psi[0] += (H[1] * y[2] - H[2] * y[1]) + finish.offset[0];
+        psi[1] += (H[2] * y[0] - H[0] * y[2]) + finish.offset[1];
+        psi[2] += (H[0] * y[1] - H[1] * y[0]) + finish.offset[2];
+        grad[0][1] -= H[2], grad[0][2] += H[1];
+        grad[1][0] += H[2], grad[1][2] -= H[0];
+        grad[2][0] -= H[1], grad[2][1] += H[0];
+        if (obstacles) {
+            subtractGauge(stage.gauge, stage.gaugeCount, x, psi, grad);
+            // A = Π ramp(d_i / d0_i); ramp(r) = (15r − 10r³ + 3r⁵)/8 on [−1, 1], ±1 beyond.
+            vf A = vf{} + 1.0f, dA[3] = {vf{}, vf{}, vf{}};
+            for (std::size_t i = 0; i < stage.obstacleCount; ++i) {
+                const ObstacleKernel& o = stage.obstacles[i];
+                vf d, normal[3];
+                signedDistance(o, x, d, normal);
+                const vf unclamped = d * o.invInfluence;
+                if (allLanes(unclamped >= 1.0f)) continue;  // A × 1, ∇A × 1 + A × 0: unchanged
+                const vf r = clampLanes(unclamped, -1.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
+                const vf f = r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
+                const vf slope = 1.875f * (q * q) * o.invInfluence;
+                for (int a = 0; a < 3; ++a) dA[a] = A * (slope * normal[a]) + f * dA[a];
+                A *= f;
+            }
+            if (stage.extraFactor[0]) {
+                const vf e = loadPart(stage.extraFactor[0] + begin, n, 1.0f);
+                for (int a = 0; a < 3; ++a) dA[a] = A * loadPart(stage.extraFactor[1 + a] + begin, n, 0.0f) + e * dA[a];
+                A *= e;
+            }
+            // ψ ← A ψ: ∂_j(A ψ_l) = A ∂_j ψ_l + ∂_j A ψ_l (ψ itself is not needed after this).
+            for (int l = 0; l < 3; ++l)
+                for (int j = 0; j < 3; ++j) grad[l][j] = A * grad[l][j] + dA[j] * psi[l];
         }
-        if (stage.extraFactor[0]) {
-            const vf e = loadPart(stage.extraFactor[0] + begin, n, 1.0f);
-            for (int a = 0; a < 3; ++a) dA[a] = A * loadPart(stage.extraFactor[1 + a] + begin, n, 0.0f) + e * dA[a];
-            A *= e;
-        }
-        // ψ ← A ψ: ∂_j(A ψ_l) = A ∂_j ψ_l + ∂_j A ψ_l.
-        for (int l = 0; l < 3; ++l) {
-            for (int j = 0; j < 3; ++j) storePart(block.grad[l][j] + begin, A * grad[l][j] + dA[j] * psi[l], n);
-            storePart(block.psi[l] + begin, A * psi[l], n);
-        }
+        storePart(u[0] + begin, grad[2][1] - grad[1][2], n);
+        storePart(u[1] + begin, grad[0][2] - grad[2][0], n);
+        storePart(u[2] + begin, grad[1][0] - grad[0][1], n);
     }
 }
 
@@ -535,6 +591,6 @@ void nearObstacles(const ObstacleKernel* obstacles, std::size_t obstacleCount, f
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &obstaclesFirst, &nearObstacles};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &finishFirst, &nearObstacles};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

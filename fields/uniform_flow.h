@@ -51,6 +51,7 @@ public:
 
     /// The point o of ψ = ½ U × (x − o).
     void setGaugeOrigin(const Vec3d& origin) { mOrigin = origin; }
+    const Vec3d& gaugeOrigin() const { return mOrigin; }
 
     /// Adds ψ = ½ U × (x − o) and its derivatives for the block's points (the Hessians are zero).
     template <JetOrder Order, class T>

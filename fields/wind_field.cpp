@@ -62,7 +62,7 @@ void WindField::chooseGauges()
 
 template <class T>
 void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
-                                bool withNoise) const
+                                bool withNoise, bool withUnboundedUniform) const
 {
     const std::size_t n = block.count;
     PotentialJetBlock<T> term;
@@ -82,6 +82,7 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
     for (const WindTerm& t : mTerms) {
         const double w = t.window.weight(time);
         if (w == 0.0 || (!withNoise && std::holds_alternative<CurlNoise>(t.primitive))) continue;
+        if (!withUnboundedUniform && !t.bounds && std::holds_alternative<UniformFlow>(t.primitive)) continue;
         if (w == 1.0 && !t.bounds) {
             accumulate(t.primitive, jet);
             continue;
@@ -145,23 +146,6 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
     if (mObstacles.empty()) return;
     const std::size_t n = block.count;
     ScalarJetBlock<T> mask, factor;
-    if constexpr (std::is_same_v<T, float>) {
-        if (order == JetOrder::First) {
-            ObstacleStage stage{
-                gauge.kernels.data(), gauge.kernels.size(), mObstacleKernels.data(), mObstacleKernels.size(), {}};
-            if (!mLevelSets.empty()) {
-                mask.setOne(n);
-                for (std::size_t i : mLevelSets) {
-                    mObstacles[i].ramp(block, order, factor);
-                    multiplyScalarJet(mask, factor, n, order);
-                }
-                stage.extraFactor[0] = mask.value;
-                for (int a = 0; a < 3; ++a) stage.extraFactor[1 + a] = mask.grad[a];
-            }
-            simdKernels().obstaclesFirst(stage, firstJetBlock(block, jet));
-            return;
-        }
-    }
     subtractGauge(jet, block, gauge.expansions, order);
     mask.setOne(n);
     for (const Obstacle& o : mObstacles) {
@@ -171,11 +155,57 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
     multiplyJet(jet, mask, order);
 }
 
+void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const
+{
+    // The unbounded uniform flows summed about the first one's origin o:
+    //   Σ ½ w_k U_k × (x − o_k) = H × (x − o) + Σ ½ w_k U_k × (o − o_k).
+    Vec3d half{0.0, 0.0, 0.0}, origin{0.0, 0.0, 0.0}, offset{0.0, 0.0, 0.0};
+    bool first = true;
+    for (const WindTerm& t : mTerms) {
+        const auto* uniform = std::get_if<UniformFlow>(&t.primitive);
+        if (!uniform || t.bounds) continue;
+        const double w = t.window.weight(time);
+        if (w == 0.0) continue;
+        if (first) origin = uniform->gaugeOrigin(), first = false;
+        const Vec3d h = (0.5 * w) * uniform->velocityAt(time);
+        half = half + h;
+        offset = offset + cross(h, origin - uniform->gaugeOrigin());
+    }
+    FirstFinish finish{
+        {float(half.x), float(half.y), float(half.z)},
+        {float(origin.x), float(origin.y), float(origin.z)},
+        {float(offset.x), float(offset.y), float(offset.z)},
+        {gauge.kernels.data(), gauge.kernels.size(), mObstacleKernels.data(), mObstacleKernels.size(), {}}};
+    const SimdKernels& kernels = simdKernels();
+    PotentialJetBlock<float> jet;
+    ScalarJetBlock<float> mask, factor;
+    for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
+        const std::size_t n = std::min(kJetBlock, x.size - begin);
+        const PositionBlock<float> block{x.x + begin, x.y + begin, x.z + begin, n};
+        evaluateFreeJet(time, block, JetOrder::First, jet, true, false);
+        if (!mLevelSets.empty()) {
+            // The level sets' ramps (fields/level_set_obstacle.cpp), multiplied in by the kernel.
+            mask.setOne(n);
+            for (std::size_t i : mLevelSets) {
+                mObstacles[i].ramp(block, JetOrder::First, factor);
+                multiplyScalarJet(mask, factor, n, JetOrder::First);
+            }
+            finish.obstacles.extraFactor[0] = mask.value;
+            for (int a = 0; a < 3; ++a) finish.obstacles.extraFactor[1 + a] = mask.grad[a];
+        }
+        float* const velocity[3] = {u.x + begin, u.y + begin, u.z + begin};
+        kernels.finishFirst(finish, firstJetBlock(block, jet), velocity);
+    }
+}
+
 template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
     const std::shared_ptr<const GaugeFits> gauge = gaugeAt(time);
+    if constexpr (std::is_same_v<T, float>) {
+        if (!jacobian) return sampleVelocity(time, x, u, *gauge);
+    }
     PotentialJetBlock<T> jet;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);

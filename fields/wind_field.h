@@ -81,10 +81,11 @@ public:
 private:
     void chooseGauges();
     /// The summed, windowed, masked potential jet of one block (n ≤ kJetBlock), before the
-    /// gauge and the obstacles; without the curl noise for the gauge's fit.
+    /// gauge and the obstacles; without the curl noise for the gauge's fit, and without the
+    /// unbounded uniform flows when the SIMD finish adds them (FirstFinish).
     template <class T>
     void evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
-                         bool withNoise = true) const;
+                         bool withNoise = true, bool withUnboundedUniform = true) const;
     /// The gauge fits about every centre at one time (obstacle_gauge.h), in double whatever the
     /// sampling precision, and the same in float for the SIMD kernels.
     struct GaugeFits {
@@ -94,6 +95,9 @@ private:
     /// The fits at `time`: computed once per evaluation time and kept for the next call.
     std::shared_ptr<const GaugeFits> gaugeAt(double time) const;
     GaugeFits fitGauges(double time) const;
+    /// sample<float> without the Jacobian, the advection path: the free jet, then one SIMD
+    /// kernel for the uniform flows, the obstacles and the curl (simd_kernels.h).
+    void sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const;
     /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A.
     template <class T>
     void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,

@@ -14,6 +14,7 @@
 #include "fields/line_vortex.h"
 #include "fields/obstacle_gauge.h"
 #include "fields/obstacles.h"
+#include "fields/uniform_flow.h"
 
 namespace windfx {
 namespace {
@@ -237,15 +238,17 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
     }
 }
 
-// The obstacles' stage (gauge, ramps, the level sets' factor, the product) against the scalar
-// double path of obstacle_gauge.h and obstacles.h on random free jets: two gauge centres whose
-// blends overlap, a sphere, a box and the ground, points inside, in the ramps and beyond.
-TEST(SimdKernels, TheObstacleStageMatchesTheDoubleReference)
+// The finish (uniform flows, gauge, ramps, the level sets' factor, the product, the curl)
+// against the scalar double path of uniform_flow.h, obstacle_gauge.h and obstacles.h on random
+// free jets: two gauge centres whose blends overlap, a sphere, a box and the ground, points
+// inside, in the ramps and beyond; with and without obstacles.
+TEST(SimdKernels, TheFinishMatchesTheDoubleReference)
 {
     const SimdKernels* paths[3];
     const std::size_t pathCount = availableSimdKernels(paths);
-    for (std::uint64_t trial = 0; trial < 4; ++trial) {
+    for (std::uint64_t trial = 0; trial < 6; ++trial) {
         CounterRng rng(40 + trial, 0, 0);
+        const bool withObstacles = trial < 4;
         std::vector<GaugeExpansion> gauge;
         for (int g = 0; g < 2; ++g) {
             GaugeExpansion e{{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(0, 1)}, 0.0, 0.0, {}, {}, {}};
@@ -294,16 +297,31 @@ TEST(SimdKernels, TheObstacleStageMatchesTheDoubleReference)
             for (int a = 0; a < 3; ++a) extra.grad[a][i] = extraValues[1 + a][i];
             for (int h = 0; h < 6; ++h) extra.hess[h][i] = 0.0;
         }
-        const bool withExtra = trial % 2 == 1;
-        subtractGauge(want, points, gauge, JetOrder::First);
-        ScalarJetBlock<double> mask, factor;
-        mask.setOne(n);
-        for (const Obstacle& o : obstacles) {
-            o.ramp(points, JetOrder::First, factor);
-            multiplyScalarJet(mask, factor, n, JetOrder::First);
+        const bool withExtra = withObstacles && trial % 2 == 1;
+        // The uniform flows, as the finish takes them: H × (x − o) + c.
+        const Vec3d H{rng.uniform(-2, 2), rng.uniform(-2, 2), rng.uniform(-1, 1)};
+        const Vec3d origin{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 0)};
+        const Vec3d offset{rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)};
+        UniformFlow breeze(UniformFlowDef{2.0 * H});
+        breeze.setGaugeOrigin(origin);
+        breeze.accumulate<JetOrder::First>(points, 0.0, want);
+        for (std::size_t i = 0; i < n; ++i) {
+            want.psi[0][i] += offset.x, want.psi[1][i] += offset.y, want.psi[2][i] += offset.z;
         }
-        if (withExtra) multiplyScalarJet(mask, extra, n, JetOrder::First);
-        multiplyJet(want, mask, JetOrder::First);
+        if (withObstacles) {
+            subtractGauge(want, points, gauge, JetOrder::First);
+            ScalarJetBlock<double> mask, factor;
+            mask.setOne(n);
+            for (const Obstacle& o : obstacles) {
+                o.ramp(points, JetOrder::First, factor);
+                multiplyScalarJet(mask, factor, n, JetOrder::First);
+            }
+            if (withExtra) multiplyScalarJet(mask, extra, n, JetOrder::First);
+            multiplyJet(want, mask, JetOrder::First);
+        }
+        std::vector<double> wantU[3];
+        for (auto& c : wantU) c.resize(n);
+        curlOfJet<double>(want, Vec3Span<double>{wantU[0].data(), wantU[1].data(), wantU[2].data(), n}, nullptr);
 
         // The trial must reach every regime: blends, ramps, insides.
         int blending = 0, ramping = 0, inside = 0;
@@ -326,25 +344,36 @@ TEST(SimdKernels, TheObstacleStageMatchesTheDoubleReference)
         for (std::size_t k = 0; k < pathCount; ++k) {
             SCOPED_TRACE(std::string(paths[k]->name) + " trial " + std::to_string(trial));
             Jet jet = free;
-            ObstacleStage stage{
-                gaugeKernels.data(), gaugeKernels.size(), obstacleKernels.data(), obstacleKernels.size(), {}};
+            FirstFinish finish{{float(H.x), float(H.y), float(H.z)},
+                               {float(origin.x), float(origin.y), float(origin.z)},
+                               {float(offset.x), float(offset.y), float(offset.z)},
+                               {nullptr, 0, nullptr, 0, {}}};
+            if (withObstacles) {
+                finish.obstacles = {
+                    gaugeKernels.data(), gaugeKernels.size(), obstacleKernels.data(), obstacleKernels.size(), {}};
+            }
             if (withExtra)
-                for (int a = 0; a < 4; ++a) stage.extraFactor[a] = extraValues[a].data();
-            paths[k]->obstaclesFirst(stage, jet.block(x, y, z, 0, n));
-            // Relative to the block's largest value: the gauge's polynomial reaches ~20 here.
+                for (int a = 0; a < 4; ++a) finish.obstacles.extraFactor[a] = extraValues[a].data();
+            std::vector<float> u[3];
+            for (auto& c : u) c.assign(64, 7.0f);
+            float* const velocity[3] = {u[0].data(), u[1].data(), u[2].data()};
+            paths[k]->finishFirst(finish, jet.block(x, y, z, 0, n), velocity);
+            // Relative to the block's largest ψ or ∇ψ: the gauge's polynomial reaches ~20 here.
             double worst = 0.0, largest = 0.0;
             for (std::size_t i = 0; i < n; ++i)
                 for (int c = 0; c < 3; ++c) {
                     largest = std::max(largest, std::abs(want.psi[c][i]));
-                    worst = std::max(worst, std::abs(jet.values[c][i] - want.psi[c][i]));
-                    for (int j = 0; j < 3; ++j) {
-                        largest = std::max(largest, std::abs(want.grad[c][j][i]));
-                        worst = std::max(worst, std::abs(jet.values[3 + 3 * c + j][i] - want.grad[c][j][i]));
-                    }
+                    for (int j = 0; j < 3; ++j) largest = std::max(largest, std::abs(want.grad[c][j][i]));
+                    worst = std::max(worst, std::abs(u[c][i] - wantU[c][i]));
                 }
             EXPECT_LT(worst, 4e-6 * largest);
             EXPECT_GT(worst, 0.0);
             EXPECT_GT(largest, 1.0);
+            for (int c = 0; c < 3; ++c)
+                for (std::size_t i = n; i < 64; ++i) ASSERT_EQ(u[c][i], 7.0f) << "written past the block";
+            for (int e = 0; e < 12; ++e)
+                EXPECT_EQ(std::memcmp(jet.values[e].data(), free.values[e].data(), n * sizeof(float)), 0)
+                    << "the jet is read only";
         }
     }
 }
