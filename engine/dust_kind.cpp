@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 
 #include "core/largest_length.h"
 #include "core/parallel.h"
 #include "emitters/counter_rng.h"
 #include "engine/second_order_step.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -113,18 +113,22 @@ void DustIntegrator::jitter(ParticleSet& p, double dt)
     if (mDef.brownian <= 0.0) return;
     const double scale = mDef.brownian * std::sqrt(dt);
     const std::uint64_t stepKey = mSeed ^ mix64(mSteps * 0x9e3779b97f4a7c15ULL);
+    // Each particle's four random words come from its own counter stream (keyed by id and step),
+    // then one SIMD kernel turns them into three normals by Box–Muller (simd_kernels.h).
+    constexpr std::size_t kBatch = 1024;
+    const SimdKernels& kernels = simdKernels();
     forEachChunk(p.size(), 4096, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) {
-            CounterRng rng(stepKey, 0xB7, static_cast<std::uint64_t>(p.id[i]));
-            // Box–Muller: two uniforms give two independent normals; three axes need two pairs.
-            double normal[4];
-            for (int k = 0; k < 4; k += 2) {
-                const double r = std::sqrt(-2.0 * std::log1p(-rng.uniform()));
-                const double phi = 2.0 * std::numbers::pi * rng.uniform();
-                normal[k] = r * std::cos(phi), normal[k + 1] = r * std::sin(phi);
+        std::uint32_t words[4][kBatch];
+        const std::uint32_t* const bits[4] = {words[0], words[1], words[2], words[3]};
+        for (std::size_t first = begin; first < end; first += kBatch) {
+            const std::size_t n = std::min(kBatch, end - first);
+            for (std::size_t i = 0; i < n; ++i) {
+                CounterRng rng(stepKey, 0xB7, static_cast<std::uint64_t>(p.id[first + i]));
+                const std::uint64_t a = rng.nextBits(), b = rng.nextBits();
+                words[0][i] = std::uint32_t(a), words[1][i] = std::uint32_t(a >> 32);
+                words[2][i] = std::uint32_t(b), words[3][i] = std::uint32_t(b >> 32);
             }
-            p.vx[i] += float(scale * normal[0]), p.vy[i] += float(scale * normal[1]),
-                p.vz[i] += float(scale * normal[2]);
+            kernels.gaussianKicks(bits, n, float(scale), &p.vx[first], &p.vy[first], &p.vz[first]);
         }
     });
 }

@@ -98,6 +98,11 @@ struct SimdKernels {
     /// Adds the uniform flows to the block's free ψ and ∇ψ, applies the gauge and the obstacles,
     /// and writes the wind u = ∇×ψ of every point to u[0..2] (the jet's arrays are read only).
     void (*finishFirst)(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3]);
+    /// v += scale · (n₀, n₁, n₂) for every point: three normals by Box–Muller from the point's
+    /// four 32-bit random words bits[0..3][i] (their top 23 bits each, as uniforms (2k + 1)/2²⁴;
+    /// the normals' tails are cut at 5.8 σ, where the smallest of those puts them).
+    void (*gaussianKicks)(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy,
+                          float* vz);
     /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,

@@ -588,9 +588,52 @@ void nearObstacles(const ObstacleKernel* obstacles, std::size_t obstacleCount, f
     }
 }
 
+/// sin 2πv and cos 2πv (Cephes' sinf and cosf polynomials on [−π/4, π/4] after reducing v to
+/// a quarter turn), to about 1e-7.
+inline void sinCosTurns(vf v, vf& sine, vf& cosine)
+{
+    const vf w = v - __builtin_convertvector(floorToInt(v + 0.5f), vf);           // [−½, ½]
+    const vf quarter = __builtin_convertvector(floorToInt(4.0f * w + 0.5f), vf);  // −2 … 2
+    const vf t = (w - 0.25f * quarter) * 6.28318530717958648f;                    // [−π/4, π/4]
+    const vf t2 = t * t;
+    const vf s = t + t * t2 * (-1.6666654611e-1f + t2 * (8.3321608736e-3f + t2 * -1.9515295891e-4f));
+    const vf c = 1.0f - 0.5f * t2 +
+                 t2 * t2 * (4.166664568298827e-2f + t2 * (-1.388731625493765e-3f + t2 * 2.443315711809948e-5f));
+    const vi q = __builtin_convertvector(quarter, vi) & 3;  // the angle is t + q π/2
+    sine = q == 0 ? s : (q == 1 ? c : (q == 2 ? -s : -c));
+    cosine = q == 0 ? c : (q == 1 ? -s : (q == 2 ? -c : s));
+}
+
+void gaussianKicks(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy, float* vz)
+{
+    for (std::size_t begin = 0; begin < count; begin += kLanes) {
+        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
+        vf uniform[4];
+        for (int k = 0; k < 4; ++k) {
+            vu b = vu{};
+            if (n == kLanes) {
+                std::memcpy(&b, bits[k] + begin, sizeof b);
+            } else {
+                for (std::size_t i = 0; i < n; ++i) b[i] = bits[k][begin + i];
+            }
+            // (2k + 1) / 2²⁴ for the top 23 bits k: exact in float, in (0, 1), never 0 or 1.
+            uniform[k] = __builtin_convertvector((vi)((b >> 9) * 2u + 1u), vf) * 0x1.0p-24f;
+        }
+        const vf r1 = sqrtLanes(-2.0f * logPositive(uniform[0]));
+        const vf r2 = sqrtLanes(-2.0f * logPositive(uniform[2]));
+        vf s1, c1, s2, c2;
+        sinCosTurns(uniform[1], s1, c1);
+        sinCosTurns(uniform[3], s2, c2);
+        storePart(vx + begin, loadPart(vx + begin, n, 0.0f) + scale * (r1 * c1), n);
+        storePart(vy + begin, loadPart(vy + begin, n, 0.0f) + scale * (r1 * s1), n);
+        storePart(vz + begin, loadPart(vz + begin, n, 0.0f) + scale * (r2 * c2), n);
+    }
+}
+
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &finishFirst, &nearObstacles};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst,
+                           &finishFirst,     &gaussianKicks,  &nearObstacles};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

@@ -422,5 +422,52 @@ TEST(SimdKernels, NearObstaclesNeverClearsAPointInsideOrOnASurface)
     }
 }
 
+// Box–Muller in float against the same formula in double on the same random words, and the
+// normals' moments: mean 0, variance 1, uncorrelated axes, a Gaussian's fourth moment 3.
+TEST(SimdKernels, GaussianKicksAreBoxMullerNormals)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    const std::size_t n = 1 << 16;
+    std::vector<std::uint32_t> words[4];
+    CounterRng rng(77, 1, 2);
+    for (auto& w : words) w.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        for (auto& w : words) w[i] = static_cast<std::uint32_t>(rng.nextBits() >> 32);
+    words[0][0] = 0, words[1][0] = 0xffffffffu;  // the smallest uniform and the largest angle
+    const std::uint32_t* const bits[4] = {words[0].data(), words[1].data(), words[2].data(), words[3].data()};
+    for (std::size_t k = 0; k < pathCount; ++k) {
+        SCOPED_TRACE(std::string(paths[k]->name));
+        std::vector<float> v[3];
+        for (auto& c : v) c.assign(n + 1, 0.5f);
+        paths[k]->gaussianKicks(bits, n - 3, 2.0f, v[0].data(), v[1].data(), v[2].data());
+        double worst = 0.0, sum[3] = {}, square[3] = {}, fourth[3] = {}, cross = 0.0;
+        for (std::size_t i = 0; i + 3 < n; ++i) {
+            auto uniform = [&](int w) { return double((words[w][i] >> 9) * 2u + 1u) * 0x1.0p-24; };
+            const double r1 = std::sqrt(-2.0 * std::log(uniform(0)));
+            const double r2 = std::sqrt(-2.0 * std::log(uniform(2)));
+            const double phi1 = 2.0 * M_PI * uniform(1), phi2 = 2.0 * M_PI * uniform(3);
+            const double want[3] = {r1 * std::cos(phi1), r1 * std::sin(phi1), r2 * std::cos(phi2)};
+            for (int a = 0; a < 3; ++a) {
+                const double got = (double(v[a][i]) - 0.5) / 2.0;
+                worst = std::max(worst, std::abs(got - want[a]));
+                sum[a] += got, square[a] += got * got, fourth[a] += got * got * got * got;
+            }
+            cross += (double(v[0][i]) - 0.5) * (double(v[2][i]) - 0.5) / 4.0;
+        }
+        EXPECT_LT(worst, 4e-6) << "float Box–Muller within rounding of the double formula";
+        EXPECT_GT(worst, 0.0);
+        const double count = double(n - 3);
+        for (int a = 0; a < 3; ++a) {
+            EXPECT_NEAR(sum[a] / count, 0.0, 0.02) << a;
+            EXPECT_NEAR(square[a] / count, 1.0, 0.02) << a;
+            EXPECT_NEAR(fourth[a] / count, 3.0, 0.15) << a;
+        }
+        EXPECT_NEAR(cross / count, 0.0, 0.02);
+        for (int a = 0; a < 3; ++a)
+            for (std::size_t i = n - 3; i <= n; ++i) ASSERT_EQ(v[a][i], 0.5f) << "written past the count";
+    }
+}
+
 }  // namespace
 }  // namespace windfx
