@@ -64,7 +64,11 @@ void solveImplicitAcceleration(const M& model, double time, std::size_t first, V
                 }
             }
             const Eigen::Matrix<T, 3, 1> R(A.x[i] - F.x[i], A.y[i] - F.y[i], A.z[i] - F.z[i]);
-            const Eigen::Matrix<T, 3, 1> delta = -J.partialPivLu().solve(R);
+            // The closed form's J = I − k ∂a/∂v is diagonally dominant for drag: Eigen's direct
+            // 3 × 3 inverse (cofactors) is exact enough there and 3× cheaper than a pivoted LU,
+            // which Newton keeps for position-implicit steps.
+            const Eigen::Matrix<T, 3, 1> delta = closedForm ? Eigen::Matrix<T, 3, 1>(-(J.inverse() * R))
+                                                            : Eigen::Matrix<T, 3, 1>(-J.partialPivLu().solve(R));
             A.x[i] += delta.x(), A.y[i] += delta.y(), A.z[i] += delta.z();
             const T weight = cv[i] + (step[i] > T(0) ? cx[i] / step[i] : T(0));
             const T change = delta.cwiseAbs().maxCoeff() * weight;
