@@ -10,6 +10,7 @@
 #include <openvdb/tools/PointIndexGrid.h>
 #include <algorithm>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 
@@ -261,12 +262,28 @@ void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& 
     grid.insertMeta("point_groups", openvdb::StringMetadata(names));  // for vdb_print -l, as point_attributes
 }
 
-double voxelSizeFor(const vdbp::PointAttributeVector<openvdb::Vec3f>& positions, const CacheOptions& options)
+// OpenVDB's computeVoxelSize builds point-index grids over every point several times: a third of
+// a frame's write at 10⁶ points. Points per voxel scale with the density, so every k-th point of
+// a frame (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k: the choice from
+// ~32 768 points, scaled, stays within 4 % of the full one on a plume (vdb_cache_test) and is
+// deterministic (the same points are taken whatever the threads).
+constexpr std::size_t kVoxelSizeSample = 1 << 15;
+
+double voxelSizeFor(const std::vector<openvdb::Vec3f>& positions, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
     if (positions.size() < 2) return 1.0;
     const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
-    return static_cast<double>(vdbp::computeVoxelSize(positions, perVoxel));
+    const std::size_t stride = positions.size() / kVoxelSizeSample;
+    if (stride < 2) {
+        return static_cast<double>(
+            vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), perVoxel));
+    }
+    std::vector<openvdb::Vec3f> sample;
+    sample.reserve(positions.size() / stride + 1);
+    for (std::size_t i = 0; i < positions.size(); i += stride) sample.push_back(positions[i]);
+    const double sampled = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
+    return sampled / std::cbrt(static_cast<double>(positions.size()) / static_cast<double>(sample.size()));
 }
 
 }  // namespace
@@ -276,7 +293,7 @@ double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options
     if (options.voxelSize > 0.0) return options.voxelSize;
     const std::vector<openvdb::Vec3f> positions =
         gatherVec3({&particles}, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, options.upAxis);
-    return voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
+    return voxelSizeFor(positions, options);
 }
 
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
@@ -292,7 +309,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     const UpAxis axis = options.upAxis;
     const std::vector<openvdb::Vec3f> positions =
         gatherVec3(sets, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, axis);
-    const double voxelSize = voxelSizeFor(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), options);
+    const double voxelSize = voxelSizeFor(positions, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     const ShiftedPositions shifted(positions, roundingShift(options.positionCodec, voxelSize));
     const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(shifted, *transform);

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <openvdb/openvdb.h>
+#include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
 #include <openvdb/points/PointGroup.h>
 #include <cmath>
@@ -220,6 +221,29 @@ TEST_F(VdbCache, AutomaticVoxelSizeTracksTheDensity)
     const double fine = chooseVoxelSize(particles, CacheOptions{0.0, 1});
     EXPECT_GT(coarse, fine);
     EXPECT_EQ(chooseVoxelSize(particles, CacheOptions{0.25, 8}), 0.25);
+}
+
+// A frame of 10⁶ points chooses its voxel size from every 30th point, scaled by ∛30: that must
+// stay close to OpenVDB's choice over all the points, on a plume whose density varies 100-fold.
+TEST_F(VdbCache, TheSampledVoxelSizeMatchesTheFullChoice)
+{
+    const std::size_t n = 1000000;
+    ParticleSet particles;
+    particles.resize(n);
+    CounterRng rng(3, 0, 0);
+    std::vector<openvdb::Vec3f> all(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const double s = 12.0 * std::pow(rng.uniform(), 1.5), width = 0.3 + 0.15 * s;
+        auto normal = [&] { return std::sqrt(-2.0 * std::log1p(-rng.uniform())) * std::cos(6.283185 * rng.uniform()); };
+        particles.px[i] = float(s), particles.py[i] = float(width * normal());
+        particles.pz[i] = float(2.5 + 0.025 * s * s + width * normal());
+        all[i] = {particles.px[i], particles.py[i], particles.pz[i]};
+    }
+    const double full =
+        openvdb::points::computeVoxelSize(openvdb::points::PointAttributeVector<openvdb::Vec3f>(all), 8);
+    const double sampled = chooseVoxelSize(particles, CacheOptions{0.0, 8});
+    EXPECT_NEAR(sampled / full, 1.0, 0.06) << "full " << full << " m, sampled " << sampled << " m";
+    EXPECT_NE(sampled, full) << "a sample, not the full computation";
 }
 
 TEST_F(VdbCache, CorruptOrMissingFilesAreInputErrors)
