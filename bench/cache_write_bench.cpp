@@ -25,7 +25,7 @@
 #include <filesystem>
 #include <string>
 
-#include "bench/plume_points.h"
+#include "bench/plume_particles.h"
 #include "bench/scratch_folder.h"
 #include "emitters/counter_rng.h"
 #include "engine/particle_set.h"
@@ -38,37 +38,12 @@ namespace {
 
 constexpr double kTime = 1.0;  // s: the frame's time
 
-/// A frame's particles as the simulation would hand them over: plume positions, v = the wind
-/// there, ids 0…n−1, and lifetimes and sizes spread like the first emitter's, each particle's
-/// age the same fraction of its life as its plume age is of the longest life. (Constant
-/// columns would compress unrealistically well.)
-ParticleSet plumeParticles(const SceneDef& scene, std::size_t n)
-{
-    const PlumePoints<float> points = plumePoints<float>(scene, n);
-    ParticleSet particles;
-    particles.resize(n);
-    particles.px = points.x, particles.py = points.y, particles.pz = points.z;
-    sampleWind(scene.wind, particles.positions(), particles.velocities(), kTime);
-    const EmitterDef& source = scene.emitters.at(0).def;
-    const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
-    for (std::size_t i = 0; i < n; ++i) {
-        CounterRng rng(/*seed=*/2, /*emitter=*/0, i);
-        const double life = source.lifetime * rng.uniform(1.0 - source.lifetimeSpread, 1.0 + source.lifetimeSpread);
-        particles.id[i] = static_cast<std::int64_t>(i);
-        particles.life[i] = static_cast<float>(life);
-        particles.age[i] = static_cast<float>(points.age[i] / oldest * life);
-        particles.pscale[i] =
-            static_cast<float>(source.pscale * rng.uniform(1.0 - source.pscaleSpread, 1.0 + source.pscaleSpread));
-        particles.emitter[i] = 0;
-    }
-    return particles;
-}
-
+// The frame's particles: bench/plume_particles.h, as the other cache benchmarks use them.
 void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
-    const ParticleSet particles = plumeParticles(scene, n);
+    const ParticleSet particles = plumeParticles(scene, n, kTime);
     const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, ""};
     initializeOpenVdb();
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
@@ -109,7 +84,7 @@ void BM_WriteFrameCodecs(benchmark::State& state, CacheOptions codecs)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
-    ParticleSet particles = plumeParticles(scene, n);
+    ParticleSet particles = plumeParticles(scene, n, kTime);
     spreadColours(scene, particles);
     const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, ""};
     initializeOpenVdb();
