@@ -7,7 +7,8 @@
 // with Jacobian I − c_x ∂a/∂x − c_v ∂a/∂v, a 3×3 system per particle solved with Eigen.
 //
 // When the model is linear in v and the solve does not move x (c_x = 0), one Newton step is
-// exact: that is the closed form, taken without a second evaluation. Otherwise Newton iterates
+// exact: that is the closed form, taken without a second evaluation (in float, the particle
+// kinds' case, by the SIMD kernel linearImplicitSolve of simd_kernels.h). Otherwise Newton iterates
 // until the velocity change of its last correction, |δ|(c_v + c_x/Δt), is below
 // tolerance · (|V| + 1 m/s), or the iteration cap is reached; particles that did not converge are
 // counted, never silently accepted as converged. Each particle's iterations depend only on that
@@ -15,9 +16,11 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 #include "engine/acceleration_model.h"
 #include "engine/motion_chunk.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -37,8 +40,28 @@ void solveImplicitAcceleration(const M& model, double time, std::size_t first, V
     const std::size_t n = A.size;
     ChunkVec3<T> X, V, F;
     ChunkJacobian<T> dadx, dadv;
-    std::uint8_t done[kMotionChunk] = {};
     const bool closedForm = model.linearInVelocity() && !positionImplicit;
+    if constexpr (std::is_same_v<T, float>) {
+        if (closedForm) {
+            // The particle kinds' case (dust's drag): straight loops and one SIMD kernel, where
+            // the general loop below runs scalar Eigen per particle.
+            for (std::size_t i = 0; i < n; ++i) {
+                X.x[i] = xBase.x[i] + cx[i] * A.x[i], X.y[i] = xBase.y[i] + cx[i] * A.y[i];
+                X.z[i] = xBase.z[i] + cx[i] * A.z[i];
+                V.x[i] = vBase.x[i] + cv[i] * A.x[i], V.y[i] = vBase.y[i] + cv[i] * A.y[i];
+                V.z[i] = vBase.z[i] + cv[i] * A.z[i];
+            }
+            evaluateAcceleration<T>(model, time, first, X.cspan(n), V.cspan(n), F.span(n),
+                                    AccelerationJacobians<T>{nullptr, dadv.columns});
+            const float* const f[3] = {F.x, F.y, F.z};
+            float* const a[3] = {A.x, A.y, A.z};
+            const std::size_t nonFinite = simdKernels().linearImplicitSolve(dadv.columns, cv, f, a, n);
+            counts.solves += n, counts.iterations += n,
+                counts.unconverged += nonFinite;  // non-finite: the kind reaps it
+            return;
+        }
+    }
+    std::uint8_t done[kMotionChunk] = {};
     const int iterations = closedForm ? 1 : settings.maxIterations;
     std::size_t remaining = n;
     counts.solves += n;

@@ -107,6 +107,10 @@ struct SimdKernels {
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,
                           const float* y, const float* z, std::size_t count, std::uint8_t* near);
+    /// The closed form of implicit_solve.h for every point i: with J = I − cv[i] M (M_rk = m[3r+k][i],
+    /// ∂a/∂v), a ← a − J⁻¹(a − f). Returns how many points' results are not finite.
+    std::size_t (*linearImplicitSolve)(const float* const m[9], const float* cv, const float* const f[3],
+                                       float* const a[3], std::size_t count);
 };
 
 /// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.
