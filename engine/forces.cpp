@@ -1,11 +1,13 @@
 #include "engine/forces.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <sstream>
 
 #include "core/parallel.h"
 #include "core/preset_table.h"
+#include "emitters/counter_rng.h"
 #include "engine/particle_set.h"
 
 namespace windfx {
@@ -166,22 +168,24 @@ void ForceSnapshot::capture(const ParticleSet& p, bool partners)
     mInputs = ForceInputs{};
     mInputs.emitter = p.emitter.data();
     if (!partners) return;
-    // Within an emitter, ids (emitter, birth index) increase with the population index: births
-    // are appended in order and removal keeps the order. So the partner 2k of birth 2k + 1, when
-    // alive, is the last particle of the same emitter before it. One serial pass, in population
-    // order: the pairing never depends on threads or chunks.
+    // Births 2k and 2k + 1 of an emitter share id >> 1 (ids are (emitter, birth index)), so a
+    // hash table keyed by it meets each pair's second member at its first. A key has at most two
+    // members, so the pairing depends on neither the particles' order nor the threads.
     const std::size_t n = p.size();
-    constexpr std::int64_t kBirthIndex = (std::int64_t(1) << 40) - 1;
     mPartner.assign(n, -1);
-    mLast.clear();
+    const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * n));
+    mPairKey.assign(capacity, -1);
+    mPairFirst.resize(capacity);
     for (std::size_t i = 0; i < n; ++i) {
-        const std::uint16_t e = p.emitter[i];
-        if (e >= mLast.size()) mLast.resize(std::size_t(e) + 1, -1);
-        const std::int64_t j = mLast[e];
-        if ((p.id[i] & kBirthIndex & 1) && j >= 0 && p.id[static_cast<std::size_t>(j)] == p.id[i] - 1) {
+        const std::int64_t key = p.id[i] >> 1;
+        std::size_t slot = mix64(static_cast<std::uint64_t>(key)) & (capacity - 1);
+        while (mPairKey[slot] != -1 && mPairKey[slot] != key) slot = (slot + 1) & (capacity - 1);
+        if (mPairKey[slot] == -1) {
+            mPairKey[slot] = key, mPairFirst[slot] = static_cast<std::int64_t>(i);
+        } else {
+            const std::int64_t j = mPairFirst[slot];
             mPartner[i] = j, mPartner[static_cast<std::size_t>(j)] = static_cast<std::int64_t>(i);
         }
-        mLast[e] = static_cast<std::int64_t>(i);
     }
     const std::vector<float>* columns[6] = {&p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz};
     for (int k = 0; k < 6; ++k) mState[k] = *columns[k];

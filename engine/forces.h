@@ -116,7 +116,7 @@ public:
     const ForceInputs& inputs() const { return mInputs; }
 
 private:
-    std::vector<std::int64_t> mPartner, mLast;
+    std::vector<std::int64_t> mPartner, mPairKey, mPairFirst;  // the pairing and its hash table (id >> 1, index)
     std::vector<float> mState[6];
     ForceInputs mInputs;
 };

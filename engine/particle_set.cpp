@@ -20,27 +20,31 @@ void ParticleSet::reserve(std::size_t n)
 
 std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
 {
+    // Each hole nearest the front is filled with the survivor nearest the back, so a step moves
+    // one particle per death instead of every particle behind the first hole (a stable removal
+    // moved about the whole population each step). The moves depend only on the flags.
     const std::size_t n = size();
-    std::vector<std::size_t> deadAt;
-    for (std::size_t i = 0; i < n; ++i)
-        if (dead[i]) deadAt.push_back(i);
-    if (deadAt.empty()) return 0;
-    // Each column closes the gaps with one block move per run of survivors; the columns are
-    // independent, so they are compacted in parallel without the result depending on threads.
+    std::vector<std::pair<std::size_t, std::size_t>> moves;  // (from, to)
+    std::size_t front = 0, back = n;                         // [0, front) survives; [back, n) is dead or moved away
+    for (;;) {
+        while (front < back && !dead[front]) ++front;
+        while (back > front && dead[back - 1]) --back;
+        if (front == back) break;
+        moves.emplace_back(--back, front++);
+    }
+    const std::size_t removed = n - front;
+    if (removed == 0) return 0;
+    // The columns are independent, so they are moved in parallel without the result depending
+    // on threads.
     std::vector<std::function<void()>> columns;
     forEachColumn([&](auto& column) {
-        columns.emplace_back([&column, &deadAt, n] {
-            auto to = column.begin() + static_cast<std::ptrdiff_t>(deadAt[0]);
-            for (std::size_t k = 0; k < deadAt.size(); ++k) {
-                const std::size_t from = deadAt[k] + 1, stop = k + 1 < deadAt.size() ? deadAt[k + 1] : n;
-                to = std::copy(column.begin() + static_cast<std::ptrdiff_t>(from),
-                               column.begin() + static_cast<std::ptrdiff_t>(stop), to);
-            }
+        columns.emplace_back([&column, &moves] {
+            for (const auto& [from, to] : moves) column[to] = column[from];
         });
     });
     tbb::parallel_for(std::size_t(0), columns.size(), [&](std::size_t c) { columns[c](); });
-    resize(n - deadAt.size());
-    return deadAt.size();
+    resize(front);
+    return removed;
 }
 
 std::string ParticleSet::describe(std::size_t maxParticles) const

@@ -52,9 +52,9 @@ public:
     Vec3Span<float> velocities() { return {vx.data(), vy.data(), vz.data(), size()}; }
     Vec3Span<const float> velocities() const { return {vx.data(), vy.data(), vz.data(), size()}; }
 
-    /// Removes every particle whose `dead` flag is set, keeping the others in order, so the
-    /// layout after removal depends only on which particles died, never on the schedule.
-    /// Returns the number removed.
+    /// Removes every particle whose `dead` flag is set, filling each hole with the last
+    /// survivor: the order changes, but the layout after removal depends only on which
+    /// particles died, never on the schedule. Returns the number removed.
     std::size_t removeIf(const std::vector<std::uint8_t>& dead);
 
     /// One line per particle, for test failures and debugging.

@@ -5,7 +5,7 @@
 namespace windfx {
 namespace {
 
-TEST(ParticleSet, RemoveIfKeepsSurvivorsInOrderInEveryColumn)
+TEST(ParticleSet, RemoveIfFillsHolesWithTheLastSurvivorsInEveryColumn)
 {
     ParticleSet set;
     set.resize(6);
@@ -16,7 +16,7 @@ TEST(ParticleSet, RemoveIfKeepsSurvivorsInOrderInEveryColumn)
     const std::vector<std::uint8_t> dead = {1, 0, 0, 1, 0, 1};
     EXPECT_EQ(set.removeIf(dead), 3u);
     ASSERT_EQ(set.size(), 3u);
-    const std::int64_t ids[] = {101, 102, 104};
+    const std::int64_t ids[] = {104, 101, 102};  // the front hole takes the last survivor
     for (std::size_t i = 0; i < 3; ++i) {
         EXPECT_EQ(set.id[i], ids[i]);
         EXPECT_EQ(set.px[i], float(ids[i] - 100));
