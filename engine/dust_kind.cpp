@@ -114,22 +114,13 @@ void DustIntegrator::jitter(ParticleSet& p, double dt)
     const double scale = mDef.brownian * std::sqrt(dt);
     const std::uint64_t stepKey = mSeed ^ mix64(mSteps * 0x9e3779b97f4a7c15ULL);
     // Each particle's four random words come from its own counter stream (keyed by id and step),
-    // then one SIMD kernel turns them into three normals by Box–Muller (simd_kernels.h).
-    constexpr std::size_t kBatch = 1024;
+    // which one SIMD kernel draws and turns into three normals by Box–Muller (simd_kernels.h).
+    constexpr std::uint32_t kStream = 0xB7;
+    const std::uint64_t keyPrefix = mix64(mix64(stepKey + 0x9e3779b97f4a7c15ULL) ^ kStream);
     const SimdKernels& kernels = simdKernels();
     forEachChunk(p.size(), 4096, [&](std::size_t begin, std::size_t end) {
-        std::uint32_t words[4][kBatch];
-        const std::uint32_t* const bits[4] = {words[0], words[1], words[2], words[3]};
-        for (std::size_t first = begin; first < end; first += kBatch) {
-            const std::size_t n = std::min(kBatch, end - first);
-            for (std::size_t i = 0; i < n; ++i) {
-                CounterRng rng(stepKey, 0xB7, static_cast<std::uint64_t>(p.id[first + i]));
-                const std::uint64_t a = rng.nextBits(), b = rng.nextBits();
-                words[0][i] = std::uint32_t(a), words[1][i] = std::uint32_t(a >> 32);
-                words[2][i] = std::uint32_t(b), words[3][i] = std::uint32_t(b >> 32);
-            }
-            kernels.gaussianKicks(bits, n, float(scale), &p.vx[first], &p.vy[first], &p.vz[first]);
-        }
+        kernels.counterGaussianKicks(keyPrefix, &p.id[begin], end - begin, float(scale), &p.vx[begin], &p.vy[begin],
+                                     &p.vz[begin]);
     });
 }
 

@@ -103,6 +103,11 @@ struct SimdKernels {
     /// the normals' tails are cut at 5.8 σ, where the smallest of those puts them).
     void (*gaussianKicks)(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy,
                           float* vz);
+    /// gaussianKicks with each point's words drawn by counter_rng.h: the first two draws of
+    /// CounterRng(seed, stream, ids[i]), low half first, given keyPrefix =
+    /// mix64(mix64(seed + 0x9e3779b97f4a7c15) ^ stream); the same kicks, without the words in memory.
+    void (*counterGaussianKicks)(std::uint64_t keyPrefix, const std::int64_t* ids, std::size_t count, float scale,
+                                 float* vx, float* vy, float* vz);
     /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,

@@ -242,7 +242,8 @@ inline vf logPositive(vf x)
 inline vf sqrtLanes(vf x)
 {
 #if defined(__AVX512F__)
-    return (vf)_mm512_sqrt_ps((__m512)x);
+    // The zero-masked form: GCC 12 warns falsely about _mm512_sqrt_ps's undefined pass-through.
+    return (vf)_mm512_maskz_sqrt_ps(__mmask16(0xffff), (__m512)x);
 #elif defined(__AVX2__)
     return (vf)_mm256_sqrt_ps((__m256)x);
 #else
@@ -604,29 +605,70 @@ inline void sinCosTurns(vf v, vf& sine, vf& cosine)
     cosine = q == 0 ? c : (q == 1 ? -s : (q == 2 ? -c : s));
 }
 
+/// v += scale · (three normals) for the lanes < n at v + begin, from four words of random bits
+/// per lane.
+inline void boxMullerKick(const vu bits[4], std::size_t n, float scale, float* vx, float* vy, float* vz)
+{
+    vf uniform[4];
+    for (int k = 0; k < 4; ++k) {
+        // (2k + 1) / 2²⁴ for the top 23 bits k: exact in float, in (0, 1), never 0 or 1.
+        uniform[k] = __builtin_convertvector((vi)((bits[k] >> 9) * 2u + 1u), vf) * 0x1.0p-24f;
+    }
+    const vf r1 = sqrtLanes(-2.0f * logPositive(uniform[0]));
+    const vf r2 = sqrtLanes(-2.0f * logPositive(uniform[2]));
+    vf s1, c1, s2, c2;
+    sinCosTurns(uniform[1], s1, c1);
+    sinCosTurns(uniform[3], s2, c2);
+    storePart(vx, loadPart(vx, n, 0.0f) + scale * (r1 * c1), n);
+    storePart(vy, loadPart(vy, n, 0.0f) + scale * (r1 * s1), n);
+    storePart(vz, loadPart(vz, n, 0.0f) + scale * (r2 * c2), n);
+}
+
 void gaussianKicks(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy, float* vz)
 {
     for (std::size_t begin = 0; begin < count; begin += kLanes) {
         const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
-        vf uniform[4];
+        vu b[4];
         for (int k = 0; k < 4; ++k) {
-            vu b = vu{};
+            b[k] = vu{};
             if (n == kLanes) {
-                std::memcpy(&b, bits[k] + begin, sizeof b);
+                std::memcpy(&b[k], bits[k] + begin, sizeof b[k]);
             } else {
-                for (std::size_t i = 0; i < n; ++i) b[i] = bits[k][begin + i];
+                for (std::size_t i = 0; i < n; ++i) b[k][i] = bits[k][begin + i];
             }
-            // (2k + 1) / 2²⁴ for the top 23 bits k: exact in float, in (0, 1), never 0 or 1.
-            uniform[k] = __builtin_convertvector((vi)((b >> 9) * 2u + 1u), vf) * 0x1.0p-24f;
         }
-        const vf r1 = sqrtLanes(-2.0f * logPositive(uniform[0]));
-        const vf r2 = sqrtLanes(-2.0f * logPositive(uniform[2]));
-        vf s1, c1, s2, c2;
-        sinCosTurns(uniform[1], s1, c1);
-        sinCosTurns(uniform[3], s2, c2);
-        storePart(vx + begin, loadPart(vx + begin, n, 0.0f) + scale * (r1 * c1), n);
-        storePart(vy + begin, loadPart(vy + begin, n, 0.0f) + scale * (r1 * s1), n);
-        storePart(vz + begin, loadPart(vz + begin, n, 0.0f) + scale * (r2 * c2), n);
+        boxMullerKick(b, n, scale, vx + begin, vy + begin, vz + begin);
+    }
+}
+
+using vu64 = std::uint64_t __attribute__((vector_size(8 * kLanes)));
+
+/// counter_rng.h's mix64, lane by lane.
+inline vu64 mix64Lanes(vu64 z)
+{
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+}
+
+void counterGaussianKicks(std::uint64_t keyPrefix, const std::int64_t* ids, std::size_t count, float scale, float* vx,
+                          float* vy, float* vz)
+{
+    constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
+    for (std::size_t begin = 0; begin < count; begin += kLanes) {
+        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
+        vu64 id = vu64{};
+        if (n == kLanes) {
+            std::memcpy(&id, ids + begin, sizeof id);
+        } else {
+            for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::uint64_t>(ids[begin + i]);
+        }
+        // CounterRng(seed, stream, id): key = mix64(prefix + id); its first two draws.
+        const vu64 key = mix64Lanes(id + keyPrefix);
+        const vu64 a = mix64Lanes(key + kGolden), b = mix64Lanes(key + 2 * kGolden);
+        const vu bits[4] = {__builtin_convertvector(a, vu), __builtin_convertvector(a >> 32, vu),
+                            __builtin_convertvector(b, vu), __builtin_convertvector(b >> 32, vu)};
+        boxMullerKick(bits, n, scale, vx + begin, vy + begin, vz + begin);
     }
 }
 
@@ -666,7 +708,7 @@ std::size_t linearImplicitSolve(const float* const m[9], const float* cv, const 
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst,    &finishFirst,
-                           &gaussianKicks,   &nearObstacles,  &linearImplicitSolve};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst,       &lineVortexFirst, &finishFirst,
+                           &gaussianKicks,   &counterGaussianKicks, &nearObstacles,   &linearImplicitSolve};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

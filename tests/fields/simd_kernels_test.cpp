@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "emitters/births.h"
 #include "emitters/counter_rng.h"
 #include "fields/gradient_noise.h"
 #include "fields/line_vortex.h"
@@ -466,6 +467,39 @@ TEST(SimdKernels, GaussianKicksAreBoxMullerNormals)
         EXPECT_NEAR(cross / count, 0.0, 0.02);
         for (int a = 0; a < 3; ++a)
             for (std::size_t i = n - 3; i <= n; ++i) ASSERT_EQ(v[a][i], 0.5f) << "written past the count";
+    }
+}
+
+// The kicks drawn in the kernel are the kicks of the words CounterRng gives, bit for bit.
+TEST(SimdKernels, CounterGaussianKicksDrawTheCounterRngWords)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    const std::size_t n = 1003;
+    const std::uint64_t seed = 0x1234567887654321ULL;
+    const std::uint32_t stream = 0xB7;
+    std::vector<std::int64_t> ids(n);
+    std::vector<std::uint32_t> words[4];
+    for (auto& w : words) w.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        ids[i] = particleId(std::uint32_t(i % 3), 1000 * i + 7);
+        CounterRng rng(seed, stream, static_cast<std::uint64_t>(ids[i]));
+        const std::uint64_t a = rng.nextBits(), b = rng.nextBits();
+        words[0][i] = std::uint32_t(a), words[1][i] = std::uint32_t(a >> 32);
+        words[2][i] = std::uint32_t(b), words[3][i] = std::uint32_t(b >> 32);
+    }
+    const std::uint32_t* const bits[4] = {words[0].data(), words[1].data(), words[2].data(), words[3].data()};
+    const std::uint64_t prefix = mix64(mix64(seed + 0x9e3779b97f4a7c15ULL) ^ stream);
+    for (std::size_t k = 0; k < pathCount; ++k) {
+        SCOPED_TRACE(std::string(paths[k]->name));
+        std::vector<float> want[3], got[3];
+        for (int a = 0; a < 3; ++a) want[a].assign(n + 1, 0.25f * float(a)), got[a] = want[a];
+        paths[k]->gaussianKicks(bits, n, 0.7f, want[0].data(), want[1].data(), want[2].data());
+        paths[k]->counterGaussianKicks(prefix, ids.data(), n, 0.7f, got[0].data(), got[1].data(), got[2].data());
+        for (int a = 0; a < 3; ++a) {
+            for (std::size_t i = 0; i <= n; ++i) ASSERT_EQ(got[a][i], want[a][i]) << a << " " << i;
+            EXPECT_NE(got[a][n / 2], 0.25f * float(a)) << "kicked";
+        }
     }
 }
 
