@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <numeric>
 
 #include "emitters/counter_rng.h"
 
@@ -100,6 +102,66 @@ TEST(Simulation, LeavesAreIdenticalWhateverTheThreadCount)
         return h;
     };
     EXPECT_EQ(run(1), run(2));
+}
+
+// Every column of a set, permuted: row i of the result is row order[i] of the set.
+ParticleSet permuted(const ParticleSet& set, const std::vector<std::size_t>& order)
+{
+    ParticleSet out = set;
+    out.forEachColumn([&](auto& column) {
+        auto source = column;
+        for (std::size_t i = 0; i < order.size(); ++i) column[i] = source[order[i]];
+    });
+    return out;
+}
+
+// Each particle's bits keyed by id, so runs that hold the particles in different orders compare.
+std::map<std::int64_t, std::uint64_t> particlesById(const ParticleSet& p)
+{
+    std::map<std::int64_t, std::uint64_t> byId;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        std::uint64_t h = 0x9e37;
+        p.forEachColumn([&](const auto& column) {
+            std::uint64_t bits = 0;
+            std::memcpy(&bits, &column[i], sizeof column[i]);
+            h = mix64(h ^ bits);
+        });
+        byId[p.id[i]] = h;
+    }
+    return byId;
+}
+
+// Particles never interact, so a particle's path may not depend on where in the columns it sits
+// (which particles share its SIMD lanes, its chunk, or which holes reaping fills with it).
+TEST(Simulation, AParticlesPathDoesNotDependOnItsNeighbours)
+{
+    for (const char* preset : {"smoke", "courtyard"}) {
+        SCOPED_TRACE(preset);
+        SceneDef scene = std::string(preset) == "smoke" ? smallSmoke() : smallCourtyard();
+        Simulation a(scene), b(scene);
+        for (int f = 0; f < 30; ++f) a.advanceFrame();
+        SimulationState state = a.captureState();
+        for (PopulationState& p : state.populations) {
+            std::vector<std::size_t> order(p.particles.size());
+            for (std::size_t i = 0; i < order.size(); ++i) order[i] = (i * 7919) % order.size();
+            if (std::gcd(order.size(), std::size_t(7919)) != 1) std::iota(order.rbegin(), order.rend(), 0);
+            p.particles = permuted(p.particles, order);
+        }
+        b.restoreState(state);
+        for (int f = 0; f < 10; ++f) a.advanceFrame(), b.advanceFrame();
+        for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust}) {
+            const ParticleSet &pa = a.particles(kind), &pb = b.particles(kind);
+            EXPECT_EQ(pa.size(), pb.size());
+            if (kind == ParticleKind::Smoke || std::string(preset) == "courtyard") {
+                EXPECT_GT(pa.size(), 500u);
+            }
+            const auto byIdA = particlesById(pa), byIdB = particlesById(pb);
+            std::size_t differ = 0;
+            for (const auto& [id, bits] : byIdA) differ += byIdB.count(id) == 0 || byIdB.at(id) != bits;
+            EXPECT_EQ(differ, 0u) << particleKindName(kind) << ": of " << pa.size();
+        }
+        EXPECT_EQ(a.deaths().total(), b.deaths().total());
+    }
 }
 
 TEST(Simulation, EachKindTakesTheStepsItsLimitsNeed)
