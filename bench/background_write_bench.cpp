@@ -46,15 +46,15 @@ struct Run {
 bool gExtraOutputs = false;  // also the density and wind grids (--density --wind)
 
 // What `windfx run` writes per frame: the points, the extra grids when asked, the resume state.
-void writeFiles(const fs::path& folder, const SimulationState& state, const SceneDef& scene)
+void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& scene)
 {
     FrameOutputs outputs;
     outputs.points = (folder / "f.####.vdb").string();
     if (gExtraOutputs) outputs.density = (folder / "f_density.####.vdb").string();
     if (gExtraOutputs) outputs.wind = (folder / "f_wind.####.vdb").string();
     outputs.state = stateFilePath(outputs.points);
-    writeFrameOutputs(outputs, state, FrameMetadata{state.frame, state.time, scene.fps, scene.seed, scene.name, ""},
-                      scene);
+    const FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, ""};
+    writeFrameOutputs(outputs, std::move(state), meta, scene);
 }
 
 Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder)
@@ -68,7 +68,7 @@ Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder
         for (int f = 0; f < frames; ++f) {
             simulation.advanceFrame();
             if (mode == Mode::Background) writer.wait();
-            auto state = std::make_shared<const SimulationState>(simulation.captureState());
+            auto state = std::make_shared<SimulationState>(simulation.captureState());
             if (mode == Mode::Serial) writeFiles(folder, *state, simulation.scene());
             if (mode == Mode::Background)
                 writer.submit([state, &folder, &simulation] { writeFiles(folder, *state, simulation.scene()); });

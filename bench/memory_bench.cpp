@@ -1,7 +1,8 @@
 // Peak memory per live smoke particle (issue 7's target: ≤ 80 bytes at 10⁷), held the way
 // `windfx run` holds them: a Simulation of the `smoke` preset with its particle columns and
-// scratch, the captureState() copy handed to a BackgroundWriter, and writeFrameOutputs (the points
-// frame with its groups, then the resume state) running while the next frame simulates. A plain
+// scratch, the captureState() copy handed to a BackgroundWriter, and writeFrameOutputs (the resume
+// state staged, then the points frame with its groups, freeing the copy's columns as the grid takes
+// them in) running while the next frame simulates. A plain
 // program: one measurement is one run.
 //
 // The smoke population is filled with N particles over the preset's plume (bench/plume_particles.h,
@@ -228,10 +229,10 @@ int main(int argc, char** argv)
         endPhase(writing ? "step, frame " + std::to_string(f) + "'s write in flight" : "step (nothing in flight)",
                  simulation.particleCount(), t0);
         t0 = seconds();
-        auto state = std::make_shared<const SimulationState>(simulation.captureState());
+        auto state = std::make_shared<SimulationState>(simulation.captureState());
         endPhase("captureState (the copy for the writer)", simulation.particleCount(), t0);
         const FrameMetadata meta{simulation.frame(), state->time, s.fps, s.seed, s.name, "smoke:4"};
-        writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, *state, meta, s); });
+        writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
     }
     t0 = seconds();
     writer.wait();

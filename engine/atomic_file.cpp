@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <csignal>
 #include <cstring>
+#include <memory>
 #include <streambuf>
 #include <string>
 #include <vector>
@@ -84,6 +85,19 @@ struct TemporarySlot {
 };
 std::array<TemporarySlot, kSlots> gTemporaries;
 
+std::string reason(int error) { return std::strerror(error != 0 ? error : EIO); }
+
+// fsync of a folder makes a rename durable; some filesystems refuse it, which loses nothing.
+void syncFolder(const std::filesystem::path& folder)
+{
+    const int fd = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
+    if (fd < 0) return;
+    ::fsync(fd);
+    ::close(fd);
+}
+
+}  // namespace
+
 class TemporaryRegistration {
 public:
     explicit TemporaryRegistration(const std::string& path)
@@ -108,19 +122,6 @@ public:
 private:
     TemporarySlot* mSlot = nullptr;
 };
-
-std::string reason(int error) { return std::strerror(error != 0 ? error : EIO); }
-
-// fsync of a folder makes a rename durable; some filesystems refuse it, which loses nothing.
-void syncFolder(const std::filesystem::path& folder)
-{
-    const int fd = ::open(folder.empty() ? "." : folder.c_str(), O_RDONLY | O_DIRECTORY);
-    if (fd < 0) return;
-    ::fsync(fd);
-    ::close(fd);
-}
-
-}  // namespace
 
 std::filesystem::path temporaryPathFor(const std::filesystem::path& path)
 {
@@ -148,7 +149,8 @@ void removeTemporariesInProgress() noexcept
 
 void reportFileSizeLimitAsError() { std::signal(SIGXFSZ, SIG_IGN); }
 
-void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
+StagedFile::StagedFile(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
+    : mPath(path), mTemporary(temporaryPathFor(path))
 {
     // A pattern may put the frame number in a folder name (shot/####/smoke.vdb): make the folder.
     if (!path.parent_path().empty()) {
@@ -156,9 +158,8 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
         std::filesystem::create_directories(path.parent_path(), ec);
         if (ec) throw RuntimeError(path.parent_path().string() + ": cannot create the folder: " + ec.message());
     }
-    const std::filesystem::path temporary = temporaryPathFor(path);
-    const TemporaryRegistration registration(temporary.string());
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    auto registration = std::make_unique<TemporaryRegistration>(mTemporary.string());
+    const int fd = ::open(mTemporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd < 0) throw RuntimeError(path.string() + ": cannot write: " + reason(errno));
     int error = 0;
     FileDescriptorBuffer buffer(fd);
@@ -171,7 +172,7 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
         if (error == 0 && ::fsync(fd) != 0) error = errno;
     } catch (...) {
         ::close(fd);
-        ::unlink(temporary.c_str());
+        ::unlink(mTemporary.c_str());
         // A writer that gave up because the stream failed reports the system's reason, not its own.
         if (buffer.error() != 0) throw RuntimeError(path.string() + ": cannot write: " + reason(buffer.error()));
         throw;
@@ -179,15 +180,31 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
     // NFS may report a failed write only here; EINTR still closes the descriptor on Linux.
     if (::close(fd) != 0 && errno != EINTR && error == 0) error = errno;
     if (error != 0) {
-        ::unlink(temporary.c_str());
+        ::unlink(mTemporary.c_str());
         throw RuntimeError(path.string() + ": cannot write: " + reason(error));
     }
-    if (::rename(temporary.c_str(), path.c_str()) != 0) {
-        error = errno;
-        ::unlink(temporary.c_str());
-        throw RuntimeError(path.string() + ": cannot rename the finished file into place: " + reason(error));
+    mRegistration = std::move(registration);
+}
+
+StagedFile::~StagedFile()
+{
+    if (mRegistration) ::unlink(mTemporary.c_str());
+}
+
+void StagedFile::commit()
+{
+    if (!mRegistration) return;
+    if (::rename(mTemporary.c_str(), mPath.c_str()) != 0) {
+        const int error = errno;
+        throw RuntimeError(mPath.string() + ": cannot rename the finished file into place: " + reason(error));
     }
-    syncFolder(path.parent_path());
+    mRegistration.reset();
+    syncFolder(mPath.parent_path());
+}
+
+void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write)
+{
+    StagedFile(path, write).commit();
 }
 
 }  // namespace windfx

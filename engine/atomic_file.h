@@ -6,10 +6,33 @@
 // error naming the file and the system's reason, never a silently truncated file.
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <ostream>
 #include <string_view>
 
 namespace windfx {
+
+class TemporaryRegistration;
+
+/// A file written now and put in place later: the constructor writes the bytes to the hidden
+/// temporary and forces them to disk (throwing as writeFileAtomically does); commit() renames it
+/// over the path; destroyed uncommitted, it removes the temporary. For a file that may not appear
+/// before others are whole (the resume state after its frame's files) but whose data must be
+/// written while it is still at hand.
+class StagedFile {
+public:
+    StagedFile(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+    ~StagedFile();
+    StagedFile(const StagedFile&) = delete;
+    StagedFile& operator=(const StagedFile&) = delete;
+
+    /// Throws RuntimeError when the rename fails (the temporary is then removed by the destructor).
+    void commit();
+
+private:
+    std::filesystem::path mPath, mTemporary;
+    std::unique_ptr<TemporaryRegistration> mRegistration;  // held until committed or removed
+};
 
 /// Calls `write` with a stream onto the temporary, then renames it into place. Throws
 /// RuntimeError ("PATH: cannot write: No space left on device") on any failure, after removing

@@ -1,7 +1,8 @@
 #pragma once
-// Everything a run writes for one frame, in order: the point frame, the density and wind grids
-// when asked for, and last the resume state, so the state never names a frame whose files are not
-// all on disk. The writer thread calls it with the frame's own copy of the state.
+// Everything a run writes for one frame: the point frame, the density and wind grids when asked
+// for, and the resume state, written first (while the whole copy is at hand) but put in place
+// last, so the state never names a frame whose files are not all on disk. The writer thread calls
+// it with the frame's own copy of the state, which it uses up.
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -26,8 +27,11 @@ struct FrameOutputs {
     std::vector<std::string> framePatterns() const;
 };
 
-/// Writes frame state.frame's files. Throws RuntimeError naming the file on an I/O failure.
-void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+/// Writes frame state.frame's files, consuming the state: its particle columns are freed as the
+/// point grid takes them in, so the writer's peak is about one copy, not a copy and a grid. The
+/// resume state is written first (all columns at hand) and put in place after the frame's files.
+/// Throws RuntimeError naming the file on an I/O failure.
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
                        const SceneDef& scene);
 
 }  // namespace windfx

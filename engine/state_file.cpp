@@ -107,7 +107,13 @@ std::filesystem::path stateFilePath(const std::string& pattern)
 void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::int64_t firstFrame,
                     std::uint64_t fingerprint)
 {
-    writeFileAtomically(path, [&](std::ostream& os) {
+    stageStateFile(path, state, firstFrame, fingerprint)->commit();
+}
+
+std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, const SimulationState& state,
+                                           std::int64_t firstFrame, std::uint64_t fingerprint)
+{
+    return std::make_unique<StagedFile>(path, [&](std::ostream& os) {
         StateWriter w(os);
         w.bytes(kMagic, sizeof kMagic);
         w.value(kVersion);

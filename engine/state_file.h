@@ -15,8 +15,10 @@
 // ParticleSet::forEachColumn order; last a Digest (core/digest.h) of all bytes before it.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 
+#include "engine/atomic_file.h"
 #include "engine/simulation.h"
 
 namespace windfx {
@@ -37,6 +39,9 @@ struct SavedRun {
 /// Writes atomically; throws RuntimeError naming the file on any I/O failure.
 void writeStateFile(const std::filesystem::path& path, const SimulationState& state, std::int64_t firstFrame,
                     std::uint64_t fingerprint);
+/// The same bytes, forced to disk but not yet in place: commit() once the frame's files are.
+std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, const SimulationState& state,
+                                           std::int64_t firstFrame, std::uint64_t fingerprint);
 
 /// Reads a state written by writeStateFile. A missing, truncated or corrupted file, or one whose
 /// fingerprint differs from `fingerprint` (another preset, seed or cache options), throws

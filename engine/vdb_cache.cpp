@@ -40,86 +40,74 @@ std::size_t totalSize(const ParticleSets& sets)
     return n;
 }
 
-using Column = std::vector<float> ParticleSet::*;
+// Every set's points under one index, in set order, as OpenVDB's converters read them
+// (value_type, size(), get(value, n, m) and, for positions, PosType and getPos): each value is
+// read from the sets' columns where it is asked for, so writing gathers no copy of a column.
+// The frame's numbering of the sets' points, taken once: a set's size() is its id column's,
+// which a caller may free while the frame is written (FrameColumns).
+struct FramePart {
+    const ParticleSet* set;
+    std::size_t end;  // one past the set's last point in the frame's numbering
+};
+using FrameNumbering = std::vector<FramePart>;
 
-// One Vec3 array from three columns of every set, in set order, turned into the written frame
-// (a permutation and a sign change: exact in float).
-std::vector<openvdb::Vec3f> gatherVec3(const ParticleSets& sets, Column x, Column y, Column z, UpAxis axis = UpAxis::Z)
+FrameNumbering numberingOf(const ParticleSets& sets)
 {
-    std::vector<openvdb::Vec3f> out(totalSize(sets));
-    std::size_t at = 0;
-    for (const ParticleSet* s : sets) {
-        const std::vector<float>&xs = s->*x, &ys = s->*y, &zs = s->*z;
-        for (std::size_t i = 0; i < xs.size(); ++i) {
-            const Vec3f r = toUpAxis(axis, Vec3f{xs[i], ys[i], zs[i]});
-            out[at++] = openvdb::Vec3f(r.x, r.y, r.z);
-        }
+    FrameNumbering parts;
+    std::size_t end = 0;
+    for (const ParticleSet* s : sets) parts.push_back({s, end += s->size()});
+    return parts;
+}
+
+template <class Value, class Read>
+class SetsAttribute {
+public:
+    using value_type = Value;
+    using PosType = Value;
+
+    SetsAttribute(const FrameNumbering& parts, Read read) : mParts(parts), mRead(std::move(read)) {}
+    std::size_t size() const { return mParts.empty() ? 0 : mParts.back().end; }
+    void get(Value& value, std::size_t n, openvdb::Index = 0) const
+    {
+        std::size_t k = 0, begin = 0;
+        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
+        value = mRead(*mParts[k].set, n - begin);
     }
-    return out;
-}
+    void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
-// One column of every set: the set's own vector when there is one set, else a concatenation.
-template <class T>
-const std::vector<T>& gatherColumn(const ParticleSets& sets, std::vector<T> ParticleSet::*column,
-                                   std::vector<T>& storage)
+private:
+    const FrameNumbering& mParts;
+    Read mRead;
+};
+
+template <class Value, class Read>
+SetsAttribute<Value, Read> setsAttribute(const FrameNumbering& parts, Read read)
 {
-    if (sets.size() == 1) return sets[0]->*column;
-    storage.clear();
-    storage.reserve(totalSize(sets));
-    for (const ParticleSet* s : sets) storage.insert(storage.end(), (s->*column).begin(), (s->*column).end());
-    return storage;
+    return SetsAttribute<Value, Read>(parts, std::move(read));
 }
 
-// The orientation columns of every set that turns, in the written frame. The others get the
-// engine's identity turned the same way, so every point's orient means one thing: its body frame
-// in the written frame, with an unturned body's z (a leaf's normal) pointing up.
-std::vector<openvdb::math::Quat<float>> gatherOrientations(const ParticleSets& sets, UpAxis axis)
+openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v.z); }
+
+// P in the written frame (a permutation and a sign change: exact in float).
+auto positionsOf(const FrameNumbering& sets, UpAxis axis)
 {
-    std::vector<openvdb::math::Quat<float>> out;
-    out.reserve(totalSize(sets));
-    const Quatf still = toUpAxis(axis, Quatf{});
-    for (const ParticleSet* s : sets) {
-        if (!s->tracksRotation()) {
-            out.insert(out.end(), s->size(), openvdb::math::Quat<float>(still.x, still.y, still.z, still.w));
-            continue;
-        }
-        for (std::size_t i = 0; i < s->size(); ++i) {
-            const Quatf q = toUpAxis(axis, Quatf{s->qw[i], s->qx[i], s->qy[i], s->qz[i]});
-            out.emplace_back(q.x, q.y, q.z, q.w);
-        }
-    }
-    return out;
+    return setsAttribute<openvdb::Vec3f>(sets, [axis](const ParticleSet& s, std::size_t i) {
+        return vdbVec(toUpAxis(axis, Vec3f{s.px[i], s.py[i], s.pz[i]}));
+    });
 }
 
-std::vector<openvdb::Vec3f> gatherAngularVelocities(const ParticleSets& sets, UpAxis axis)
-{
-    std::vector<openvdb::Vec3f> out;
-    out.reserve(totalSize(sets));
-    for (const ParticleSet* s : sets) {
-        if (!s->tracksRotation()) {
-            out.insert(out.end(), s->size(), openvdb::Vec3f(0.0f));
-            continue;
-        }
-        for (std::size_t i = 0; i < s->size(); ++i) {
-            const Vec3f w = toUpAxis(axis, Vec3f{s->wx[i], s->wy[i], s->wz[i]});
-            out.emplace_back(w.x, w.y, w.z);
-        }
-    }
-    return out;
-}
-
-template <class Codec, class T>
+template <class Codec, class Values>
 void addAttribute(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
-                  const std::vector<T>& values)
+                  const Values& values)
 {
-    vdbp::appendAttribute<T, Codec>(grid.tree(), name);
-    vdbp::populateAttribute(grid.tree(), index.tree(), name, vdbp::PointAttributeVector<T>(values));
+    vdbp::appendAttribute<typename Values::value_type, Codec>(grid.tree(), name);
+    vdbp::populateAttribute(grid.tree(), index.tree(), name, values);
 }
 
 // TruncateCodec stores IEEE half, rounded to nearest even by Imath's conversion.
-template <class T>
+template <class Values>
 void addFloatOrHalf(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const std::string& name,
-                    const std::vector<T>& values, bool half)
+                    const Values& values, bool half)
 {
     if (half) {
         addAttribute<vdbp::TruncateCodec>(grid, index, name, values);
@@ -131,29 +119,28 @@ void addFloatOrHalf(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexG
 // FixedPointCodec<_, UnitRange> stores c ∈ [0, 1] as ⌊c·(2ᵇ − 1)⌋ and clamps outside it: a
 // truncation. Clamping first (NaN to 0) and adding half a step makes that floor round to nearest,
 // so the error is ≤ 1/(2·(2ᵇ − 1)) and unbiased rather than < 1/(2ᵇ − 1) and always downwards.
-void prepareUnitRange(std::vector<openvdb::Vec3f>& colours, float steps)
-{
-    const float halfStep = 0.5f / steps;
-    for (openvdb::Vec3f& c : colours) {
-        for (int a = 0; a < 3; ++a) c[a] = (c[a] > 0.0f ? (c[a] < 1.0f ? c[a] : 1.0f) : 0.0f) + halfStep;
-    }
-}
+float unitRangeRounded(float c, float halfStep) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; }
 
-void addColours(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index,
-                std::vector<openvdb::Vec3f> colours, ColorCodec codec)
+void addColours(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const FrameNumbering& sets,
+                ColorCodec codec)
 {
+    const float halfStep = codec == ColorCodec::Unit8 ? 0.5f / 255.0f : 0.5f / 65535.0f;
+    const auto exact = setsAttribute<openvdb::Vec3f>(
+        sets, [](const ParticleSet& s, std::size_t i) { return openvdb::Vec3f(s.cr[i], s.cg[i], s.cb[i]); });
+    const auto rounded = setsAttribute<openvdb::Vec3f>(sets, [halfStep](const ParticleSet& s, std::size_t i) {
+        return openvdb::Vec3f(unitRangeRounded(s.cr[i], halfStep), unitRangeRounded(s.cg[i], halfStep),
+                              unitRangeRounded(s.cb[i], halfStep));
+    });
     switch (codec) {
         case ColorCodec::Float:
         case ColorCodec::Half:
-            addFloatOrHalf(grid, index, "Cd", colours, codec == ColorCodec::Half);
+            addFloatOrHalf(grid, index, "Cd", exact, codec == ColorCodec::Half);
             return;
         case ColorCodec::Unit8:
-            prepareUnitRange(colours, 255.0f);
-            addAttribute<vdbp::FixedPointCodec</*OneByte=*/true, vdbp::UnitRange>>(grid, index, "Cd", colours);
+            addAttribute<vdbp::FixedPointCodec</*OneByte=*/true, vdbp::UnitRange>>(grid, index, "Cd", rounded);
             return;
         case ColorCodec::Unit16:
-            prepareUnitRange(colours, 65535.0f);
-            addAttribute<vdbp::FixedPointCodec</*OneByte=*/false, vdbp::UnitRange>>(grid, index, "Cd", colours);
+            addAttribute<vdbp::FixedPointCodec</*OneByte=*/false, vdbp::UnitRange>>(grid, index, "Cd", rounded);
             return;
     }
 }
@@ -161,19 +148,23 @@ void addColours(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid&
 // The written positions as OpenVDB's converters read them (the PointIndexGrid's `PosType`, the
 // point-data converter's `value_type`), each moved by `shift` metres along every axis. Double, so
 // the sub-step move is not lost to the rounding of a float coordinate far from the origin.
+template <class Positions>
 class ShiftedPositions {
 public:
     using PosType = openvdb::Vec3d;
     using value_type = openvdb::Vec3d;
 
-    ShiftedPositions(const std::vector<openvdb::Vec3f>& positions, double shift) : mPositions(positions), mShift(shift)
-    {
-    }
+    ShiftedPositions(const Positions& positions, double shift) : mPositions(positions), mShift(shift) {}
     std::size_t size() const { return mPositions.size(); }
-    void getPos(std::size_t n, openvdb::Vec3d& xyz) const { xyz = openvdb::Vec3d(mPositions[n]) + mShift; }
+    void getPos(std::size_t n, openvdb::Vec3d& xyz) const
+    {
+        openvdb::Vec3f p;
+        mPositions.getPos(n, p);
+        xyz = openvdb::Vec3d(p) + mShift;
+    }
 
 private:
-    const std::vector<openvdb::Vec3f>& mPositions;
+    const Positions& mPositions;
     double mShift;
 };
 
@@ -195,8 +186,9 @@ double roundingShift(PositionCodec codec, double voxelSize)
     return 0.0;
 }
 
+template <class Positions>
 vdbp::PointDataGrid::Ptr createPositionGrid(PositionCodec codec, const openvdb::tools::PointIndexGrid& index,
-                                            const ShiftedPositions& positions, const openvdb::math::Transform& xform)
+                                            const Positions& positions, const openvdb::math::Transform& xform)
 {
     switch (codec) {
         case PositionCodec::Fixed16:
@@ -235,10 +227,10 @@ std::string systemError() { return std::strerror(errno); }
 namespace {
 
 // Membership is given in the order the points were handed to OpenVDB: set by set.
-void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const ParticleSets& sets,
+void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& index, const FrameNumbering& parts,
                const FrameGroups& groups)
 {
-    const std::size_t n = totalSize(sets);
+    const std::size_t n = parts.empty() ? 0 : parts.back().end;
     std::string names;
     auto add = [&](const std::string& name, const std::vector<short>& membership) {
         vdbp::appendGroup(grid.tree(), name);
@@ -247,16 +239,16 @@ void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& 
     };
     std::vector<short> membership(n);
     std::size_t first = 0;
-    for (std::size_t s = 0; s < sets.size() && s < groups.setNames.size(); ++s) {
+    for (std::size_t s = 0; s < parts.size() && s < groups.setNames.size(); ++s) {
         std::fill(membership.begin(), membership.end(), short(0));
-        std::fill(membership.begin() + first, membership.begin() + first + sets[s]->size(), short(1));
+        std::fill(membership.begin() + first, membership.begin() + parts[s].end, short(1));
         add(groups.setNames[s], membership);
-        first += sets[s]->size();
+        first = parts[s].end;
     }
     for (std::size_t e = 0; e < groups.emitterNames.size(); ++e) {
         std::size_t at = 0;
-        for (const ParticleSet* set : sets)
-            for (std::uint16_t owner : set->emitter) membership[at++] = owner == e ? 1 : 0;
+        for (const FramePart& part : parts)
+            for (std::uint16_t owner : part.set->emitter) membership[at++] = owner == e ? 1 : 0;
         add(groups.emitterNames[e], membership);
     }
     grid.insertMeta("point_groups", openvdb::StringMetadata(names));  // for vdb_print -l, as point_attributes
@@ -269,19 +261,20 @@ void addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointIndexGrid& 
 // deterministic (the same points are taken whatever the threads).
 constexpr std::size_t kVoxelSizeSample = 1 << 15;
 
-double voxelSizeFor(const std::vector<openvdb::Vec3f>& positions, const CacheOptions& options)
+template <class Positions>
+double voxelSizeFor(const Positions& positions, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
     if (positions.size() < 2) return 1.0;
     const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
-    const std::size_t stride = positions.size() / kVoxelSizeSample;
-    if (stride < 2) {
-        return static_cast<double>(
-            vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(positions), perVoxel));
-    }
+    const std::size_t stride = std::max<std::size_t>(1, positions.size() / kVoxelSizeSample);
     std::vector<openvdb::Vec3f> sample;
     sample.reserve(positions.size() / stride + 1);
-    for (std::size_t i = 0; i < positions.size(); i += stride) sample.push_back(positions[i]);
+    for (std::size_t i = 0; i < positions.size(); i += stride) positions.getPos(i, sample.emplace_back());
+    if (stride < 2) {
+        return static_cast<double>(
+            vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel));
+    }
     const double sampled = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
     return sampled / std::cbrt(static_cast<double>(positions.size()) / static_cast<double>(sample.size()));
 }
@@ -291,9 +284,8 @@ double voxelSizeFor(const std::vector<openvdb::Vec3f>& positions, const CacheOpt
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
-    const std::vector<openvdb::Vec3f> positions =
-        gatherVec3({&particles}, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, options.upAxis);
-    return voxelSizeFor(positions, options);
+    const FrameNumbering parts = numberingOf({&particles});
+    return voxelSizeFor(positionsOf(parts, options.upAxis), options);
 }
 
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
@@ -303,38 +295,75 @@ void writeFrame(const std::filesystem::path& path, const ParticleSet& particles,
 }
 
 void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
-                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups)
+                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups,
+                const ColumnsWritten& written)
 {
     initializeOpenVdb();
     const UpAxis axis = options.upAxis;
-    const std::vector<openvdb::Vec3f> positions =
-        gatherVec3(sets, &ParticleSet::px, &ParticleSet::py, &ParticleSet::pz, axis);
+    auto done = [&](FrameColumns columns) {
+        if (written) written(columns);
+    };
+    const FrameNumbering parts = numberingOf(sets);
+    const std::size_t count = totalSize(sets);
+    const auto positions = positionsOf(parts, axis);
     const double voxelSize = voxelSizeFor(positions, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     const ShiftedPositions shifted(positions, roundingShift(options.positionCodec, voxelSize));
     const auto index = openvdb::tools::createPointIndexGrid<openvdb::tools::PointIndexGrid>(shifted, *transform);
     auto grid = createPositionGrid(options.positionCodec, *index, shifted, *transform);
     grid->setName("points");
+    done(FrameColumns::Positions);
 
     const bool halfVectors = options.velocityCodec == VectorCodec::Half;
     const bool halfScalars = options.scalarCodec == ScalarCodec::Half;
-    addFloatOrHalf(*grid, *index, "v", gatherVec3(sets, &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz, axis),
+    addFloatOrHalf(*grid, *index, "v",
+                   setsAttribute<openvdb::Vec3f>(parts,
+                                                 [axis](const ParticleSet& s, std::size_t i) {
+                                                     return vdbVec(toUpAxis(axis, Vec3f{s.vx[i], s.vy[i], s.vz[i]}));
+                                                 }),
                    halfVectors);
-    std::vector<std::int64_t> ids;
-    std::vector<float> floats;
-    addAttribute<vdbp::NullCodec>(*grid, *index, "id", gatherColumn(sets, &ParticleSet::id, ids));
-    addFloatOrHalf(*grid, *index, "age", gatherColumn(sets, &ParticleSet::age, floats), halfScalars);
-    addFloatOrHalf(*grid, *index, "life", gatherColumn(sets, &ParticleSet::life, floats), halfScalars);
-    addFloatOrHalf(*grid, *index, "pscale", gatherColumn(sets, &ParticleSet::pscale, floats), halfScalars);
-    addColours(*grid, *index, gatherVec3(sets, &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb),
-               options.colorCodec);
+    done(FrameColumns::Velocities);
+    addAttribute<vdbp::NullCodec>(
+        *grid, *index, "id",
+        setsAttribute<std::int64_t>(parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; }));
+    done(FrameColumns::Ids);
+    auto floats = [&](const char* name, std::vector<float> ParticleSet::*column) {
+        addFloatOrHalf(
+            *grid, *index, name,
+            setsAttribute<float>(parts, [column](const ParticleSet& s, std::size_t i) { return (s.*column)[i]; }),
+            halfScalars);
+    };
+    floats("age", &ParticleSet::age);
+    floats("life", &ParticleSet::life);
+    floats("pscale", &ParticleSet::pscale);
+    done(FrameColumns::Scalars);
+    addColours(*grid, *index, parts, options.colorCodec);
+    done(FrameColumns::Colours);
     if (std::any_of(sets.begin(), sets.end(), [](const ParticleSet* s) { return s->tracksRotation(); })) {
+        // The orientation of every set that turns, in the written frame. The others get the
+        // engine's identity turned the same way, so every point's orient means one thing: its body
+        // frame in the written frame, with an unturned body's z (a leaf's normal) pointing up.
+        const Quatf still = toUpAxis(axis, Quatf{});
         // OpenVDB 10 registers no codec for quats but the null one.
-        addAttribute<vdbp::NullCodec>(*grid, *index, "orient", gatherOrientations(sets, axis));
-        addFloatOrHalf(*grid, *index, "w", gatherAngularVelocities(sets, axis), halfVectors);
+        addAttribute<vdbp::NullCodec>(
+            *grid, *index, "orient",
+            setsAttribute<openvdb::math::Quat<float>>(parts, [axis, still](const ParticleSet& s, std::size_t i) {
+                const Quatf q = s.tracksRotation() ? toUpAxis(axis, Quatf{s.qw[i], s.qx[i], s.qy[i], s.qz[i]}) : still;
+                return openvdb::math::Quat<float>(q.x, q.y, q.z, q.w);
+            }));
+        addFloatOrHalf(*grid, *index, "w",
+                       setsAttribute<openvdb::Vec3f>(
+                           parts,
+                           [axis](const ParticleSet& s, std::size_t i) {
+                               return s.tracksRotation() ? vdbVec(toUpAxis(axis, Vec3f{s.wx[i], s.wy[i], s.wz[i]}))
+                                                         : openvdb::Vec3f(0.0f);
+                           }),
+                       halfVectors);
     }
-    describeAttributesInMetadata(*grid, positions.size());
-    if (groups) addGroups(*grid, *index, sets, *groups);
+    done(FrameColumns::Rotations);
+    describeAttributesInMetadata(*grid, count);
+    if (groups) addGroups(*grid, *index, parts, *groups);
+    done(FrameColumns::Emitters);
 
     writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, axis));
 }

@@ -16,6 +16,7 @@
 // renamed over the final name: a frame file is whole or absent, whatever kills the process.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -48,10 +49,28 @@ struct FrameGroups {
     std::vector<std::string> emitterNames;
 };
 
+/// The columns writeFrame has finished reading, in the order it reads them: a caller that owns
+/// the sets (the background writer's copy) may free them then, so the copy shrinks while the
+/// grid grows instead of both being whole at once.
+enum class FrameColumns {
+    Positions,   // px py pz
+    Velocities,  // vx vy vz
+    Ids,         // id
+    Scalars,     // age life pscale
+    Colours,     // cr cg cb
+    Rotations,   // qw qx qy qz wx wy wz
+    Emitters,    // emitter (read last, by the groups)
+};
+using ColumnsWritten = std::function<void(FrameColumns)>;
+
 /// Writes one frame atomically: the particles of every set, in order, as one point grid, with the
-/// groups when given. Throws RuntimeError naming the file on any I/O failure.
+/// groups when given. The sets' columns are read where OpenVDB asks for them, never gathered into
+/// copies; `written`, when given, hears of each group of columns as soon as it has been read (and
+/// no column is read after its group was announced: the sets' sizes are taken first). Throws
+/// RuntimeError naming the file on any I/O failure.
 void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
-                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups = nullptr);
+                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups = nullptr,
+                const ColumnsWritten& written = {});
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
                 const CacheOptions& options);
 

@@ -225,9 +225,9 @@ int runCommand(const RunOptions& options)
         for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
         if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
-            auto state = std::make_shared<const SimulationState>(simulation.captureState());
+            auto state = std::make_shared<SimulationState>(simulation.captureState());
             const FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
-            writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, *state, meta, s); });
+            writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
             ++written;
         }
         progress.frame(f - resumedAt, f, simulation.particleCount(), steps);

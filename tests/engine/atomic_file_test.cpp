@@ -57,6 +57,24 @@ TEST_F(AtomicFile, WritesTheWholeFileAndLeavesNoTemporary)
     EXPECT_EQ(std::distance(fs::directory_iterator(mDir / "sub"), fs::directory_iterator()), 1);
 }
 
+TEST_F(AtomicFile, AStagedFileAppearsOnlyWhenCommittedAndVanishesWhenNot)
+{
+    const fs::path path = mDir / "state";
+    writeFileAtomically(path, [](std::ostream& os) { os << "old"; });
+    {
+        StagedFile staged(path, [](std::ostream& os) { os << "new"; });
+        EXPECT_EQ(slurp(path), "old") << "staged, not yet in place";
+        EXPECT_EQ(names(), (std::vector<std::string>{temporaryPathFor(path).filename().string(), "state"}));
+        EXPECT_EQ(slurp(temporaryPathFor(path)), "new") << "the bytes are already written";
+    }
+    EXPECT_EQ(names(), std::vector<std::string>{"state"}) << "dropped uncommitted: the temporary is removed";
+    EXPECT_EQ(slurp(path), "old");
+    StagedFile staged(path, [](std::ostream& os) { os << "new"; });
+    staged.commit();
+    EXPECT_EQ(slurp(path), "new");
+    EXPECT_EQ(names(), std::vector<std::string>{"state"});
+}
+
 TEST_F(AtomicFile, AFailingWriterKeepsTheOldFileAndRemovesTheTemporary)
 {
     const fs::path path = mDir / "a.txt";

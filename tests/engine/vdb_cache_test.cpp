@@ -609,6 +609,68 @@ INSTANTIATE_TEST_SUITE_P(
                       codecCase(PositionCodec::Fixed16, VectorCodec::Half, ColorCodec::Unit16, ScalarCodec::Float)),
     [](const ::testing::TestParamInfo<CodecCase>& info) { return info.param.name; });
 
+// The background writer frees its copy's columns as writeFrame announces them: the frame must be
+// the one written from whole sets, and every announced column must really be done with (freeing
+// it early would read freed memory, which the sanitizer build catches).
+TEST_F(VdbCache, FreeingColumnsAsTheyAreWrittenGivesTheSameFrame)
+{
+    const ParticleSet smoke = codecParticles(3000, false, 1), leaves = codecParticles(2000, true, 2);
+    FrameGroups groups{{"smoke", "leaves"}, {"e0", "chimney", "tree"}};
+    const fs::path whole = mDir / "whole.vdb", freed = mDir / "freed.vdb";
+    writeFrame(whole, {&smoke, &leaves}, FrameMetadata{}, CacheOptions{}, &groups);
+    ParticleSet copies[2] = {smoke, leaves};
+    std::vector<FrameColumns> announced;
+    writeFrame(freed, {&copies[0], &copies[1]}, FrameMetadata{}, CacheOptions{}, &groups, [&](FrameColumns c) {
+        announced.push_back(c);
+        for (ParticleSet& p : copies) {
+            auto drop = [](auto&... columns) { (std::decay_t<decltype(columns)>().swap(columns), ...); };
+            switch (c) {
+                case FrameColumns::Positions:
+                    drop(p.px, p.py, p.pz);
+                    break;
+                case FrameColumns::Velocities:
+                    drop(p.vx, p.vy, p.vz);
+                    break;
+                case FrameColumns::Ids:
+                    drop(p.id);
+                    break;
+                case FrameColumns::Scalars:
+                    drop(p.age, p.life, p.pscale);
+                    break;
+                case FrameColumns::Colours:
+                    drop(p.cr, p.cg, p.cb);
+                    break;
+                case FrameColumns::Rotations:
+                    drop(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
+                    break;
+                case FrameColumns::Emitters:
+                    drop(p.emitter);
+                    break;
+            }
+        }
+    });
+    EXPECT_EQ(announced.size(), 7u) << "every group of columns, once";
+    EXPECT_EQ(announced.back(), FrameColumns::Emitters);
+    const ReadFrame a = readFrame(whole), b = readFrame(freed);
+    ASSERT_EQ(a.points.size(), 5000u);
+    ASSERT_EQ(b.points.size(), a.points.size());
+    EXPECT_EQ(a.voxelSize, b.voxelSize);
+    for (const auto& [id, pa] : a.points) {
+        const ReadAttributes& pb = b.points.at(id);
+        ASSERT_EQ(pa.P, pb.P) << id;
+        ASSERT_EQ(pa.v, pb.v) << id;
+        ASSERT_EQ(pa.Cd, pb.Cd) << id;
+        ASSERT_EQ(pa.w, pb.w) << id;
+        ASSERT_EQ(pa.orient, pb.orient) << id;
+        ASSERT_EQ(pa.age, pb.age) << id;
+        ASSERT_EQ(pa.life, pb.life) << id;
+        ASSERT_EQ(pa.pscale, pb.pscale) << id;
+    }
+    const CacheFileInfo info = inspectCacheFile(freed);
+    ASSERT_EQ(info.grids.size(), 1u);
+    EXPECT_EQ(info.grids[0].groups, (std::vector<std::string>{"chimney", "e0", "leaves", "smoke", "tree"}));
+}
+
 TEST_F(VdbCache, DefaultCacheOptionsAreTheDocumentedCodecs)
 {
     const CacheOptions options;
