@@ -13,8 +13,11 @@
 // divided by the live particle count.
 //
 // After the run a breakdown: every column of the live set and of the copy (size and capacity),
-// and a replica of writeFrame's grid build on the copy, step by step, with OpenVDB's memUsage()
-// of the index and point grids and the resident growth after each step.
+// and OpenVDB's grid build on the copy, step by step, with OpenVDB's memUsage() of the index and
+// point grids and the resident growth after each step: what each attribute costs. (It gathers
+// copies, as writeFrame did until 2026-12-16; writeFrame now reads the columns in place and the
+// writer frees its copy's columns as they are written, so the run's peak above is lower than a
+// copy plus this build.)
 //
 //   memory_bench [PARTICLES] [FRAMES] [THREADS] [trim]
 //   defaults:     10000000    3        all cores
@@ -116,8 +119,8 @@ ColumnBytes columnBytes(const ParticleSet& set)
     return b;
 }
 
-// writeFrame's grid build (engine/vdb_cache.cpp) step by step on one set, printing the resident
-// growth after each step and OpenVDB's own memUsage() of the grids.
+// OpenVDB's point-grid build step by step on one set (with gathered copies), printing the
+// resident growth after each step and OpenVDB's own memUsage() of the grids.
 void replicateGridBuild(const ParticleSet& set, double voxelSize)
 {
     const std::size_t n = set.size();
@@ -125,7 +128,7 @@ void replicateGridBuild(const ParticleSet& set, double voxelSize)
     const double base = readRss().current, heapBase = heapInUse();
     resetPeak();
     std::printf(
-        "\n| writeFrame step (replica, on the copy, %zu points, voxel %.4f m) | heap in use, growth "
+        "\n| grid build step (gathered, on the copy, %zu points, voxel %.4f m) | heap in use, growth "
         "B/particle | RSS growth B/particle | peak RSS growth B/particle |\n|---|---|---|---|\n",
         n, voxelSize);
     auto step = [&](const char* name) {
