@@ -1,7 +1,6 @@
 #include "engine/frame_outputs.h"
 
 #include <memory>
-#include <type_traits>
 
 #include "engine/density_grid.h"
 #include "engine/frame_path.h"
@@ -18,47 +17,6 @@ std::vector<std::string> FrameOutputs::framePatterns() const
     return patterns;
 }
 
-namespace {
-
-template <class... Columns>
-void release(Columns&... columns)
-{
-    (std::decay_t<decltype(columns)>().swap(columns), ...);
-}
-
-// Frees the columns writeFrame has finished with, in every population of the frame's copy.
-void releaseColumns(SimulationState& state, FrameColumns written)
-{
-    for (PopulationState& population : state.populations) {
-        ParticleSet& p = population.particles;
-        switch (written) {
-            case FrameColumns::Positions:
-                release(p.px, p.py, p.pz);
-                break;
-            case FrameColumns::Velocities:
-                release(p.vx, p.vy, p.vz, p.drift);
-                break;
-            case FrameColumns::Ids:
-                release(p.id);
-                break;
-            case FrameColumns::Scalars:
-                release(p.age, p.life, p.pscale);
-                break;
-            case FrameColumns::Colours:
-                release(p.cr, p.cg, p.cb);
-                break;
-            case FrameColumns::Rotations:
-                release(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
-                break;
-            case FrameColumns::Emitters:
-                release(p.emitter);
-                break;
-        }
-    }
-}
-
-}  // namespace
-
 void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
                        const SceneDef& scene)
 {
@@ -74,7 +32,9 @@ void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, con
     }
     // The copy shrinks as the point grid grows: a column is freed once OpenVDB has read it.
     writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata, scene.cache,
-               &outputs.groups, [&state](FrameColumns written) { releaseColumns(state, written); });
+               &outputs.groups, [&state](FrameColumns written) {
+                   for (PopulationState& p : state.populations) releaseFrameColumns(p.particles, written);
+               });
     if (!outputs.wind.empty()) writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene, metadata);
     if (stateFile) stateFile->commit();
 }

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstring>
 #include <mutex>
+#include <type_traits>
 
 #include "core/errors.h"
 #include "engine/up_axis.h"
@@ -366,6 +367,43 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     done(FrameColumns::Emitters);
 
     writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, axis));
+}
+
+namespace {
+
+template <class... Columns>
+void release(Columns&... columns)
+{
+    (std::decay_t<decltype(columns)>().swap(columns), ...);
+}
+
+}  // namespace
+
+void releaseFrameColumns(ParticleSet& p, FrameColumns written)
+{
+    switch (written) {
+        case FrameColumns::Positions:
+            release(p.px, p.py, p.pz);
+            return;
+        case FrameColumns::Velocities:
+            release(p.vx, p.vy, p.vz, p.drift);
+            return;
+        case FrameColumns::Ids:
+            release(p.id);
+            return;
+        case FrameColumns::Scalars:
+            release(p.age, p.life, p.pscale);
+            return;
+        case FrameColumns::Colours:
+            release(p.cr, p.cg, p.cb);
+            return;
+        case FrameColumns::Rotations:
+            release(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
+            return;
+        case FrameColumns::Emitters:
+            release(p.emitter);
+            return;
+    }
 }
 
 void checkOutputDirectory(const std::filesystem::path& directory)

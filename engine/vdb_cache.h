@@ -63,6 +63,10 @@ enum class FrameColumns {
 };
 using ColumnsWritten = std::function<void(FrameColumns)>;
 
+/// Frees a set's columns of one group (Velocities includes the staggered `drift`, which frames do
+/// not hold), giving their memory back: what a `ColumnsWritten` of a set's owner calls.
+void releaseFrameColumns(ParticleSet& set, FrameColumns written);
+
 /// Writes one frame atomically: the particles of every set, in order, as one point grid, with the
 /// groups when given. The sets' columns are read where OpenVDB asks for them, never gathered into
 /// copies; `written`, when given, hears of each group of columns as soon as it has been read (and

@@ -622,33 +622,9 @@ TEST_F(VdbCache, FreeingColumnsAsTheyAreWrittenGivesTheSameFrame)
     std::vector<FrameColumns> announced;
     writeFrame(freed, {&copies[0], &copies[1]}, FrameMetadata{}, CacheOptions{}, &groups, [&](FrameColumns c) {
         announced.push_back(c);
-        for (ParticleSet& p : copies) {
-            auto drop = [](auto&... columns) { (std::decay_t<decltype(columns)>().swap(columns), ...); };
-            switch (c) {
-                case FrameColumns::Positions:
-                    drop(p.px, p.py, p.pz);
-                    break;
-                case FrameColumns::Velocities:
-                    drop(p.vx, p.vy, p.vz);
-                    break;
-                case FrameColumns::Ids:
-                    drop(p.id);
-                    break;
-                case FrameColumns::Scalars:
-                    drop(p.age, p.life, p.pscale);
-                    break;
-                case FrameColumns::Colours:
-                    drop(p.cr, p.cg, p.cb);
-                    break;
-                case FrameColumns::Rotations:
-                    drop(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
-                    break;
-                case FrameColumns::Emitters:
-                    drop(p.emitter);
-                    break;
-            }
-        }
+        for (ParticleSet& p : copies) releaseFrameColumns(p, c);
     });
+    EXPECT_TRUE(copies[0].px.empty() && copies[1].qw.empty() && copies[1].emitter.empty()) << "really freed";
     EXPECT_EQ(announced.size(), 7u) << "every group of columns, once";
     EXPECT_EQ(announced.back(), FrameColumns::Emitters);
     const ReadFrame a = readFrame(whole), b = readFrame(freed);
