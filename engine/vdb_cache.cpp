@@ -34,16 +34,6 @@ namespace {
 
 using ParticleSets = std::vector<const ParticleSet*>;
 
-std::size_t totalSize(const ParticleSets& sets)
-{
-    std::size_t n = 0;
-    for (const ParticleSet* s : sets) n += s->size();
-    return n;
-}
-
-// Every set's points under one index, in set order, as OpenVDB's converters read them
-// (value_type, size(), get(value, n, m) and, for positions, PosType and getPos): each value is
-// read from the sets' columns where it is asked for, so writing gathers no copy of a column.
 // The frame's numbering of the sets' points, taken once: a set's size() is its id column's,
 // which a caller may free while the frame is written (FrameColumns).
 struct FramePart {
@@ -60,6 +50,9 @@ FrameNumbering numberingOf(const ParticleSets& sets)
     return parts;
 }
 
+// Every set's points under one index, in set order, as OpenVDB's converters read them
+// (value_type, size(), get(value, n, m) and, for positions, PosType and getPos): each value is
+// read from the sets' columns where it is asked for, so writing gathers no copy of a column.
 template <class Value, class Read>
 class SetsAttribute {
 public:
@@ -305,7 +298,6 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
         if (written) written(columns);
     };
     const FrameNumbering parts = numberingOf(sets);
-    const std::size_t count = totalSize(sets);
     const auto positions = positionsOf(parts, axis);
     const double voxelSize = voxelSizeFor(positions, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
@@ -362,7 +354,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
                        halfVectors);
     }
     done(FrameColumns::Rotations);
-    describeAttributesInMetadata(*grid, count);
+    describeAttributesInMetadata(*grid, positions.size());
     if (groups) addGroups(*grid, *index, parts, *groups);
     done(FrameColumns::Emitters);
 
