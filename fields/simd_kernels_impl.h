@@ -295,14 +295,20 @@ inline void storePart(float* p, vf v, std::size_t n)
     for (std::size_t i = 0; i < n; ++i) p[i] = v[i];
 }
 
-/// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²).
+/// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²). The
+/// scalar F = Φ g and its gradient are found for the whole block first, kept here, and only then
+/// added along the axis a into the jet's twelve arrays: the arithmetic of one vector of points
+/// then has no loads, stores or tails in between to hold back the next one's.
 void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
 {
+    constexpr std::size_t kMax = 64;  // kJetBlock
+    const std::size_t count = block.count;
     const float a[3] = {v.axis[0], v.axis[1], v.axis[2]};
-    for (std::size_t begin = 0; begin < block.count; begin += kLanes) {
-        const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
+    const float* source[3] = {block.x, block.y, block.z};
+    alignas(64) float F[kMax], dF[3][kMax];
+    for (std::size_t begin = 0; begin < count; begin += kLanes) {
+        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
         vf y[3];
-        const float* source[3] = {block.x, block.y, block.z};
         for (int j = 0; j < 3; ++j) y[j] = loadPart(source[j] + begin, n, source[j][begin]) - v.center[j];
         const vf s = a[0] * y[0] + a[1] * y[1] + a[2] * y[2];
         const vf perp[3] = {y[0] - s * a[0], y[1] - s * a[1], y[2] - s * a[2]};
@@ -312,16 +318,16 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const vf phiW = -v.k / q;
         const vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
         const vf gs = -2.0f * s * v.invLength2 * g;
-        const vf F = phi * g, Fw = phiW * g, Fs = phi * gs;
-        vf dF[3];
-        for (int j = 0; j < 3; ++j) dF[j] = Fw * (2.0f * perp[j]) + Fs * a[j];
-        for (int l = 0; l < 3; ++l) {
-            float* psi = block.psi[l] + begin;
-            storePart(psi, loadPart(psi, n, 0.0f) + a[l] * F, n);
-            for (int j = 0; j < 3; ++j) {
-                float* grad = block.grad[l][j] + begin;
-                storePart(grad, loadPart(grad, n, 0.0f) + a[l] * dF[j], n);
-            }
+        const vf Fw = phiW * g, Fs = phi * gs;
+        store(F + begin, phi * g);
+        for (int j = 0; j < 3; ++j) store(dF[j] + begin, Fw * (2.0f * perp[j]) + Fs * a[j]);
+    }
+    for (int l = 0; l < 3; ++l) {
+        float* psi = block.psi[l];
+        for (std::size_t p = 0; p < count; ++p) psi[p] += a[l] * F[p];
+        for (int j = 0; j < 3; ++j) {
+            float* grad = block.grad[l][j];
+            for (std::size_t p = 0; p < count; ++p) grad[p] += a[l] * dF[j][p];
         }
     }
 }
@@ -415,8 +421,7 @@ inline void expansionJet(const GaugeKernel& e, const vf y[3], bool withValue, Se
 /// weight and polynomial for every lane, zero where the lane is beyond its reach.
 inline void subtractGauge(const GaugeKernel* gauge, std::size_t count, const vf x[3], vf psi[3], vf grad[3][3])
 {
-    SecondJet phi{}, rest{};
-    rest.v = vf{} + 1.0f;
+    SecondJet phi, rest;  // both set by the first centre that reaches a lane
     bool any = false;
     for (std::size_t i = 0; i < count; ++i) {
         const GaugeKernel& e = gauge[i];
@@ -449,9 +454,13 @@ inline void subtractGauge(const GaugeKernel* gauge, std::size_t count, const vf 
         SecondJet W = w;
         if (any) multiplyInto(W, rest);
         multiplyInto(W, P);
-        phi.v += W.v;
-        for (int a = 0; a < 3; ++a) phi.g[a] += W.g[a];
-        for (int s = 0; s < 6; ++s) phi.h[s] += W.h[s];
+        if (any) {
+            phi.v += W.v;
+            for (int a = 0; a < 3; ++a) phi.g[a] += W.g[a];
+            for (int s = 0; s < 6; ++s) phi.h[s] += W.h[s];
+        } else {
+            phi = W;
+        }
         w.v = 1.0f - w.v;
         for (vf& g : w.g) g = -g;
         for (vf& h : w.h) h = -h;
