@@ -10,6 +10,7 @@
 //   Σ_i ε_ijl ∂_j ∂_i ψ_l,
 // cancels term by term: the analytic divergence is zero up to the rounding of three sums.
 #include <cstddef>
+#include <cstring>
 
 #include "core/vec3.h"
 #include "fields/simd_kernels.h"
@@ -28,7 +29,7 @@ constexpr int hessianIndex(int a, int b)
 enum class JetOrder { First, Second };
 
 /// Points per block: small enough that a block's jets (30 arrays) stay in L1/L2.
-inline constexpr std::size_t kJetBlock = 64;
+inline constexpr std::size_t kJetBlock = kKernelBlock;
 
 template <class T>
 struct PotentialJetBlock {
@@ -41,6 +42,13 @@ struct PotentialJetBlock {
     void clear(std::size_t n, JetOrder order)
     {
         count = n;
+        if (n == kJetBlock) {
+            // A whole block (the common case): one fill per member rather than one per array.
+            std::memset(psi, 0, sizeof psi);
+            std::memset(grad, 0, sizeof grad);
+            if (order != JetOrder::First) std::memset(hess, 0, sizeof hess);
+            return;
+        }
         for (auto& c : psi)
             for (std::size_t p = 0; p < n; ++p) c[p] = T(0);
         for (auto& row : grad)

@@ -77,8 +77,12 @@ struct FirstFinish {
     ObstacleStage obstacles;
 };
 
-/// A block of points (count ≤ 64) and the potential jet it adds into (JetOrder::First: ψ and
-/// ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
+/// The most points one kernel call takes: potential_jet.h's block size. 128 measured 8 % faster
+/// than 64 (the per-block set-up and the kernels' loop entries halved) and 256 no faster.
+inline constexpr std::size_t kKernelBlock = 128;
+
+/// A block of points (count ≤ kKernelBlock) and the potential jet it adds into
+/// (JetOrder::First: ψ and ∇ψ; grad[l][j] = ∂ψ_l/∂x_j), as in potential_jet.h.
 struct FirstJetBlockRef {
     const float* x;
     const float* y;

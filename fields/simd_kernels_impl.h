@@ -301,7 +301,7 @@ inline void storePart(float* p, vf v, std::size_t n)
 /// then has no loads, stores or tails in between to hold back the next one's.
 void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
 {
-    constexpr std::size_t kMax = 64;  // kJetBlock
+    constexpr std::size_t kMax = kKernelBlock;
     const std::size_t count = block.count;
     const float a[3] = {v.axis[0], v.axis[1], v.axis[2]};
     const float* source[3] = {block.x, block.y, block.z};
@@ -337,11 +337,12 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
 {
     // The block padded to whole vectors (with copies of its last point), and its sums kept
     // here until the end: the inner loop has no tail and no scattered accumulators.
-    constexpr std::size_t kMax = 64;  // kJetBlock
+    constexpr std::size_t kMax = kKernelBlock;
     const std::size_t count = block.count;
+    if (octaveCount == 0) return;
     const std::size_t padded = (count + kLanes - 1) / kLanes * kLanes;
     alignas(64) float position[3][kMax];
-    alignas(64) float sums[12][kMax] = {};
+    alignas(64) float sums[12][kMax];  // set by the first octave
     for (std::size_t p = 0; p < padded; ++p) {
         const std::size_t q = p < count ? p : count - 1;
         position[0][p] = block.x[q] - offset[0];
@@ -357,10 +358,11 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
             noiseOctave(k.frequency[0] * load(position[0] + begin), k.frequency[1] * load(position[1] + begin),
                         k.frequency[2] * load(position[2] + begin), k.seed, gradient, value, grad);
             for (int c = 0; c < 3; ++c) {
-                store(sums[c] + begin, load(sums[c] + begin) + k.psiScale * value[c]);
+                float* s = sums[c] + begin;
+                store(s, o == 0 ? k.psiScale * value[c] : load(s) + k.psiScale * value[c]);
                 for (int j = 0; j < 3; ++j) {
-                    float* s = sums[3 + 3 * c + j] + begin;
-                    store(s, load(s) + k.gradScale[j] * grad[c][j]);
+                    s = sums[3 + 3 * c + j] + begin;
+                    store(s, o == 0 ? k.gradScale[j] * grad[c][j] : load(s) + k.gradScale[j] * grad[c][j]);
                 }
             }
         }
