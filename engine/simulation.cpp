@@ -1,5 +1,6 @@
 #include "engine/simulation.h"
 
+#include <array>
 #include <cmath>
 
 #include "core/errors.h"
@@ -7,6 +8,7 @@
 #include "engine/dust_kind.h"
 #include "engine/leaf_kind.h"
 #include "engine/smoke_kind.h"
+#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -255,34 +257,33 @@ void Simulation::reap(Population& population)
     const std::size_t n = particles.size();
     mDead.resize(n);
     const ParticleSet& p = particles;
-    const Vec3f lo{float(mScene.domainMin.x), float(mScene.domainMin.y), float(mScene.domainMin.z)};
-    const Vec3f hi{float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)};
-    const bool bounded = mScene.killOutsideDomain;
-    // 1 = age, 2 = outside, 3 = non-finite, 4 = collision: the cause, so deaths are counted by it.
-    // Local restrict pointers: a byte store may alias anything, and would keep the loop scalar.
-    const float* __restrict px = p.px.data(), * __restrict py = p.py.data(), * __restrict pz = p.pz.data();
-    const float* __restrict vx = p.vx.data(), * __restrict vy = p.vy.data(), * __restrict vz = p.vz.data();
-    const float* __restrict age = p.age.data(), * __restrict life = p.life.data();
-    std::uint8_t* __restrict dead = mDead.data();
-    const std::uint8_t* __restrict killed = mKilled.data();
-    forEachChunk(n, 4096, [=](std::size_t begin, std::size_t end) {
-        // Branch-free, so the loop vectorises: s − s is 0 for a finite sum, NaN otherwise.
-        for (std::size_t i = begin; i < end; ++i) {
-            const float x = px[i], y = py[i], z = pz[i];
-            const float sum = x + y + z + vx[i] + vy[i] + vz[i];
-            const bool finite = sum - sum == 0.0f;
-            const bool inside =
-                !bounded || (x >= lo.x && x <= hi.x && y >= lo.y && y <= hi.y && z >= lo.z && z <= hi.z);
-            const std::uint8_t cause = !finite ? 3 : (!inside ? 2 : (age[i] >= life[i] ? 1 : 0));
-            dead[i] = killed[i] ? 4 : cause;
-        }
+    const DeathMarkInput input{{p.px.data(), p.py.data(), p.pz.data()},
+                               {p.vx.data(), p.vy.data(), p.vz.data()},
+                               p.age.data(),
+                               p.life.data(),
+                               mKilled.data(),
+                               {float(mScene.domainMin.x), float(mScene.domainMin.y), float(mScene.domainMin.z)},
+                               {float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)},
+                               mScene.killOutsideDomain};
+    // The SIMD kernel marks each particle with why it dies and counts the causes per chunk
+    // (scalar code with the same rule stayed unvectorised, the largest cost of a smoke step
+    // after the wind); integer sums of the chunks' counts do not depend on their order.
+    constexpr std::size_t kChunk = 4096;
+    std::vector<std::array<std::uint64_t, 5>> counts((n + kChunk - 1) / kChunk);
+    const SimdKernels& kernels = simdKernels();
+    forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
+        DeathMarkInput chunk = input;
+        for (int a = 0; a < 3; ++a) chunk.p[a] += begin, chunk.v[a] += begin;
+        chunk.age += begin, chunk.life += begin, chunk.killed += begin;
+        std::array<std::uint64_t, 5>& c = counts[begin / kChunk];
+        c.fill(0);
+        kernels.deathMarks(chunk, end - begin, mDead.data() + begin, c.data());
     });
-    std::uint64_t byAge = 0, outside = 0, nonFinite = 0, collision = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-        byAge += dead[i] == 1, outside += dead[i] == 2, nonFinite += dead[i] == 3, collision += dead[i] == 4;
-    }
-    mDeaths.age += byAge, mDeaths.outside += outside, mDeaths.nonFinite += nonFinite, mDeaths.collision += collision;
-    if (byAge + outside + nonFinite + collision == 0) return;
+    DeathCounts step;
+    for (const auto& c : counts) step.age += c[1], step.outside += c[2], step.nonFinite += c[3], step.collision += c[4];
+    mDeaths.age += step.age, mDeaths.outside += step.outside, mDeaths.nonFinite += step.nonFinite;
+    mDeaths.collision += step.collision;
+    if (step.total() == 0) return;
     particles.removeIf(mDead);
 }
 
