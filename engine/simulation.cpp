@@ -272,12 +272,9 @@ void Simulation::reap(Population& population)
     std::vector<std::array<std::uint64_t, 5>> counts((n + kChunk - 1) / kChunk);
     const SimdKernels& kernels = simdKernels();
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
-        DeathMarkInput chunk = input;
-        for (int a = 0; a < 3; ++a) chunk.p[a] += begin, chunk.v[a] += begin;
-        chunk.age += begin, chunk.life += begin, chunk.killed += begin;
         std::array<std::uint64_t, 5>& c = counts[begin / kChunk];
         c.fill(0);
-        kernels.deathMarks(chunk, end - begin, mDead.data() + begin, c.data());
+        kernels.deathMarks(input, begin, end, mDead.data(), c.data());
     });
     DeathCounts step;
     for (const auto& c : counts) step.age += c[1], step.outside += c[2], step.nonFinite += c[3], step.collision += c[4];

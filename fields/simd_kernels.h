@@ -128,10 +128,11 @@ struct SimdKernels {
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,
                           const float* y, const float* z, std::size_t count, std::uint8_t* near);
-    /// dead[i] = why particle i dies: 0 it lives, 1 age ≥ life, 2 outside the box (bounded only),
-    /// 3 a non-finite position or velocity, 4 killed; the largest that applies. counts[c] += the
-    /// number marked c, for c = 1 … 4 (counts[0] is left alone).
-    void (*deathMarks)(const DeathMarkInput& in, std::size_t count, std::uint8_t* dead, std::uint64_t counts[5]);
+    /// For the particles i of [begin, end): dead[i] = why particle i dies: 0 it lives, 1 age ≥ life,
+    /// 2 outside the box (bounded only), 3 a non-finite position or velocity, 4 killed; the largest
+    /// that applies. counts[c] += the number marked c, for c = 1 … 4 (counts[0] is left alone).
+    void (*deathMarks)(const DeathMarkInput& in, std::size_t begin, std::size_t end, std::uint8_t* dead,
+                       std::uint64_t counts[5]);
     /// The closed form of implicit_solve.h for every point i: with J = I − cv[i] M (M_rk = m[3r+k][i],
     /// ∂a/∂v), a ← a − J⁻¹(a − f). Returns how many points' results are not finite.
     std::size_t (*linearImplicitSolve)(const float* const m[9], const float* cv, const float* const f[3],

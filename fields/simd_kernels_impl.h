@@ -600,14 +600,15 @@ void nearObstacles(const ObstacleKernel* obstacles, std::size_t obstacleCount, f
     }
 }
 
-void deathMarks(const DeathMarkInput& in, std::size_t count, std::uint8_t* dead, std::uint64_t counts[5])
+void deathMarks(const DeathMarkInput& in, std::size_t first, std::size_t end, std::uint8_t* dead,
+                std::uint64_t counts[5])
 {
     using vbyte = std::uint8_t __attribute__((vector_size(kLanes)));
     vi lane;
     for (std::size_t i = 0; i < kLanes; ++i) lane[i] = static_cast<std::int32_t>(i);
     vi tally[4] = {vi{}, vi{}, vi{}, vi{}};  // per lane: −(how many marked 1 … 4)
-    for (std::size_t begin = 0; begin < count; begin += kLanes) {
-        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
+    for (std::size_t begin = first; begin < end; begin += kLanes) {
+        const std::size_t n = end - begin < kLanes ? end - begin : kLanes;
         vf p[3], sum = vf{};
         for (int a = 0; a < 3; ++a) {
             p[a] = loadPart(in.p[a] + begin, n, 0.0f);

@@ -559,7 +559,8 @@ TEST(SimdKernels, DeathMarksGiveEachParticleItsFirstCause)
                                     bounded};
             std::vector<std::uint8_t> got(n + 1, 99);
             std::uint64_t counts[5] = {7, 0, 0, 0, 0};
-            paths[k]->deathMarks(in, n, got.data(), counts);
+            paths[k]->deathMarks(in, 0, 517, got.data(), counts);  // in two ranges, the second unaligned
+            paths[k]->deathMarks(in, 517, n, got.data(), counts);
             for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(got[i], want[i]) << "particle " << i;
             EXPECT_EQ(got[n], 99) << "wrote past the end";
             EXPECT_EQ(counts[0], 7u) << "counts[0] is not the kernel's";
