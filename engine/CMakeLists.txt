@@ -18,6 +18,7 @@ add_library(windfx_engine STATIC
   cache_codecs.cpp
   cache_sequence.cpp
   collisions.cpp
+  converted_point_grid.cpp
   density_grid.cpp
   dust_kind.cpp
   ${WINDFX_PRESETS_CPP}
@@ -27,6 +28,7 @@ add_library(windfx_engine STATIC
   leaf_kind.cpp
   particle_set.cpp
   png_image.cpp
+  point_layout.cpp
   point_preview.cpp
   preview_camera.cpp
   preview_points.cpp
@@ -40,6 +42,7 @@ add_library(windfx_engine STATIC
   simulation.cpp
   smoke_kind.cpp
   state_file.cpp
+  streamed_point_grid.cpp
   time_stepper.cpp
   vdb_cache.cpp
   vdb_file.cpp

@@ -56,6 +56,7 @@ windfx_test(engine_tests
   engine/smoke_kind_test.cpp
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp
+  engine/point_grids_test.cpp
   engine/cache_check_test.cpp
   engine/cache_sequence_test.cpp
   engine/wind_grid_test.cpp

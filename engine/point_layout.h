@@ -1,0 +1,34 @@
+#pragma once
+// Where each point of a frame goes in a point grid: its leaf (8³ voxels) and its voxel, and the
+// order OpenVDB's own converters give the points (tools::PointPartitioner: leaf by leaf, voxel by
+// voxel, and within a voxel by index). Kept as one permutation and the leaves' voxel offsets,
+// about 4 bytes per point, so a grid can be written from it without being built
+// (streamed_point_grid.cpp). Internal to the engine (it exposes OpenVDB types).
+#include <openvdb/openvdb.h>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+namespace windfx {
+
+struct PointLayout {
+    static constexpr std::uint32_t kVoxelsPerLeaf = 512;
+    struct Leaf {
+        openvdb::Coord origin;
+        std::uint32_t begin = 0, end = 0;  // the leaf's points are order[begin, end)
+    };
+    std::vector<std::uint32_t> order;  // frame indices, leaf after leaf in `leaves`' order
+    std::vector<Leaf> leaves;          // sorted by origin
+    /// kVoxelsPerLeaf per leaf: each voxel's one-past-last point relative to the leaf's begin, in
+    /// OpenVDB's voxel order (x major): a PointDataLeafNode's values.
+    std::vector<std::uint32_t> voxelEnds;
+};
+
+/// Sorts `count` points into leaves and voxels. `voxelOf(i, ijk)` gives point i's voxel
+/// (cell-centred, as PointPartitioner assigns it) or false for a point OpenVDB would drop (a
+/// non-finite position); it is called from several threads. Deterministic whatever the threads.
+/// Throws RuntimeError for more than 2³² − 1 points or 2²³ leaves.
+PointLayout layoutPoints(std::size_t count, const std::function<bool(std::size_t, openvdb::Coord&)>& voxelOf);
+
+}  // namespace windfx

@@ -1,0 +1,201 @@
+#pragma once
+// An OpenVDB point attribute array that holds no values: it encodes its leaf's points from the
+// frame's columns when the file writer asks for them, so a frame is written without its point
+// grid ever being whole in memory (streamed_point_grid.cpp). To OpenVDB it is the
+// TypedAttributeArray<Value, Codec> it stands for: the same type name, flags, metadata, bytes and
+// memUsage, and so the same file. It can only be written; anything else throws. Internal to the
+// engine (it exposes OpenVDB types).
+#include <openvdb/io/io.h>
+#include <openvdb/math/Math.h>
+#include <openvdb/points/AttributeArray.h>
+#include <openvdb/points/StreamCompression.h>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <ostream>
+#include <vector>
+
+namespace windfx {
+
+/// One attribute of a frame, shared by the arrays of every leaf: it encodes points given by
+/// their frame index, and hears when every leaf's values have gone into the file.
+template <class Storage>
+struct StreamedColumn {
+    /// Writes the stored values of the frame's points order[0, count) to out[0, count).
+    std::function<void(const std::uint32_t* order, std::size_t count, Storage* out)> encode;
+    /// Called once, after the last leaf's values were written (not merely sized).
+    std::function<void()> written;
+    std::size_t leavesLeft = 0;
+    std::vector<Storage> scratch;  // the writer's, which asks for one leaf at a time
+
+    void leafWritten()
+    {
+        if (leavesLeft > 0 && --leavesLeft == 0 && written) written();
+    }
+};
+
+template <class Value, class Codec>
+class StreamedAttributeArray final : public openvdb::points::AttributeArray {
+public:
+    using Typed = openvdb::points::TypedAttributeArray<Value, Codec>;
+    using Storage = typename Typed::StorageType;
+    using Column = StreamedColumn<Storage>;
+    using Index = openvdb::Index;
+
+    /// The leaf's points are the frame's order[0, size): `order` must outlive the array.
+    StreamedAttributeArray(std::shared_ptr<Column> column, const std::uint32_t* order, Index size)
+        : mColumn(std::move(column)), mOrder(order), mSize(size)
+    {
+        setConstantStride(true);  // what a TypedAttributeArray of stride 1 carries in its flags
+        mIsUniform = false;
+    }
+
+    /// Encodes the leaf's values and, when they all decode to one value, stores that value the way
+    /// TypedAttributeArray::compact() would: OpenVDB's converters compact every array they fill.
+    /// Safe to call for different arrays at once; `scratch` is the caller's.
+    void compactLikeTyped(std::vector<Storage>& scratch)
+    {
+        scratch.resize(mSize);
+        mColumn->encode(mOrder, mSize, scratch.data());
+        Value first, value;
+        Codec::decode(scratch[0], first);
+        for (Index i = 1; i < mSize; ++i) {
+            Codec::decode(scratch[i], value);
+            if (!openvdb::math::isExactlyEqual(value, first)) return;
+        }
+        Codec::encode(first, mUniformValue);
+        mIsUniform = true;
+    }
+
+    const openvdb::NamePair& type() const override { return Typed::attributeType(); }
+    Index size() const override { return mSize; }
+    Index stride() const override { return 1; }
+    Index dataSize() const override { return mSize; }
+    openvdb::Name valueType() const override { return openvdb::typeNameAsString<Value>(); }
+    openvdb::Name codecType() const override { return Codec::name(); }
+    Index valueTypeSize() const override { return sizeof(Value); }
+    Index storageTypeSize() const override { return sizeof(Storage); }
+    bool valueTypeIsFloatingPoint() const override { return prototype().valueTypeIsFloatingPoint(); }
+    bool valueTypeIsClass() const override { return prototype().valueTypeIsClass(); }
+    bool valueTypeIsVector() const override { return prototype().valueTypeIsVector(); }
+    bool valueTypeIsQuaternion() const override { return prototype().valueTypeIsQuaternion(); }
+    bool valueTypeIsMatrix() const override { return prototype().valueTypeIsMatrix(); }
+    // What the typed array would hold, so the file's file_mem_bytes is what a reader will load.
+    size_t memUsage() const override { return sizeof(Typed) + storedBytes(); }
+    size_t memUsageIfLoaded() const override { return memUsage(); }
+    bool isUniform() const override { return mIsUniform; }
+    bool compact() override { return mIsUniform; }
+
+    void writeMetadata(std::ostream& os, bool outputTransient, bool paged) const override
+    {
+        if (!outputTransient && isTransient()) return;
+        const bool blosc = openvdb::io::getDataCompression(os) & openvdb::io::COMPRESS_BLOSC;
+        std::uint8_t serialization = 0;
+        std::size_t compressedBytes = 0;
+        if (mIsUniform) {
+            serialization |= WRITEUNIFORM;
+            if (blosc && paged) serialization |= WRITEPAGED;
+        } else if (blosc) {
+            if (paged) {
+                serialization |= WRITEPAGED;
+            } else {
+                const Storage* values = encoded();
+                compressedBytes =
+                    openvdb::compression::bloscCompressedSize(reinterpret_cast<const char*>(values), storedBytes());
+            }
+        }
+        const openvdb::Index64 bytes =
+            sizeof(openvdb::Int16) + sizeof(Index) + (compressedBytes > 0 ? compressedBytes : storedBytes());
+        const std::uint8_t flags = mFlags;
+        const Index size = mSize;
+        os.write(reinterpret_cast<const char*>(&bytes), sizeof(bytes));
+        os.write(reinterpret_cast<const char*>(&flags), sizeof(flags));
+        os.write(reinterpret_cast<const char*>(&serialization), sizeof(serialization));
+        os.write(reinterpret_cast<const char*>(&size), sizeof(size));
+    }
+
+    void writeBuffers(std::ostream& os, bool outputTransient) const override
+    {
+        if (!outputTransient && isTransient()) return;
+        const char* values = reinterpret_cast<const char*>(mIsUniform ? &mUniformValue : encoded());
+        if (mIsUniform) {
+            os.write(values, sizeof(Storage));
+            return;
+        }
+        std::uint8_t compressed = 0;
+        if (openvdb::io::getDataCompression(os) & openvdb::io::COMPRESS_BLOSC) {
+            std::size_t bytes = 0;
+            const std::unique_ptr<char[]> buffer = openvdb::compression::bloscCompress(values, storedBytes(), bytes);
+            if (buffer) {
+                compressed = 1;
+                os.write(reinterpret_cast<const char*>(&compressed), sizeof(compressed));
+                os.write(buffer.get(), static_cast<std::streamsize>(bytes));
+                return;
+            }
+        }
+        os.write(reinterpret_cast<const char*>(&compressed), sizeof(compressed));
+        os.write(values, static_cast<std::streamsize>(storedBytes()));
+    }
+
+    void writePagedBuffers(openvdb::compression::PagedOutputStream& os, bool outputTransient) const override
+    {
+        if (!outputTransient && isTransient()) return;
+        const bool sizing = os.sizeOnly();
+        if (!(openvdb::io::getDataCompression(os.getOutputStream()) & openvdb::io::COMPRESS_BLOSC)) {
+            if (!sizing) writeBuffers(os.getOutputStream(), outputTransient);
+        } else {
+            const char* values = reinterpret_cast<const char*>(mIsUniform ? &mUniformValue : encoded());
+            os.write(values, static_cast<std::streamsize>(storedBytes()));
+        }
+        if (!sizing) mColumn->leafWritten();
+    }
+
+    void write(std::ostream& os, bool outputTransient) const override
+    {
+        writeMetadata(os, outputTransient, /*paged=*/false);
+        writeBuffers(os, outputTransient);
+    }
+    void write(std::ostream& os) const override { write(os, /*outputTransient=*/false); }
+    void loadData() const override {}
+    bool isDataLoaded() const override { return true; }
+
+    // Reading, copying and changing values are not what this array is for.
+    openvdb::points::AttributeArray::Ptr copy() const override { unsupported(); }
+    void expand(bool) override { unsupported(); }
+    void collapse() override { unsupported(); }
+    void read(std::istream&) override { unsupported(); }
+    void readMetadata(std::istream&) override { unsupported(); }
+    void readBuffers(std::istream&) override { unsupported(); }
+    void readPagedBuffers(openvdb::compression::PagedInputStream&) override { unsupported(); }
+
+private:
+    [[noreturn]] static void unsupported()
+    {
+        OPENVDB_THROW(openvdb::NotImplementedError, "a streamed point attribute can only be written to a file");
+    }
+    static const Typed& prototype()
+    {
+        static const Typed typed;
+        return typed;
+    }
+    std::size_t storedBytes() const { return (mIsUniform ? 1 : std::size_t(mSize)) * sizeof(Storage); }
+    const Storage* encoded() const
+    {
+        mColumn->scratch.resize(mSize);
+        mColumn->encode(mOrder, mSize, mColumn->scratch.data());
+        return mColumn->scratch.data();
+    }
+
+    bool isEqual(const openvdb::points::AttributeArray&) const override { unsupported(); }
+    char* dataAsByteArray() override { unsupported(); }
+    const char* dataAsByteArray() const override { unsupported(); }
+    AccessorBasePtr getAccessor() const override { unsupported(); }
+
+    std::shared_ptr<Column> mColumn;
+    const std::uint32_t* mOrder;
+    Index mSize;
+    Storage mUniformValue{};
+};
+
+}  // namespace windfx

@@ -1,0 +1,186 @@
+// The frame's point grid as topology, voxel offsets and a permutation, with arrays that encode
+// their values as the file is written (point_grids.h).
+#include <openvdb/points/AttributeGroup.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "core/errors.h"
+#include "engine/point_grids.h"
+#include "engine/point_layout.h"
+#include "engine/streamed_attribute_array.h"
+
+namespace windfx {
+
+namespace vdbp = openvdb::points;
+
+namespace {
+
+using MakeArray = std::function<vdbp::AttributeArray::Ptr(const std::uint32_t* order, openvdb::Index size)>;
+
+// The arrays of one attribute: a column shared by all leaves, and the leaves' arrays over it.
+// `compact` arrays are stored as one value when their values are all one, as populateAttribute
+// and setGroup leave them (createPointDataGrid never compacts P).
+template <class Array>
+MakeArray streamedArrays(std::shared_ptr<const PointLayout> layout, std::shared_ptr<ColumnsAnnouncer> announce,
+                         std::optional<FrameColumns> read, bool compact,
+                         std::function<void(const std::uint32_t*, std::size_t, typename Array::StorageType*)> encode)
+{
+    using Streamed = StreamedAttributeArray<typename Array::ValueType, typename Array::Codec>;
+    auto column = std::make_shared<typename Streamed::Column>();
+    column->encode = [layout, encode = std::move(encode)](const std::uint32_t* order, std::size_t count,
+                                                          typename Array::StorageType* out) {
+        encode(order, count, out);
+    };
+    column->leavesLeft = layout->leaves.size();
+    if (read) column->written = [announce, columns = *read] { announce->through(columns); };
+    return [column, compact](const std::uint32_t* order, openvdb::Index size) {
+        auto array = std::make_shared<Streamed>(column, order, size);
+        if (compact) {
+            std::vector<typename Array::StorageType> scratch;
+            array->compactLikeTyped(scratch);
+        }
+        return array;
+    };
+}
+
+// The descriptor OpenVDB's converters give this frame: the attributes, codecs and groups
+// appended by the same calls to a grid of one point per set.
+vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts, const CacheOptions& options,
+                                                    const FrameGroups* groups)
+{
+    std::vector<ParticleSet> probes;
+    probes.reserve(parts.size());
+    for (const FramePart& part : parts)
+        probes.emplace_back(part.set->tracksDrift(), part.set->tracksRotation()).resize(1);
+    FrameNumbering probeParts;
+    for (std::size_t s = 0; s < probes.size(); ++s) probeParts.push_back({&probes[s], s + 1});
+    if (probeParts.empty()) {
+        probes.emplace_back().resize(1);
+        probeParts.push_back({&probes[0], 1});
+    }
+    const auto grid =
+        convertedPointGrid(probeParts, options, groups, *openvdb::math::Transform::createLinearTransform(1.0), {});
+    return grid->tree().cbeginLeaf()->attributeSet().descriptorPtr();
+}
+
+}  // namespace
+
+vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const CacheOptions& options,
+                                           const FrameGroups* groups, const openvdb::math::Transform& transform,
+                                           const ColumnsWritten& read)
+{
+    auto announce = std::make_shared<ColumnsAnnouncer>(read);
+    const std::size_t count = pointCount(parts);
+    const auto positions = positionsOf(parts, options.upAxis);
+    const double shift = roundingShift(options.positionCodec, transform.voxelSize()[0]);
+    // The voxel of each point exactly as PointPartitioner assigns it, from the same position.
+    auto shifted = [positions, shift](std::size_t i) {
+        openvdb::Vec3f p;
+        positions.getPos(i, p);
+        return openvdb::Vec3d(p) + shift;
+    };
+    const openvdb::math::Transform xform = transform;
+    auto layout = std::make_shared<PointLayout>(layoutPoints(count, [&](std::size_t i, openvdb::Coord& ijk) {
+        const openvdb::Vec3d p = shifted(i);
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return false;
+        ijk = xform.worldToIndexCellCentered(p);
+        return true;
+    }));
+
+    const vdbp::AttributeSet::Descriptor::Ptr descriptor = frameDescriptor(parts, options, groups);
+    std::vector<MakeArray> arrays(descriptor->size());
+    // The last attribute written tells of every column, the emitters' (read by the groups) too.
+    auto readAt = [&](std::size_t position, std::optional<FrameColumns> columns) {
+        return position + 1 == arrays.size() ? std::optional<FrameColumns>(FrameColumns::Emitters) : columns;
+    };
+    withPositionArray(options.positionCodec, [&](auto* typed) {
+        using Array = std::remove_pointer_t<decltype(typed)>;
+        const std::size_t position = descriptor->find("P");
+        // createPointDataGrid's offset of each point from its voxel's centre, in index space.
+        arrays.at(position) = streamedArrays<Array>(
+            layout, announce, readAt(position, FrameColumns::Positions), /*compact=*/false,
+            [shifted, xform](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
+                for (std::size_t j = 0; j < n; ++j) {
+                    const openvdb::Vec3d p = shifted(order[j]);
+                    const openvdb::Vec3f offset(xform.worldToIndex(p) - xform.worldToIndexCellCentered(p).asVec3d());
+                    Array::Codec::encode(offset, out[j]);
+                }
+            });
+    });
+    forEachFrameAttribute(parts, options, [&](const char* name, auto* typed, const auto& values, auto columns) {
+        using Array = std::remove_pointer_t<decltype(typed)>;
+        const std::size_t position = descriptor->find(name);
+        arrays.at(position) = streamedArrays<Array>(
+            layout, announce, readAt(position, columns), /*compact=*/true,
+            [values](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
+                for (std::size_t j = 0; j < n; ++j) Array::Codec::encode(values[order[j]], out[j]);
+            });
+    });
+    std::string groupNames;
+    if (groups) {
+        // Each group array's byte of a point: the bits of its set's group and of its emitter's.
+        struct Masks {
+            std::vector<std::uint8_t> ofSet, ofEmitter;
+        };
+        std::map<std::size_t, Masks> masks;
+        auto addBit = [&](const std::string& name, std::vector<std::uint8_t> Masks::*of, std::size_t which) {
+            const auto [position, bit] = descriptor->groupIndex(name);
+            std::vector<std::uint8_t>& m = masks[position].*of;
+            m.resize(std::max(m.size(), which + 1));
+            m[which] |= std::uint8_t(1u << bit);
+            groupNames += (groupNames.empty() ? "" : " ") + name;
+        };
+        for (std::size_t s = 0; s < parts.size() && s < groups->setNames.size(); ++s)
+            addBit(groups->setNames[s], &Masks::ofSet, s);
+        for (std::size_t e = 0; e < groups->emitterNames.size(); ++e)
+            addBit(groups->emitterNames[e], &Masks::ofEmitter, e);
+        for (const auto& [position, m] : masks) {
+            auto membership = setsAttribute<std::uint8_t>(parts, [&parts, m](const ParticleSet& s, std::size_t i) {
+                std::size_t k = 0;
+                while (parts[k].set != &s) ++k;
+                const std::uint16_t e = s.emitter[i];
+                return std::uint8_t((k < m.ofSet.size() ? m.ofSet[k] : 0) |
+                                    (e < m.ofEmitter.size() ? m.ofEmitter[e] : 0));
+            });
+            arrays.at(position) = streamedArrays<vdbp::GroupAttributeArray>(
+                layout, announce, readAt(position, std::nullopt), /*compact=*/true,
+                [membership](const std::uint32_t* order, std::size_t n, vdbp::GroupType* out) {
+                    for (std::size_t j = 0; j < n; ++j) out[j] = membership[order[j]];
+                });
+        }
+    }
+    for (std::size_t position = 0; position < arrays.size(); ++position) {
+        if (!arrays[position])
+            throw RuntimeError("the frame's point attribute " + std::to_string(position) + " has no values");
+    }
+
+    // The leaves, made in parallel (each only from its own part of the layout) and added in order.
+    std::vector<std::unique_ptr<vdbp::PointDataTree::LeafNodeType>> leaves(layout->leaves.size());
+    tbb::parallel_for(std::size_t(0), leaves.size(), [&](std::size_t l) {
+        const PointLayout::Leaf& at = layout->leaves[l];
+        auto leaf = std::make_unique<vdbp::PointDataTree::LeafNodeType>(at.origin);
+        const auto* ends = layout->voxelEnds.data() + l * PointLayout::kVoxelsPerLeaf;
+        leaf->setOffsets(std::vector<openvdb::PointDataIndex32>(ends, ends + PointLayout::kVoxelsPerLeaf));
+        auto set = std::make_unique<vdbp::AttributeSet>(descriptor, 1);
+        const std::uint32_t* order = layout->order.data() + at.begin;
+        for (std::size_t position = 0; position < arrays.size(); ++position)
+            set->replace(position, arrays[position](order, at.end - at.begin));
+        leaf->replaceAttributeSet(set.release(), /*allowMismatchingDescriptors=*/true);
+        leaves[l] = std::move(leaf);
+    });
+    auto tree = std::make_shared<vdbp::PointDataTree>();
+    for (auto& leaf : leaves) tree->addLeaf(leaf.release());
+    layout->voxelEnds = {};
+    if (layout->leaves.empty()) announce->through(FrameColumns::Emitters);
+
+    auto grid = vdbp::PointDataGrid::create(tree);
+    grid->setTransform(transform.copy());
+    grid->setName("points");
+    describePointGrid(*grid, count, groups ? &groupNames : nullptr);
+    return grid;
+}
+
+}  // namespace windfx
