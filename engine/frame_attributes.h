@@ -34,16 +34,38 @@ inline FrameNumbering numberingOf(const std::vector<const ParticleSet*>& sets)
 
 inline std::size_t pointCount(const FrameNumbering& parts) { return parts.empty() ? 0 : parts.back().end; }
 
+// Asks for the cache line of a column's element i ahead of reading it: a gather in the grid's
+// order jumps through the columns, and without this each value waits for memory in turn. An
+// asm statement on x86, as g++ 12 drops a __builtin_prefetch whose function it inlines late
+// (it takes such a function for one without effects).
+template <class T>
+void touch(const std::vector<T>& column, std::size_t i)
+{
+    if (i >= column.size()) return;
+#if defined(__x86_64__) || defined(__i386__)
+    asm volatile("prefetcht0 %0" : : "m"(column.data()[i]));
+#else
+    __builtin_prefetch(column.data() + i);
+#endif
+}
+struct TouchingNothing {
+    void operator()(const ParticleSet&, std::size_t) const {}
+};
+
 // Every set's points under one index, in set order, as OpenVDB's converters read them
 // (value_type, size(), get(value, n, m) and, for positions, PosType and getPos): each value is
 // read from the sets' columns where it is asked for, so writing gathers no copy of a column.
-template <class Value, class Read>
+// prefetch(n) asks for what reading n will read (Touch(set, i): see touch).
+template <class Value, class Read, class Touch = TouchingNothing>
 class SetsAttribute {
 public:
     using value_type = Value;
     using PosType = Value;
 
-    SetsAttribute(const FrameNumbering& parts, Read read) : mParts(parts), mRead(std::move(read)) {}
+    SetsAttribute(const FrameNumbering& parts, Read read, Touch touch = {})
+        : mParts(parts), mRead(std::move(read)), mTouch(std::move(touch))
+    {
+    }
     std::size_t size() const { return pointCount(mParts); }
     Value operator[](std::size_t n) const
     {
@@ -51,18 +73,25 @@ public:
         while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
         return mRead(*mParts[k].set, n - begin);
     }
+    void prefetch(std::size_t n) const
+    {
+        std::size_t k = 0, begin = 0;
+        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
+        mTouch(*mParts[k].set, n - begin);
+    }
     void get(Value& value, std::size_t n, openvdb::Index = 0) const { value = (*this)[n]; }
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
 private:
     const FrameNumbering& mParts;
     Read mRead;
+    Touch mTouch;
 };
 
-template <class Value, class Read>
-SetsAttribute<Value, Read> setsAttribute(const FrameNumbering& parts, Read read)
+template <class Value, class Read, class Touch = TouchingNothing>
+SetsAttribute<Value, Read, Touch> setsAttribute(const FrameNumbering& parts, Read read, Touch touch = {})
 {
-    return SetsAttribute<Value, Read>(parts, std::move(read));
+    return SetsAttribute<Value, Read, Touch>(parts, std::move(read), std::move(touch));
 }
 
 inline openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v.z); }
@@ -70,9 +99,12 @@ inline openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v
 // P in the written frame (a permutation and a sign change: exact in float).
 inline auto positionsOf(const FrameNumbering& sets, UpAxis axis)
 {
-    return setsAttribute<openvdb::Vec3f>(sets, [axis](const ParticleSet& s, std::size_t i) {
-        return vdbVec(toUpAxis(axis, Vec3f{s.px[i], s.py[i], s.pz[i]}));
-    });
+    return setsAttribute<openvdb::Vec3f>(
+        sets,
+        [axis](const ParticleSet& s, std::size_t i) {
+            return vdbVec(toUpAxis(axis, Vec3f{s.px[i], s.py[i], s.pz[i]}));
+        },
+        [](const ParticleSet& s, std::size_t i) { touch(s.px, i), touch(s.py, i), touch(s.pz, i); });
 }
 
 // The written positions as OpenVDB's converters read them (the PointIndexGrid's `PosType`, the
@@ -161,19 +193,24 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
         }
     };
     floatOrHalf("v", halfVectors,
-                setsAttribute<VdbVec3f>(parts,
-                                        [axis](const ParticleSet& s, std::size_t i) {
-                                            return vdbVec(toUpAxis(axis, Vec3f{s.vx[i], s.vy[i], s.vz[i]}));
-                                        }),
+                setsAttribute<VdbVec3f>(
+                    parts,
+                    [axis](const ParticleSet& s, std::size_t i) {
+                        return vdbVec(toUpAxis(axis, Vec3f{s.vx[i], s.vy[i], s.vz[i]}));
+                    },
+                    [](const ParticleSet& s, std::size_t i) { touch(s.vx, i), touch(s.vy, i), touch(s.vz, i); }),
                 FrameColumns::Velocities);
     add("id", static_cast<vdbp::TypedAttributeArray<std::int64_t, vdbp::NullCodec>*>(nullptr),
-        setsAttribute<std::int64_t>(parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; }),
+        setsAttribute<std::int64_t>(
+            parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; },
+            [](const ParticleSet& s, std::size_t i) { touch(s.id, i); }),
         Read(FrameColumns::Ids));
     auto floats = [&](const char* name, std::vector<float> ParticleSet::*column, Read read) {
-        floatOrHalf(
-            name, halfScalars,
-            setsAttribute<float>(parts, [column](const ParticleSet& s, std::size_t i) { return (s.*column)[i]; }),
-            read);
+        floatOrHalf(name, halfScalars,
+                    setsAttribute<float>(
+                        parts, [column](const ParticleSet& s, std::size_t i) { return (s.*column)[i]; },
+                        [column](const ParticleSet& s, std::size_t i) { touch(s.*column, i); }),
+                    read);
     };
     floats("age", &ParticleSet::age, std::nullopt);
     floats("life", &ParticleSet::life, std::nullopt);
@@ -184,17 +221,22 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
     // nearest, so the error is ≤ 1/(2·(2ᵇ − 1)) and unbiased rather than < 1/(2ᵇ − 1) and always
     // downwards.
     const ColorCodec colours = options.colorCodec;
+    auto touchColours = [](const ParticleSet& s, std::size_t i) { touch(s.cr, i), touch(s.cg, i), touch(s.cb, i); };
     if (colours == ColorCodec::Float || colours == ColorCodec::Half) {
         floatOrHalf("Cd", colours == ColorCodec::Half,
                     setsAttribute<VdbVec3f>(
-                        parts, [](const ParticleSet& s, std::size_t i) { return VdbVec3f(s.cr[i], s.cg[i], s.cb[i]); }),
+                        parts, [](const ParticleSet& s, std::size_t i) { return VdbVec3f(s.cr[i], s.cg[i], s.cb[i]); },
+                        touchColours),
                     FrameColumns::Colours);
     } else {
         const float halfStep = colours == ColorCodec::Unit8 ? 0.5f / 255.0f : 0.5f / 65535.0f;
-        const auto rounded = setsAttribute<VdbVec3f>(parts, [halfStep](const ParticleSet& s, std::size_t i) {
-            auto unit = [halfStep](float c) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; };
-            return VdbVec3f(unit(s.cr[i]), unit(s.cg[i]), unit(s.cb[i]));
-        });
+        const auto rounded = setsAttribute<VdbVec3f>(
+            parts,
+            [halfStep](const ParticleSet& s, std::size_t i) {
+                auto unit = [halfStep](float c) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; };
+                return VdbVec3f(unit(s.cr[i]), unit(s.cg[i]), unit(s.cb[i]));
+            },
+            touchColours);
         if (colours == ColorCodec::Unit8) {
             add("Cd",
                 static_cast<vdbp::TypedAttributeArray<VdbVec3f, vdbp::FixedPointCodec<true, vdbp::UnitRange>>*>(
@@ -220,15 +262,19 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
                     const Quatf q =
                         s.tracksRotation() ? toUpAxis(axis, Quatf{s.qw[i], s.qx[i], s.qy[i], s.qz[i]}) : still;
                     return openvdb::math::Quat<float>(q.x, q.y, q.z, q.w);
+                },
+                [](const ParticleSet& s, std::size_t i) {
+                    touch(s.qw, i), touch(s.qx, i), touch(s.qy, i), touch(s.qz, i);
                 }),
             Read());
         floatOrHalf("w", halfVectors,
-                    setsAttribute<VdbVec3f>(parts,
-                                            [axis](const ParticleSet& s, std::size_t i) {
-                                                return s.tracksRotation()
-                                                           ? vdbVec(toUpAxis(axis, Vec3f{s.wx[i], s.wy[i], s.wz[i]}))
-                                                           : VdbVec3f(0.0f);
-                                            }),
+                    setsAttribute<VdbVec3f>(
+                        parts,
+                        [axis](const ParticleSet& s, std::size_t i) {
+                            return s.tracksRotation() ? vdbVec(toUpAxis(axis, Vec3f{s.wx[i], s.wy[i], s.wz[i]}))
+                                                      : VdbVec3f(0.0f);
+                        },
+                        [](const ParticleSet& s, std::size_t i) { touch(s.wx, i), touch(s.wy, i), touch(s.wz, i); }),
                     FrameColumns::Rotations);
     }
 }

@@ -9,6 +9,8 @@
 #include <openvdb/math/Math.h>
 #include <openvdb/points/AttributeArray.h>
 #include <openvdb/points/StreamCompression.h>
+#include <tbb/parallel_for.h>
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -19,20 +21,60 @@
 namespace windfx {
 
 /// One attribute of a frame, shared by the arrays of every leaf: it encodes points given by
-/// their frame index, and hears when every leaf's values have gone into the file.
+/// their frame index, hands the writer one leaf's values at a time and hears when every leaf's
+/// values have gone into the file. The writer asks for the leaves in the tree's order, so the
+/// column encodes them ahead in batches, in parallel: the writer's own thread only compresses.
 template <class Storage>
 struct StreamedColumn {
-    /// Writes the stored values of the frame's points order[0, count) to out[0, count).
+    struct Leaf {
+        const std::uint32_t* order = nullptr;  // the leaf's points are the frame's order[0, size)
+        std::uint32_t size = 0;
+        bool uniform = false;  // stored as one value: nothing to encode ahead
+    };
+    /// Writes the stored values of the frame's points order[0, count) to out[0, count); called
+    /// from several threads at once.
     std::function<void(const std::uint32_t* order, std::size_t count, Storage* out)> encode;
     /// Called once, after the last leaf's values were written (not merely sized).
     std::function<void()> written;
+    std::vector<Leaf> leaves;  // in the order the writer visits them
     std::size_t leavesLeft = 0;
-    std::vector<Storage> scratch;  // the writer's, which asks for one leaf at a time
+
+    /// The values of leaf `sequence`, valid until the next call.
+    const Storage* values(std::size_t sequence)
+    {
+        if (sequence < mBatchBegin || sequence >= mBatchEnd) encodeBatchFrom(sequence);
+        return mBatch.data() + mOffsets[sequence - mBatchBegin];
+    }
 
     void leafWritten()
     {
-        if (leavesLeft > 0 && --leavesLeft == 0 && written) written();
+        if (leavesLeft > 0 && --leavesLeft == 0) {
+            mBatch = {}, mOffsets = {}, mBatchBegin = mBatchEnd = 0;
+            if (written) written();
+        }
     }
+
+private:
+    static constexpr std::size_t kBatchPoints = 1 << 15;
+
+    void encodeBatchFrom(std::size_t first)
+    {
+        mOffsets.clear();
+        std::size_t points = 0, end = first;
+        for (; end < leaves.size() && (end == first || points < kBatchPoints); ++end) {
+            mOffsets.push_back(points);
+            points += leaves[end].uniform ? 0 : leaves[end].size;
+        }
+        mBatch.resize(points);
+        tbb::parallel_for(first, end, [&](std::size_t s) {
+            if (!leaves[s].uniform) encode(leaves[s].order, leaves[s].size, mBatch.data() + mOffsets[s - first]);
+        });
+        mBatchBegin = first, mBatchEnd = end;
+    }
+
+    std::vector<Storage> mBatch;
+    std::vector<std::size_t> mOffsets;
+    std::size_t mBatchBegin = 0, mBatchEnd = 0;
 };
 
 template <class Value, class Codec>
@@ -43,9 +85,9 @@ public:
     using Column = StreamedColumn<Storage>;
     using Index = openvdb::Index;
 
-    /// The leaf's points are the frame's order[0, size): `order` must outlive the array.
-    StreamedAttributeArray(std::shared_ptr<Column> column, const std::uint32_t* order, Index size)
-        : mColumn(std::move(column)), mOrder(order), mSize(size)
+    /// The array of the column's leaf `sequence`.
+    StreamedAttributeArray(std::shared_ptr<Column> column, std::size_t sequence)
+        : mColumn(std::move(column)), mSequence(sequence), mSize(mColumn->leaves.at(sequence).size)
     {
         setConstantStride(true);  // what a TypedAttributeArray of stride 1 carries in its flags
         mIsUniform = false;
@@ -57,15 +99,24 @@ public:
     void compactLikeTyped(std::vector<Storage>& scratch)
     {
         scratch.resize(mSize);
-        mColumn->encode(mOrder, mSize, scratch.data());
         Value first, value;
+        const std::uint32_t* order = mColumn->leaves[mSequence].order;
+        auto allFirst = [&](Index begin, Index end) {
+            mColumn->encode(order + begin, end - begin, scratch.data() + begin);
+            for (Index i = begin; i < end; ++i) {
+                Codec::decode(scratch[i], value);
+                if (!openvdb::math::isExactlyEqual(value, first)) return false;
+            }
+            return true;
+        };
+        // Most arrays differ in their first two values: the rest is encoded only when they agree.
+        mColumn->encode(order, 1, scratch.data());
         Codec::decode(scratch[0], first);
-        for (Index i = 1; i < mSize; ++i) {
-            Codec::decode(scratch[i], value);
-            if (!openvdb::math::isExactlyEqual(value, first)) return;
-        }
+        const Index head = std::min<Index>(mSize, 2);
+        if (!allFirst(1, head) || !allFirst(head, mSize)) return;
         Codec::encode(first, mUniformValue);
         mIsUniform = true;
+        mColumn->leaves[mSequence].uniform = true;
     }
 
     const openvdb::NamePair& type() const override { return Typed::attributeType(); }
@@ -180,12 +231,7 @@ private:
         return typed;
     }
     std::size_t storedBytes() const { return (mIsUniform ? 1 : std::size_t(mSize)) * sizeof(Storage); }
-    const Storage* encoded() const
-    {
-        mColumn->scratch.resize(mSize);
-        mColumn->encode(mOrder, mSize, mColumn->scratch.data());
-        return mColumn->scratch.data();
-    }
+    const Storage* encoded() const { return mColumn->values(mSequence); }
 
     bool isEqual(const openvdb::points::AttributeArray&) const override { unsupported(); }
     char* dataAsByteArray() override { unsupported(); }
@@ -193,7 +239,7 @@ private:
     AccessorBasePtr getAccessor() const override { unsupported(); }
 
     std::shared_ptr<Column> mColumn;
-    const std::uint32_t* mOrder;
+    std::size_t mSequence;
     Index mSize;
     Storage mUniformValue{};
 };
