@@ -19,10 +19,11 @@
 // writer frees its copy's columns as they are written, so the run's peak above is lower than a
 // copy plus this build.)
 //
-//   memory_bench [PARTICLES] [FRAMES] [THREADS] [trim]
+//   memory_bench [PARTICLES] [FRAMES] [THREADS] [trim] [low-memory]
 //   defaults:     10000000    3        all cores
 // `trim` calls malloc_trim(0) after each write, to show how much freed memory glibc's arenas keep
-// resident between writes.
+// resident between writes. `low-memory` runs the loop of `windfx run --low-memory` instead: each
+// frame written from the simulation's own particles (Simulation::lendState), no copy, no overlap.
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointConversion.h>
 #include <openvdb/points/PointDataGrid.h>
@@ -193,7 +194,11 @@ int main(int argc, char** argv)
     const std::size_t count = argc > 1 ? static_cast<std::size_t>(std::atof(argv[1])) : 10'000'000;
     const int frames = argc > 2 ? std::atoi(argv[2]) : 3;
     const int threads = argc > 3 && std::atoi(argv[3]) > 0 ? std::atoi(argv[3]) : tbb::info::default_concurrency();
-    const bool trim = argc > 4 && std::string(argv[4]) == "trim";
+    bool trim = false, lowMemory = false;
+    for (int a = 4; a < argc; ++a) {
+        trim = trim || std::string(argv[a]) == "trim";
+        lowMemory = lowMemory || std::string(argv[a]) == "low-memory";
+    }
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     initializeOpenVdb();
 
@@ -223,7 +228,22 @@ int main(int argc, char** argv)
     outputs.groups.setNames = {"smoke"};
     outputs.groups.emitterNames = {"chimney"};
     BackgroundWriter writer;
-    for (int f = 0; f < frames; ++f) {
+    for (int f = 0; f < frames && lowMemory; ++f) {
+        // `windfx run --low-memory`: each frame written from the particles themselves, lent by the
+        // simulation while it waits.
+        t0 = seconds();
+        simulation.advanceFrame();
+        endPhase("step (nothing in flight)", simulation.particleCount(), t0);
+        t0 = seconds();
+        SimulationState state = simulation.lendState();
+        const FrameMetadata meta{simulation.frame(), state.time, s.fps, s.seed, s.name, "smoke:4"};
+        writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
+        writer.wait();
+        simulation.takeBackState(std::move(state));
+        if (trim) malloc_trim(0);
+        endPhase("write from the lent particles (--low-memory)", simulation.particleCount(), t0);
+    }
+    for (int f = 0; f < frames && !lowMemory; ++f) {
         t0 = seconds();
         simulation.advanceFrame();
         const bool writing = f > 0;

@@ -17,8 +17,11 @@ std::vector<std::string> FrameOutputs::framePatterns() const
     return patterns;
 }
 
-void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
-                       const SceneDef& scene)
+namespace {
+
+// `consumed`, when given, is the state itself, whose columns are freed as they are written.
+void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                     const SceneDef& scene, SimulationState* consumed)
 {
     // The state's bytes first, while every column is at hand; it is put in place last, so it never
     // names a frame whose files are not all on disk.
@@ -30,13 +33,30 @@ void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, con
         for (const PopulationState& p : state.populations) sources.push_back({&p.particles, p.kind});
         writeDensityFrame(expandFramePattern(outputs.density, state.frame), sources, metadata, scene.cache);
     }
-    // The copy shrinks as the point grid grows: a column is freed once OpenVDB has read it.
+    ColumnsWritten release;
+    if (consumed) {
+        release = [consumed](FrameColumns written) {
+            for (PopulationState& p : consumed->populations) releaseFrameColumns(p.particles, written);
+        };
+    }
     writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata, scene.cache,
-               &outputs.groups, [&state](FrameColumns written) {
-                   for (PopulationState& p : state.populations) releaseFrameColumns(p.particles, written);
-               });
+               &outputs.groups, release);
     if (!outputs.wind.empty()) writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene, metadata);
     if (stateFile) stateFile->commit();
+}
+
+}  // namespace
+
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene)
+{
+    writeFrameFiles(outputs, state, metadata, scene, &state);
+}
+
+void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                       const SceneDef& scene)
+{
+    writeFrameFiles(outputs, state, metadata, scene, nullptr);
 }
 
 }  // namespace windfx

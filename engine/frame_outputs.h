@@ -28,10 +28,14 @@ struct FrameOutputs {
 };
 
 /// Writes frame state.frame's files, consuming the state: its particle columns are freed as the
-/// point grid takes them in, so the writer's peak is about one copy, not a copy and a grid. The
-/// resume state is written first (all columns at hand) and put in place after the frame's files.
-/// Throws RuntimeError naming the file on an I/O failure.
+/// point frame has written them, so a copy made for the writer shrinks as the frame is written.
+/// The resume state is written first (all columns at hand) and put in place after the frame's
+/// files. Throws RuntimeError naming the file on an I/O failure.
 void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene);
+/// The same, leaving the state whole: for the simulation's own particles (Simulation::lendState),
+/// which go back to it afterwards.
+void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
                        const SceneDef& scene);
 
 }  // namespace windfx

@@ -2,6 +2,8 @@
 
 #include <array>
 #include <cmath>
+#include <stdexcept>
+#include <utility>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -103,19 +105,41 @@ std::uint64_t Simulation::totalBorn() const
     return born;
 }
 
-SimulationState Simulation::captureState() const
+SimulationState Simulation::stateWithoutParticles() const
 {
     SimulationState state;
     state.frame = mFrame, state.time = time(), state.collisions = mCollisions, state.deaths = mDeaths;
     for (const Population& p : mPopulations) {
         PopulationState& s = state.populations.emplace_back();
         s.kind = p.kind;
-        s.particles = p.particles;
         for (const Emitter& e : p.emitters) s.born.push_back(e.state().born);
         s.previousStep = p.controller.previousStep();
         s.integrator = p.integrator->saveState();
     }
     return state;
+}
+
+SimulationState Simulation::captureState() const
+{
+    SimulationState state = stateWithoutParticles();
+    for (std::size_t i = 0; i < mPopulations.size(); ++i) state.populations[i].particles = mPopulations[i].particles;
+    return state;
+}
+
+SimulationState Simulation::lendState()
+{
+    SimulationState state = stateWithoutParticles();
+    for (std::size_t i = 0; i < mPopulations.size(); ++i)
+        state.populations[i].particles = std::exchange(mPopulations[i].particles, ParticleSet());
+    return state;
+}
+
+void Simulation::takeBackState(SimulationState&& state)
+{
+    if (state.frame != mFrame || state.populations.size() != mPopulations.size())
+        throw std::logic_error("takeBackState: not the state lent at this frame");
+    for (std::size_t i = 0; i < mPopulations.size(); ++i)
+        mPopulations[i].particles = std::move(state.populations[i].particles);
 }
 
 void Simulation::restoreState(SimulationState state)

@@ -101,6 +101,12 @@ public:
 
     /// A copy of the state at the current frame.
     SimulationState captureState() const;
+    /// The state at the current frame with the particles themselves moved into it, not copied:
+    /// for writing a frame with no second copy of the particles. The simulation holds none until
+    /// takeBackState gets them back; advancing it in between would lose them.
+    SimulationState lendState();
+    /// Moves back the particles of the state lendState gave at this frame.
+    void takeBackState(SimulationState&& state);
     /// Continues from a captured state of a simulation of the same scene. Throws InputError when
     /// the state does not fit this scene (other kinds, emitters or schemes).
     void restoreState(SimulationState state);
@@ -113,6 +119,7 @@ public:
     std::uint64_t totalDied() const { return mDeaths.total(); }
 
 private:
+    SimulationState stateWithoutParticles() const;
     void advance(Population& population, double t0, double t1);
     void age(Population& population, double dt);
     void emit(Population& population, double t0, double t1);

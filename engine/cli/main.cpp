@@ -57,6 +57,10 @@ int main(int argc, char** argv)
     runCmd->add_flag("--resume", run.resume,
                      "continue a killed or interrupted run from its last complete frame, giving the same frames as "
                      "an uninterrupted run (starts afresh when there is nothing to resume)");
+    runCmd->add_flag("--low-memory", run.lowMemory,
+                     "write each frame from the simulation's own particles while it waits, instead of from a copy "
+                     "while the next frame simulates: no second copy of the particles (about 77 instead of 137 "
+                     "bytes per smoke particle at the peak), the writing no longer hidden; the same frames");
     runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
 
     PresetsOptions presets;

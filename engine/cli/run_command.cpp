@@ -6,6 +6,7 @@
 #include <charconv>
 #include <chrono>
 #include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -223,7 +224,21 @@ int runCommand(const RunOptions& options)
         const std::int64_t f = simulation.frame();
         const std::string steps = describeSteps(simulation);
         for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
-        if (f >= s.firstFrame) {
+        if (f >= s.firstFrame && options.lowMemory) {
+            // No copy: the frame is written from the particles themselves, which go back after.
+            SimulationState state = simulation.lendState();
+            const FrameMetadata meta{f, state.time, s.fps, s.seed, presetName, steps};
+            writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
+            std::exception_ptr failed;
+            try {
+                waitForWriter();
+            } catch (...) {
+                failed = std::current_exception();
+            }
+            simulation.takeBackState(std::move(state));
+            if (failed) std::rethrow_exception(failed);
+            ++written;
+        } else if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             auto state = std::make_shared<SimulationState>(simulation.captureState());
             const FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};

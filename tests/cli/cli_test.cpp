@@ -209,6 +209,21 @@ TEST_F(Cli, SameSeedSameCacheAnyThreadCount)
     EXPECT_FALSE(one == withoutUuid(slurp(mDir / "work/other/s.0003.vdb"))) << "--seed must change the particles";
 }
 
+// --low-memory writes each frame from the simulation's own particles instead of a copy: the same
+// frames, and a resume state that a run goes on from as before. The courtyard has two kinds and
+// their groups; the density grid is written from the same particles.
+TEST_F(Cli, LowMemoryWritesTheSameFrames)
+{
+    ASSERT_EQ(run("run courtyard --frames 1-4 --density --quiet --out copy/c.####.vdb").exitCode, 0);
+    ASSERT_EQ(run("run courtyard --frames 1-2 --density --low-memory --quiet --out lent/c.####.vdb").exitCode, 0);
+    ASSERT_EQ(run("run courtyard --frames 1-4 --density --resume --quiet --out lent/c.####.vdb").exitCode, 0);
+    for (const char* name : {"c.0001.vdb", "c.0002.vdb", "c_density.0002.vdb", "c.0004.vdb", "c_density.0004.vdb"}) {
+        const std::string copy = withoutUuid(slurp(mDir / "work/copy" / name));
+        ASSERT_GT(copy.size(), 1000u) << name;
+        EXPECT_TRUE(copy == withoutUuid(slurp(mDir / "work/lent" / name))) << name << " differs with --low-memory";
+    }
+}
+
 TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
 {
     const Result list = run("presets");

@@ -133,6 +133,31 @@ std::map<std::int64_t, std::uint64_t> particlesById(const ParticleSet& p)
 
 // Particles never interact, so a particle's path may not depend on where in the columns it sits
 // (which particles share its SIMD lanes, its chunk, or which holes reaping fills with it).
+// Lending the particles out for a frame's write and taking them back leaves the run as it was:
+// the lent state is the captured one, the simulation holds nothing meanwhile, and the frames
+// after are those of a run that never lent.
+TEST(Simulation, LentParticlesComeBackAndTheRunGoesOnUnchanged)
+{
+    Simulation straight(smallCourtyard()), lending(smallCourtyard());
+    for (int f = 0; f < 12; ++f) {
+        straight.advanceFrame();
+        lending.advanceFrame();
+        if (f % 4 != 3) continue;
+        const SimulationState copy = lending.captureState();
+        SimulationState lent = lending.lendState();
+        EXPECT_EQ(lending.particleCount(), 0u) << "the particles were moved, not copied";
+        ASSERT_EQ(lent.populations.size(), copy.populations.size());
+        for (std::size_t p = 0; p < copy.populations.size(); ++p) {
+            EXPECT_EQ(hashParticles(lent.populations[p].particles), hashParticles(copy.populations[p].particles));
+            EXPECT_EQ(lent.populations[p].born, copy.populations[p].born);
+        }
+        lending.takeBackState(std::move(lent));
+    }
+    ASSERT_GT(straight.particles(ParticleKind::Dust).size(), 100u);
+    for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust})
+        EXPECT_EQ(hashParticles(lending.particles(kind)), hashParticles(straight.particles(kind)));
+}
+
 TEST(Simulation, AParticlesPathDoesNotDependOnItsNeighbours)
 {
     for (const char* preset : {"smoke", "courtyard"}) {
