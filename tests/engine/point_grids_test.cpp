@@ -131,7 +131,8 @@ TEST_F(PointGrids, StreamedFilesMatchWithManyGroupsAndWithNone)
     FrameGroups many{{"smoke"}, {}};
     for (int e = 0; e < 11; ++e) many.emitterNames.push_back("emitter" + std::to_string(e));
     const CacheOptions o = options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float);
-    for (const FrameGroups* groups : {static_cast<const FrameGroups*>(&many), static_cast<const FrameGroups*>(nullptr)}) {
+    for (const FrameGroups* groups :
+         {static_cast<const FrameGroups*>(&many), static_cast<const FrameGroups*>(nullptr)}) {
         const auto [streamed, converted] = writeBothWays({&smoke}, o, groups);
         EXPECT_TRUE(streamed == converted) << (groups ? "12 groups" : "no groups");
     }
