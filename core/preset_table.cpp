@@ -89,9 +89,17 @@ std::string PresetTable::location(const toml::node* node) const
     return sourceLocation(mFile, src);
 }
 
-const toml::node* PresetTable::lookup(std::string_view key) const
+namespace {
+thread_local PresetKeyLog* gKeyLog = nullptr;
+}  // namespace
+
+PresetKeyLog::PresetKeyLog() : mPrevious(gKeyLog) { gKeyLog = this; }
+PresetKeyLog::~PresetKeyLog() { gKeyLog = mPrevious; }
+
+const toml::node* PresetTable::lookup(std::string_view key, const char* type) const
 {
     if (std::find(mKnown.begin(), mKnown.end(), key) == mKnown.end()) mKnown.emplace_back(key);
+    if (gKeyLog) gKeyLog->mReads.push_back({keyPath(key), type});
     return mTable->get(key);
 }
 
@@ -105,7 +113,7 @@ bool PresetTable::holdsString(std::string_view key) const
 
 std::vector<std::string> PresetTable::strings(std::string_view key) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "array of strings");
     if (!node) return {};
     auto* a = node->as_array();
     if (!a) fail(key, "expected an array of strings, got " + describeNode(*node));
@@ -126,7 +134,7 @@ void PresetTable::fail(std::string_view key, const std::string& message) const
 
 double PresetTable::number(std::string_view key, double fallback, Range range) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "number");
     if (!node) return fallback;
     double v;
     if (auto* i = node->as_integer()) {
@@ -144,7 +152,7 @@ double PresetTable::number(std::string_view key, double fallback, Range range) c
 
 std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "integer");
     if (!node) return fallback;
     auto* i = node->as_integer();
     if (!i) fail(key, "expected an integer, got " + describeNode(*node));
@@ -158,7 +166,7 @@ std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, s
 
 bool PresetTable::boolean(std::string_view key, bool fallback) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "boolean");
     if (!node) return fallback;
     auto* b = node->as_boolean();
     if (!b) fail(key, "expected true or false, got " + describeNode(*node));
@@ -167,7 +175,7 @@ bool PresetTable::boolean(std::string_view key, bool fallback) const
 
 std::string PresetTable::string(std::string_view key, std::string fallback) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "string");
     if (!node) return fallback;
     auto* s = node->as_string();
     if (!s) fail(key, "expected a string, got " + describeNode(*node));
@@ -188,7 +196,7 @@ std::string PresetTable::choice(std::string_view key, std::string fallback,
 
 Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "vec3");
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 3) fail(key, "expected an array of three numbers, got " + describeNode(*node));
@@ -213,7 +221,7 @@ Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
 
 std::vector<std::pair<double, double>> PresetTable::numberPairs(std::string_view key, Range first, Range second) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "array of pairs");
     if (!node) return {};
     auto* a = node->as_array();
     const std::string expected = "expected an array of [number, number] pairs";
@@ -249,7 +257,7 @@ std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view 
                                                                std::pair<std::int64_t, std::int64_t> fallback,
                                                                std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "[integer, integer]");
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer()) {
@@ -265,7 +273,7 @@ std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view 
 
 std::optional<PresetTable> PresetTable::table(std::string_view key) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "table");
     if (!node) return std::nullopt;
     auto* t = node->as_table();
     if (!t) fail(key, "expected a table, got " + describeNode(*node));
@@ -274,7 +282,7 @@ std::optional<PresetTable> PresetTable::table(std::string_view key) const
 
 std::vector<PresetTable> PresetTable::tableArray(std::string_view key) const
 {
-    const toml::node* node = lookup(key);
+    const toml::node* node = lookup(key, "array of tables");
     if (!node) return {};
     auto* a = node->as_array();
     if (!a || !a->is_array_of_tables()) {

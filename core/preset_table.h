@@ -79,7 +79,8 @@ public:
     const std::string& path() const { return mPath; }
 
 private:
-    const toml::node* lookup(std::string_view key) const;
+    /// The key's node, or null; marks the key known and tells a PresetKeyLog what it is read as.
+    const toml::node* lookup(std::string_view key, const char* type) const;
     std::string keyPath(std::string_view key) const;
     std::string location(const toml::node* node) const;
 
@@ -87,6 +88,27 @@ private:
     std::string mFile;
     std::string mPath;
     mutable std::vector<std::string> mKnown;
+};
+
+/// While one lives, every key a PresetTable on this thread is asked for (whether or not the
+/// preset gives it) is logged with its full path and what it is read as: the keys the parsers
+/// know, for checking docs/PRESETS.md against the code.
+class PresetKeyLog {
+public:
+    struct Read {
+        std::string path;  // e.g. "wind.curl_noise[0].octaves"
+        std::string type;  // "number", "integer", "boolean", "string", "vec3", "table", …
+    };
+    PresetKeyLog();
+    ~PresetKeyLog();
+    PresetKeyLog(const PresetKeyLog&) = delete;
+    PresetKeyLog& operator=(const PresetKeyLog&) = delete;
+    const std::vector<Read>& reads() const { return mReads; }
+
+private:
+    friend class PresetTable;
+    std::vector<Read> mReads;
+    PresetKeyLog* mPrevious;
 };
 
 /// Parses TOML text; malformed text throws InputError "file:line:col: malformed TOML: …".

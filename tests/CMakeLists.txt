@@ -57,6 +57,7 @@ windfx_test(engine_tests
   engine/simulation_test.cpp
   engine/vdb_cache_test.cpp
   engine/point_grids_test.cpp
+  engine/presets_doc_test.cpp
   engine/cache_check_test.cpp
   engine/cache_sequence_test.cpp
   engine/wind_grid_test.cpp
@@ -74,7 +75,8 @@ windfx_test(engine_tests
 )
 target_link_libraries(engine_tests PRIVATE OpenVDB::openvdb PNG::PNG)
 target_compile_definitions(engine_tests PRIVATE
-  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets")
+  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets"
+  WINDFX_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
 windfx_test(cli_tests
   cli/cli_test.cpp
