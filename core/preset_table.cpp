@@ -3,6 +3,7 @@
 #include <toml++/toml.h>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <sstream>
 
 #include "core/errors.h"
@@ -38,9 +39,11 @@ std::string describeNode(const toml::node& node)
     }
 }
 
-// "file:line:column", or just "file" when the position is unknown.
+// "file:line:column", or just "file" when the position is unknown; a value given on the
+// command line is located by its own text ("--set fps=30").
 std::string sourceLocation(const std::string& file, const toml::source_region& src)
 {
+    if (src.path && src.path->rfind("--set ", 0) == 0) return *src.path;
     std::ostringstream os;
     os << file;
     if (src.begin.line > 0) os << ':' << src.begin.line << ':' << src.begin.column;
@@ -301,7 +304,9 @@ void PresetTable::finish() const
         const std::string_view name = key.str();
         if (std::find(mKnown.begin(), mKnown.end(), name) != mKnown.end()) continue;
         const std::string hint = closestMatch(name, mKnown);
-        throw InputError(sourceLocation(mFile, key.source()) + ": " + keyPath(name) + ": unknown key" +
+        // A key given by --set has no place in the file; its value knows the option.
+        const toml::source_region& where = key.source().begin.line > 0 ? key.source() : node.source();
+        throw InputError(sourceLocation(mFile, where) + ": " + keyPath(name) + ": unknown key" +
                          (hint.empty() ? "" : " (did you mean \"" + keyPath(hint) + "\"?)"));
     }
 }
@@ -310,7 +315,66 @@ struct PresetDocument::Impl {
     toml::table table;
 };
 
-PresetDocument::PresetDocument(std::string_view text, std::string file) : mImpl(new Impl), mFile(std::move(file))
+namespace {
+
+// One `--set` path segment: a bare key, and an array index when it names an element ("emitter[1]").
+struct PathStep {
+    std::string key;
+    std::optional<std::size_t> index;
+};
+
+std::vector<PathStep> parseOverridePath(const std::string& path, const std::string& what)
+{
+    std::vector<PathStep> steps;
+    std::size_t at = 0;
+    while (at <= path.size()) {
+        const std::size_t dot = std::min(path.find('.', at), path.size());
+        std::string segment = path.substr(at, dot - at);
+        PathStep step;
+        if (const std::size_t open = segment.find('['); open != std::string::npos) {
+            const std::string digits = segment.substr(open + 1, segment.size() - open - 2);
+            if (segment.back() != ']' || digits.empty() ||
+                digits.find_first_not_of("0123456789") != std::string::npos || digits.size() > 9) {
+                throw InputError(what + ": expected key.path=value, with [n] after an array's name, got \"" + path +
+                                 "\"");
+            }
+            step.index = static_cast<std::size_t>(std::stoul(digits));
+            segment.resize(open);
+        }
+        if (segment.empty() ||
+            segment.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_-") !=
+                std::string::npos) {
+            throw InputError(what + ": expected key.path=value with keys of A-Z a-z 0-9 _ -, got \"" + path + "\"");
+        }
+        step.key = segment;
+        steps.push_back(std::move(step));
+        at = dot + 1;
+    }
+    return steps;
+}
+
+// The value of `--set key=value` as TOML (a number, a boolean, an array, a quoted string, an inline
+// table) or, when it is not valid TOML, as the string it spells (`--set smoke.integrator=rk4`).
+// Its source is the option's own text, so errors about it name the option.
+toml::table parseOverrideValue(const std::string& value, const std::string& what)
+{
+    try {
+        return toml::parse("value = " + value, what);
+    } catch (const toml::parse_error&) {
+    }
+    std::string quoted = "\"";
+    for (char c : value) {
+        if (c == '"' || c == '\\') quoted += '\\';
+        if (static_cast<unsigned char>(c) < 0x20) throw InputError(what + ": the value holds a control character");
+        quoted += c;
+    }
+    return toml::parse("value = " + quoted + "\"", what);
+}
+
+}  // namespace
+
+PresetDocument::PresetDocument(std::string_view text, std::string file, const std::vector<std::string>& overrides)
+    : mImpl(new Impl), mFile(std::move(file))
 {
     try {
         mImpl->table = toml::parse(text, mFile);
@@ -319,6 +383,60 @@ PresetDocument::PresetDocument(std::string_view text, std::string file) : mImpl(
         delete mImpl;
         mImpl = nullptr;
         throw InputError(sourceLocation(mFile, src) + ": malformed TOML: " + std::string(e.description()));
+    }
+    try {
+        for (const std::string& o : overrides) applyOverride(o);
+    } catch (...) {
+        delete mImpl;
+        mImpl = nullptr;
+        throw;
+    }
+}
+
+void PresetDocument::applyOverride(const std::string& assignment)
+{
+    const std::string what = "--set " + assignment;
+    const std::size_t equals = assignment.find('=');
+    if (equals == std::string::npos) throw InputError(what + ": expected key.path=value");
+    const std::vector<PathStep> steps = parseOverridePath(assignment.substr(0, equals), what);
+    toml::table value = parseOverrideValue(assignment.substr(equals + 1), what);
+    toml::table* table = &mImpl->table;
+    std::string walked;
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+        const PathStep& step = steps[i];
+        const bool last = i + 1 == steps.size();
+        walked += (walked.empty() ? "" : ".") + step.key;
+        if (step.index) {
+            toml::array* array = (*table)[step.key].as_array();
+            if (!array && !table->contains(step.key)) {
+                table->insert(step.key, toml::array{});
+                array = (*table)[step.key].as_array();
+            }
+            const std::size_t size = array ? array->size() : 0;
+            if (!array || (size > 0 && !array->is_array_of_tables())) {
+                throw InputError(what + ": " + walked + " is not an array of tables");
+            }
+            if (*step.index > size) {
+                throw InputError(what + ": " + walked + " has " + std::to_string(size) +
+                                 (size == 1 ? " entry" : " entries") + ": give an index up to [" +
+                                 std::to_string(size) + "] (which adds one)");
+            }
+            if (*step.index == size) array->push_back(toml::table{});
+            walked += "[" + std::to_string(*step.index) + "]";
+            if (last) throw InputError(what + ": " + walked + " is a table: set one of its keys");
+            table = array->get(*step.index)->as_table();
+            continue;
+        }
+        if (last) {
+            table->insert_or_assign(step.key, std::move(*value.get("value")));
+            break;
+        }
+        if (!table->contains(step.key)) table->insert(step.key, toml::table{});
+        if (const toml::array* array = (*table)[step.key].as_array(); array && array->is_array_of_tables()) {
+            throw InputError(what + ": " + walked + " is an array of tables: name an entry, e.g. " + walked + "[0]");
+        }
+        table = (*table)[step.key].as_table();
+        if (!table) throw InputError(what + ": " + walked + " is not a table");
     }
 }
 

@@ -115,7 +115,14 @@ private:
 /// The returned table must outlive every PresetTable made from it.
 class PresetDocument {
 public:
-    PresetDocument(std::string_view text, std::string file);
+    /// `overrides` are `--set` assignments, "key.path=value", applied in order after parsing:
+    /// `scene.fps=30`, `emitter[0].rate=5000`, `wind.uniform[0].velocity=[2, 0, 0]`,
+    /// `smoke.integrator=rk4` (a value that is not TOML is taken as a string). A missing table is
+    /// created, and [n] one past an array's end appends a new table. The values are validated by
+    /// the parsers like the file's, and errors about them name the option ("--set scene.fps=-3:
+    /// scene.fps: expected a number in (0, 1000], got -3"). A malformed assignment throws
+    /// InputError.
+    PresetDocument(std::string_view text, std::string file, const std::vector<std::string>& overrides = {});
     ~PresetDocument();
     PresetDocument(PresetDocument&&) noexcept;
     PresetDocument& operator=(PresetDocument&&) noexcept;
@@ -123,6 +130,8 @@ public:
     const std::string& file() const { return mFile; }
 
 private:
+    void applyOverride(const std::string& assignment);
+
     struct Impl;
     Impl* mImpl;
     std::string mFile;

@@ -100,13 +100,16 @@ std::string_view particleKindName(ParticleKind kind)
 }
 
 SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
-                    const std::string& presetDirectory)
+                    const std::string& presetDirectory, const std::vector<std::string>& overrides)
 {
-    PresetDocument document(toml, file);
+    PresetDocument document(toml, file, overrides);
     const PresetTable root = document.root();
     SceneDef scene;
     scene.name = defaultName;
-    scene.presetDigest = Digest().add(toml).value();
+    Digest digest;
+    digest.add(toml);
+    for (const std::string& o : overrides) digest.add("\n--set ").add(o);
+    scene.presetDigest = digest.value();
 
     if (auto t = root.table("scene")) {
         scene.name = t->string("name", scene.name);
@@ -196,10 +199,11 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     return scene;
 }
 
-SceneDef loadScene(const std::string& presetOrPath)
+SceneDef loadScene(const std::string& presetOrPath, const std::vector<std::string>& overrides)
 {
     if (const BuiltinPreset* builtin = findBuiltinPreset(presetOrPath)) {
-        SceneDef scene = parseScene(builtin->toml, std::string(builtin->name) + ".toml", std::string(builtin->name));
+        SceneDef scene =
+            parseScene(builtin->toml, std::string(builtin->name) + ".toml", std::string(builtin->name), "", overrides);
         scene.source = "builtin:" + std::string(builtin->name);
         return scene;
     }
@@ -223,7 +227,7 @@ SceneDef loadScene(const std::string& presetOrPath)
     if (!in) throw InputError(presetOrPath + ": cannot read preset file");
     std::ostringstream text;
     text << in.rdbuf();
-    SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string(), path.parent_path().string());
+    SceneDef scene = parseScene(text.str(), presetOrPath, path.stem().string(), path.parent_path().string(), overrides);
     scene.source = presetOrPath;
     return scene;
 }

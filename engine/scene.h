@@ -147,11 +147,13 @@ void scaleParticleCount(SceneDef& scene, double scale);
 
 /// Parses and validates preset text. `file` names it in messages; `defaultName` is used
 /// when the preset sets no [scene] name; relative file paths in it (level sets) are resolved
-/// against `presetDirectory`.
+/// against `presetDirectory`. `overrides` are `--set key.path=value` assignments applied to the
+/// text first (PresetDocument) and validated with it; they are part of presetDigest.
 SceneDef parseScene(std::string_view toml, const std::string& file, const std::string& defaultName,
-                    const std::string& presetDirectory = "");
+                    const std::string& presetDirectory = "", const std::vector<std::string>& overrides = {});
 
-/// A built-in preset by name, or a .toml file by path. Throws InputError when neither exists.
-SceneDef loadScene(const std::string& presetOrPath);
+/// A built-in preset by name, or a .toml file by path, with `--set` overrides. Throws InputError
+/// when neither exists.
+SceneDef loadScene(const std::string& presetOrPath, const std::vector<std::string>& overrides = {});
 
 }  // namespace windfx

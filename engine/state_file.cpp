@@ -166,7 +166,7 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
     r.value<std::uint32_t>();
     if (r.value<std::uint64_t>() != fingerprint) {
         throw InputError(file +
-                         ": the cache was made by a different command (preset, seed, particle scale, output or "
+                         ": the cache was made by a different command (preset, --set, seed, particle scale, output or "
                          "cache options changed); run without --resume to start again");
     }
     SavedRun saved;

@@ -4,14 +4,16 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace windfx::cli {
 
 struct RunOptions {
     std::string preset;
-    std::string out;     // pattern with ####; empty = cache/<preset>.####.vdb
-    std::string frames;  // "A-B" or "A"; empty = the preset's frames
-    int threads = 0;     // 0 = all cores
+    std::vector<std::string> sets;  // --set key.path=value overrides of the preset, in order
+    std::string out;                // pattern with ####; empty = cache/<preset>.####.vdb
+    std::string frames;             // "A-B" or "A"; empty = the preset's frames
+    int threads = 0;                // 0 = all cores
     std::optional<std::int64_t> seed;
     std::optional<double> particleScale;
     std::string up;          // "y" or "z"; empty = the preset's [cache] up_axis
@@ -37,6 +39,7 @@ int inspectCommand(const InspectOptions& options);
 
 struct VerifyCommandOptions {
     std::string preset;
+    std::vector<std::string> sets;
     std::optional<std::int64_t> frame;  // default: the preset's first frame
     int resolution = 32;
     bool json = false;
@@ -46,6 +49,7 @@ int verifyCommand(const VerifyCommandOptions& options);
 
 struct FieldOptions {
     std::string preset;
+    std::vector<std::string> sets;
     std::int64_t frame = 1;
     std::string out;
     double voxelSize = 0.0;  // 0 = the domain's longest side / 64
@@ -62,6 +66,7 @@ int schemesCommand(const SchemesOptions& options);
 
 struct PreviewOptions {
     std::string input;                  // a preset (name or .toml) or a .vdb frame
+    std::vector<std::string> sets;      // presets only
     std::string out;                    // the .png to write
     std::optional<std::int64_t> frame;  // presets only; default: the scene's last frame
     std::string view = "perspective";   // perspective, front, side or top

@@ -12,7 +12,7 @@ namespace windfx::cli {
 
 int fieldCommand(const FieldOptions& options)
 {
-    const SceneDef scene = loadScene(options.preset);
+    const SceneDef scene = loadScene(options.preset, options.sets);
     if (options.frame < 0) throw InputError("--frame " + std::to_string(options.frame) + ": expected a frame >= 0");
     if (options.voxelSize < 0 || !std::isfinite(options.voxelSize)) {
         throw InputError("--voxel-size " + std::to_string(options.voxelSize) + ": expected a size > 0 in metres");

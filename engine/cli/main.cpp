@@ -32,11 +32,24 @@ int main(int argc, char** argv)
     app.require_subcommand(1);
     app.fallthrough(false);
 
+    // --set on every command that takes a preset: one assignment per use, in order.
+    auto addSetOption = [](CLI::App* command, std::vector<std::string>& sets) {
+        command
+            ->add_option("--set", sets,
+                         "override a preset key, checked like the file's keys: --set scene.fps=30 "
+                         "--set emitter[0].rate=5000 --set 'wind.uniform[0].velocity=[2, 0, 0]'; repeatable; a "
+                         "value that is not TOML is a string (--set smoke.integrator=rk4); emitter[n] one past the "
+                         "last adds an emitter")
+            ->expected(1)
+            ->allow_extra_args(false)
+            ->take_all();
+    };
     RunOptions run;
     CLI::App* runCmd = app.add_subcommand("run",
                                           "Simulate a preset and write one VDB point cache per frame.\n"
                                           "Example: windfx run smoke --frames 1-24 --out shots/a/smoke.####.vdb");
     runCmd->add_option("preset", run.preset, "built-in preset name (see `windfx presets`) or a .toml file")->required();
+    addSetOption(runCmd, run.sets);
     runCmd->add_option("--out", run.out,
                        "output pattern; #### becomes the zero-padded frame (default cache/<preset>.####.vdb)");
     runCmd->add_option("--frames", run.frames, "frames to write, A-B or A (default: the preset's [scene] frames)");
@@ -88,6 +101,7 @@ int main(int argc, char** argv)
         "Measure that a preset's wind is divergence-free and never crosses an obstacle; exit 1 on failure.\n"
         "Example: windfx verify smoke --resolution 48 --json");
     verifyCmd->add_option("preset", verify.preset, "built-in preset name or a .toml file")->required();
+    addSetOption(verifyCmd, verify.sets);
     verifyCmd->add_option("--frame", verify.frame,
                           "frame whose time the wind is sampled at (default: the first frame)");
     verifyCmd->add_option("--resolution", verify.resolution,
@@ -99,6 +113,7 @@ int main(int argc, char** argv)
                                             "Write a preset's wind at one frame as a Vec3SGrid named \"vel\".\n"
                                             "Example: windfx field smoke --frame 24 --out smoke_wind.vdb");
     fieldCmd->add_option("preset", field.preset, "built-in preset name or a .toml file")->required();
+    addSetOption(fieldCmd, field.sets);
     fieldCmd->add_option("--frame", field.frame, "frame whose time the wind is sampled at (default 1)");
     fieldCmd->add_option("--out", field.out, "the .vdb file to write")->required();
     fieldCmd->add_option("--voxel-size", field.voxelSize,
@@ -123,6 +138,7 @@ int main(int argc, char** argv)
         "Example: windfx preview smoke --frame 24 --out smoke.png\n"
         "         windfx preview cache/dust.0096.vdb --view front --size 1280x720 --out dust_front.png");
     previewCmd->add_option("input", preview.input, "built-in preset name, a .toml file, or a .vdb frame")->required();
+    addSetOption(previewCmd, preview.sets);
     previewCmd->add_option("--out", preview.out, "the .png file to write")->required();
     previewCmd->add_option("--frame", preview.frame, "presets only: frame to simulate up to (default: the last)");
     previewCmd->add_option("--view", preview.view,

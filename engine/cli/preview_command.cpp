@@ -72,11 +72,12 @@ int previewCommand(const PreviewOptions& options)
     std::string what;
     if (input.extension() == ".vdb") {
         if (options.frame) throw InputError("--frame: not used with a .vdb file, which is one frame already");
+        if (!options.sets.empty()) throw InputError("--set: not used with a .vdb file, only with a preset");
         points = readFramePoints(input);
         checkOutputDirectory(out.parent_path());
         what = options.input;
     } else {
-        SceneDef scene = loadScene(options.input);
+        SceneDef scene = loadScene(options.input, options.sets);
         const std::int64_t frame = options.frame.value_or(scene.lastFrame);
         if (frame < scene.firstFrame || frame > scene.lastFrame) {
             throw InputError("--frame " + std::to_string(frame) + ": outside the scene's frames " +

@@ -139,7 +139,7 @@ std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t 
 int runCommand(const RunOptions& options)
 {
     // Everything the user gave is validated before the first file is touched.
-    SceneDef scene = loadScene(options.preset);
+    SceneDef scene = loadScene(options.preset, options.sets);
     if (options.seed) {
         if (*options.seed < 0) throw InputError("--seed " + std::to_string(*options.seed) + ": expected a seed >= 0");
         scene.seed = static_cast<std::uint64_t>(*options.seed);

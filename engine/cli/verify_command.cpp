@@ -82,7 +82,7 @@ void printJson(const std::string& preset, std::int64_t frame, const VerifyOption
 
 int verifyCommand(const VerifyCommandOptions& options)
 {
-    const SceneDef scene = loadScene(options.preset);
+    const SceneDef scene = loadScene(options.preset, options.sets);
     if (options.resolution < 4 || options.resolution > 256) {
         throw InputError("--resolution " + std::to_string(options.resolution) + ": expected N in [4, 256]");
     }

@@ -224,6 +224,35 @@ TEST_F(Cli, LowMemoryWritesTheSameFrames)
     }
 }
 
+// --set overrides a preset key on the command line, checked like the file's keys; a bad one is bad
+// input that writes nothing, and a resume with other overrides is refused.
+TEST_F(Cli, SetOverridesAPresetKeyWithTheSameChecks)
+{
+    expectBadInput(run("run smoke --set scene.fps=-3 --out bad/s.####.vdb"),
+                   "--set scene.fps=-3: scene.fps: expected a number in (0, 1000], got -3");
+    expectBadInput(run("run smoke --set smoke.integratr=rk4 --out bad/s.####.vdb"),
+                   "--set smoke.integratr=rk4: smoke.integratr: unknown key (did you mean \"smoke.integrator\"?)");
+    expectBadInput(run("run smoke --set 'emitter[4].rate=1' --out bad/s.####.vdb"),
+                   "--set emitter[4].rate=1: emitter has 1 entry");
+    expectBadInput(run("verify smoke --set wind.curl_noise[0].octaves=40"), "wind.curl_noise[0].octaves");
+
+    ASSERT_EQ(run("run smoke --frames 2 --quiet --out plain/s.####.vdb").exitCode, 0);
+    const Result set =
+        run("run smoke --frames 2 --quiet --set scene.fps=48 --set 'emitter[0].rate=100' "
+            "--set smoke.integrator=rk4 --out set/s.####.vdb");
+    ASSERT_EQ(set.exitCode, 0) << set.err;
+    const Result plain = run("inspect plain/s.0002.vdb --json"), changed = run("inspect set/s.0002.vdb --json");
+    EXPECT_NE(plain.out.find("\"fps\":{\"type\":\"double\",\"value\":\"24\"}"), std::string::npos) << plain.out;
+    EXPECT_NE(changed.out.find("\"fps\":{\"type\":\"double\",\"value\":\"48\"}"), std::string::npos) << changed.out;
+    // 100 births per second for 2/48 s: 4 particles (the preset's rate gives well over a thousand).
+    EXPECT_NE(changed.out.find("\"points\":4,"), std::string::npos) << changed.out;
+    EXPECT_EQ(plain.out.find("\"points\":4,"), std::string::npos) << plain.out;
+    // The overrides are part of what a resume must match.
+    const Result other = run("run smoke --frames 1-3 --quiet --resume --set scene.fps=30 --out set/s.####.vdb");
+    EXPECT_EQ(other.exitCode, 2) << other.err;
+    EXPECT_NE(other.err.find("resume"), std::string::npos) << other.err;
+}
+
 TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
 {
     const Result list = run("presets");

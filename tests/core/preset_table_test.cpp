@@ -103,6 +103,63 @@ TEST(PresetTable, StringArraysAndKeysThatTakeAStringOrANumber)
     EXPECT_FALSE(t.holdsString("missing"));
 }
 
+// --set key.path=value: replaces a value, creates missing tables, indexes and appends to arrays of
+// tables, reads a non-TOML value as a string, and locates errors by the option's own text.
+TEST(PresetOverrides, ReplaceCreateIndexAndAppend)
+{
+    const std::string text = "[scene]\nfps = 24\n[[emitter]]\nrate = 10\n[[emitter]]\nrate = 20\n";
+    PresetDocument doc(text, "shot.toml",
+                       {"scene.fps=30", "emitter[1].rate=5e3", "emitter[2].rate=7", "smoke.integrator=rk4",
+                        "wind.uniform[0].velocity=[2, 0, -1]", "scene.name=\"quoted\""});
+    const PresetTable root = doc.root();
+    EXPECT_EQ(root.table("scene")->number("fps", 0, {}), 30.0);
+    EXPECT_EQ(root.table("scene")->string("name", ""), "quoted");
+    const std::vector<PresetTable> emitters = root.tableArray("emitter");
+    ASSERT_EQ(emitters.size(), 3u) << "[2] one past the end adds an entry";
+    EXPECT_EQ(emitters[0].number("rate", 0, {}), 10.0);
+    EXPECT_EQ(emitters[1].number("rate", 0, {}), 5000.0);
+    EXPECT_EQ(emitters[2].number("rate", 0, {}), 7.0);
+    EXPECT_EQ(root.table("smoke")->string("integrator", ""), "rk4") << "a value that is not TOML is a string";
+    const auto wind = root.table("wind");
+    ASSERT_TRUE(wind);
+    EXPECT_EQ(wind->tableArray("uniform").at(0).vec3("velocity", {}), (Vec3d{2, 0, -1}));
+    // Later assignments win.
+    PresetDocument twice(text, "shot.toml", {"scene.fps=30", "scene.fps=60"});
+    EXPECT_EQ(twice.root().table("scene")->number("fps", 0, {}), 60.0);
+}
+
+TEST(PresetOverrides, ErrorsNameTheOption)
+{
+    const std::string text = "[scene]\nfps = 24\n[[emitter]]\nrate = 10\n";
+    auto parse = [&](const std::string& assignment) {
+        return errorOf([&] {
+            PresetDocument doc(text, "shot.toml", {assignment});
+            const PresetTable root = doc.root();
+            const auto scene = root.table("scene");
+            scene->number("fps", 24, Range{0.0, 1000.0, true});
+            scene->finish();
+            root.tableArray("emitter");
+            root.table("smoke");
+            root.finish();
+        });
+    };
+    EXPECT_EQ(parse("scene.fps=-3"), "--set scene.fps=-3: scene.fps: expected a number in (0, 1000], got -3");
+    EXPECT_EQ(parse("scene.fpz=3"), "--set scene.fpz=3: scene.fpz: unknown key (did you mean \"scene.fps\"?)");
+    EXPECT_EQ(parse("scene.fps=nan"), "--set scene.fps=nan: scene.fps: expected a number in (0, 1000], got nan");
+    EXPECT_EQ(parse("fps"), "--set fps: expected key.path=value");
+    EXPECT_EQ(parse("a..b=1"), "--set a..b=1: expected key.path=value with keys of A-Z a-z 0-9 _ -, got \"a..b\"");
+    EXPECT_EQ(
+        parse("emitter[x].rate=1"),
+        "--set emitter[x].rate=1: expected key.path=value, with [n] after an array's name, got \"emitter[x].rate\"");
+    EXPECT_EQ(parse("emitter[3].rate=1"),
+              "--set emitter[3].rate=1: emitter has 1 entry: give an index up to [1] (which adds one)");
+    EXPECT_EQ(parse("emitter.rate=1"),
+              "--set emitter.rate=1: emitter is an array of tables: name an entry, e.g. emitter[0]");
+    EXPECT_EQ(parse("scene.fps.x=1"), "--set scene.fps.x=1: scene.fps is not a table");
+    EXPECT_EQ(parse("emitter[0]=1"), "--set emitter[0]=1: emitter[0] is a table: set one of its keys");
+    EXPECT_EQ(parse("scene.fps=\x01"), "--set scene.fps=\x01: the value holds a control character");
+}
+
 TEST(EditDistance, CountsInsertionsDeletionsAndSubstitutions)
 {
     EXPECT_EQ(editDistance("kitten", "sitting"), 3u);
