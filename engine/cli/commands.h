@@ -21,6 +21,7 @@ struct RunOptions {
     bool density = false;    // also write the smoke and dust as a fog volume per frame
     bool wind = false;       // also write the wind as a vel grid per frame
     bool lowMemory = false;  // write each frame from the particles themselves, the simulation waiting
+    bool json = false;       // a machine-readable summary on stdout at the end
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);

@@ -18,6 +18,7 @@
 #include "engine/atomic_file.h"
 #include "engine/background_writer.h"
 #include "engine/cli/commands.h"
+#include "engine/cli/json_writer.h"
 #include "engine/cli/progress.h"
 #include "engine/cli/stop_signals.h"
 #include "engine/frame_outputs.h"
@@ -134,6 +135,57 @@ std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t 
     return saved;
 }
 
+// What `windfx run --json` prints at the end of a run (or of a resume with nothing left to do).
+struct RunSummary {
+    std::string preset;
+    std::int64_t firstFrame = 0, lastFrame = 0;
+    std::int64_t resumedAfter = -1;  // the frame a resume continued from; -1 = not resumed
+    std::int64_t written = 0;        // frames written by this run
+    std::vector<std::string> files;  // every frame file written, in order
+    std::uint64_t steps = 0;
+    int threads = 0;
+    double seconds = 0.0, writerBusy = 0.0, waitedForWriter = 0.0;
+};
+
+void printRunSummary(const RunSummary& r, const Simulation& simulation)
+{
+    JsonWriter j;
+    j.beginObject();
+    j.key("preset").value(r.preset);
+    j.key("frames").beginObject();
+    j.key("first").value(r.firstFrame).key("last").value(r.lastFrame);
+    j.key("written").value(r.written);
+    if (r.resumedAfter >= 0) j.key("resumed_after").value(r.resumedAfter);
+    j.endObject();
+    j.key("particles").beginObject();
+    j.key("live").value(static_cast<std::uint64_t>(simulation.particleCount()));
+    j.key("born").value(simulation.totalBorn());
+    const DeathCounts& d = simulation.deaths();
+    j.key("died").beginObject();
+    j.key("age").value(d.age).key("outside").value(d.outside).key("collision").value(d.collision);
+    j.key("non_finite").value(d.nonFinite).key("dropped_at_cap").value(d.dropped);
+    j.endObject().endObject();
+    j.key("steps").beginObject();
+    j.key("total").value(r.steps);
+    for (const Population& p : simulation.populations())
+        j.key(std::string(particleKindName(p.kind)) + "_last_frame").value(static_cast<std::int64_t>(p.stepsLastFrame));
+    j.endObject();
+    j.key("threads").value(static_cast<std::int64_t>(r.threads));
+    j.key("seconds").beginObject();
+    j.key("total")
+        .value(r.seconds)
+        .key("writer_busy")
+        .value(r.writerBusy)
+        .key("waited_for_writer")
+        .value(r.waitedForWriter);
+    j.endObject();
+    j.key("files").beginArray();
+    for (const std::string& f : r.files) j.value(f);
+    j.endArray();
+    j.endObject();
+    std::printf("%s\n", j.str().c_str());
+}
+
 }  // namespace
 
 int runCommand(const RunOptions& options)
@@ -178,6 +230,9 @@ int runCommand(const RunOptions& options)
 
     const auto start = std::chrono::steady_clock::now();
     const std::string presetName = scene.name;
+    RunSummary summary;
+    summary.preset = presetName, summary.firstFrame = scene.firstFrame, summary.lastFrame = scene.lastFrame;
+    summary.threads = threads;
     Simulation simulation(std::move(scene));
     const SceneDef& s = simulation.scene();
     removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
@@ -187,8 +242,11 @@ int runCommand(const RunOptions& options)
                 std::fprintf(stderr, "windfx: nothing to resume: frames %s .. %s are complete\n",
                              expandFramePattern(pattern, resumeFrom->firstFrame).c_str(),
                              expandFramePattern(pattern, resumeFrom->state.frame).c_str());
+            summary.resumedAfter = resumeFrom->state.frame;
+            if (options.json) printRunSummary(summary, simulation);
             return 0;
         }
+        summary.resumedAfter = resumeFrom->state.frame;
         simulation.restoreState(std::move(resumeFrom->state));
         if (!options.quiet)
             std::fprintf(stderr, "windfx: resuming after frame %lld (%zu particles)\n",
@@ -238,12 +296,14 @@ int runCommand(const RunOptions& options)
             simulation.takeBackState(std::move(state));
             if (failed) std::rethrow_exception(failed);
             ++written;
+            for (const std::string& p : outputs.framePatterns()) summary.files.push_back(expandFramePattern(p, f));
         } else if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             auto state = std::make_shared<SimulationState>(simulation.captureState());
             const FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
             writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
             ++written;
+            for (const std::string& p : outputs.framePatterns()) summary.files.push_back(expandFramePattern(p, f));
         }
         progress.frame(f - resumedAt, f, simulation.particleCount(), steps);
     }
@@ -277,8 +337,13 @@ int runCommand(const RunOptions& options)
         std::fprintf(stderr, "windfx: warning: %llu particle(s) became non-finite and were removed, never written\n",
                      static_cast<unsigned long long>(simulation.deaths().nonFinite));
     }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (options.json) {
+        summary.written = written, summary.steps = totalSteps, summary.seconds = seconds;
+        summary.writerBusy = writer.busySeconds(), summary.waitedForWriter = writer.waitedSeconds();
+        printRunSummary(summary, simulation);
+    }
     if (!options.quiet) {
-        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::fprintf(stderr,
                      "windfx: wrote %lld frame(s) %s .. %s (%zu particles in the last) in %.2f s on %d thread(s), "
                      "%llu steps\n",

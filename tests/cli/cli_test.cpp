@@ -253,6 +253,35 @@ TEST_F(Cli, SetOverridesAPresetKeyWithTheSameChecks)
     EXPECT_NE(other.err.find("resume"), std::string::npos) << other.err;
 }
 
+// run --json: one JSON object on stdout at the end, with the frames, particles, steps, timings and
+// the files written (and nothing else on stdout); a resume with nothing left says so.
+TEST_F(Cli, RunJsonSummarisesTheRun)
+{
+    const Result r = run("run courtyard --frames 1-3 --density --json --quiet --out j/c.####.vdb");
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(lineCount(r.out), 1u) << r.out;
+    EXPECT_EQ(r.out.rfind("{\"preset\":\"courtyard\",\"frames\":{\"first\":1,\"last\":3,\"written\":3}", 0), 0u)
+        << r.out;
+    EXPECT_NE(r.out.find("\"files\":[\"j/c.0001.vdb\",\"j/c_density.0001.vdb\",\"j/c.0002.vdb\","), std::string::npos)
+        << r.out;
+    for (const char* f : {"j/c.0003.vdb", "j/c_density.0003.vdb"}) EXPECT_TRUE(fs::exists(mDir / "work" / f)) << f;
+    // Live particles: the same count as the last frame holds.
+    const Result inspect = run("inspect j/c.0003.vdb --json");
+    const std::smatch points = [&] {
+        std::smatch m;
+        std::regex_search(inspect.out, m, std::regex("\"points\":([0-9]+)"));
+        return m;
+    }();
+    ASSERT_FALSE(points.empty()) << inspect.out;
+    EXPECT_NE(r.out.find("\"particles\":{\"live\":" + points[1].str() + ","), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"steps\":{\"total\":24,"), std::string::npos) << r.out;  // 3 frames × 4 × 2 kinds
+
+    const Result again = run("run courtyard --frames 1-3 --density --json --quiet --resume --out j/c.####.vdb");
+    ASSERT_EQ(again.exitCode, 0) << again.err;
+    EXPECT_NE(again.out.find("\"written\":0,\"resumed_after\":3}"), std::string::npos) << again.out;
+    EXPECT_NE(again.out.find("\"files\":[]"), std::string::npos) << again.out;
+}
+
 TEST_F(Cli, PresetsListsAndPrintsTheBuiltins)
 {
     const Result list = run("presets");
