@@ -50,6 +50,19 @@ std::string sourceLocation(const std::string& file, const toml::source_region& s
     return os.str();
 }
 
+// Where a node was given: its own source, or for a table or array that --set created (which has
+// none) the source of the first value inside it.
+const toml::source_region& givenAt(const toml::node& node)
+{
+    if (node.source().begin.line > 0 || node.source().path) return node.source();
+    if (const toml::table* t = node.as_table()) {
+        for (const auto& [key, child] : *t) return givenAt(child);
+    } else if (const toml::array* a = node.as_array(); a && !a->empty()) {
+        return givenAt(*a->get(0));
+    }
+    return node.source();
+}
+
 }  // namespace
 
 bool Range::contains(double v) const
@@ -305,7 +318,7 @@ void PresetTable::finish() const
         if (std::find(mKnown.begin(), mKnown.end(), name) != mKnown.end()) continue;
         const std::string hint = closestMatch(name, mKnown);
         // A key given by --set has no place in the file; its value knows the option.
-        const toml::source_region& where = key.source().begin.line > 0 ? key.source() : node.source();
+        const toml::source_region& where = key.source().begin.line > 0 ? key.source() : givenAt(node);
         throw InputError(sourceLocation(mFile, where) + ": " + keyPath(name) + ": unknown key" +
                          (hint.empty() ? "" : " (did you mean \"" + keyPath(hint) + "\"?)"));
     }
@@ -422,7 +435,8 @@ void PresetDocument::applyOverride(const std::string& assignment)
                                  std::to_string(size) + "] (which adds one)");
             }
             if (*step.index == size) array->push_back(toml::table{});
-            walked += "[" + std::to_string(*step.index) + "]";
+            // Appended piece by piece: GCC 12 warns falsely (-Wrestrict, PR 105329) on "[" + string.
+            walked.append(1, '[').append(std::to_string(*step.index)).append(1, ']');
             if (last) throw InputError(what + ": " + walked + " is a table: set one of its keys");
             table = array->get(*step.index)->as_table();
             continue;
