@@ -17,8 +17,9 @@
 //                  adds, less the temporary name and the rename).
 //   windfx         writeFrame(path, sets, metadata, the preset's CacheOptions, groups) exactly as
 //                  writeFrameOutputs calls it for `windfx run`: the voxel size chosen per frame
-//                  (computeVoxelSize), the SoA columns gathered, the half-step rounding shift, the
-//                  groups, the checked stream, fsync, rename, fsync of the folder.
+//                  (computeVoxelSize), the half-step rounding shift, the streamed point grid
+//                  (engine/point_grids.h: the values encoded from the SoA columns as the file is
+//                  written), the groups, the checked stream, fsync, rename, fsync of the folder.
 //   windfx-fixed   the same with [cache] voxel_size set to that voxel size: windfx less the choice.
 //
 // Each configuration × 10⁵ and 10⁶ points × TBB at 1 and 2 threads (tbb::global_control). Files go
