@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "engine/particle_set.h"
@@ -69,20 +70,26 @@ public:
     std::size_t size() const { return pointCount(mParts); }
     Value operator[](std::size_t n) const
     {
-        std::size_t k = 0, begin = 0;
-        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
-        return mRead(*mParts[k].set, n - begin);
+        const auto [set, i] = locate(n);
+        return mRead(*set, i);
     }
     void prefetch(std::size_t n) const
     {
-        std::size_t k = 0, begin = 0;
-        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
-        mTouch(*mParts[k].set, n - begin);
+        const auto [set, i] = locate(n);
+        mTouch(*set, i);
     }
     void get(Value& value, std::size_t n, openvdb::Index = 0) const { value = (*this)[n]; }
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
 private:
+    // The set holding the frame's point n, and n's index in it.
+    std::pair<const ParticleSet*, std::size_t> locate(std::size_t n) const
+    {
+        std::size_t k = 0, begin = 0;
+        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
+        return {mParts[k].set, n - begin};
+    }
+
     const FrameNumbering& mParts;
     Read mRead;
     Touch mTouch;
