@@ -8,6 +8,7 @@ function(windfx_test name)
 endfunction()
 
 windfx_test(core_tests
+  core/errors_test.cpp
   core/preset_table_test.cpp
   core/parallel_test.cpp
 )

@@ -15,7 +15,7 @@ namespace {
 
 int fail(int code, const std::string& message)
 {
-    std::fprintf(stderr, "windfx: error: %s\n", message.c_str());
+    std::fprintf(stderr, "windfx: error: %s\n", windfx::oneLine(message).c_str());
     return code;
 }
 
@@ -95,7 +95,7 @@ int main(int argc, char** argv)
     inspectCmd->add_option("path", inspect.path, "a .vdb file, or a folder of them")->required();
     inspectCmd->add_flag("--check", inspect.check,
                          "validate every frame sequence: missing frames, unreadable files, metadata, non-finite "
-                         "values, ids and ages from frame to frame (docs/INSPECT.md)");
+                         "values, ids and ages from frame to frame (docs/commands/inspect.md)");
     inspectCmd->add_flag("--json", inspect.json, "machine-readable output on stdout");
 
     VerifyCommandOptions verify;

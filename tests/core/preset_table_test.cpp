@@ -157,7 +157,7 @@ TEST(PresetOverrides, ErrorsNameTheOption)
               "--set emitter.rate=1: emitter is an array of tables: name an entry, e.g. emitter[0]");
     EXPECT_EQ(parse("scene.fps.x=1"), "--set scene.fps.x=1: scene.fps is not a table");
     EXPECT_EQ(parse("emitter[0]=1"), "--set emitter[0]=1: emitter[0] is a table: set one of its keys");
-    EXPECT_EQ(parse("scene.fps=\x01"), "--set scene.fps=\x01: the value holds a control character");
+    EXPECT_EQ(parse("scene.fps=\x01"), "--set scene.fps=\\x01: the value holds a control character");
     // A table --set creates is located by the value inside it.
     EXPECT_EQ(parse("scene.resolution=1"), "--set scene.resolution=1: scene.resolution: unknown key");
     EXPECT_EQ(parse("fog.density=1"), "--set fog.density=1: fog: unknown key");
