@@ -9,6 +9,7 @@ option(WINDFX_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitiz
 option(WINDFX_WERROR "Treat warnings as errors" OFF)
 option(WINDFX_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(WINDFX_BUILD_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(WINDFX_FUZZ "Build the libFuzzer targets of tests/fuzz (clang; the fuzz preset)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,6 +25,16 @@ target_compile_options(windfx_warnings INTERFACE -Wall -Wextra -Wpedantic -ffp-c
 if(WINDFX_SANITIZE)
   target_compile_options(windfx_warnings INTERFACE -fsanitize=address,undefined
                          -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(windfx_warnings INTERFACE -fsanitize=address,undefined)
+endif()
+if(WINDFX_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "WINDFX_FUZZ needs clang (libFuzzer): cmake --preset fuzz")
+  endif()
+  # Every library is instrumented for coverage and checked by the sanitizers; only the fuzz
+  # targets link libFuzzer's main.
+  target_compile_options(windfx_warnings INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   target_link_options(windfx_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
@@ -45,6 +56,10 @@ if(WINDFX_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(WINDFX_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 if(WINDFX_BUILD_BENCH)

@@ -209,7 +209,9 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             addBit(groups->setNames[s], &Masks::ofSet, s);
         for (std::size_t e = 0; e < groups->emitterNames.size(); ++e)
             addBit(groups->emitterNames[e], &Masks::ofEmitter, e);
-        for (const auto& [position, m] : masks) {
+        for (const auto& entry : masks) {
+            const std::size_t position = entry.first;
+            const Masks& m = entry.second;
             auto membership = setsAttribute<std::uint8_t>(
                 parts,
                 [&parts, m](const ParticleSet& s, std::size_t i) {

@@ -8,15 +8,40 @@ namespace windfx {
 
 namespace {
 
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(WINDFX_SIMD_V3) || defined(WINDFX_SIMD_V4))
+// GCC knows the micro-architecture levels by name; clang 14 (the fuzz build) does not, so it
+// asks for the features each level adds that our kernels use.
+bool cpuHasV3()
+{
+#if defined(__clang__)
+    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi2");
+#else
+    return __builtin_cpu_supports("x86-64-v3");
+#endif
+}
+#endif
+
+#if (defined(__x86_64__) || defined(__i386__)) && defined(WINDFX_SIMD_V4)
+bool cpuHasV4()
+{
+#if defined(__clang__)
+    return cpuHasV3() && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+           __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
+#else
+    return __builtin_cpu_supports("x86-64-v4");
+#endif
+}
+#endif
+
 bool cpuRuns(const SimdKernels& kernels)
 {
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_cpu_init();
 #if defined(WINDFX_SIMD_V4)
-    if (&kernels == &simd_v4::kKernels) return __builtin_cpu_supports("x86-64-v4");
+    if (&kernels == &simd_v4::kKernels) return cpuHasV4();
 #endif
 #if defined(WINDFX_SIMD_V3)
-    if (&kernels == &simd_v3::kKernels) return __builtin_cpu_supports("x86-64-v3");
+    if (&kernels == &simd_v3::kKernels) return cpuHasV3();
 #endif
 #endif
     return &kernels == &simd_portable::kKernels;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs windfx's build and test dependencies from Debian's packages (bookworm).
 # Idempotent and quiet: when every package is already installed it only checks and exits.
-# Nothing is vendored or downloaded from anywhere else.
+# Nothing is vendored or downloaded from anywhere else. `--fuzz` adds clang and libFuzzer for
+# scripts/fuzz-presets.sh.
 set -euo pipefail
 
 packages=(
@@ -15,6 +16,9 @@ packages=(
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
 )
+if [ "${1:-}" = "--fuzz" ]; then
+  packages+=(clang libclang-rt-14-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

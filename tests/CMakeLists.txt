@@ -79,6 +79,14 @@ target_compile_definitions(engine_tests PRIVATE
   WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets"
   WINDFX_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
 
+# The preset fuzzer's kept inputs (tests/fuzz), replayed without libFuzzer.
+windfx_test(fuzz_corpus_tests
+  fuzz/preset_corpus_test.cpp
+  fuzz/preset_input_check.cpp
+)
+target_compile_definitions(fuzz_corpus_tests PRIVATE
+  WINDFX_PRESET_CORPUS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/presets")
+
 windfx_test(cli_tests
   cli/cli_test.cpp
   cli/inspect_check_test.cpp
