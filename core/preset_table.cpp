@@ -112,10 +112,10 @@ thread_local PresetKeyLog* gKeyLog = nullptr;
 PresetKeyLog::PresetKeyLog() : mPrevious(gKeyLog) { gKeyLog = this; }
 PresetKeyLog::~PresetKeyLog() { gKeyLog = mPrevious; }
 
-const toml::node* PresetTable::lookup(std::string_view key, const char* type) const
+const toml::node* PresetTable::lookup(std::string_view key, const char* type, PresetKeyFacts facts) const
 {
     if (std::find(mKnown.begin(), mKnown.end(), key) == mKnown.end()) mKnown.emplace_back(key);
-    if (gKeyLog) gKeyLog->mReads.push_back({keyPath(key), type});
+    if (gKeyLog) gKeyLog->mReads.push_back({keyPath(key), type, std::move(facts)});
     return mTable->get(key);
 }
 
@@ -150,7 +150,7 @@ void PresetTable::fail(std::string_view key, const std::string& message) const
 
 double PresetTable::number(std::string_view key, double fallback, Range range) const
 {
-    const toml::node* node = lookup(key, "number");
+    const toml::node* node = lookup(key, "number", {{fallback}, range});
     if (!node) return fallback;
     double v;
     if (auto* i = node->as_integer()) {
@@ -168,7 +168,7 @@ double PresetTable::number(std::string_view key, double fallback, Range range) c
 
 std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node = lookup(key, "integer");
+    const toml::node* node = lookup(key, "integer", {{double(fallback)}, Range::between(double(min), double(max))});
     if (!node) return fallback;
     auto* i = node->as_integer();
     if (!i) fail(key, "expected an integer, got " + describeNode(*node));
@@ -182,7 +182,7 @@ std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, s
 
 bool PresetTable::boolean(std::string_view key, bool fallback) const
 {
-    const toml::node* node = lookup(key, "boolean");
+    const toml::node* node = lookup(key, "boolean", {{}, std::nullopt, fallback ? "true" : "false"});
     if (!node) return fallback;
     auto* b = node->as_boolean();
     if (!b) fail(key, "expected true or false, got " + describeNode(*node));
@@ -191,7 +191,12 @@ bool PresetTable::boolean(std::string_view key, bool fallback) const
 
 std::string PresetTable::string(std::string_view key, std::string fallback) const
 {
-    const toml::node* node = lookup(key, "string");
+    return readString(key, fallback, {{}, std::nullopt, fallback});
+}
+
+std::string PresetTable::readString(std::string_view key, std::string fallback, PresetKeyFacts facts) const
+{
+    const toml::node* node = lookup(key, "string", std::move(facts));
     if (!node) return fallback;
     auto* s = node->as_string();
     if (!s) fail(key, "expected a string, got " + describeNode(*node));
@@ -201,7 +206,7 @@ std::string PresetTable::string(std::string_view key, std::string fallback) cons
 std::string PresetTable::choice(std::string_view key, std::string fallback,
                                 const std::vector<std::string>& choices) const
 {
-    std::string v = string(key, std::move(fallback));
+    std::string v = readString(key, fallback, {{}, std::nullopt, fallback, choices});
     if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
@@ -212,7 +217,7 @@ std::string PresetTable::choice(std::string_view key, std::string fallback,
 
 Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
 {
-    const toml::node* node = lookup(key, "vec3");
+    const toml::node* node = lookup(key, "vec3", {{fallback[0], fallback[1], fallback[2]}, range});
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 3) fail(key, "expected an array of three numbers, got " + describeNode(*node));
@@ -273,7 +278,9 @@ std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view 
                                                                std::pair<std::int64_t, std::int64_t> fallback,
                                                                std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node = lookup(key, "[integer, integer]");
+    const toml::node* node =
+        lookup(key, "[integer, integer]",
+               {{double(fallback.first), double(fallback.second)}, Range::between(double(min), double(max))});
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer()) {

@@ -36,6 +36,15 @@ struct Range {
     std::string describe() const;
 };
 
+/// What a parser falls back to and accepts for one key, as a PresetKeyLog records it: the facts
+/// docs/PRESETS.md's default and range cells are checked against.
+struct PresetKeyFacts {
+    std::vector<double> fallback;      // a number or integer (one value), a vec3 (three), a pair (two)
+    std::optional<Range> range;        // of a number, an integer, each element of a vec3 or pair
+    std::string fallbackText;          // a string, a choice, a boolean ("true", "false")
+    std::vector<std::string> choices;  // a choice's allowed strings
+};
+
 class PresetTable {
 public:
     /// `file` names the source for messages; `path` is this table's key path ("" at the root).
@@ -79,8 +88,10 @@ public:
     const std::string& path() const { return mPath; }
 
 private:
-    /// The key's node, or null; marks the key known and tells a PresetKeyLog what it is read as.
-    const toml::node* lookup(std::string_view key, const char* type) const;
+    /// The key's node, or null; marks the key known and tells a PresetKeyLog what it is read as,
+    /// with its default and range.
+    const toml::node* lookup(std::string_view key, const char* type, PresetKeyFacts facts = {}) const;
+    std::string readString(std::string_view key, std::string fallback, PresetKeyFacts facts) const;
     std::string keyPath(std::string_view key) const;
     std::string location(const toml::node* node) const;
 
@@ -96,8 +107,9 @@ private:
 class PresetKeyLog {
 public:
     struct Read {
-        std::string path;  // e.g. "wind.curl_noise[0].octaves"
-        std::string type;  // "number", "integer", "boolean", "string", "vec3", "table", …
+        std::string path;      // e.g. "wind.curl_noise[0].octaves"
+        std::string type;      // "number", "integer", "boolean", "string", "vec3", "table", …
+        PresetKeyFacts facts;  // its default and range
     };
     PresetKeyLog();
     ~PresetKeyLog();
