@@ -101,5 +101,5 @@ add_dependencies(cli_tests windfx)
 find_program(WINDFX_VDB_PRINT vdb_print)
 find_program(WINDFX_VDB_TOOL vdb_tool)
 target_compile_definitions(cli_tests PRIVATE WINDFX_BINARY="$<TARGET_FILE:windfx>"
-  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets"
+  WINDFX_PRESETS_DIR="${PROJECT_SOURCE_DIR}/examples/presets" WINDFX_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   WINDFX_VDB_PRINT="${WINDFX_VDB_PRINT}" WINDFX_VDB_TOOL="${WINDFX_VDB_TOOL}")

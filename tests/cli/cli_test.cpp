@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
 #include <sstream>
 
 namespace {
@@ -51,9 +52,11 @@ protected:
     void TearDown() override { fs::remove_all(mDir); }
 
     // Runs windfx in the work folder with stdout and stderr captured.
-    Result run(const std::string& args)
+    Result run(const std::string& args) { return runShell("'" WINDFX_BINARY "' " + args); }
+    // Runs a shell command line in the work folder with stdout and stderr captured.
+    Result runShell(const std::string& commandLine)
     {
-        const std::string command = "cd '" + (mDir / "work").string() + "' && '" WINDFX_BINARY "' " + args + " > '" +
+        const std::string command = "cd '" + (mDir / "work").string() + "' && " + commandLine + " > '" +
                                     (mDir / "out.txt").string() + "' 2> '" + (mDir / "err.txt").string() + "'";
         const int status = std::system(command.c_str());
         return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(mDir / "out.txt"), slurp(mDir / "err.txt")};
@@ -121,6 +124,59 @@ TEST_F(Cli, BadOptionValuesAreBadInput)
     expectBadInput(run("run smoke --out /proc/windfx_cli_test/s.####.vdb"), "/proc/windfx_cli_test");
     writeFile("file", "x");
     expectBadInput(run("run smoke --out file/smoke.####.vdb"), "file", {"file"});
+}
+
+// Every class of bad input, for every command: one line naming what and where, exit code 2,
+// nothing written. (Other tests cover unknown presets and keys, out-of-range values, option values,
+// unwritable folders, corrupt .vdb files, level sets, --set, resume states and preview.)
+TEST_F(Cli, EveryClassOfBadInputIsOneLineExitTwoAndWritesNothing)
+{
+    writeFile("type.toml", "[scene]\nfps = \"fast\"\n");
+    writeFile("nan.toml", "[scene]\nfps = nan\n");
+    writeFile("inf.toml", "[[wind.uniform]]\nvelocity = [inf, 0, 0]\n");
+    writeFile("binary.toml", "\xff\xfe[scene]\n");
+    writeFile("newline.toml", "[scene]\nname = \"a\\nb\"\n");
+    writeFile("escape.toml", "[scene]\nname = \"\\u001b[2J\"\n");
+    writeFile("table.toml", "smoke = 3\n");
+    writeFile("array.toml", "[[scene]]\nfps = 3\n");
+    fs::create_directory(mDir / "work" / "folder.toml");
+    const std::vector<std::string> inputs{"type.toml",   "nan.toml",   "inf.toml",   "binary.toml", "newline.toml",
+                                          "escape.toml", "table.toml", "array.toml", "folder.toml"};
+    // Wrong types, non-finite values, text that is not UTF-8, a folder for a file.
+    expectBadInput(run("run type.toml"), "type.toml:2:7: scene.fps: expected a number, got a string \"fast\"", inputs);
+    expectBadInput(run("run nan.toml"), "nan.toml:2:7: scene.fps: expected a number in (0, 1000], got nan", inputs);
+    expectBadInput(run("verify inf.toml"),
+                   "inf.toml:2:12: wind.uniform[0].velocity: element 0: expected a number in [-10000, 10000], got inf",
+                   inputs);
+    expectBadInput(run("field binary.toml --out w.vdb"), "binary.toml:1:1: malformed TOML", inputs);
+    expectBadInput(run("preview folder.toml --out a.png"), "folder.toml: preset file not found", inputs);
+    expectBadInput(run("run table.toml"), "table.toml:1:9: smoke: expected a table, got the integer 3", inputs);
+    expectBadInput(run("run array.toml"), "array.toml:1:1: scene: expected a table", inputs);
+    // A value's control characters are shown escaped and cannot split the line or reach the terminal.
+    expectBadInput(run("run newline.toml"), "scene.name: expected 1-64 characters from A-Z a-z 0-9 _ -, got \"a\\nb\"",
+                   inputs);
+    expectBadInput(run("run escape.toml"),
+                   "escape.toml:2:8: scene.name: expected 1-64 characters from A-Z a-z 0-9 _ -, got \"\\x1b[2J\"",
+                   inputs);
+    expectBadInput(run("run smoke --set \"$(printf 'scene.name=\\033[2J')\""),
+                   "--set scene.name=\\x1b[2J: the value holds a control character", inputs);
+    // Malformed --set assignments.
+    expectBadInput(run("run smoke --set"), "--set", inputs);
+    expectBadInput(run("run smoke --set =3"), "--set =3: expected key.path=value", inputs);
+    expectBadInput(run("run smoke --set scene.fps"), "--set scene.fps: expected key.path=value", inputs);
+    expectBadInput(run("run smoke --set scene.fps=nan"), "--set scene.fps=nan: scene.fps: expected a number", inputs);
+    // Missing or extra arguments, and values out of range, for the other commands.
+    expectBadInput(run("run"), "preset is required", inputs);
+    expectBadInput(run("field smoke --frame 1"), "--out is required", inputs);
+    expectBadInput(run("field smoke --frame -1 --out w.vdb"), "--frame -1: expected a frame >= 0", inputs);
+    expectBadInput(run("verify smoke --frame -1"), "--frame -1: expected a frame >= 0", inputs);
+    expectBadInput(run("verify smoke --resolution 1000"), "--resolution 1000: expected N in [4, 256]", inputs);
+    expectBadInput(run("inspect"), "path is required", inputs);
+    expectBadInput(run("presets smoke extra"), "extra", inputs);
+    expectBadInput(run("schemes --newmark-beta -1"), "--newmark-beta", inputs);
+    expectBadInput(run("schemes --newmark-gamma nan"), "--newmark-gamma nan: expected a number in [0, 1]", inputs);
+    expectBadInput(run("preview smoke --out /proc/windfx_cli_test/a.png"), "/proc/windfx_cli_test", inputs);
+    expectBadInput(run("field smoke --out /proc/windfx_cli_test/w.vdb"), "/proc/windfx_cli_test", inputs);
 }
 
 TEST_F(Cli, UpYWritesAYUpCacheAndTheExtraGrids)
@@ -195,6 +251,35 @@ TEST_F(Cli, RunReportsProgressAndASummaryUnlessQuiet)
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.err.find("frame 2 (2/2)"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("wrote 2 frame(s) out/s.0001.vdb .. out/s.0002.vdb"), std::string::npos) << r.err;
+}
+
+// On a terminal (script(1) gives the run a pseudo-terminal) the progress is one line rewritten in
+// place and closed at the end; in a log it is one plain line per frame; --quiet silences both.
+TEST_F(Cli, ProgressRewritesOneLineOnATerminalAndLogsPlainLinesOtherwise)
+{
+    const Result terminal =
+        runShell("script -qec \"'" WINDFX_BINARY "' run smoke --frames 1-3 --out t/s.####.vdb\" /dev/null");
+    ASSERT_EQ(terminal.exitCode, 0) << terminal.out << terminal.err;
+    for (const char* frame : {"\r\033[Kframe 1 (1/3)", "\r\033[Kframe 2 (2/3)", "\r\033[Kframe 3 (3/3)"})
+        EXPECT_NE(terminal.out.find(frame), std::string::npos) << terminal.out;
+    EXPECT_NE(terminal.out.find("ETA 0 s\r\n"), std::string::npos) << "the line is closed before the summary";
+
+    const Result log = run("run smoke --frames 1-3 --out l/s.####.vdb");
+    ASSERT_EQ(log.exitCode, 0) << log.err;
+    EXPECT_EQ(log.err.find('\r'), std::string::npos) << log.err;
+    EXPECT_EQ(log.err.find('\033'), std::string::npos) << log.err;
+    std::istringstream lines(log.err);
+    std::vector<std::string> frames;
+    for (std::string line; std::getline(lines, line);)
+        if (line.rfind("frame ", 0) == 0) frames.push_back(line.substr(0, line.find("  ")));
+    EXPECT_EQ(frames, (std::vector<std::string>{"frame 1 (1/3)", "frame 2 (2/3)", "frame 3 (3/3)"})) << log.err;
+    for (const char* field : {"particles", "substeps smoke:", "frames/s", "ETA"})
+        EXPECT_NE(log.err.find(field), std::string::npos) << field;
+
+    const Result quiet =
+        runShell("script -qec \"'" WINDFX_BINARY "' run smoke --frames 1-3 --quiet --out q/s.####.vdb\" /dev/null");
+    ASSERT_EQ(quiet.exitCode, 0);
+    EXPECT_EQ(quiet.out, "");
 }
 
 TEST_F(Cli, SameSeedSameCacheAnyThreadCount)
@@ -317,6 +402,51 @@ TEST_F(Cli, HelpExplainsEveryCommand)
     for (const char* o : {"--out", "--frames", "--threads", "--seed", "--quiet", "Example"}) {
         EXPECT_NE(runHelp.out.find(o), std::string::npos) << o << "\n" << runHelp.out;
     }
+}
+
+// The options a command's --help lists, from its "Options:" section (--help itself left out).
+std::set<std::string> helpOptions(const std::string& help)
+{
+    std::set<std::string> options;
+    const std::size_t from = help.find("\nOptions:\n");
+    static const std::regex option(R"(^  (?:-[a-z],)?(--[a-z][a-z-]*))");
+    std::istringstream lines(from == std::string::npos ? "" : help.substr(from));
+    for (std::string line; std::getline(lines, line);) {
+        std::smatch m;
+        if (std::regex_search(line, m, option) && m[1] != "--help") options.insert(m[1]);
+    }
+    return options;
+}
+
+// The options a page documents: the rows of its options table, "| `--out FILE` | …".
+std::set<std::string> pageOptions(const std::string& page)
+{
+    std::set<std::string> options;
+    static const std::regex row(R"(^\| `(--[a-z][a-z-]*))");
+    std::istringstream lines(page);
+    for (std::string line; std::getline(lines, line);) {
+        std::smatch m;
+        if (std::regex_search(line, m, row)) options.insert(m[1]);
+    }
+    return options;
+}
+
+// docs/commands/CMD.md documents exactly the options `windfx CMD --help` lists, and both show
+// an example; so the pages cannot drift from the program.
+TEST_F(Cli, EveryCommandHasAnExampleAndAPageWithEveryOption)
+{
+    for (const std::string command : {"run", "presets", "inspect", "verify", "field", "schemes", "preview"}) {
+        const Result help = run(command + " --help");
+        ASSERT_EQ(help.exitCode, 0) << command;
+        EXPECT_NE(help.out.find("Example: windfx " + command), std::string::npos) << help.out;
+        const std::string page = slurp(fs::path(WINDFX_DOCS_DIR) / "commands" / (command + ".md"));
+        ASSERT_FALSE(page.empty()) << "docs/commands/" << command << ".md";
+        EXPECT_EQ(page.rfind("# windfx " + command + "\n", 0), 0u) << command;
+        EXPECT_NE(page.find("```sh\nwindfx " + command), std::string::npos) << command << ": the page's examples";
+        EXPECT_EQ(pageOptions(page), helpOptions(help.out)) << "docs/commands/" << command << ".md against --help";
+        EXPECT_NE(page.find("## Errors"), std::string::npos) << command;
+    }
+    EXPECT_EQ(helpOptions(run("run --help").out).count("--low-memory"), 1u) << "the --help reader finds options";
 }
 
 }  // namespace
