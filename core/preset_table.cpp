@@ -107,6 +107,23 @@ std::string PresetTable::location(const toml::node* node) const
 
 namespace {
 thread_local PresetKeyLog* gKeyLog = nullptr;
+
+// The facts a read tells a PresetKeyLog: a numeric default and range, or a text default and choices.
+PresetKeyFacts numericFacts(std::vector<double> fallback, Range range)
+{
+    PresetKeyFacts facts;
+    facts.fallback = std::move(fallback);
+    facts.range = range;
+    return facts;
+}
+
+PresetKeyFacts textFacts(std::string fallback, std::vector<std::string> choices = {})
+{
+    PresetKeyFacts facts;
+    facts.fallbackText = std::move(fallback);
+    facts.choices = std::move(choices);
+    return facts;
+}
 }  // namespace
 
 PresetKeyLog::PresetKeyLog() : mPrevious(gKeyLog) { gKeyLog = this; }
@@ -150,7 +167,7 @@ void PresetTable::fail(std::string_view key, const std::string& message) const
 
 double PresetTable::number(std::string_view key, double fallback, Range range) const
 {
-    const toml::node* node = lookup(key, "number", {{fallback}, range});
+    const toml::node* node = lookup(key, "number", numericFacts({fallback}, range));
     if (!node) return fallback;
     double v;
     if (auto* i = node->as_integer()) {
@@ -168,7 +185,8 @@ double PresetTable::number(std::string_view key, double fallback, Range range) c
 
 std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node = lookup(key, "integer", {{double(fallback)}, Range::between(double(min), double(max))});
+    const toml::node* node =
+        lookup(key, "integer", numericFacts({double(fallback)}, Range::between(double(min), double(max))));
     if (!node) return fallback;
     auto* i = node->as_integer();
     if (!i) fail(key, "expected an integer, got " + describeNode(*node));
@@ -182,7 +200,7 @@ std::int64_t PresetTable::integer(std::string_view key, std::int64_t fallback, s
 
 bool PresetTable::boolean(std::string_view key, bool fallback) const
 {
-    const toml::node* node = lookup(key, "boolean", {{}, std::nullopt, fallback ? "true" : "false"});
+    const toml::node* node = lookup(key, "boolean", textFacts(fallback ? "true" : "false"));
     if (!node) return fallback;
     auto* b = node->as_boolean();
     if (!b) fail(key, "expected true or false, got " + describeNode(*node));
@@ -191,7 +209,7 @@ bool PresetTable::boolean(std::string_view key, bool fallback) const
 
 std::string PresetTable::string(std::string_view key, std::string fallback) const
 {
-    return readString(key, fallback, {{}, std::nullopt, fallback});
+    return readString(key, fallback, textFacts(fallback));
 }
 
 std::string PresetTable::readString(std::string_view key, std::string fallback, PresetKeyFacts facts) const
@@ -206,7 +224,7 @@ std::string PresetTable::readString(std::string_view key, std::string fallback, 
 std::string PresetTable::choice(std::string_view key, std::string fallback,
                                 const std::vector<std::string>& choices) const
 {
-    std::string v = readString(key, fallback, {{}, std::nullopt, fallback, choices});
+    std::string v = readString(key, fallback, textFacts(fallback, choices));
     if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
     std::string list;
     for (const auto& c : choices) list += (list.empty() ? "" : ", ") + ("\"" + c + "\"");
@@ -217,7 +235,7 @@ std::string PresetTable::choice(std::string_view key, std::string fallback,
 
 Vec3d PresetTable::vec3(std::string_view key, Vec3d fallback, Range range) const
 {
-    const toml::node* node = lookup(key, "vec3", {{fallback[0], fallback[1], fallback[2]}, range});
+    const toml::node* node = lookup(key, "vec3", numericFacts({fallback[0], fallback[1], fallback[2]}, range));
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 3) fail(key, "expected an array of three numbers, got " + describeNode(*node));
@@ -278,9 +296,9 @@ std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view 
                                                                std::pair<std::int64_t, std::int64_t> fallback,
                                                                std::int64_t min, std::int64_t max) const
 {
-    const toml::node* node =
-        lookup(key, "[integer, integer]",
-               {{double(fallback.first), double(fallback.second)}, Range::between(double(min), double(max))});
+    const toml::node* node = lookup(
+        key, "[integer, integer]",
+        numericFacts({double(fallback.first), double(fallback.second)}, Range::between(double(min), double(max))));
     if (!node) return fallback;
     auto* a = node->as_array();
     if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer()) {

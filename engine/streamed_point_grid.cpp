@@ -209,7 +209,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             addBit(groups->setNames[s], &Masks::ofSet, s);
         for (std::size_t e = 0; e < groups->emitterNames.size(); ++e)
             addBit(groups->emitterNames[e], &Masks::ofEmitter, e);
-        for (const auto& entry : masks) {
+        for (const auto& entry : masks) {  // not a structured binding: clang 14 cannot capture one
             const std::size_t position = entry.first;
             const Masks& m = entry.second;
             auto membership = setsAttribute<std::uint8_t>(

@@ -258,9 +258,9 @@ std::optional<double> docNumber(std::string text)
         {"⁵", "^5"}, {"⁶", "^6"}, {"⁷", "^7"}, {"⁸", "^8"}, {"⁹", "^9"}, {"∞", "inf"}};
     for (const auto& [glyph, ascii] : glyphs)
         for (std::size_t at; (at = text.find(glyph)) != std::string::npos;) text.replace(at, glyph.size(), ascii);
-    text = std::regex_replace(text, std::regex(R"(\^-\^)"), "^-");             // "⁻⁴" became "^-^4"
-    text = std::regex_replace(text, std::regex(R"((\^-?\d)\^(\d))"), "$1$2");  // "⁶³" became "^6^3"
-    text = std::regex_replace(text, std::regex(R"((\^-?\d)\^(\d))"), "$1$2");
+    // Each superscript glyph became "^d": join a run of them into one exponent ("^6^3" is "^63").
+    const std::regex split(R"(\^(-?\d*)\^)");
+    for (std::string joined; (joined = std::regex_replace(text, split, "^$1")) != text;) text = joined;
     std::smatch m;
     if (std::regex_match(text, m, std::regex(R"(([-+]?)inf)"))) return m[1] == "-" ? -INFINITY : INFINITY;
     if (!std::regex_match(text, m, std::regex(R"((-?)(\d+(?:\.\d+)?(?:e-?\d+)?)(?:\^(-?\d+))?(-1)?)")))
