@@ -72,8 +72,8 @@ EmissionScheduleDef EmitterDef::schedule() const
     return s;
 }
 
-Emitter::Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed)
-    : mDef(def), mSchedule(def.schedule()), mIndex(index), mSeed(seed)
+Emitter::Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed, Shard shard)
+    : mDef(def), mSchedule(def.schedule()), mIndex(index), mSeed(seed), mShard(shard)
 {
 }
 
@@ -81,6 +81,7 @@ void Emitter::emit(double t0, double t1, Births& out)
 {
     const auto total = static_cast<std::uint64_t>(std::floor(mSchedule.expectedCount(t1)));
     for (std::uint64_t k = mState.born; k < total; ++k) {
+        if (!ownsBirth(mShard, mIndex, k)) continue;
         CounterRng rng(mSeed, mIndex, k);
         const ShapeSample sample = sampleShapeWithNormal(mDef.shape, rng);
         const Vec3d p = sample.position;

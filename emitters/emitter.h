@@ -43,6 +43,7 @@
 #include "emitters/births.h"
 #include "emitters/emission_schedule.h"
 #include "emitters/emitter_shape.h"
+#include "emitters/shard.h"
 
 namespace windfx {
 
@@ -83,9 +84,11 @@ struct EmitterState {
 
 class Emitter {
 public:
-    Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed);
+    /// `shard` picks the births this emitter makes (shard.h); the default makes them all.
+    Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed, Shard shard = {});
 
-    /// Appends to `out` every particle born in (t0, t1].
+    /// Appends to `out` every particle of its shard born in (t0, t1]; state().born counts every
+    /// birth index passed, owned or not, so it means the same in every shard.
     void emit(double t0, double t1, Births& out);
 
     const EmitterDef& def() const { return mDef; }
@@ -100,6 +103,7 @@ private:
     EmissionSchedule mSchedule;
     std::uint32_t mIndex;
     std::uint64_t mSeed;
+    Shard mShard;
     EmitterState mState;
 };
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <set>
 
 #include "core/errors.h"
 #include "core/preset_table.h"
@@ -93,6 +94,75 @@ TEST(Emitter, BirthTimesAreSpreadThroughTheStepAtTheRate)
     ASSERT_EQ(births.size(), 50u);
     for (std::size_t k = 0; k < births.size(); ++k) {
         EXPECT_NEAR(births.birthTime[k], (k + 1) / 100.0, 1e-12) << k;
+    }
+}
+
+// Every birth of `def` (emitter `index`) over 2 s in steps of 1/24 s, made by one shard; `born`
+// gets the emitter's count of birth indices passed.
+Births shardBirths(const EmitterDef& def, std::uint32_t index, Shard shard, std::uint64_t* born = nullptr)
+{
+    Emitter emitter(def, index, 7, shard);
+    Births births;
+    for (int step = 0; step < 48; ++step) emitter.emit(step / 24.0, (step + 1) / 24.0, births);
+    if (born) *born = emitter.state().born;
+    return births;
+}
+
+TEST(Emitter, ShardsTogetherMakeEveryBirthOfTheWholeRunBitForBit)
+{
+    EmitterDef def = testDef();
+    def.speed = 2.0, def.speedSpread = 0.5, def.coneAngle = 30.0, def.colorSpread = 0.2;
+    def.bursts = {{0.5, 101}};
+    std::uint64_t wholeBorn = 0;
+    const Births whole = shardBirths(def, 3, {}, &wholeBorn);
+    EXPECT_EQ(wholeBorn, whole.size());
+    std::map<std::int64_t, std::size_t> wholeAt;
+    for (std::size_t i = 0; i < whole.size(); ++i) wholeAt[whole.id[i]] = i;
+    ASSERT_GT(whole.size(), 2000u);
+    for (const std::uint32_t count : {2u, 3u, 7u}) {
+        std::map<std::int64_t, std::uint32_t> owner;
+        for (std::uint32_t rank = 0; rank < count; ++rank) {
+            std::uint64_t born = 0;
+            const Births part = shardBirths(def, 3, {rank, count}, &born);
+            EXPECT_EQ(born, wholeBorn) << "a shard's state counts every birth index, so a resume means the same";
+            for (std::size_t i = 0; i < part.size(); ++i) {
+                ASSERT_TRUE(owner.emplace(part.id[i], rank).second) << "id " << part.id[i] << " in two shards";
+                const std::size_t w = wholeAt.at(part.id[i]);
+                EXPECT_TRUE(part.px[i] == whole.px[w] && part.py[i] == whole.py[w] && part.pz[i] == whole.pz[w] &&
+                            part.vx[i] == whole.vx[w] && part.vy[i] == whole.vy[w] && part.vz[i] == whole.vz[w] &&
+                            part.birthTime[i] == whole.birthTime[w] && part.life[i] == whole.life[w] &&
+                            part.pscale[i] == whole.pscale[w] && part.cr[i] == whole.cr[w] &&
+                            part.cg[i] == whole.cg[w] && part.cb[i] == whole.cb[w] &&
+                            part.emitter[i] == whole.emitter[w])
+                    << "id " << part.id[i] << " differs in shard " << rank << " of " << count;
+            }
+        }
+        EXPECT_EQ(owner.size(), whole.size()) << count << " shards";
+    }
+}
+
+TEST(Emitter, ShardsAreBalancedAndKeepPartnersTogether)
+{
+    const EmitterDef def = testDef();
+    const std::uint64_t mask = (std::uint64_t(1) << 40) - 1;
+    for (const std::uint32_t emitter : {0u, 5u}) {
+        const std::size_t whole = shardBirths(def, emitter, {}).size();
+        for (const std::uint32_t count : {2u, 3u, 7u}) {
+            for (std::uint32_t rank = 0; rank < count; ++rank) {
+                const Births part = shardBirths(def, emitter, {rank, count});
+                // Within one pair of an equal share.
+                EXPECT_LE(std::abs(static_cast<double>(part.size()) - static_cast<double>(whole) / count), 2.0)
+                    << "shard " << rank << " of " << count;
+                std::set<std::uint64_t> indices;
+                for (const std::int64_t id : part.id) indices.insert(static_cast<std::uint64_t>(id) & mask);
+                for (const std::uint64_t k : indices) {
+                    const std::uint64_t partner = k ^ 1;  // births 2j and 2j + 1
+                    if (partner < whole) {
+                        EXPECT_TRUE(indices.count(partner)) << "birth " << k << " without its partner";
+                    }
+                }
+            }
+        }
     }
 }
 
