@@ -30,14 +30,14 @@
 namespace windfx::bench {
 namespace {
 
-const Simulation& smokeAtFrame72()
+const SimulationState& smokeAtFrame72()
 {
-    static const Simulation* simulation = [] {
-        auto* s = new Simulation(loadScene("smoke"));
-        while (s->frame() < 72) s->advanceFrame();
-        return s;
+    static const SimulationState* state = [] {
+        Simulation s(loadScene("smoke"));
+        while (s.frame() < 72) s.advanceFrame();
+        return new SimulationState(s.captureState());
     }();
-    return *simulation;
+    return *state;
 }
 
 const ParticleSet& plumeMillion()
@@ -67,7 +67,7 @@ void BM_Density(benchmark::State& state, bool smokeFrame, bool write)
     const SceneDef scene = loadScene("smoke");
     std::vector<DensitySource> sources;
     if (smokeFrame) {
-        sources = densitySources(smokeAtFrame72().populations());
+        sources = densitySources(smokeAtFrame72());
     } else {
         sources = {{&plumeMillion(), ParticleKind::Smoke}};
     }

@@ -213,7 +213,12 @@ int main(int argc, char** argv)
     {
         SimulationState state = simulation.captureState();
         state.populations.at(0).particles = bench::plumeParticles(s, count, state.time, /*ageFraction=*/0.9);
-        state.populations.at(0).born.at(0) = count;  // the next births get new ids
+        std::vector<CohortState>& cohorts = state.populations.at(0).cohorts;
+        for (std::size_t c = 0; c < cohorts.size(); ++c) {
+            // The plume split evenly; the next births get new ids.
+            cohorts[c].count = cohortShare(count, static_cast<std::uint32_t>(cohorts.size()), cohorts[c].cohort);
+            cohorts[c].born.at(0) = count;
+        }
         simulation.restoreState(std::move(state));
     }
     const Rss setupPeak = readRss();

@@ -162,7 +162,7 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
     state.time = simulation.clock().frameTime(frame);
     const auto born = static_cast<std::uint64_t>(std::floor(schedule.expectedCount(state.time)));
     PopulationState& population = state.populations.at(0);
-    population.born.at(0) = born;
+    for (CohortState& c : population.cohorts) c.born.at(0) = born;
 
     // The velocity: smoke carries the wind at P (+ buoyancy, as the kind writes it); dust moves
     // with the wind plus its settling velocity g/D.
@@ -194,6 +194,25 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
         p.id[i] = particleId(0, born - n + i);
         p.emitter[i] = 0;
         if (p.tracksDrift()) p.drift[i] = 0.0f;  // x and v in step at a frame time
+    }
+    // Each particle goes to the cohort its birth index belongs to, cohort after cohort.
+    const auto cohorts = static_cast<std::uint32_t>(population.cohorts.size());
+    std::vector<ParticleSet> parts(cohorts, ParticleSet(p.tracksDrift(), p.tracksRotation()));
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::uint64_t k = born - n + i;
+        for (std::uint32_t c = 0; c < cohorts; ++c) {
+            if (!ownsBirth(Shard{c, cohorts}, 0, k)) continue;
+            ParticleSet& part = parts[c];
+            const std::size_t j = part.size();
+            part.resize(j + 1);
+            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(),
+                                             [&](auto member) { (part.*member)[j] = (p.*member)[i]; });
+        }
+    }
+    p = ParticleSet(p.tracksDrift(), p.tracksRotation());
+    for (std::uint32_t c = 0; c < cohorts; ++c) {
+        population.cohorts[c].count = parts[c].size();
+        p.append(parts[c]);
     }
     return state;
 }
@@ -231,12 +250,14 @@ SimulationRun runSimulation(Simulation& simulation, const SimulationState& start
     run.firstCount = simulation.particleCount();
     int steps = 0;
     const double wall0 = wallSeconds(), cpu0 = cpuSeconds();
+    std::vector<std::size_t> alive(simulation.cohorts().size());
     for (int f = 0; f < frames; ++f) {
-        const std::size_t alive = simulation.particleCount();
+        for (std::size_t c = 0; c < alive.size(); ++c) alive[c] = simulation.cohorts()[c].particleCount();
         simulation.advanceFrame();
-        const int frameSteps = simulation.lastFrameStats().steps.at(0);
-        run.particleSteps += double(alive) * double(frameSteps);
-        steps += frameSteps;
+        // Each cohort takes its own steps.
+        for (std::size_t c = 0; c < alive.size(); ++c)
+            run.particleSteps += double(alive[c]) * double(simulation.cohorts()[c].populations.at(0).stepsLastFrame);
+        steps += simulation.lastFrameStats().steps.at(0);
     }
     run.wall = wallSeconds() - wall0, run.cpu = cpuSeconds() - cpu0;
     run.lastCount = simulation.particleCount();

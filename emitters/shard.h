@@ -1,23 +1,35 @@
 #pragma once
-// Which births a shard of a run owns (issue 9: one run split by particle over N processes).
-// Particles never interact except partner pairs, so a shard can simulate its own births alone;
+// Which of an emitter's births a share of a run owns. A run's particles are dealt into a fixed
+// number of cohorts (engine/cohort.h), and cohorts into the shards of a run split over processes
+// (issue 9). Particles never interact except partner pairs, so a share can be simulated alone;
 // ids and every random number are counter-based on (seed, emitter, birth index), so an owned
-// birth is the same particle, bit for bit, whatever N is.
+// birth is the same particle, bit for bit, whoever else is simulated beside it.
 #include <cstdint>
 
 namespace windfx {
 
+/// Share `rank` of `count` equal shares.
 struct Shard {
-    std::uint32_t rank = 0;   // this shard, in [0, count)
-    std::uint32_t count = 1;  // shards in the run; 1 = the whole run
+    std::uint32_t rank = 0;   // in [0, count)
+    std::uint32_t count = 1;  // 1 = the whole
 };
 
-/// Births go round the shards in pairs, so partners (births 2j and 2j + 1, forces.h) stay
+/// Births go round the shares in pairs, so partners (births 2j and 2j + 1, forces.h) stay
 /// together; the emitter's index offsets the round, so emitters with a few particles each spread
-/// over the shards too. Every shard gets within one pair per emitter of an equal share.
+/// over the shares too. Every share gets within one pair per emitter of an equal share.
 constexpr bool ownsBirth(Shard shard, std::uint32_t emitter, std::uint64_t birthIndex)
 {
     return shard.count <= 1 || (birthIndex / 2 + emitter) % shard.count == shard.rank;
+}
+
+/// How many of the births 0, 1, …, born − 1 of `emitter` the share owns.
+constexpr std::uint64_t ownedBirths(Shard shard, std::uint32_t emitter, std::uint64_t born)
+{
+    if (shard.count <= 1) return born;
+    const std::uint64_t pairs = born / 2, n = shard.count;
+    const std::uint64_t first = (shard.rank + n - emitter % n) % n;  // the first owned pair
+    const std::uint64_t ownedPairs = pairs > first ? (pairs - first - 1) / n + 1 : 0;
+    return 2 * ownedPairs + (born % 2 == 1 && ownsBirth(shard, emitter, born - 1) ? 1 : 0);
 }
 
 }  // namespace windfx

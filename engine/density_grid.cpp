@@ -275,10 +275,10 @@ void addInto(openvdb::FloatTree& sum, openvdb::FloatTree& part)
 
 }  // namespace
 
-std::vector<DensitySource> densitySources(const std::vector<Population>& populations)
+std::vector<DensitySource> densitySources(const SimulationState& state)
 {
     std::vector<DensitySource> sources;
-    for (const Population& p : populations) sources.push_back({&p.particles, p.kind});
+    for (const PopulationState& p : state.populations) sources.push_back({&p.particles, p.kind});
     return sources;
 }
 

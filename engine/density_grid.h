@@ -37,7 +37,7 @@
 
 namespace windfx {
 
-struct Population;
+struct SimulationState;
 
 /// One particle set offered to the density grid, with the kind it holds (which decides whether
 /// and how much it counts).
@@ -46,8 +46,8 @@ struct DensitySource {
     ParticleKind kind = ParticleKind::Smoke;
 };
 
-/// Every population's set and kind, in population order, for the simulation's own sets.
-std::vector<DensitySource> densitySources(const std::vector<Population>& populations);
+/// Every population's set and kind, in kind order.
+std::vector<DensitySource> densitySources(const SimulationState& state);
 
 /// m_i of a particle of this kind and pscale (density × m³); 0 for leaves and for pscale ≤ 0.
 double densityParticleMass(ParticleKind kind, double pscale, const CacheOptions& options);

@@ -29,9 +29,8 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
     if (!outputs.state.empty())
         stateFile = stageStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint);
     if (!outputs.density.empty()) {
-        std::vector<DensitySource> sources;
-        for (const PopulationState& p : state.populations) sources.push_back({&p.particles, p.kind});
-        writeDensityFrame(expandFramePattern(outputs.density, state.frame), sources, metadata, scene.cache);
+        writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
+                          scene.cache);
     }
     ColumnsWritten release;
     if (consumed) {

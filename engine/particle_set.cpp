@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
+#include <type_traits>
 
 namespace windfx {
 
@@ -45,6 +47,52 @@ std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
     tbb::parallel_for(std::size_t(0), columns.size(), [&](std::size_t c) { columns[c](); });
     resize(front);
     return removed;
+}
+
+void ParticleSet::append(const ParticleSet& other)
+{
+    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+        auto& column = this->*member;
+        const auto& from = other.*member;
+        column.insert(column.end(), from.begin(), from.end());
+    });
+}
+
+ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
+{
+    if (parts.empty()) return ParticleSet();
+    ParticleSet all(parts.front()->tracksDrift(), parts.front()->tracksRotation());
+    std::size_t n = 0;
+    for (const ParticleSet* part : parts) n += part->size();
+    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, [&](auto member) {
+        auto& column = all.*member;
+        column.reserve(n);
+        for (ParticleSet* part : parts) {
+            auto& from = part->*member;
+            column.insert(column.end(), from.begin(), from.end());
+            std::remove_reference_t<decltype(from)>().swap(from);
+        }
+    });
+    return all;
+}
+
+void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vector<std::size_t>& counts)
+{
+    std::size_t n = 0;
+    for (std::size_t c : counts) n += c;
+    if (parts.size() != counts.size() || n != size())
+        throw std::logic_error("ParticleSet::scatter: counts do not add up");
+    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+        auto& column = this->*member;
+        std::size_t at = 0;
+        for (std::size_t i = 0; i < parts.size(); ++i) {
+            auto& to = parts[i]->*member;
+            to.assign(column.begin() + static_cast<std::ptrdiff_t>(at),
+                      column.begin() + static_cast<std::ptrdiff_t>(at + counts[i]));
+            at += counts[i];
+        }
+        std::remove_reference_t<decltype(column)>().swap(column);
+    });
 }
 
 std::string ParticleSet::describe(std::size_t maxParticles) const

@@ -57,6 +57,16 @@ public:
     /// particles died, never on the schedule. Returns the number removed.
     std::size_t removeIf(const std::vector<std::uint8_t>& dead);
 
+    /// Appends copies of every particle of `other` (which keeps the same columns).
+    void append(const ParticleSet& other);
+    /// The particles of `parts`, one set after the other, moved column by column: each part's
+    /// column is freed once it is copied, so the parts and the whole never both hold every column.
+    /// The parts are left empty.
+    static ParticleSet gather(const std::vector<ParticleSet*>& parts);
+    /// The reverse of gather: parts[i] gets the next counts[i] particles, column by column, and
+    /// this set is left empty. The counts must add up to size().
+    void scatter(const std::vector<ParticleSet*>& parts, const std::vector<std::size_t>& counts);
+
     /// One line per particle, for test failures and debugging.
     std::string describe(std::size_t maxParticles = 8) const;
 
@@ -72,6 +82,18 @@ public:
     void forEachColumn(F&& f) const
     {
         const_cast<ParticleSet*>(this)->forEachColumn([&](const auto& column) { f(column); });
+    }
+
+    /// Calls f(&ParticleSet::column) for every column a set with these flags keeps, in
+    /// forEachColumn's order: for operations on the same column of several sets.
+    template <class F>
+    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, F&& f)
+    {
+        using S = ParticleSet;
+        f(&S::px), f(&S::py), f(&S::pz), f(&S::vx), f(&S::vy), f(&S::vz), f(&S::age), f(&S::life), f(&S::pscale);
+        f(&S::cr), f(&S::cg), f(&S::cb), f(&S::id), f(&S::emitter);
+        if (tracksDrift) f(&S::drift);
+        if (tracksRotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
     }
 
 private:

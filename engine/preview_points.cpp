@@ -67,12 +67,13 @@ PreviewPoints previewPointsOf(const Simulation& simulation)
 {
     PreviewPoints points;
     // Kinds that turn (leaves) pass their orientation, so their discs are drawn edge-on or flat.
-    for (const Population& p : simulation.populations()) {
-        if (p.particles.tracksRotation()) {
-            const OrientationColumns q{p.particles.qw, p.particles.qx, p.particles.qy, p.particles.qz};
-            appendParticles(points, p.particles, previewKindOf(p.kind), &q);
+    for (ParticleKind kind : simulation.kinds()) {
+        const ParticleSet particles = simulation.particles(kind);
+        if (particles.tracksRotation()) {
+            const OrientationColumns q{particles.qw, particles.qx, particles.qy, particles.qz};
+            appendParticles(points, particles, previewKindOf(kind), &q);
         } else {
-            appendParticles(points, p.particles, previewKindOf(p.kind));
+            appendParticles(points, particles, previewKindOf(kind));
         }
     }
     return points;

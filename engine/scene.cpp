@@ -80,6 +80,7 @@ TimeStepSettings parseTimeStep(const PresetTable& t)
     s.cfl = t.number("cfl", s.cfl, Range{0.0, 100.0, true});
     s.maxStepRatio = t.number("max_step_ratio", s.maxStepRatio, Range::between(1.0, 10.0));
     s.maxStepsPerFrame = static_cast<int>(t.integer("max_steps_per_frame", s.maxStepsPerFrame, 1, 10000000));
+    s.cohorts = static_cast<std::uint32_t>(t.integer("cohorts", s.cohorts, 1, 4096));
     t.finish();
     return s;
 }

@@ -33,6 +33,7 @@
 // | cfl                 | number  | —    | 1       | (0, 100]    | smallest wind features crossed per step   |
 // | max_step_ratio      | number  | —    | 1.5     | [1, 10]     | largest growth from one step to the next  |
 // | max_steps_per_frame | integer | —    | 100000  | [1, 1e7]    | a frame needing more is a runtime error   |
+// | cohorts             | integer | —    | 64      | [1, 4096]   | independent shares of the births, each with its own steps (cohort.h); the most shards a run splits into |
 //
 // Preset table [domain]: the region the effect lives in (verification and wind grids sample it)
 // | key          | type | unit | default       | meaning                                    |

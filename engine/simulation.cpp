@@ -1,9 +1,13 @@
 #include "engine/simulation.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <exception>
 #include <stdexcept>
 #include <utility>
+
+#include <tbb/task_arena.h>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -44,77 +48,149 @@ CollisionDef collisionOf(ParticleKind kind, const SceneDef& scene)
     return {};
 }
 
+void ageParticles(ParticleSet& particles, double dt)
+{
+    const float h = static_cast<float>(dt);
+    float* age = particles.age.data();
+    forEachChunk(particles.size(), 4096, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) age[i] += h;
+    });
+}
+
 }  // namespace
 
-Simulation::Simulation(SceneDef scene) : mScene(std::move(scene)), mClock(mScene.fps, mScene.substeps)
+Simulation::Simulation(SceneDef scene, Shard shard)
+    : mScene(std::move(scene)), mClock(mScene.fps, mScene.substeps), mShard(shard)
 {
-    const double maxStep = 1.0 / (mScene.fps * mScene.substeps);
+    const std::uint32_t cohorts = mScene.timeStep.cohorts;
+    if (shard.count == 0 || shard.rank >= shard.count)
+        throw InputError("shard " + std::to_string(shard.rank) + "/" + std::to_string(shard.count) +
+                         ": expected R/N with 0 <= R < N");
+    if (shard.count > cohorts) {
+        throw InputError("a run with [time_step] cohorts = " + std::to_string(cohorts) + " splits into at most " +
+                         std::to_string(cohorts) + " shards, not " + std::to_string(shard.count) +
+                         "; raise cohorts (it changes the particles' steps)");
+    }
     for (ParticleKind kind : {ParticleKind::Smoke, ParticleKind::Dust, ParticleKind::Leaves}) {
-        std::vector<Emitter> emitters;
-        for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
-            if (mScene.emitters[e].kind != kind) continue;
-            emitters.emplace_back(mScene.emitters[e].def, static_cast<std::uint32_t>(e), mScene.seed);
+        for (const EmitterEntry& e : mScene.emitters) {
+            if (e.kind == kind) {
+                mKinds.push_back(kind);
+                break;
+            }
         }
-        if (emitters.empty()) continue;
-        std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
-        StepController controller(mScene.timeStep, integrator->schemeLimits(), maxStep, mScene.wind.smallestFeature());
-        ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation());
-        mPopulations.push_back(Population{kind, std::move(particles), std::move(emitters), std::move(integrator),
-                                          controller, collisionOf(kind, mScene), 0});
+    }
+    const double maxStep = 1.0 / (mScene.fps * mScene.substeps);
+    for (std::uint32_t c = 0; c < cohorts; ++c) {
+        if (!ownsCohort(shard, c)) continue;
+        Cohort& cohort = mCohorts.emplace_back();
+        cohort.index = c;
+        cohort.maxParticles = cohortShare(mScene.maxParticles, cohorts, c);
+        for (ParticleKind kind : mKinds) {
+            std::vector<Emitter> emitters;
+            for (std::size_t e = 0; e < mScene.emitters.size(); ++e) {
+                if (mScene.emitters[e].kind != kind) continue;
+                emitters.emplace_back(mScene.emitters[e].def, static_cast<std::uint32_t>(e), mScene.seed,
+                                      Shard{c, cohorts});
+            }
+            std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mScene);
+            StepController controller(mScene.timeStep, integrator->schemeLimits(), maxStep,
+                                      mScene.wind.smallestFeature());
+            ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation());
+            cohort.populations.push_back(Population{kind, std::move(particles), std::move(emitters),
+                                                    std::move(integrator), controller, collisionOf(kind, mScene), 0});
+        }
     }
 }
 
-const ParticleSet& Simulation::particles(ParticleKind kind) const
+ParticleSet Simulation::particles(ParticleKind kind) const
 {
-    static const ParticleSet empty;
-    for (const Population& p : mPopulations)
-        if (p.kind == kind) return p.particles;
-    return empty;
-}
-
-std::vector<const ParticleSet*> Simulation::particleSets() const
-{
-    std::vector<const ParticleSet*> sets;
-    for (const Population& p : mPopulations) sets.push_back(&p.particles);
-    return sets;
+    std::vector<const ParticleSet*> parts;
+    for (const Cohort& c : mCohorts)
+        for (const Population& p : c.populations)
+            if (p.kind == kind) parts.push_back(&p.particles);
+    if (parts.empty()) return ParticleSet();
+    ParticleSet all(parts[0]->tracksDrift(), parts[0]->tracksRotation());
+    std::size_t n = 0;
+    for (const ParticleSet* s : parts) n += s->size();
+    all.reserve(n);
+    for (const ParticleSet* s : parts) all.append(*s);
+    return all;
 }
 
 std::size_t Simulation::particleCount() const
 {
     std::size_t n = 0;
-    for (const Population& p : mPopulations) n += p.particles.size();
+    for (const Cohort& c : mCohorts) n += c.particleCount();
     return n;
 }
 
 FrameStats Simulation::lastFrameStats() const
 {
     FrameStats stats;
-    for (const Population& p : mPopulations) {
-        stats.steps.push_back(p.stepsLastFrame);
-        stats.solves += p.integrator->solveCounts().solves;
-        stats.unconvergedSolves += p.integrator->solveCounts().unconverged;
+    stats.steps.assign(mKinds.size(), 0);
+    for (const Cohort& c : mCohorts) {
+        for (std::size_t k = 0; k < c.populations.size(); ++k) {
+            const Population& p = c.populations[k];
+            stats.steps[k] = std::max(stats.steps[k], p.stepsLastFrame);
+            stats.solves += p.integrator->solveCounts().solves;
+            stats.unconvergedSolves += p.integrator->solveCounts().unconverged;
+        }
     }
     return stats;
+}
+
+std::string Simulation::describeSteps() const
+{
+    const FrameStats stats = lastFrameStats();
+    std::string text;
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        if (!text.empty()) text += ' ';
+        text += std::string(particleKindName(mKinds[k])) + ":" + std::to_string(stats.steps[k]);
+    }
+    return text;
 }
 
 std::uint64_t Simulation::totalBorn() const
 {
     std::uint64_t born = 0;
-    for (const Population& p : mPopulations)
-        for (const Emitter& e : p.emitters) born += e.state().born;
+    for (const Cohort& c : mCohorts)
+        for (const Population& p : c.populations)
+            for (const Emitter& e : p.emitters)
+                born += ownedBirths(Shard{c.index, mScene.timeStep.cohorts}, e.index(), e.state().born);
     return born;
+}
+
+std::uint64_t Simulation::collisions() const
+{
+    std::uint64_t n = mCollisionsBefore;
+    for (const Cohort& c : mCohorts) n += c.collisions;
+    return n;
+}
+
+DeathCounts Simulation::deaths() const
+{
+    DeathCounts d = mDeathsBefore;
+    for (const Cohort& c : mCohorts) d.add(c.deaths);
+    return d;
 }
 
 SimulationState Simulation::stateWithoutParticles() const
 {
     SimulationState state;
-    state.frame = mFrame, state.time = time(), state.collisions = mCollisions, state.deaths = mDeaths;
-    for (const Population& p : mPopulations) {
+    state.frame = mFrame, state.time = time(), state.collisions = collisions(), state.deaths = deaths();
+    state.cohorts = mScene.timeStep.cohorts, state.shard = mShard;
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
         PopulationState& s = state.populations.emplace_back();
-        s.kind = p.kind;
-        for (const Emitter& e : p.emitters) s.born.push_back(e.state().born);
-        s.previousStep = p.controller.previousStep();
-        s.integrator = p.integrator->saveState();
+        s.kind = mKinds[k];
+        for (const Cohort& c : mCohorts) {
+            const Population& p = c.populations[k];
+            CohortState& part = s.cohorts.emplace_back();
+            part.cohort = c.index;
+            part.count = p.particles.size();
+            for (const Emitter& e : p.emitters) part.born.push_back(e.state().born);
+            part.previousStep = p.controller.previousStep();
+            part.integrator = p.integrator->saveState();
+        }
     }
     return state;
 }
@@ -122,24 +198,34 @@ SimulationState Simulation::stateWithoutParticles() const
 SimulationState Simulation::captureState() const
 {
     SimulationState state = stateWithoutParticles();
-    for (std::size_t i = 0; i < mPopulations.size(); ++i) state.populations[i].particles = mPopulations[i].particles;
+    for (std::size_t k = 0; k < mKinds.size(); ++k) state.populations[k].particles = particles(mKinds[k]);
     return state;
 }
 
 SimulationState Simulation::lendState()
 {
     SimulationState state = stateWithoutParticles();
-    for (std::size_t i = 0; i < mPopulations.size(); ++i)
-        state.populations[i].particles = std::exchange(mPopulations[i].particles, ParticleSet());
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        std::vector<ParticleSet*> parts;
+        for (Cohort& c : mCohorts) parts.push_back(&c.populations[k].particles);
+        state.populations[k].particles = ParticleSet::gather(parts);
+    }
     return state;
 }
 
 void Simulation::takeBackState(SimulationState&& state)
 {
-    if (state.frame != mFrame || state.populations.size() != mPopulations.size())
+    if (state.frame != mFrame || state.populations.size() != mKinds.size())
         throw std::logic_error("takeBackState: not the state lent at this frame");
-    for (std::size_t i = 0; i < mPopulations.size(); ++i)
-        mPopulations[i].particles = std::move(state.populations[i].particles);
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        std::vector<ParticleSet*> parts;
+        std::vector<std::size_t> counts;
+        for (std::size_t i = 0; i < mCohorts.size(); ++i) {
+            parts.push_back(&mCohorts[i].populations[k].particles);
+            counts.push_back(state.populations[k].cohorts.at(i).count);
+        }
+        state.populations[k].particles.scatter(parts, counts);
+    }
 }
 
 void Simulation::restoreState(SimulationState state)
@@ -148,28 +234,46 @@ void Simulation::restoreState(SimulationState state)
         throw InputError("the saved state does not fit this preset (" + what + ")");
     };
     if (state.frame < 0 || state.time != mClock.frameTime(state.frame)) mismatch("another frame rate");
-    if (state.populations.size() != mPopulations.size()) mismatch("another set of particle kinds");
-    for (std::size_t i = 0; i < mPopulations.size(); ++i) {
-        const Population& p = mPopulations[i];
-        const PopulationState& s = state.populations[i];
-        if (s.kind != p.kind) mismatch("another set of particle kinds");
-        if (s.born.size() != p.emitters.size())
-            mismatch("another number of " + std::string(particleKindName(p.kind)) + " emitters");
-        if (s.particles.tracksDrift() != p.particles.tracksDrift() ||
-            s.particles.tracksRotation() != p.particles.tracksRotation())
-            mismatch("another " + std::string(particleKindName(p.kind)) + " integrator");
+    if (state.cohorts != mScene.timeStep.cohorts) mismatch("another number of cohorts");
+    if (state.shard.rank != mShard.rank || state.shard.count != mShard.count) mismatch("another shard");
+    if (state.populations.size() != mKinds.size()) mismatch("another set of particle kinds");
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        const PopulationState& s = state.populations[k];
+        if (s.kind != mKinds[k]) mismatch("another set of particle kinds");
+        if (s.cohorts.size() != mCohorts.size()) mismatch("another number of cohorts");
+        std::uint64_t count = 0;
+        for (std::size_t i = 0; i < mCohorts.size(); ++i) {
+            const Population& p = mCohorts[i].populations[k];
+            const CohortState& part = s.cohorts[i];
+            if (part.cohort != mCohorts[i].index) mismatch("another set of cohorts");
+            if (part.born.size() != p.emitters.size())
+                mismatch("another number of " + std::string(particleKindName(p.kind)) + " emitters");
+            count += part.count;
+        }
+        if (count != s.particles.size()) mismatch("particle counts that do not add up");
+        if (s.particles.tracksDrift() != mCohorts.front().populations[k].particles.tracksDrift() ||
+            s.particles.tracksRotation() != mCohorts.front().populations[k].particles.tracksRotation())
+            mismatch("another " + std::string(particleKindName(mKinds[k])) + " integrator");
     }
-    for (std::size_t i = 0; i < mPopulations.size(); ++i) {
-        Population& p = mPopulations[i];
-        PopulationState& s = state.populations[i];
-        if (!p.integrator->restoreState(s.integrator))
-            mismatch("another " + std::string(particleKindName(p.kind)) + " integrator");
-        p.particles = std::move(s.particles);
-        for (std::size_t e = 0; e < p.emitters.size(); ++e) p.emitters[e].restoreState(EmitterState{s.born[e]});
-        p.controller.resumeAfter(s.previousStep);
-        p.stepsLastFrame = 0;
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        PopulationState& s = state.populations[k];
+        std::vector<ParticleSet*> parts;
+        std::vector<std::size_t> counts;
+        for (std::size_t i = 0; i < mCohorts.size(); ++i) {
+            Population& p = mCohorts[i].populations[k];
+            const CohortState& part = s.cohorts[i];
+            if (!p.integrator->restoreState(part.integrator))
+                mismatch("another " + std::string(particleKindName(p.kind)) + " integrator");
+            for (std::size_t e = 0; e < p.emitters.size(); ++e) p.emitters[e].restoreState(EmitterState{part.born[e]});
+            p.controller.resumeAfter(part.previousStep);
+            p.stepsLastFrame = 0;
+            parts.push_back(&p.particles);
+            counts.push_back(part.count);
+        }
+        s.particles.scatter(parts, counts);
     }
-    mFrame = state.frame, mCollisions = state.collisions, mDeaths = state.deaths;
+    for (Cohort& c : mCohorts) c.collisions = 0, c.deaths = {};
+    mFrame = state.frame, mCollisionsBefore = state.collisions, mDeathsBefore = state.deaths;
 }
 
 std::vector<const ParticleSet*> SimulationState::particleSets() const
@@ -189,70 +293,81 @@ std::size_t SimulationState::particleCount() const
 void Simulation::advanceFrame()
 {
     const std::int64_t next = mFrame + 1;
-    for (Population& p : mPopulations) advance(p, mClock.frameTime(mFrame), mClock.frameTime(next));
+    const double t0 = mClock.frameTime(mFrame), t1 = mClock.frameTime(next);
+    // Cohorts never meet, so they run side by side; a failure is rethrown from the lowest cohort
+    // that failed, so which error is reported does not depend on the schedule either.
+    // Isolated, so a thread waiting for a cohort takes no task of the frame writer running beside
+    // it (a long one would hold the frame up).
+    std::vector<std::exception_ptr> failures(mCohorts.size());
+    tbb::this_task_arena::isolate([&] {
+        forEachChunk(mCohorts.size(), 1, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t i = begin; i < end; ++i) {
+                try {
+                    for (Population& p : mCohorts[i].populations) advance(mCohorts[i], p, t0, t1);
+                } catch (...) {
+                    failures[i] = std::current_exception();
+                }
+            }
+        });
+    });
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
     mFrame = next;
 }
 
-void Simulation::advance(Population& p, double t0, double tFrame)
+void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame)
 {
     double t = t0;
     for (bool landed = false; !landed;) {
         const StepLimits limits = p.integrator->beginStep(p.particles, t);
         const Step step = p.controller.next(t, tFrame, limits);
         p.integrator->step(p.particles, step);
-        age(p, step.duration());
-        emit(p, step.t0, step.t1);
-        collide(p);
-        reap(p);
+        ageParticles(p.particles, step.duration());
+        emit(cohort, p, step.t0, step.t1);
+        collide(cohort, p);
+        reap(cohort, p);
         t = step.t1, landed = step.landsOnFrame;
     }
     p.integrator->finishFrame(p.particles, tFrame);
     p.stepsLastFrame = p.controller.takeStepCount();
 }
 
-void Simulation::age(Population& population, double dt)
+void Simulation::emit(Cohort& cohort, Population& population, double t0, double t1)
 {
-    const float h = static_cast<float>(dt);
-    float* age = population.particles.age.data();
-    forEachChunk(population.particles.size(), 4096, [&](std::size_t begin, std::size_t end) {
-        for (std::size_t i = begin; i < end; ++i) age[i] += h;
-    });
-}
-
-void Simulation::emit(Population& population, double t0, double t1)
-{
-    mBirths.clear();
-    for (Emitter& e : population.emitters) e.emit(t0, t1, mBirths);
-    std::size_t n = mBirths.size();
-    // The cap: births beyond it are counted as dropped (ids stay those of the uncapped run).
-    const std::uint64_t alive = particleCount();
-    const std::uint64_t room = alive < mScene.maxParticles ? mScene.maxParticles - alive : 0;
-    if (n > room) mDeaths.dropped += n - room, n = static_cast<std::size_t>(room);
+    Births& births = cohort.births;
+    births.clear();
+    for (Emitter& e : population.emitters) e.emit(t0, t1, births);
+    std::size_t n = births.size();
+    // The cap: births beyond the cohort's share are counted as dropped (ids stay those of the
+    // uncapped run).
+    const std::uint64_t alive = cohort.particleCount();
+    const std::uint64_t room = alive < cohort.maxParticles ? cohort.maxParticles - alive : 0;
+    if (n > room) cohort.deaths.dropped += n - room, n = static_cast<std::size_t>(room);
     if (n == 0) return;
 
     ParticleSet& particles = population.particles;
     const std::size_t first = particles.size();
     particles.resize(first + n);
-    std::vector<float>& duration = mBirthDurations;
+    std::vector<float>& duration = cohort.birthDurations;
     duration.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
-        particles.px[p] = mBirths.px[i], particles.py[p] = mBirths.py[i], particles.pz[p] = mBirths.pz[i];
-        particles.vx[p] = mBirths.vx[i], particles.vy[p] = mBirths.vy[i], particles.vz[p] = mBirths.vz[i];
-        duration[i] = static_cast<float>(t1 - mBirths.birthTime[i]);
+        particles.px[p] = births.px[i], particles.py[p] = births.py[i], particles.pz[p] = births.pz[i];
+        particles.vx[p] = births.vx[i], particles.vy[p] = births.vy[i], particles.vz[p] = births.vz[i];
+        duration[i] = static_cast<float>(t1 - births.birthTime[i]);
         particles.age[p] = duration[i];
-        particles.life[p] = mBirths.life[i];
-        particles.pscale[p] = mBirths.pscale[i];
-        particles.cr[p] = mBirths.cr[i], particles.cg[p] = mBirths.cg[i], particles.cb[p] = mBirths.cb[i];
-        particles.id[p] = mBirths.id[i];
-        particles.emitter[p] = mBirths.emitter[i];
+        particles.life[p] = births.life[i];
+        particles.pscale[p] = births.pscale[i];
+        particles.cr[p] = births.cr[i], particles.cg[p] = births.cg[i], particles.cb[p] = births.cb[i];
+        particles.id[p] = births.id[i];
+        particles.emitter[p] = births.emitter[i];
     }
     if (population.kind != ParticleKind::Smoke) inheritWind(population, first, 0.5 * (t0 + t1));
     // Newborns move for the part of the step they were alive, sampled at mid-step.
     population.integrator->stepNewborns(particles, first, duration.data(), 0.5 * (t0 + t1));
 }
 
-void Simulation::inheritWind(Population& population, std::size_t first, double time)
+void Simulation::inheritWind(Population& population, std::size_t first, double time) const
 {
     ParticleSet& particles = population.particles;
     const std::size_t n = particles.size() - first;
@@ -269,23 +384,24 @@ void Simulation::inheritWind(Population& population, std::size_t first, double t
     }
 }
 
-void Simulation::collide(Population& population)
+void Simulation::collide(Cohort& cohort, Population& population)
 {
-    mCollisions += resolveCollisions(mScene.wind.obstacles(), population.collision,
-                                     population.kind != ParticleKind::Smoke, population.particles, mKilled);
+    cohort.collisions += resolveCollisions(mScene.wind.obstacles(), population.collision,
+                                           population.kind != ParticleKind::Smoke, population.particles, cohort.killed);
 }
 
-void Simulation::reap(Population& population)
+void Simulation::reap(Cohort& cohort, Population& population)
 {
     ParticleSet& particles = population.particles;
     const std::size_t n = particles.size();
-    mDead.resize(n);
+    std::vector<std::uint8_t>& dead = cohort.dead;
+    dead.resize(n);
     const ParticleSet& p = particles;
     const DeathMarkInput input{{p.px.data(), p.py.data(), p.pz.data()},
                                {p.vx.data(), p.vy.data(), p.vz.data()},
                                p.age.data(),
                                p.life.data(),
-                               mKilled.data(),
+                               cohort.killed.data(),
                                {float(mScene.domainMin.x), float(mScene.domainMin.y), float(mScene.domainMin.z)},
                                {float(mScene.domainMax.x), float(mScene.domainMax.y), float(mScene.domainMax.z)},
                                mScene.killOutsideDomain};
@@ -298,14 +414,13 @@ void Simulation::reap(Population& population)
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
         std::array<std::uint64_t, 5>& c = counts[begin / kChunk];
         c.fill(0);
-        kernels.deathMarks(input, begin, end, mDead.data(), c.data());
+        kernels.deathMarks(input, begin, end, dead.data(), c.data());
     });
     DeathCounts step;
     for (const auto& c : counts) step.age += c[1], step.outside += c[2], step.nonFinite += c[3], step.collision += c[4];
-    mDeaths.age += step.age, mDeaths.outside += step.outside, mDeaths.nonFinite += step.nonFinite;
-    mDeaths.collision += step.collision;
+    cohort.deaths.add(step);
     if (step.total() == 0) return;
-    particles.removeIf(mDead);
+    particles.removeIf(dead);
 }
 
 }  // namespace windfx

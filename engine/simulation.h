@@ -1,7 +1,8 @@
 #pragma once
-// The simulation loop. Each particle kind is a population with its own integrator and step
-// controller, so smoke and dust each take the steps their own limits allow; every population
-// lands exactly on every frame time. A population's step is a list of stages:
+// The simulation loop. The particles are dealt into cohorts (cohort.h) that never meet, advanced
+// in parallel; within a cohort each particle kind is a population with its own integrator and
+// step controller, so smoke and dust each take the steps their own limits allow; every
+// population lands exactly on every frame time. A population's step is a list of stages:
 //   limits → choose Δt (time_stepper.h) → integrate → age → emit → collide → reap
 // integrate moves the particles alive at the start of the step; emit adds the step's newborns
 // (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
@@ -10,54 +11,37 @@
 // staggered schemes: the closing half kick).
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
-#include "emitters/births.h"
-#include "emitters/emitter.h"
-#include "engine/collisions.h"
+#include "emitters/shard.h"
+#include "engine/cohort.h"
 #include "engine/frame_clock.h"
-#include "engine/kind_integrator.h"
-#include "engine/particle_set.h"
 #include "engine/scene.h"
-#include "engine/time_stepper.h"
 
 namespace windfx {
 
-/// The particles of one kind with everything that moves them.
-struct Population {
-    ParticleKind kind;
-    ParticleSet particles;
-    std::vector<Emitter> emitters;
-    std::unique_ptr<KindIntegrator> integrator;
-    StepController controller;
-    CollisionDef collision;
-    int stepsLastFrame = 0;  // substeps of the last frame
-};
-
-/// What one frame did, per population in kind order.
+/// What one frame did, per kind in kind order.
 struct FrameStats {
-    std::vector<int> steps;               // substeps per population
+    std::vector<int> steps;               // substeps per kind: the most any cohort took
     std::uint64_t unconvergedSolves = 0;  // implicit solves that did not converge, all kinds, so far
     std::uint64_t solves = 0;             // implicit solves so far
 };
 
-/// Deaths so far, by cause; a non-finite particle is removed, never written.
-struct DeathCounts {
-    std::uint64_t age = 0;        // age reached life
-    std::uint64_t outside = 0;    // left the [domain]
-    std::uint64_t nonFinite = 0;  // position or velocity became NaN or infinite
-    std::uint64_t collision = 0;  // met an obstacle with collision = "kill"
-    std::uint64_t dropped = 0;    // born while max_particles were alive: never simulated
-    std::uint64_t total() const { return age + outside + nonFinite + collision + dropped; }
+/// One cohort's part of a PopulationState.
+struct CohortState {
+    std::uint32_t cohort = 0;
+    std::uint64_t count = 0;                // its particles, consecutive in PopulationState::particles
+    std::vector<std::uint64_t> born;        // birth indices passed, per emitter of the kind in order
+    double previousStep = 0.0;              // s, the step controller's last step
+    std::vector<std::uint64_t> integrator;  // KindIntegrator::saveState()
 };
 
-/// One population's part of SimulationState.
+/// One kind's part of SimulationState: its particles, cohort after cohort in cohort order.
 struct PopulationState {
     ParticleKind kind = ParticleKind::Smoke;
     ParticleSet particles;
-    std::vector<std::uint64_t> born;        // births so far, per emitter of the population in order
-    double previousStep = 0.0;              // s, the step controller's last step
-    std::vector<std::uint64_t> integrator;  // KindIntegrator::saveState()
+    std::vector<CohortState> cohorts;
 };
 
 /// Everything a simulation carries from one frame to the next, copied out at a frame: what the
@@ -65,10 +49,12 @@ struct PopulationState {
 /// (state_file.h). Restoring it and advancing gives bit for bit what the original run gave.
 struct SimulationState {
     std::int64_t frame = 0;
-    double time = 0.0;  // s, the frame's time
+    double time = 0.0;          // s, the frame's time
+    std::uint32_t cohorts = 1;  // [time_step] cohorts of the run
+    Shard shard;                // the share of the cohorts simulated
     std::uint64_t collisions = 0;
     DeathCounts deaths;
-    std::vector<PopulationState> populations;  // in the simulation's population order
+    std::vector<PopulationState> populations;  // in kind order
 
     std::vector<const ParticleSet*> particleSets() const;
     std::size_t particleCount() const;
@@ -76,12 +62,14 @@ struct SimulationState {
 
 class Simulation {
 public:
-    explicit Simulation(SceneDef scene);
+    /// Simulates the cohorts `shard` owns (cohort.h): all of them by default. Throws InputError
+    /// when the scene has fewer cohorts than the shard's count.
+    explicit Simulation(SceneDef scene, Shard shard = {});
     // The integrators hold references into the scene: a simulation stays where it was built.
     Simulation(const Simulation&) = delete;
     Simulation& operator=(const Simulation&) = delete;
 
-    /// Runs every population from frame() to frame() + 1.
+    /// Runs every cohort from frame() to frame() + 1.
     void advanceFrame();
 
     /// The frame the state is at: 0 before the first advanceFrame().
@@ -89,55 +77,57 @@ public:
     double time() const { return mClock.frameTime(mFrame); }
     const SceneDef& scene() const { return mScene; }
     const FrameClock& clock() const { return mClock; }
+    Shard shard() const { return mShard; }
 
-    /// Populations in kind order (smoke, dust, leaves), only kinds some emitter uses.
-    const std::vector<Population>& populations() const { return mPopulations; }
-    /// One kind's particles (empty when no emitter has that kind).
-    const ParticleSet& particles(ParticleKind kind) const;
-    /// Every population's particles, for the cache writer.
-    std::vector<const ParticleSet*> particleSets() const;
+    /// The kinds some emitter uses, in kind order (smoke, dust, leaves).
+    const std::vector<ParticleKind>& kinds() const { return mKinds; }
+    /// The cohorts simulated, in cohort order.
+    const std::vector<Cohort>& cohorts() const { return mCohorts; }
+    /// A copy of one kind's particles, cohort after cohort (empty when no emitter has that kind).
+    ParticleSet particles(ParticleKind kind) const;
     std::size_t particleCount() const;
     FrameStats lastFrameStats() const;
+    /// "smoke:4 dust:6": the substeps each kind took in the last frame (the most of any cohort).
+    std::string describeSteps() const;
 
     /// A copy of the state at the current frame.
     SimulationState captureState() const;
-    /// The state at the current frame with the particles themselves moved into it, not copied:
-    /// for writing a frame with no second copy of the particles. The simulation holds none until
-    /// takeBackState gets them back; advancing it in between would lose them.
+    /// The state at the current frame with the particles themselves moved into it, column by
+    /// column, so no second copy of them is ever whole: for writing a frame with the least memory.
+    /// The simulation holds none until takeBackState gets them back; advancing it in between would
+    /// lose them.
     SimulationState lendState();
     /// Moves back the particles of the state lendState gave at this frame.
     void takeBackState(SimulationState&& state);
-    /// Continues from a captured state of a simulation of the same scene. Throws InputError when
-    /// the state does not fit this scene (other kinds, emitters or schemes).
+    /// Continues from a captured state of a simulation of the same scene and shard. Throws
+    /// InputError when the state does not fit (other kinds, emitters, schemes, cohorts or shard).
     void restoreState(SimulationState state);
 
+    /// Births made so far by the cohorts simulated (a shard's own share).
     std::uint64_t totalBorn() const;
     using Deaths = DeathCounts;
     /// Particles that met an obstacle so far (killed, stuck or bounced).
-    std::uint64_t collisions() const { return mCollisions; }
-    const Deaths& deaths() const { return mDeaths; }
-    std::uint64_t totalDied() const { return mDeaths.total(); }
+    std::uint64_t collisions() const;
+    Deaths deaths() const;
+    std::uint64_t totalDied() const { return deaths().total(); }
 
 private:
     SimulationState stateWithoutParticles() const;
-    void advance(Population& population, double t0, double t1);
-    void age(Population& population, double dt);
-    void emit(Population& population, double t0, double t1);
+    void advance(Cohort& cohort, Population& population, double t0, double t1);
+    void emit(Cohort& cohort, Population& population, double t0, double t1);
     /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
-    void inheritWind(Population& population, std::size_t first, double time);
-    void collide(Population& population);
-    void reap(Population& population);
+    void inheritWind(Population& population, std::size_t first, double time) const;
+    void collide(Cohort& cohort, Population& population);
+    void reap(Cohort& cohort, Population& population);
 
     SceneDef mScene;
     FrameClock mClock;
-    std::vector<Population> mPopulations;
-    Births mBirths;                      // scratch, reused every step
-    std::vector<float> mBirthDurations;  // scratch: each newborn's part of the step, s
-    std::vector<std::uint8_t> mDead;     // scratch
-    std::vector<std::uint8_t> mKilled;   // scratch: killed by a collision this step
-    std::uint64_t mCollisions = 0;
+    Shard mShard;
+    std::vector<ParticleKind> mKinds;
+    std::vector<Cohort> mCohorts;
+    std::uint64_t mCollisionsBefore = 0;  // restored from a saved state; the cohorts count the rest
+    Deaths mDeathsBefore;
     std::int64_t mFrame = 0;
-    Deaths mDeaths;
 };
 
 }  // namespace windfx

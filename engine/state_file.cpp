@@ -16,7 +16,7 @@ static_assert(std::endian::native == std::endian::little, "the state file layout
 namespace {
 
 constexpr char kMagic[8] = {'W', 'F', 'X', 'S', 'T', 'A', 'T', 'E'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kVersion = 2;  // 2: cohorts
 
 // Everything written goes through the digest too.
 class StateWriter {
@@ -125,17 +125,25 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
         w.value(state.collisions);
         const DeathCounts& d = state.deaths;
         for (std::uint64_t c : {d.age, d.outside, d.nonFinite, d.collision, d.dropped}) w.value(c);
+        w.value(state.cohorts);
+        w.value(state.shard.rank);
+        w.value(state.shard.count);
         w.value(static_cast<std::uint32_t>(state.populations.size()));
         for (const PopulationState& p : state.populations) {
             w.value(static_cast<std::uint32_t>(p.kind));
             w.value(std::uint8_t(p.particles.tracksDrift()));
             w.value(std::uint8_t(p.particles.tracksRotation()));
             w.value(std::uint16_t(0));
-            w.value(static_cast<std::uint64_t>(p.born.size()));
-            w.column(p.born);
-            w.value(p.previousStep);
-            w.value(static_cast<std::uint64_t>(p.integrator.size()));
-            w.column(p.integrator);
+            w.value(static_cast<std::uint64_t>(p.cohorts.size()));
+            for (const CohortState& c : p.cohorts) {
+                w.value(c.cohort);
+                w.value(c.count);
+                w.value(static_cast<std::uint64_t>(c.born.size()));
+                w.column(c.born);
+                w.value(c.previousStep);
+                w.value(static_cast<std::uint64_t>(c.integrator.size()));
+                w.column(c.integrator);
+            }
             w.value(static_cast<std::uint64_t>(p.particles.size()));
             p.particles.forEachColumn([&](const auto& column) { w.column(column); });
         }
@@ -177,6 +185,11 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
     state.collisions = r.value<std::uint64_t>();
     DeathCounts& d = state.deaths;
     for (std::uint64_t* c : {&d.age, &d.outside, &d.nonFinite, &d.collision, &d.dropped}) *c = r.value<std::uint64_t>();
+    state.cohorts = r.value<std::uint32_t>();
+    state.shard.rank = r.value<std::uint32_t>();
+    state.shard.count = r.value<std::uint32_t>();
+    if (state.cohorts == 0 || state.shard.count == 0 || state.shard.rank >= state.shard.count)
+        r.fail("bad cohorts or shard");
     const auto populations = r.value<std::uint32_t>();
     if (populations > 3) r.fail("bad population count");
     for (std::uint32_t i = 0; i < populations; ++i) {
@@ -186,11 +199,18 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
         r.value<std::uint16_t>();
         PopulationState& p = state.populations.emplace_back();
         p.kind = static_cast<ParticleKind>(kind);
-        p.born.resize(r.count(sizeof(std::uint64_t)));
-        r.column(p.born);
-        p.previousStep = r.value<double>();
-        p.integrator.resize(r.count(sizeof(std::uint64_t)));
-        r.column(p.integrator);
+        const std::uint64_t cohorts = r.value<std::uint64_t>();
+        if (cohorts > state.cohorts) r.fail("bad cohort count");
+        for (std::uint64_t c = 0; c < cohorts; ++c) {
+            CohortState& part = p.cohorts.emplace_back();
+            part.cohort = r.value<std::uint32_t>();
+            part.count = r.value<std::uint64_t>();
+            part.born.resize(r.count(sizeof(std::uint64_t)));
+            r.column(part.born);
+            part.previousStep = r.value<double>();
+            part.integrator.resize(r.count(sizeof(std::uint64_t)));
+            r.column(part.integrator);
+        }
         p.particles = ParticleSet(drift, rotation);
         p.particles.resize(r.count(sizeof(float)));
         p.particles.forEachColumn([&](auto& column) { r.column(column); });

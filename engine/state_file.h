@@ -2,17 +2,19 @@
 // The resume state of a run: a small binary sidecar next to the cache, holding everything
 // SimulationState holds at the last frame written — every particle column at full precision
 // (positions, velocities, a staggered scheme's drift and half-step velocities, leaves' orient and
-// spin), each emitter's births so far, each step controller's last step, each integrator's
+// spin), per cohort each emitter's births so far and its step controller's last step, each integrator's
 // counters (the Brownian step number) — with a fingerprint of the command that made it and the
 // first frame that run wrote, so a resume only trusts frames it wrote. It is written atomically
 // after every frame's files, so it never claims a frame that is not on disk.
 //
 // Layout (little-endian): "WFXSTATE", version u32, 0 u32, fingerprint u64, first frame i64,
 // frame i64, time f64,
-// collisions u64, five death counts u64, population count u32; per population kind u32,
-// drift u8, rotation u8, 0 u16, emitter count u64 and births u64 each, previous step f64,
-// integrator word count u64 and the words, particle count u64, then each column's raw values in
-// ParticleSet::forEachColumn order; last a Digest (core/digest.h) of all bytes before it.
+// collisions u64, five death counts u64, cohorts u32, shard rank u32 and count u32, population
+// count u32; per population kind u32, drift u8, rotation u8, 0 u16, cohort count u64 and per
+// cohort its index u32, particle count u64, emitter count u64 and births u64 each, previous step
+// f64, integrator word count u64 and the words; then the population's particle count u64 and
+// each column's raw values in ParticleSet::forEachColumn order (the cohorts' particles one after
+// the other); last a Digest (core/digest.h) of all bytes before it.
 #include <cstdint>
 #include <filesystem>
 #include <memory>

@@ -39,6 +39,9 @@ struct TimeStepSettings {
     double maxStepRatio = 1.5;   // a step is at most this × the previous one
     StepLanding landing = StepLanding::Even;
     int maxStepsPerFrame = 100000;
+    // The particles are dealt into this many cohorts, each taking its own steps (cohort.h); a run
+    // splits into at most this many shards.
+    std::uint32_t cohorts = 64;
 };
 
 struct Step {

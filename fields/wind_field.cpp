@@ -101,14 +101,17 @@ std::shared_ptr<const WindField::GaugeFits> WindField::gaugeAt(double time) cons
 {
     static const auto none = std::make_shared<const GaugeFits>();
     if (mGaugeCentres.empty()) return none;
+    GaugeCache& cache = mGaugeCache;
     {
-        std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
-        if (mGaugeCache.fits && mGaugeCache.time == time) return mGaugeCache.fits;
+        std::lock_guard<std::mutex> lock(cache.mutex);
+        for (std::size_t i = 0; i < GaugeCache::kEntries; ++i)
+            if (cache.fits[i] && cache.times[i] == time) return cache.fits[i];
     }
     auto fits = std::make_shared<const GaugeFits>(fitGauges(time));
-    std::lock_guard<std::mutex> lock(mGaugeCache.mutex);
-    mGaugeCache.time = time;
-    mGaugeCache.fits = fits;
+    std::lock_guard<std::mutex> lock(cache.mutex);
+    cache.times[cache.next] = time;
+    cache.fits[cache.next] = fits;
+    cache.next = (cache.next + 1) % GaugeCache::kEntries;
     return fits;
 }
 

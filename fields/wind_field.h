@@ -16,6 +16,7 @@
 // Every primitive table also takes start, end, fade (time_window.h) and a `bounds` table
 // (region_mask.h). With no primitive at all the air is still (u = 0).
 #include <Eigen/Core>
+#include <array>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -110,12 +111,16 @@ private:
     std::vector<ObstacleKernel> mObstacleKernels;
     std::vector<std::size_t> mLevelSets;  // indices into mObstacles
 
-    // The fits of the last evaluation time. They are a function of the time alone, so sharing
-    // them between threads and calls changes no result; a copy of the field starts empty.
+    // The fits of the last few evaluation times. They are a function of the time alone, so
+    // sharing them between threads and calls changes no result; a copy of the field starts empty.
+    // Several: the cohorts (engine/cohort.h) step one after another and side by side, each
+    // through its own stage times, and one entry was refitted at nearly every call.
     struct GaugeCache {
+        static constexpr std::size_t kEntries = 32;
         std::mutex mutex;
-        double time = 0.0;
-        std::shared_ptr<const GaugeFits> fits;
+        std::array<double, kEntries> times{};
+        std::array<std::shared_ptr<const GaugeFits>, kEntries> fits;
+        std::size_t next = 0;  // the entry replaced next: the oldest
         GaugeCache() = default;
         GaugeCache(const GaugeCache&) {}
         GaugeCache& operator=(const GaugeCache&) { return *this; }

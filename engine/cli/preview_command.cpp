@@ -45,12 +45,7 @@ PreviewPoints simulateTo(SceneDef scene, std::int64_t frame, bool quiet)
     Progress progress(frame, quiet);
     while (simulation.frame() < frame) {
         simulation.advanceFrame();
-        std::string steps;
-        for (const Population& p : simulation.populations()) {
-            if (!steps.empty()) steps += ' ';
-            steps += std::string(particleKindName(p.kind)) + ":" + std::to_string(p.stepsLastFrame);
-        }
-        progress.frame(simulation.frame(), simulation.frame(), simulation.particleCount(), steps);
+        progress.frame(simulation.frame(), simulation.frame(), simulation.particleCount(), simulation.describeSteps());
     }
     progress.finish();
     return previewPointsOf(simulation);

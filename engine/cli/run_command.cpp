@@ -57,17 +57,6 @@ std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
     return {a, b};
 }
 
-// "smoke:4 dust:6": the substeps each kind took in the last frame.
-std::string describeSteps(const Simulation& simulation)
-{
-    std::string text;
-    for (const Population& p : simulation.populations()) {
-        if (!text.empty()) text += ' ';
-        text += std::string(particleKindName(p.kind)) + ":" + std::to_string(p.stepsLastFrame);
-    }
-    return text;
-}
-
 // What makes a run's frames what they are: the preset text (wherever it now lives), the engine and
 // every option that changes a frame. A resumed run must match it.
 std::uint64_t runFingerprint(const SceneDef& scene, const FrameOutputs& outputs)
@@ -167,8 +156,10 @@ void printRunSummary(const RunSummary& r, const Simulation& simulation)
     j.endObject().endObject();
     j.key("steps").beginObject();
     j.key("total").value(r.steps);
-    for (const Population& p : simulation.populations())
-        j.key(std::string(particleKindName(p.kind)) + "_last_frame").value(static_cast<std::int64_t>(p.stepsLastFrame));
+    const FrameStats stats = simulation.lastFrameStats();
+    for (std::size_t k = 0; k < simulation.kinds().size(); ++k)
+        j.key(std::string(particleKindName(simulation.kinds()[k])) + "_last_frame")
+            .value(static_cast<std::int64_t>(stats.steps[k]));
     j.endObject();
     j.key("threads").value(static_cast<std::int64_t>(r.threads));
     j.key("seconds").beginObject();
@@ -261,7 +252,7 @@ int runCommand(const RunOptions& options)
     const std::int64_t resumedAt = simulation.frame();
 
     Progress progress(s.lastFrame - resumedAt, options.quiet);
-    for (const Population& p : simulation.populations()) outputs.groups.setNames.emplace_back(particleKindName(p.kind));
+    for (ParticleKind kind : simulation.kinds()) outputs.groups.setNames.emplace_back(particleKindName(kind));
     for (const EmitterEntry& e : s.emitters) outputs.groups.emitterNames.push_back(e.def.name);
     std::int64_t written = 0;
     std::uint64_t totalSteps = 0;
@@ -280,8 +271,8 @@ int runCommand(const RunOptions& options)
     while (simulation.frame() < s.lastFrame && stopSignals.received() == 0) {
         simulation.advanceFrame();
         const std::int64_t f = simulation.frame();
-        const std::string steps = describeSteps(simulation);
-        for (const Population& p : simulation.populations()) totalSteps += static_cast<std::uint64_t>(p.stepsLastFrame);
+        const std::string steps = simulation.describeSteps();
+        for (int k : simulation.lastFrameStats().steps) totalSteps += static_cast<std::uint64_t>(k);
         if (f >= s.firstFrame && options.lowMemory) {
             // No copy: the frame is written from the particles themselves, which go back after.
             SimulationState state = simulation.lendState();

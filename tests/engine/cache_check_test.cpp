@@ -122,7 +122,7 @@ TEST_F(CacheCheck, ASimulatedCourtyardPasses)
     Simulation sim(std::move(scene));
     for (std::int64_t f = 1; f <= 8; ++f) {
         sim.advanceFrame();
-        writeFrame(frame(f), sim.particleSets(), FrameMetadata{f, sim.time(), fps, seed, "courtyard", ""}, options);
+        writeFrame(frame(f), sim.captureState().particleSets(), FrameMetadata{f, sim.time(), fps, seed, "courtyard", ""}, options);
     }
     const CacheCheckReport r = checkCache(mDir / "c");
     EXPECT_TRUE(r.valid()) << describe(r);

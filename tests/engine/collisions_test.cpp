@@ -78,12 +78,12 @@ TEST(Collisions, NoParticleEndsUpInsideAnObstacleOverAPresetRun)
     Simulation sim(std::move(scene));
     for (int f = 0; f < 60; ++f) {
         sim.advanceFrame();
-        for (const Population& pop : sim.populations()) {
-            const ParticleSet& p = pop.particles;
+        for (ParticleKind kind : sim.kinds()) {
+            const ParticleSet p = sim.particles(kind);
             for (std::size_t i = 0; i < p.size(); ++i) {
                 for (const Obstacle& o : sim.scene().wind.obstacles()) {
                     ASSERT_GE(o.distanceAt({p.px[i], p.py[i], p.pz[i]}).distance, 0.0)
-                        << particleKindName(pop.kind) << " particle " << p.id[i] << " frame " << sim.frame();
+                        << particleKindName(kind) << " particle " << p.id[i] << " frame " << sim.frame();
                 }
             }
         }
@@ -103,12 +103,12 @@ TEST(Collisions, NoParticleOfAnyKindEndsUpInsideTheBarnOrTheGroundOverTheStorm)
     std::size_t checked = 0;
     for (int f = 0; f < 96; ++f) {
         sim.advanceFrame();
-        for (const Population& pop : sim.populations()) {
-            const ParticleSet& p = pop.particles;
+        for (ParticleKind kind : sim.kinds()) {
+            const ParticleSet p = sim.particles(kind);
             for (std::size_t i = 0; i < p.size(); ++i, ++checked) {
                 for (const Obstacle& o : sim.scene().wind.obstacles()) {
                     ASSERT_GE(o.distanceAt({p.px[i], p.py[i], p.pz[i]}).distance, 0.0)
-                        << particleKindName(pop.kind) << " particle " << p.id[i] << " frame " << sim.frame();
+                        << particleKindName(kind) << " particle " << p.id[i] << " frame " << sim.frame();
                 }
             }
         }

@@ -6,6 +6,7 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -149,7 +150,11 @@ TEST(Simulation, LentParticlesComeBackAndTheRunGoesOnUnchanged)
         ASSERT_EQ(lent.populations.size(), copy.populations.size());
         for (std::size_t p = 0; p < copy.populations.size(); ++p) {
             EXPECT_EQ(hashParticles(lent.populations[p].particles), hashParticles(copy.populations[p].particles));
-            EXPECT_EQ(lent.populations[p].born, copy.populations[p].born);
+            ASSERT_EQ(lent.populations[p].cohorts.size(), copy.populations[p].cohorts.size());
+            for (std::size_t c = 0; c < copy.populations[p].cohorts.size(); ++c) {
+                EXPECT_EQ(lent.populations[p].cohorts[c].born, copy.populations[p].cohorts[c].born);
+                EXPECT_EQ(lent.populations[p].cohorts[c].count, copy.populations[p].cohorts[c].count);
+            }
         }
         lending.takeBackState(std::move(lent));
     }
@@ -166,10 +171,16 @@ TEST(Simulation, AParticlesPathDoesNotDependOnItsNeighbours)
         Simulation a(scene), b(scene);
         for (int f = 0; f < 30; ++f) a.advanceFrame();
         SimulationState state = a.captureState();
+        // Each cohort's particles are reordered among themselves (a cohort's steps are its own).
         for (PopulationState& p : state.populations) {
-            std::vector<std::size_t> order(p.particles.size());
-            for (std::size_t i = 0; i < order.size(); ++i) order[i] = (i * 7919) % order.size();
-            if (std::gcd(order.size(), std::size_t(7919)) != 1) std::iota(order.rbegin(), order.rend(), 0);
+            std::vector<std::size_t> order;
+            std::size_t first = 0;
+            for (const CohortState& c : p.cohorts) {
+                const std::size_t n = c.count;
+                for (std::size_t i = 0; i < n; ++i)
+                    order.push_back(first + (std::gcd(n, std::size_t(7919)) == 1 ? (i * 7919) % n : n - 1 - i));
+                first += n;
+            }
             p.particles = permuted(p.particles, order);
         }
         b.restoreState(state);
@@ -195,16 +206,17 @@ TEST(Simulation, EachKindTakesTheStepsItsLimitsNeed)
     scene.dust.method.scheme = SecondOrderScheme::SymplecticEuler;  // explicit: Δt ≤ safety / D
     scene.dust.drag = 240.0;
     Simulation sim(std::move(scene));
-    ASSERT_EQ(sim.populations().size(), 2u);
+    ASSERT_EQ(sim.kinds().size(), 2u);
     for (int f = 1; f <= 5; ++f) {
         sim.advanceFrame();
         const FrameStats stats = sim.lastFrameStats();
         EXPECT_EQ(stats.steps[0], 4) << "smoke keeps the user cap of 4 substeps";
         EXPECT_EQ(stats.steps[1], 20) << "dust: 1/24 s at 0.5/240 s per step";
         EXPECT_EQ(sim.time(), f / 24.0);
-        for (const Population& p : sim.populations()) {
-            for (std::size_t i = 0; i < p.particles.size(); ++i) {
-                ASSERT_TRUE(std::isfinite(p.particles.px[i] + p.particles.vx[i])) << p.particles.describe();
+        for (ParticleKind kind : sim.kinds()) {
+            const ParticleSet p = sim.particles(kind);
+            for (std::size_t i = 0; i < p.size(); ++i) {
+                ASSERT_TRUE(std::isfinite(p.px[i] + p.vx[i])) << p.describe();
             }
         }
     }
@@ -283,9 +295,18 @@ TEST(Simulation, TheParticleCapDropsBirthsAndCountsThem)
     EXPECT_EQ(sim.particleCount(), 500u);
     EXPECT_EQ(sim.deaths().dropped, sim.totalBorn() - 500u);
     EXPECT_EQ(sim.totalBorn(), 1200u);
-    // The survivors are the first 500 births: ids as in an uncapped run.
-    const ParticleSet& p = sim.particles(ParticleKind::Smoke);
-    for (std::size_t i = 0; i < p.size(); ++i) ASSERT_EQ(p.id[i], static_cast<std::int64_t>(i));
+    // Each of the 64 cohorts keeps 500 / 64 of them (the first 52 cohorts one more): its first
+    // births, with ids as in an uncapped run. Births go round the cohorts in pairs, so cohort c's
+    // births are 2(c + 64j) and 2(c + 64j) + 1.
+    std::vector<std::int64_t> expected;
+    for (std::int64_t c = 0; c < 64; ++c) {
+        const std::int64_t keep = c < 52 ? 8 : 7;
+        for (std::int64_t n = 0; n < keep; ++n) expected.push_back(2 * (c + 64 * (n / 2)) + n % 2);
+    }
+    std::sort(expected.begin(), expected.end());
+    std::vector<std::int64_t> ids = sim.particles(ParticleKind::Smoke).id;
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(ids, expected);
 }
 
 TEST(Simulation, LandsExactlyOnEveryFrameTime)
@@ -329,10 +350,10 @@ TEST(Simulation, AgeIsTimeSinceBirthAndIdsAreUnique)
     for (std::size_t i = 0; i < p.size(); ++i) {
         const double birth = static_cast<double>(p.id[i] + 1) / 3000.0;
         ASSERT_NEAR(p.age[i], sim.time() - birth, 1e-5) << "id " << p.id[i];
-        if (i > 0) {
-            ASSERT_LT(p.id[i - 1], p.id[i]);
-        }
     }
+    std::vector<std::int64_t> ids = p.id;
+    std::sort(ids.begin(), ids.end());
+    EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "a repeated id";
 }
 
 TEST(Simulation, OutputVelocityIsTheWindPlusBuoyancyAtTheFrameTime)
@@ -375,7 +396,7 @@ TEST(Simulation, BirthCountsFollowRateTimesTimeAfterEveryFrame)
 }
 
 // After one frame of `substeps` steps at 1 fps, each particle's age is 1 s − its birth time.
-const ParticleSet& oneSecondOfBirths(Simulation& sim)
+ParticleSet oneSecondOfBirths(Simulation& sim)
 {
     sim.advanceFrame();
     return sim.particles(ParticleKind::Smoke);

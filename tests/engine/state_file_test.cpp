@@ -51,13 +51,21 @@ void expectSameState(const SimulationState& a, const SimulationState& b)
     EXPECT_EQ(a.deaths.nonFinite, b.deaths.nonFinite);
     EXPECT_EQ(a.deaths.collision, b.deaths.collision);
     EXPECT_EQ(a.deaths.dropped, b.deaths.dropped);
+    EXPECT_EQ(a.cohorts, b.cohorts);
+    EXPECT_EQ(a.shard.rank, b.shard.rank);
+    EXPECT_EQ(a.shard.count, b.shard.count);
     ASSERT_EQ(a.populations.size(), b.populations.size());
     for (std::size_t i = 0; i < a.populations.size(); ++i) {
         const PopulationState &p = a.populations[i], &q = b.populations[i];
         EXPECT_EQ(p.kind, q.kind);
-        EXPECT_EQ(p.born, q.born);
-        EXPECT_EQ(std::memcmp(&p.previousStep, &q.previousStep, sizeof p.previousStep), 0);
-        EXPECT_EQ(p.integrator, q.integrator);
+        ASSERT_EQ(p.cohorts.size(), q.cohorts.size());
+        for (std::size_t c = 0; c < p.cohorts.size(); ++c) {
+            EXPECT_EQ(p.cohorts[c].cohort, q.cohorts[c].cohort);
+            EXPECT_EQ(p.cohorts[c].count, q.cohorts[c].count);
+            EXPECT_EQ(p.cohorts[c].born, q.cohorts[c].born);
+            EXPECT_EQ(std::memcmp(&p.cohorts[c].previousStep, &q.cohorts[c].previousStep, sizeof(double)), 0);
+            EXPECT_EQ(p.cohorts[c].integrator, q.cohorts[c].integrator);
+        }
         ASSERT_EQ(p.particles.size(), q.particles.size()) << "population " << i;
         EXPECT_EQ(p.particles.tracksDrift(), q.particles.tracksDrift());
         EXPECT_EQ(p.particles.tracksRotation(), q.particles.tracksRotation());
@@ -177,9 +185,12 @@ TEST(SimulationResume, ARestoreWithoutTheIntegratorCountersDiverges)
     for (int f = 0; f < 6; ++f) interrupted.advanceFrame();
     SimulationState state = interrupted.captureState();
     ASSERT_EQ(state.populations.size(), 1u);
-    ASSERT_EQ(state.populations[0].integrator.size(), 4u);  // solve counts, then the step number
-    EXPECT_GT(state.populations[0].integrator[3], 0u);
-    state.populations[0].integrator[3] = 0;
+    // Every cohort's counter is lost: solve counts, then the step number.
+    for (CohortState& c : state.populations[0].cohorts) {
+        ASSERT_EQ(c.integrator.size(), 4u);
+        EXPECT_GT(c.integrator[3], 0u);
+        c.integrator[3] = 0;
+    }
     resumed.restoreState(std::move(state));
     while (resumed.frame() < 12) resumed.advanceFrame();
     const ParticleSet &a = straight.particles(ParticleKind::Dust), &c = resumed.particles(ParticleKind::Dust);

@@ -130,10 +130,11 @@ TEST_F(VdbCache, GroupsHoldEachKindAndEachEmitter)
     for (int f = 0; f < 6; ++f) sim.advanceFrame();
     const FrameGroups groups{{"smoke", "dust"}, {"chimney", "devil_dust"}};
     const fs::path path = mDir / "g.0006.vdb";
-    writeFrame(path, sim.particleSets(), FrameMetadata{}, CacheOptions{}, &groups);
+    const SimulationState state = sim.captureState();
+    writeFrame(path, state.particleSets(), FrameMetadata{}, CacheOptions{}, &groups);
 
     std::map<std::string, std::int64_t> ownerOf;  // each id's kind from the simulation
-    for (const Population& p : sim.populations())
+    for (const PopulationState& p : state.populations)
         for (std::int64_t id : p.particles.id) ownerOf[std::to_string(id)] = p.kind == ParticleKind::Dust;
     ASSERT_GT(sim.particles(ParticleKind::Dust).size(), 100u);
     ASSERT_GT(sim.particles(ParticleKind::Smoke).size(), 100u);
@@ -291,7 +292,7 @@ TEST_F(VdbCache, LeavesCarryTheirOrientationAndSpinAsQuatsAndVec3s)
     ASSERT_GT(leaves.size(), 50u);
     ASSERT_GT(sim.particles(ParticleKind::Smoke).size(), 100u);
     const fs::path path = mDir / "leaves.0030.vdb";
-    writeFrame(path, sim.particleSets(), FrameMetadata{}, CacheOptions{});
+    writeFrame(path, sim.captureState().particleSets(), FrameMetadata{}, CacheOptions{});
 
     openvdb::io::File file(path.string());
     file.open(false);
