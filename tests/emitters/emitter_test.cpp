@@ -153,6 +153,13 @@ TEST(Emitter, ShardsAreBalancedAndKeepPartnersTogether)
                 // Within one pair of an equal share.
                 EXPECT_LE(std::abs(static_cast<double>(part.size()) - static_cast<double>(whole) / count), 2.0)
                     << "shard " << rank << " of " << count;
+                // ownedBirths counts them without emitting, for every number of births so far.
+                EXPECT_EQ(ownedBirths({rank, count}, emitter, whole), part.size());
+                std::size_t owned = 0;
+                for (std::uint64_t born = 0; born <= whole; ++born) {
+                    ASSERT_EQ(ownedBirths({rank, count}, emitter, born), owned) << born << " births";
+                    owned += born < whole && ownsBirth({rank, count}, emitter, born);
+                }
                 std::set<std::uint64_t> indices;
                 for (const std::int64_t id : part.id) indices.insert(static_cast<std::uint64_t>(id) & mask);
                 for (const std::uint64_t k : indices) {

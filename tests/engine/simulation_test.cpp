@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <numeric>
 
 #include "emitters/counter_rng.h"
@@ -197,6 +198,56 @@ TEST(Simulation, AParticlesPathDoesNotDependOnItsNeighbours)
             EXPECT_EQ(differ, 0u) << particleKindName(kind) << ": of " << pa.size();
         }
         EXPECT_EQ(a.deaths().total(), b.deaths().total());
+    }
+}
+
+// A run split by cohort: the shards' particles together are the whole run's, bit for bit, for
+// every kind (the storm has smoke, dust and leaves; its leaves take steps from their own spin).
+TEST(Simulation, ShardsTogetherAreTheWholeRunBitForBit)
+{
+    SceneDef scene = loadScene("storm");
+    scaleParticleCount(scene, 0.05);
+    for (EmitterEntry& e : scene.emitters)
+        if (e.kind == ParticleKind::Leaves) e.def.rate = 400.0;
+    Simulation whole(scene);
+    constexpr std::uint32_t kShards = 3;
+    std::vector<std::unique_ptr<Simulation>> shards;
+    for (std::uint32_t r = 0; r < kShards; ++r) shards.push_back(std::make_unique<Simulation>(scene, Shard{r, kShards}));
+    for (int f = 0; f < 36; ++f) {
+        whole.advanceFrame();
+        for (auto& s : shards) s->advanceFrame();
+    }
+    std::uint64_t born = 0, died = 0, collisions = 0;
+    for (auto& s : shards) born += s->totalBorn(), died += s->totalDied(), collisions += s->collisions();
+    EXPECT_EQ(born, whole.totalBorn());
+    EXPECT_EQ(died, whole.totalDied());
+    EXPECT_EQ(collisions, whole.collisions());
+    for (ParticleKind kind : whole.kinds()) {
+        const auto expected = particlesById(whole.particles(kind));
+        ASSERT_GT(expected.size(), 50u) << particleKindName(kind);
+        std::map<std::int64_t, std::uint64_t> together;
+        for (std::uint32_t r = 0; r < kShards; ++r) {
+            const auto part = particlesById(shards[r]->particles(kind));
+            // A fair share: 21 or 22 of the 64 cohorts.
+            EXPECT_NEAR(double(part.size()), double(expected.size()) / kShards, 0.1 * double(expected.size()))
+                << particleKindName(kind) << " shard " << r;
+            for (const auto& [id, bits] : part) EXPECT_TRUE(together.emplace(id, bits).second) << "id " << id << " twice";
+        }
+        EXPECT_TRUE(together == expected) << particleKindName(kind) << ": " << together.size() << " of "
+                                          << expected.size() << " particles, not all bit-identical";
+    }
+}
+
+TEST(Simulation, AShardCountAboveTheCohortsIsRefused)
+{
+    SceneDef scene = smallSmoke();
+    scene.timeStep.cohorts = 4;
+    EXPECT_NO_THROW(Simulation(scene, Shard{3, 4}));
+    try {
+        Simulation sim(scene, Shard{0, 5});
+        FAIL() << "5 shards of 4 cohorts";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("at most 4 shards"), std::string::npos) << e.what();
     }
 }
 
