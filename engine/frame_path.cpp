@@ -96,4 +96,16 @@ std::string derivedFramePattern(const std::string& pattern, std::string_view suf
     return out;
 }
 
+std::string partFramePattern(const std::string& pattern, std::uint32_t rank, std::uint32_t count)
+{
+    const std::size_t slash = pattern.rfind('/');
+    const std::size_t nameBegin = slash == std::string::npos ? 0 : slash + 1;
+    const std::size_t dot = pattern.rfind('.');
+    // No extension ("smoke.####" has none: its last dot leads the frame number): at the end.
+    const bool extension = dot != std::string::npos && dot > nameBegin && pattern.find('#', dot) == std::string::npos;
+    const std::size_t at = extension ? dot : pattern.size();
+    return pattern.substr(0, at) + ".part-" + std::to_string(rank) + "-of-" + std::to_string(count) +
+           pattern.substr(at);
+}
+
 }  // namespace windfx

@@ -25,4 +25,8 @@ bool matchesFramePattern(const std::string& pattern, std::string_view name);
 /// shot/####/smoke_density.vdb. Throws InputError unless the pattern has exactly one '#' run.
 std::string derivedFramePattern(const std::string& pattern, std::string_view suffix);
 
+/// The pattern of one part of a run split into shards (`windfx run --shard R/N`): ".part-R-of-N"
+/// before the file name's extension, "cache/smoke.####.vdb" → "cache/smoke.####.part-0-of-3.vdb".
+std::string partFramePattern(const std::string& pattern, std::uint32_t rank, std::uint32_t count);
+
 }  // namespace windfx

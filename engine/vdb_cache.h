@@ -32,6 +32,7 @@ struct FrameMetadata {
     std::uint64_t seed = 0;
     std::string preset;
     std::string substeps;  // steps each kind took in this frame, e.g. "smoke:4 dust:6"; "" = not written
+    std::string shard;     // "R/N" in a part of a sharded run (`run --shard`); "" = the whole run
 };
 
 /// Calls openvdb::initialize() once; every entry point below does it itself.

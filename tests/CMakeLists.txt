@@ -92,6 +92,7 @@ windfx_test(cli_tests
   cli/inspect_check_test.cpp
   cli/vdb_tools_test.cpp
   cli/resume_test.cpp
+  cli/shard_test.cpp
 )
 target_link_libraries(cli_tests PRIVATE PNG::PNG OpenVDB::openvdb)
 add_dependencies(cli_tests windfx)

@@ -20,6 +20,7 @@ struct RunOptions {
     bool resume = false;     // continue from the cache's resume state
     bool density = false;    // also write the smoke and dust as a fog volume per frame
     bool wind = false;       // also write the wind as a vel grid per frame
+    std::string shard;       // "R/N": simulate and write only shard R of N (part files); empty = the whole run
     bool lowMemory = false;  // write each frame from the particles themselves, the simulation waiting
     bool json = false;       // a machine-readable summary on stdout at the end
     bool quiet = false;

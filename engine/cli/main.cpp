@@ -70,6 +70,10 @@ int main(int argc, char** argv)
     runCmd->add_flag("--resume", run.resume,
                      "continue a killed or interrupted run from its last complete frame, giving the same frames as "
                      "an uninterrupted run (starts afresh when there is nothing to resume)");
+    runCmd->add_option("--shard", run.shard,
+                       "R/N: simulate only shard R (0 <= R < N) of the run split N ways, writing part files "
+                       "<name>.####.part-R-of-N.vdb; the N parts together hold exactly the whole run's particles "
+                       "(`windfx merge` joins them; docs/SCALING.md)");
     runCmd->add_flag("--low-memory", run.lowMemory,
                      "write each frame from the simulation's own particles while it waits, instead of from a copy "
                      "while the next frame simulates: no second copy of the particles (about 77 instead of 137 "

@@ -57,6 +57,22 @@ std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
     return {a, b};
 }
 
+// "R/N" of --shard: shard R of N, 0 <= R < N.
+Shard parseShard(const std::string& text)
+{
+    if (text.empty()) return {};
+    const char *begin = text.data(), *end = begin + text.size();
+    std::uint32_t r = 0, n = 0;
+    const auto [slash, rankError] = std::from_chars(begin, end, r);
+    bool ok = rankError == std::errc() && slash != end && *slash == '/';
+    if (ok) {
+        const auto [last, countError] = std::from_chars(slash + 1, end, n);
+        ok = countError == std::errc() && last == end && n >= 1 && n <= 4096 && r < n;
+    }
+    if (!ok) throw InputError("--shard " + text + ": expected R/N with 0 <= R < N <= 4096, e.g. 0/4");
+    return {r, n};
+}
+
 // What makes a run's frames what they are: the preset text (wherever it now lives), the engine and
 // every option that changes a frame. A resumed run must match it.
 std::uint64_t runFingerprint(const SceneDef& scene, const FrameOutputs& outputs)
@@ -124,6 +140,16 @@ std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t 
     return saved;
 }
 
+FrameMetadata frameMetadata(std::int64_t frame, double time, const SceneDef& scene, const std::string& preset,
+                            const std::string& steps, Shard shard)
+{
+    FrameMetadata meta;
+    meta.frame = frame, meta.time = time, meta.fps = scene.fps, meta.seed = scene.seed;
+    meta.preset = preset, meta.substeps = steps;
+    if (shard.count > 1) meta.shard = std::to_string(shard.rank) + "/" + std::to_string(shard.count);
+    return meta;
+}
+
 // What `windfx run --json` prints at the end of a run (or of a resume with nothing left to do).
 struct RunSummary {
     std::string preset;
@@ -141,6 +167,12 @@ void printRunSummary(const RunSummary& r, const Simulation& simulation)
     JsonWriter j;
     j.beginObject();
     j.key("preset").value(r.preset);
+    if (simulation.shard().count > 1) {
+        j.key("shard").beginObject();
+        j.key("rank").value(static_cast<std::int64_t>(simulation.shard().rank));
+        j.key("count").value(static_cast<std::int64_t>(simulation.shard().count));
+        j.endObject();
+    }
     j.key("frames").beginObject();
     j.key("first").value(r.firstFrame).key("last").value(r.lastFrame);
     j.key("written").value(r.written);
@@ -200,14 +232,23 @@ int runCommand(const RunOptions& options)
     if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
     if (options.threads < 0)
         throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
+    const Shard shard = parseShard(options.shard);
+    if (shard.count > scene.timeStep.cohorts) {
+        throw InputError("--shard " + options.shard +
+                         ": the preset's [time_step] cohorts = " + std::to_string(scene.timeStep.cohorts) +
+                         " splits a run into at most " + std::to_string(scene.timeStep.cohorts) + " shards");
+    }
     const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
     checkFramePattern(pattern);
     checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
     FrameOutputs outputs;
-    outputs.points = pattern;
-    if (options.density) outputs.density = derivedFramePattern(pattern, "density");
-    if (options.wind) outputs.wind = derivedFramePattern(pattern, "wind");
-    outputs.state = stateFilePath(pattern);
+    // A shard writes its own part of the points (and of the density, which sums over particles);
+    // the wind is the same in every shard, so shard 0 alone writes it, as the whole run would.
+    const std::string part = shard.count > 1 ? partFramePattern(pattern, shard.rank, shard.count) : pattern;
+    outputs.points = part;
+    if (options.density) outputs.density = derivedFramePattern(part, "density");
+    if (options.wind && shard.rank == 0) outputs.wind = derivedFramePattern(pattern, "wind");
+    outputs.state = stateFilePath(part);
     outputs.fingerprint = runFingerprint(scene, outputs);
     outputs.firstFrame = scene.firstFrame;
     std::optional<SavedRun> resumeFrom;
@@ -224,7 +265,7 @@ int runCommand(const RunOptions& options)
     RunSummary summary;
     summary.preset = presetName, summary.firstFrame = scene.firstFrame, summary.lastFrame = scene.lastFrame;
     summary.threads = threads;
-    Simulation simulation(std::move(scene));
+    Simulation simulation(std::move(scene), shard);
     const SceneDef& s = simulation.scene();
     removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
     if (resumeFrom) {
@@ -276,7 +317,7 @@ int runCommand(const RunOptions& options)
         if (f >= s.firstFrame && options.lowMemory) {
             // No copy: the frame is written from the particles themselves, which go back after.
             SimulationState state = simulation.lendState();
-            const FrameMetadata meta{f, state.time, s.fps, s.seed, presetName, steps};
+            const FrameMetadata meta = frameMetadata(f, state.time, s, presetName, steps, shard);
             writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
             std::exception_ptr failed;
             try {
@@ -291,7 +332,7 @@ int runCommand(const RunOptions& options)
         } else if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             auto state = std::make_shared<SimulationState>(simulation.captureState());
-            const FrameMetadata meta{f, state->time, s.fps, s.seed, presetName, steps};
+            const FrameMetadata meta = frameMetadata(f, state->time, s, presetName, steps, shard);
             writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
             ++written;
             for (const std::string& p : outputs.framePatterns()) summary.files.push_back(expandFramePattern(p, f));

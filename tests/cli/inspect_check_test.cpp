@@ -29,10 +29,13 @@ Frame readFrame(const fs::path& path)
     auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(file.readGrid("points"));
     file.close();
     Frame f;
-    f.metadata = {
-        meta->metaValue<std::int64_t>("frame"), meta->metaValue<double>("time"),
-        meta->metaValue<double>("fps"),         static_cast<std::uint64_t>(meta->metaValue<std::int64_t>("seed")),
-        meta->metaValue<std::string>("preset"), ""};
+    f.metadata = {meta->metaValue<std::int64_t>("frame"),
+                  meta->metaValue<double>("time"),
+                  meta->metaValue<double>("fps"),
+                  static_cast<std::uint64_t>(meta->metaValue<std::int64_t>("seed")),
+                  meta->metaValue<std::string>("preset"),
+                  "",
+                  ""};
     ParticleSet& p = f.particles;
     for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
         vdbp::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v")),

@@ -55,7 +55,10 @@ ParticleSet syntheticParticles(std::int64_t frame, bool turning = false)
     return p;
 }
 
-FrameMetadata syntheticMetadata(std::int64_t frame) { return {frame, double(frame) / kFps, kFps, 7, "synthetic", ""}; }
+FrameMetadata syntheticMetadata(std::int64_t frame)
+{
+    return {frame, double(frame) / kFps, kFps, 7, "synthetic", "", ""};
+}
 
 using Mutation = std::function<void(std::int64_t frame, ParticleSet&, FrameMetadata&)>;
 
@@ -122,7 +125,8 @@ TEST_F(CacheCheck, ASimulatedCourtyardPasses)
     Simulation sim(std::move(scene));
     for (std::int64_t f = 1; f <= 8; ++f) {
         sim.advanceFrame();
-        writeFrame(frame(f), sim.captureState().particleSets(), FrameMetadata{f, sim.time(), fps, seed, "courtyard", ""}, options);
+        writeFrame(frame(f), sim.captureState().particleSets(),
+                   FrameMetadata{f, sim.time(), fps, seed, "courtyard", "", ""}, options);
     }
     const CacheCheckReport r = checkCache(mDir / "c");
     EXPECT_TRUE(r.valid()) << describe(r);

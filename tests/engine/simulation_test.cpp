@@ -212,7 +212,8 @@ TEST(Simulation, ShardsTogetherAreTheWholeRunBitForBit)
     Simulation whole(scene);
     constexpr std::uint32_t kShards = 3;
     std::vector<std::unique_ptr<Simulation>> shards;
-    for (std::uint32_t r = 0; r < kShards; ++r) shards.push_back(std::make_unique<Simulation>(scene, Shard{r, kShards}));
+    for (std::uint32_t r = 0; r < kShards; ++r)
+        shards.push_back(std::make_unique<Simulation>(scene, Shard{r, kShards}));
     for (int f = 0; f < 36; ++f) {
         whole.advanceFrame();
         for (auto& s : shards) s->advanceFrame();
@@ -231,7 +232,8 @@ TEST(Simulation, ShardsTogetherAreTheWholeRunBitForBit)
             // A fair share: 21 or 22 of the 64 cohorts.
             EXPECT_NEAR(double(part.size()), double(expected.size()) / kShards, 0.1 * double(expected.size()))
                 << particleKindName(kind) << " shard " << r;
-            for (const auto& [id, bits] : part) EXPECT_TRUE(together.emplace(id, bits).second) << "id " << id << " twice";
+            for (const auto& [id, bits] : part)
+                EXPECT_TRUE(together.emplace(id, bits).second) << "id " << id << " twice";
         }
         EXPECT_TRUE(together == expected) << particleKindName(kind) << ": " << together.size() << " of "
                                           << expected.size() << " particles, not all bit-identical";
