@@ -107,6 +107,9 @@ struct CacheOptions {
     VectorCodec velocityCodec = VectorCodec::Float;        // v and w
     ColorCodec colorCodec = ColorCodec::Float;             // Cd
     ScalarCodec scalarCodec = ScalarCodec::Float;          // age, life, pscale
+    // A voxel size rounded to a power of two, for the float position codec: P then reads back bit
+    // for bit (a sharded run's part files). Not a preset key.
+    bool exactPositions = false;
     // The extra per-frame outputs (docs/EXTRA-OUTPUTS.md): the density grid (density_grid.h)
     // and the wind grid (wind_grid.h).
     double densityVoxelSize = 0.0;    // m; 0 = automatic from the particles

@@ -14,6 +14,8 @@
 #include <type_traits>
 
 #include "core/errors.h"
+#include "emitters/counter_rng.h"
+#include "engine/frame_attributes.h"
 #include "engine/point_grids.h"
 #include "engine/up_axis.h"
 #include "engine/vdb_file.h"
@@ -34,37 +36,51 @@ namespace {
 std::string systemError() { return std::strerror(errno); }
 
 // OpenVDB's computeVoxelSize builds point-index grids over every point several times: a third of
-// a frame's write at 10⁶ points. Points per voxel scale with the density, so every k-th point of
-// a frame (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k: the choice from
-// ~32 768 points, scaled, stays within 4 % of the full one on a plume (vdb_cache_test) and is
-// deterministic (the same points are taken whatever the threads).
+// a frame's write at 10⁶ points. Points per voxel scale with the density, so a sample of a
+// fraction 1/k of a frame's points (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k:
+// the choice from ~32 768 points, scaled, stays within 4 % of the full one on a plume
+// (vdb_cache_test). The sample is the points whose id hashes below a threshold, taken in id order,
+// so it depends on which points the frame holds, never on their order or the threads: a frame
+// merged from a sharded run's parts (`windfx merge`) gets the whole run's voxel size.
 constexpr std::size_t kVoxelSizeSample = 1 << 15;
 
-template <class Positions>
-double voxelSizeFor(const Positions& positions, const CacheOptions& options)
+double voxelSizeFor(const FrameNumbering& parts, const CacheOptions& options)
 {
     if (options.voxelSize > 0.0) return options.voxelSize;
-    if (positions.size() < 2) return 1.0;
-    const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
-    const std::size_t stride = std::max<std::size_t>(1, positions.size() / kVoxelSizeSample);
-    std::vector<openvdb::Vec3f> sample;
-    sample.reserve(positions.size() / stride + 1);
-    for (std::size_t i = 0; i < positions.size(); i += stride) positions.getPos(i, sample.emplace_back());
-    if (stride < 2) {
-        return static_cast<double>(
-            vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel));
+    const std::size_t n = pointCount(parts);
+    double size = 1.0;
+    if (n >= 2) {
+        const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
+        const bool all = n <= kVoxelSizeSample;
+        const std::uint64_t threshold = all ? ~std::uint64_t(0) : (~std::uint64_t(0) / n) * kVoxelSizeSample;
+        std::vector<std::pair<std::int64_t, openvdb::Vec3f>> chosen;
+        for (const FramePart& part : parts) {
+            const ParticleSet& s = *part.set;
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                if (!all && mix64(static_cast<std::uint64_t>(s.id[i])) > threshold) continue;
+                chosen.emplace_back(s.id[i], vdbVec(toUpAxis(options.upAxis, Vec3f{s.px[i], s.py[i], s.pz[i]})));
+            }
+        }
+        std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<openvdb::Vec3f> sample;
+        sample.reserve(chosen.size());
+        for (const auto& c : chosen) sample.push_back(c.second);
+        if (sample.size() >= 2) {
+            size = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
+            if (!all) size /= std::cbrt(static_cast<double>(n) / static_cast<double>(sample.size()));
+        }
     }
-    const double sampled = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
-    return sampled / std::cbrt(static_cast<double>(positions.size()) / static_cast<double>(sample.size()));
+    // A power of two scales a float exactly, so P's offset in its voxel, stored as a float, holds
+    // every bit of it and P reads back exactly (a sharded run's part files: `windfx merge`).
+    if (options.exactPositions) size = std::exp2(std::round(std::log2(size)));
+    return size;
 }
 
 }  // namespace
 
 double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
 {
-    if (options.voxelSize > 0.0) return options.voxelSize;
-    const FrameNumbering parts = numberingOf({&particles});
-    return voxelSizeFor(positionsOf(parts, options.upAxis), options);
+    return voxelSizeFor(numberingOf({&particles}), options);
 }
 
 void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
@@ -79,7 +95,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
 {
     initializeOpenVdb();
     const FrameNumbering parts = numberingOf(sets);
-    const double voxelSize = voxelSizeFor(positionsOf(parts, options.upAxis), options);
+    const double voxelSize = voxelSizeFor(parts, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     // The grid holds no values: it encodes them from the sets as the file is written.
     const auto grid = streamedPointGrid(parts, options, groups, *transform, written);

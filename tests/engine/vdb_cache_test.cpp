@@ -240,12 +240,71 @@ TEST_F(VdbCache, TheSampledVoxelSizeMatchesTheFullChoice)
         particles.px[i] = float(s), particles.py[i] = float(width * normal());
         particles.pz[i] = float(2.5 + 0.025 * s * s + width * normal());
         all[i] = {particles.px[i], particles.py[i], particles.pz[i]};
+        particles.id[i] = static_cast<std::int64_t>(i);  // the sample is chosen by id
     }
     const double full =
         openvdb::points::computeVoxelSize(openvdb::points::PointAttributeVector<openvdb::Vec3f>(all), 8);
     const double sampled = chooseVoxelSize(particles, CacheOptions{0.0, 8});
     EXPECT_NEAR(sampled / full, 1.0, 0.06) << "full " << full << " m, sampled " << sampled << " m";
     EXPECT_NE(sampled, full) << "a sample, not the full computation";
+    // The same points in another order get the same size: the sample is a set of ids.
+    ParticleSet reversed = particles;
+    for (std::size_t i = 0; i < n; ++i) {
+        reversed.px[i] = particles.px[n - 1 - i], reversed.py[i] = particles.py[n - 1 - i];
+        reversed.pz[i] = particles.pz[n - 1 - i], reversed.id[i] = particles.id[n - 1 - i];
+    }
+    EXPECT_EQ(chooseVoxelSize(reversed, CacheOptions{0.0, 8}), sampled);
+    // Rounded to a power of two for exact positions.
+    CacheOptions exact{0.0, 8};
+    exact.exactPositions = true;
+    const double rounded = chooseVoxelSize(particles, exact);
+    EXPECT_EQ(rounded, std::exp2(std::round(std::log2(sampled))));
+    EXPECT_LE(std::abs(std::log2(rounded / sampled)), 0.5);
+}
+
+// A sharded run's part files: with power-of-two voxels and the float codec, P's offset in its voxel
+// keeps every bit, so every P reads back exactly: near the origin, far from it, on voxel faces.
+TEST_F(VdbCache, ExactPositionsReadBackBitForBit)
+{
+    ParticleSet particles = simulatedParticles();
+    const std::size_t n = particles.size();
+    ASSERT_GT(n, 1000u);
+    // (−0 reads back as +0, the same point: the one exception, which no codec after it can tell.)
+    const float awkward[][3] = {{0.0f, 1e-38f, 1e-30f},
+                                {1e-7f, -3e-9f, 2.5e-3f},
+                                {-1234.567f, 0.1f, 9999.99f},
+                                {0.125f, -0.25f, 0.5f},
+                                {std::nextafter(0.5f, 1.0f), 3.0f, -7.75f}};
+    particles.resize(n + std::size(awkward));
+    for (std::size_t k = 0; k < std::size(awkward); ++k) {
+        particles.px[n + k] = awkward[k][0], particles.py[n + k] = awkward[k][1], particles.pz[n + k] = awkward[k][2];
+        particles.id[n + k] = static_cast<std::int64_t>(1) << 50 | static_cast<std::int64_t>(k);
+    }
+    CacheOptions options;
+    options.positionCodec = PositionCodec::Float;
+    options.exactPositions = true;
+    const fs::path path = mDir / "exact.0001.vdb";
+    writeFrame(path, particles, FrameMetadata{}, options);
+    double voxel = 0.0;
+    openvdb::MetaMap::Ptr meta;
+    const auto points = readBack(path, voxel, meta);
+    ASSERT_EQ(points.size(), particles.size());
+    EXPECT_EQ(voxel, std::exp2(std::round(std::log2(voxel))));
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i) {
+        const openvdb::Vec3f& P = points.at(particles.id[i]).P;
+        const float want[3] = {particles.px[i], particles.py[i], particles.pz[i]}, got[3] = {P[0], P[1], P[2]};
+        differ += std::memcmp(want, got, sizeof want) != 0;
+    }
+    EXPECT_EQ(differ, 0u) << "of " << particles.size() << " at voxel " << voxel << " m";
+    // Without the power of two the same codec is not exact (which is why parts round the voxel).
+    options.exactPositions = false;
+    options.voxelSize = 0.1;
+    writeFrame(path, particles, FrameMetadata{}, options);
+    const auto inexact = readBack(path, voxel, meta);
+    differ = 0;
+    for (std::size_t i = 0; i < particles.size(); ++i) differ += inexact.at(particles.id[i]).P[0] != particles.px[i];
+    EXPECT_GT(differ, 0u);
 }
 
 TEST_F(VdbCache, CorruptOrMissingFilesAreInputErrors)
