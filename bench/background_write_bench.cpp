@@ -53,7 +53,7 @@ void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& 
     if (gExtraOutputs) outputs.density = (folder / "f_density.####.vdb").string();
     if (gExtraOutputs) outputs.wind = (folder / "f_wind.####.vdb").string();
     outputs.state = stateFilePath(outputs.points);
-    const FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, "", ""};
+    const FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, "", {}};
     writeFrameOutputs(outputs, std::move(state), meta, scene);
 }
 

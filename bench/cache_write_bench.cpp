@@ -44,7 +44,7 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
     const ParticleSet particles = plumeParticles(scene, n, kTime);
-    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", ""};
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", {}};
     initializeOpenVdb();
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     CacheOptions options = scene.cache;
@@ -86,7 +86,7 @@ void BM_WriteFrameCodecs(benchmark::State& state, CacheOptions codecs)
     static const SceneDef scene = loadScene("smoke");
     ParticleSet particles = plumeParticles(scene, n, kTime);
     spreadColours(scene, particles);
-    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", ""};
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", {}};
     initializeOpenVdb();
     codecs.voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     const ScratchFolder folder("cache-bench");

@@ -71,7 +71,7 @@ void BM_Density(benchmark::State& state, bool smokeFrame, bool write)
     } else {
         sources = {{&plumeMillion(), ParticleKind::Smoke}};
     }
-    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", ""};
+    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", {}};
     const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_density.0072.vdb";
     const openvdb::FloatGrid::Ptr grid = densityGrid(sources, scene.cache);  // untimed: the counters' grid
@@ -102,7 +102,7 @@ void BM_WindFrame(benchmark::State& state)
     const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
                                       static_cast<std::size_t>(state.range(0)));
     const SceneDef scene = loadScene("smoke");
-    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", ""};
+    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", {}};
     const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_wind.0072.vdb";
     for (auto _ : state) writeWindFrame(file, scene, metadata);

@@ -241,7 +241,7 @@ int main(int argc, char** argv)
         endPhase("step (nothing in flight)", simulation.particleCount(), t0);
         t0 = seconds();
         SimulationState state = simulation.lendState();
-        const FrameMetadata meta{simulation.frame(), state.time, s.fps, s.seed, s.name, "smoke:4", ""};
+        const FrameMetadata meta{simulation.frame(), state.time, s.fps, s.seed, s.name, "smoke:4", {}};
         writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
         writer.wait();
         simulation.takeBackState(std::move(state));
@@ -259,7 +259,7 @@ int main(int argc, char** argv)
         t0 = seconds();
         auto state = std::make_shared<SimulationState>(simulation.captureState());
         endPhase("captureState (the copy for the writer)", simulation.particleCount(), t0);
-        const FrameMetadata meta{simulation.frame(), state->time, s.fps, s.seed, s.name, "smoke:4", ""};
+        const FrameMetadata meta{simulation.frame(), state->time, s.fps, s.seed, s.name, "smoke:4", {}};
         writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
     }
     t0 = seconds();

@@ -194,7 +194,7 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
     f.fixedOptions = scene.cache;
     f.fixedOptions.voxelSize = voxel;
     f.floor = floorInputOf(f.particles, voxel);
-    f.metadata = FrameMetadata{24, kTime, scene.fps, scene.seed, scene.name, "smoke:4", ""};
+    f.metadata = FrameMetadata{24, kTime, scene.fps, scene.seed, scene.name, "smoke:4", {}};
     return f;
 }
 

@@ -39,6 +39,7 @@ add_library(windfx_engine STATIC
   scheme_measurement.cpp
   second_order_keys.cpp
   second_order_scheme.cpp
+  shard_parts.cpp
   simulation.cpp
   smoke_kind.cpp
   state_file.cpp
@@ -59,6 +60,7 @@ target_link_libraries(windfx_engine PUBLIC windfx_fields windfx_emitters TBB::tb
 add_executable(windfx
   cli/main.cpp
   cli/run_command.cpp
+  cli/merge_command.cpp
   cli/presets_command.cpp
   cli/inspect_command.cpp
   cli/verify_command.cpp

@@ -38,8 +38,8 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
             for (PopulationState& p : consumed->populations) releaseFrameColumns(p.particles, written);
         };
     }
-    writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata, scene.cache,
-               &outputs.groups, release);
+    writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata,
+               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &outputs.groups, release);
     if (!outputs.wind.empty()) writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene, metadata);
     if (stateFile) stateFile->commit();
 }

@@ -5,6 +5,7 @@
 // it with the frame's own copy of the state, which it uses up.
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,13 +16,14 @@
 namespace windfx {
 
 struct FrameOutputs {
-    std::string points;             // pattern with ####
-    std::string density;            // fog-volume pattern; empty = not written
-    std::string wind;               // wind-grid pattern; empty = not written
-    std::filesystem::path state;    // the resume state; empty = not written
-    std::uint64_t fingerprint = 0;  // of the command, stored in the state
-    std::int64_t firstFrame = 0;    // of the run (kept through resumes), stored in the state
-    FrameGroups groups;             // the point groups: each kind, each emitter
+    std::string points;                        // pattern with ####
+    std::string density;                       // fog-volume pattern; empty = not written
+    std::string wind;                          // wind-grid pattern; empty = not written
+    std::filesystem::path state;               // the resume state; empty = not written
+    std::uint64_t fingerprint = 0;             // of the command, stored in the state
+    std::int64_t firstFrame = 0;               // of the run (kept through resumes), stored in the state
+    FrameGroups groups;                        // the point groups: each kind, each emitter
+    std::optional<CacheOptions> pointOptions;  // how the points are written when not as [cache] says (a shard's parts)
 
     /// The patterns of the frame files (points, then density and wind when written).
     std::vector<std::string> framePatterns() const;

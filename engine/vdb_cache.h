@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/particle_set.h"
@@ -32,7 +33,8 @@ struct FrameMetadata {
     std::uint64_t seed = 0;
     std::string preset;
     std::string substeps;  // steps each kind took in this frame, e.g. "smoke:4 dust:6"; "" = not written
-    std::string shard;     // "R/N" in a part of a sharded run (`run --shard`); "" = the whole run
+    // More string metadata: a sharded run's part files carry what `windfx merge` needs.
+    std::vector<std::pair<std::string, std::string>> extra;
 };
 
 /// Calls openvdb::initialize() once; every entry point below does it itself.

@@ -52,7 +52,7 @@ openvdb::MetaMap frameFileMetadata(const FrameMetadata& metadata, UpAxis upAxis)
     meta.insertMeta("up_axis", openvdb::StringMetadata(std::string(upAxisName(upAxis))));
     meta.insertMeta("windfx_version", openvdb::StringMetadata(kEngineVersion));
     if (!metadata.substeps.empty()) meta.insertMeta("substeps", openvdb::StringMetadata(metadata.substeps));
-    if (!metadata.shard.empty()) meta.insertMeta("shard", openvdb::StringMetadata(metadata.shard));
+    for (const auto& [key, value] : metadata.extra) meta.insertMeta(key, openvdb::StringMetadata(value));
     return meta;
 }
 

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace windfx::cli {
@@ -26,6 +27,17 @@ struct RunOptions {
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);
+/// "A-B" or "A" of --frames; throws InputError unless 1 <= A <= B <= 10⁶.
+std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text);
+
+struct MergeOptions {
+    std::string pattern;       // the run's --out
+    std::string frames;        // "A-B" or "A"; empty = every frame with part files
+    bool removeParts = false;  // delete each frame's parts once its merged frame is in place
+    bool json = false;
+    bool quiet = false;
+};
+int mergeCommand(const MergeOptions& options);
 
 struct PresetsOptions {
     std::string name;  // empty = list them

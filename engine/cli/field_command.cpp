@@ -25,7 +25,7 @@ int fieldCommand(const FieldOptions& options)
     grid.time = FrameClock(scene.fps, scene.substeps).frameTime(options.frame);
     checkOutputDirectory(out.parent_path());
     writeWindGrid(out, scene.wind, grid,
-                  FrameMetadata{options.frame, grid.time, scene.fps, scene.seed, scene.name, "", ""});
+                  FrameMetadata{options.frame, grid.time, scene.fps, scene.seed, scene.name, "", {}});
     if (!options.quiet) {
         std::fprintf(stderr, "windfx: wrote %s: vel (Vec3SGrid), voxel size %g m, frame %lld (t = %g s)\n",
                      options.out.c_str(), windGridVoxelSize(grid), static_cast<long long>(options.frame), grid.time);

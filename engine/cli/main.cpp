@@ -83,6 +83,19 @@ int main(int argc, char** argv)
                      "the files written");
     runCmd->add_flag("--quiet,-q", run.quiet, "no progress or summary on stderr");
 
+    MergeOptions merge;
+    CLI::App* mergeCmd = app.add_subcommand(
+        "merge",
+        "Join the part files of a run split with `run --shard R/N` into the whole run's frames: one\n"
+        "file per frame whose points are, bit for bit, those of the same run in one process.\n"
+        "Example: windfx merge cache/storm.####.vdb --remove-parts");
+    mergeCmd->add_option("pattern", merge.pattern, "the --out pattern the shards were run with")->required();
+    mergeCmd->add_option("--frames", merge.frames, "frames to merge, A-B or A (default: every frame with parts)");
+    mergeCmd->add_flag("--remove-parts", merge.removeParts,
+                       "delete each frame's part files once its merged frame is written");
+    mergeCmd->add_flag("--json", merge.json, "one JSON object on stdout: each frame's parts, points and files");
+    mergeCmd->add_flag("--quiet,-q", merge.quiet, "no line per frame on stderr");
+
     PresetsOptions presets;
     CLI::App* presetsCmd = app.add_subcommand("presets",
                                               "List the built-in presets, or print one as TOML.\n"
@@ -155,12 +168,13 @@ int main(int argc, char** argv)
     previewCmd->add_flag("--quiet,-q", preview.quiet, "no progress or summary on stderr");
 
     if (argc < 2)
-        return fail(2,
-                    "a command is required: run, presets, inspect, verify, field, schemes or preview (see windfx "
-                    "--help)");
+        return fail(
+            2,
+            "a command is required: run, merge, presets, inspect, verify, field, schemes or preview (see windfx "
+            "--help)");
     const std::string first = argv[1];
-    const std::vector<const CLI::App*> commands = {runCmd,   presetsCmd, inspectCmd, verifyCmd,
-                                                   fieldCmd, schemesCmd, previewCmd};
+    const std::vector<const CLI::App*> commands = {runCmd,    mergeCmd, presetsCmd, inspectCmd,
+                                                   verifyCmd, fieldCmd, schemesCmd, previewCmd};
     if (!first.empty() && first[0] != '-' &&
         std::none_of(commands.begin(), commands.end(), [&](const CLI::App* c) { return c->get_name() == first; })) {
         std::string names;
@@ -176,6 +190,7 @@ int main(int argc, char** argv)
 
     try {
         if (runCmd->parsed()) return runCommand(run);
+        if (mergeCmd->parsed()) return mergeCommand(merge);
         if (presetsCmd->parsed()) return presetsCommand(presets);
         if (inspectCmd->parsed()) return inspectCommand(inspect);
         if (verifyCmd->parsed()) return verifyCommand(verify);

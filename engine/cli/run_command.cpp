@@ -23,6 +23,7 @@
 #include "engine/cli/stop_signals.h"
 #include "engine/frame_outputs.h"
 #include "engine/frame_path.h"
+#include "engine/shard_parts.h"
 #include "engine/simulation.h"
 #include "engine/state_file.h"
 #include "engine/vdb_cache.h"
@@ -41,6 +42,8 @@ std::int64_t parseFrameNumber(std::string_view text, const std::string& whole)
     return v;
 }
 
+}  // namespace
+
 std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
 {
     const std::size_t dash = text.find('-');
@@ -56,6 +59,8 @@ std::pair<std::int64_t, std::int64_t> parseFrameRange(const std::string& text)
     }
     return {a, b};
 }
+
+namespace {
 
 // "R/N" of --shard: shard R of N, 0 <= R < N.
 Shard parseShard(const std::string& text)
@@ -141,12 +146,16 @@ std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t 
 }
 
 FrameMetadata frameMetadata(std::int64_t frame, double time, const SceneDef& scene, const std::string& preset,
-                            const std::string& steps, Shard shard)
+                            const std::string& steps, Shard shard, bool density)
 {
     FrameMetadata meta;
     meta.frame = frame, meta.time = time, meta.fps = scene.fps, meta.seed = scene.seed;
     meta.preset = preset, meta.substeps = steps;
-    if (shard.count > 1) meta.shard = std::to_string(shard.rank) + "/" + std::to_string(shard.count);
+    if (shard.count > 1) {
+        std::vector<std::string> emitters;
+        for (const EmitterEntry& e : scene.emitters) emitters.push_back(e.def.name);
+        meta.extra = partMetadata(shard, scene.cache, emitters, density);
+    }
     return meta;
 }
 
@@ -242,11 +251,13 @@ int runCommand(const RunOptions& options)
     checkFramePattern(pattern);
     checkOutputDirectory(std::filesystem::path(expandFramePattern(pattern, scene.firstFrame)).parent_path());
     FrameOutputs outputs;
-    // A shard writes its own part of the points (and of the density, which sums over particles);
-    // the wind is the same in every shard, so shard 0 alone writes it, as the whole run would.
+    // A shard writes its part of the points, lossless, for `windfx merge` (shard_parts.h), which
+    // also writes the density from the merged points; the wind is the same in every shard, so
+    // shard 0 alone writes it, as the whole run would.
     const std::string part = shard.count > 1 ? partFramePattern(pattern, shard.rank, shard.count) : pattern;
     outputs.points = part;
-    if (options.density) outputs.density = derivedFramePattern(part, "density");
+    if (shard.count > 1) outputs.pointOptions = partCacheOptions(scene.cache);
+    if (options.density && shard.count <= 1) outputs.density = derivedFramePattern(pattern, "density");
     if (options.wind && shard.rank == 0) outputs.wind = derivedFramePattern(pattern, "wind");
     outputs.state = stateFilePath(part);
     outputs.fingerprint = runFingerprint(scene, outputs);
@@ -317,7 +328,7 @@ int runCommand(const RunOptions& options)
         if (f >= s.firstFrame && options.lowMemory) {
             // No copy: the frame is written from the particles themselves, which go back after.
             SimulationState state = simulation.lendState();
-            const FrameMetadata meta = frameMetadata(f, state.time, s, presetName, steps, shard);
+            const FrameMetadata meta = frameMetadata(f, state.time, s, presetName, steps, shard, options.density);
             writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
             std::exception_ptr failed;
             try {
@@ -332,7 +343,7 @@ int runCommand(const RunOptions& options)
         } else if (f >= s.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             auto state = std::make_shared<SimulationState>(simulation.captureState());
-            const FrameMetadata meta = frameMetadata(f, state->time, s, presetName, steps, shard);
+            const FrameMetadata meta = frameMetadata(f, state->time, s, presetName, steps, shard, options.density);
             writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
             ++written;
             for (const std::string& p : outputs.framePatterns()) summary.files.push_back(expandFramePattern(p, f));

@@ -108,7 +108,7 @@ TEST_F(Cli, UnknownFlagIsBadUsage)
 {
     expectBadInput(run("run smoke --bogus 3"), "--bogus");
     expectBadInput(run("frobnicate"),
-                   "unknown command \"frobnicate\" (commands: run, presets, inspect, verify, field, schemes, preview;");
+                   "unknown command \"frobnicate\" (commands: run, merge, presets, inspect, verify, field, schemes, preview;");
     expectBadInput(run(""), "a command is required");
 }
 
@@ -395,7 +395,7 @@ TEST_F(Cli, HelpExplainsEveryCommand)
 {
     const Result help = run("--help");
     EXPECT_EQ(help.exitCode, 0);
-    for (const char* c : {"run", "presets", "inspect", "verify", "field", "schemes", "preview"})
+    for (const char* c : {"run", "merge", "presets", "inspect", "verify", "field", "schemes", "preview"})
         EXPECT_NE(help.out.find(c), std::string::npos) << c;
     const Result runHelp = run("run --help");
     EXPECT_EQ(runHelp.exitCode, 0);
@@ -435,7 +435,7 @@ std::set<std::string> pageOptions(const std::string& page)
 // an example; so the pages cannot drift from the program.
 TEST_F(Cli, EveryCommandHasAnExampleAndAPageWithEveryOption)
 {
-    for (const std::string command : {"run", "presets", "inspect", "verify", "field", "schemes", "preview"}) {
+    for (const std::string command : {"run", "merge", "presets", "inspect", "verify", "field", "schemes", "preview"}) {
         const Result help = run(command + " --help");
         ASSERT_EQ(help.exitCode, 0) << command;
         EXPECT_NE(help.out.find("Example: windfx " + command), std::string::npos) << help.out;

@@ -35,7 +35,7 @@ Frame readFrame(const fs::path& path)
                   static_cast<std::uint64_t>(meta->metaValue<std::int64_t>("seed")),
                   meta->metaValue<std::string>("preset"),
                   "",
-                  ""};
+                  {}};
     ParticleSet& p = f.particles;
     for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
         vdbp::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v")),

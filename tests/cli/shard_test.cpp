@@ -4,8 +4,11 @@
 #include <openvdb/points/PointDataGrid.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
+#include <thread>
 
 #include "tests/cli/cli_runner.h"
 
@@ -15,8 +18,13 @@ namespace {
 namespace fs = std::filesystem;
 
 struct FilePoint {
-    openvdb::Vec3f P, v, Cd;
-    float age, life, pscale;
+    openvdb::Vec3f P{0, 0, 0}, v{0, 0, 0}, Cd{0, 0, 0};
+    float age = 0, life = 0, pscale = 0;
+    openvdb::Vec4f orient{0, 0, 0, 0};  // x y z w, leaves only
+    openvdb::Vec3f w{0, 0, 0};
+    std::string groups;  // the point groups it is in
+
+    bool operator==(const FilePoint&) const = default;
 };
 
 struct FrameFile {
@@ -42,10 +50,24 @@ FrameFile readFrameFile(const fs::path& path)
         openvdb::points::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
         openvdb::points::AttributeHandle<float> age(leaf->constAttributeArray("age")),
             life(leaf->constAttributeArray("life")), pscale(leaf->constAttributeArray("pscale"));
+        const auto& d = leaf->attributeSet().descriptor();
+        const bool leaves = d.find("orient") != openvdb::points::AttributeSet::INVALID_POS;
+        std::vector<std::pair<std::string, openvdb::points::GroupHandle>> groups;
+        for (const auto& [name, offset] : d.groupMap()) groups.emplace_back(name, leaf->groupHandle(name));
         for (auto index = leaf->beginIndexOn(); index; ++index) {
             const openvdb::Vec3d world = grid->transform().indexToWorld(index.getCoord().asVec3d() + P.get(*index));
-            const FilePoint p{openvdb::Vec3f(world), v.get(*index),    Cd.get(*index),
-                              age.get(*index),       life.get(*index), pscale.get(*index)};
+            FilePoint p;
+            p.P = openvdb::Vec3f(world), p.v = v.get(*index), p.Cd = Cd.get(*index);
+            p.age = age.get(*index), p.life = life.get(*index), p.pscale = pscale.get(*index);
+            if (leaves) {
+                const openvdb::math::Quat<float> q =
+                    openvdb::points::AttributeHandle<openvdb::math::Quat<float>>(leaf->constAttributeArray("orient"))
+                        .get(*index);
+                p.orient = {q.x(), q.y(), q.z(), q.w()};
+                p.w = openvdb::points::AttributeHandle<openvdb::Vec3f>(leaf->constAttributeArray("w")).get(*index);
+            }
+            for (const auto& [name, handle] : groups)
+                if (handle.get(*index)) p.groups += name + " ";
             EXPECT_TRUE(frame.points.emplace(id.get(*index), p).second)
                 << path << ": id " << id.get(*index) << " twice";
         }
@@ -66,7 +88,8 @@ TEST_F(ShardRun, ThePartsTogetherHoldExactlyTheWholeRunsParticles)
         EXPECT_NE(part.out.find("\"shard\":{\"rank\":" + std::to_string(r) + ",\"count\":3}"), std::string::npos)
             << part.out;
     }
-    // Each shard's points and density; the wind, the same in every shard, once, from shard 0.
+    // Each shard's points (the density is made by the merge); the wind, the same in every shard,
+    // once, from shard 0.
     std::vector<std::string> frame10;
     for (const auto& e : fs::directory_iterator(work() / "parts")) {
         const std::string name = e.path().filename().string();
@@ -74,9 +97,7 @@ TEST_F(ShardRun, ThePartsTogetherHoldExactlyTheWholeRunsParticles)
     }
     std::sort(frame10.begin(), frame10.end());
     EXPECT_EQ(frame10, (std::vector<std::string>{"storm.0010.part-0-of-3.vdb", "storm.0010.part-1-of-3.vdb",
-                                                 "storm.0010.part-2-of-3.vdb", "storm_density.0010.part-0-of-3.vdb",
-                                                 "storm_density.0010.part-1-of-3.vdb",
-                                                 "storm_density.0010.part-2-of-3.vdb", "storm_wind.0010.vdb"}));
+                                                 "storm.0010.part-2-of-3.vdb", "storm_wind.0010.vdb"}));
 
     for (const int f : {1, 10}) {
         const std::string n = f < 10 ? "000" + std::to_string(f) : "00" + std::to_string(f);
@@ -90,9 +111,9 @@ TEST_F(ShardRun, ThePartsTogetherHoldExactlyTheWholeRunsParticles)
             EXPECT_EQ(part.shard, std::to_string(r) + "/3");
             EXPECT_NEAR(double(part.points.size()), whole.points.size() / 3.0, 0.15 * whole.points.size()) << tag;
             together += part.points.size();
-            // P is stored in 16-bit fixed point inside each file's own voxels: within half a step
-            // of both files' voxels; every other attribute is stored exactly.
-            const double tolerance = 0.5 * (whole.voxelSize + part.voxelSize) / 65535.0 + 1e-6;
+            // A part holds P exactly (shard_parts.h); the whole run's file rounds it to 16-bit fixed
+            // point in its voxels. Every other attribute is stored exactly in both.
+            const double tolerance = 0.51 * whole.voxelSize / 65535.0 + 1e-6;  // CACHE.md: 0.501 step measured
             for (const auto& [id, p] : part.points) {
                 const auto it = whole.points.find(id);
                 ASSERT_NE(it, whole.points.end())
@@ -107,6 +128,96 @@ TEST_F(ShardRun, ThePartsTogetherHoldExactlyTheWholeRunsParticles)
         }
         EXPECT_EQ(together, whole.points.size()) << "frame " << f;
         EXPECT_EQ(compared, whole.points.size());
+    }
+}
+
+// Every point of `merged` is the point of the same id in `whole`, bit for bit (P as stored).
+void expectSamePoints(const FrameFile& whole, const FrameFile& merged, const std::string& what)
+{
+    ASSERT_EQ(merged.points.size(), whole.points.size()) << what;
+    EXPECT_EQ(merged.voxelSize, whole.voxelSize) << what;
+    std::size_t differ = 0;
+    for (const auto& [id, p] : whole.points) {
+        const auto it = merged.points.find(id);
+        if (it == merged.points.end() || std::memcmp(&it->second.P, &p.P, sizeof p.P) != 0 || !(it->second == p)) {
+            if (++differ <= 3) ADD_FAILURE() << what << ": id " << id << " differs";
+        }
+    }
+    EXPECT_EQ(differ, 0u) << what << ": of " << whole.points.size();
+}
+
+TEST_F(ShardRun, MergedPartsAreTheWholeRunsFramesBitForBit)
+{
+    // y up too: the parts are written z-up and lossless, the merge turns them as the whole run does.
+    for (const std::string up : {"z", "y"}) {
+        SCOPED_TRACE("--up " + up);
+        const std::string run = "run storm --particle-scale 0.1 --frames 1-12 --density --quiet --up " + up;
+        ASSERT_EQ(windfx(run + " --out " + up + "/whole/storm.####.vdb").exitCode, 0);
+        for (int r = 0; r < 4; ++r)
+            ASSERT_EQ(windfx(run + " --shard " + std::to_string(r) + "/4 --out " + up + "/p/storm.####.vdb").exitCode,
+                      0);
+        const test::CommandResult merge = windfx("merge " + up + "/p/storm.####.vdb --remove-parts --json");
+        ASSERT_EQ(merge.exitCode, 0) << merge.err;
+        EXPECT_NE(merge.out.find("\"parts_removed\":48"), std::string::npos) << merge.out;
+        for (int f = 1; f <= 12; ++f) {
+            const std::string n = (f < 10 ? "000" : "00") + std::to_string(f);
+            const FrameFile whole = readFrameFile(work() / up / "whole" / ("storm." + n + ".vdb"));
+            const FrameFile merged = readFrameFile(work() / up / "p" / ("storm." + n + ".vdb"));
+            expectSamePoints(whole, merged, "frame " + n);
+            EXPECT_TRUE(fs::exists(work() / up / "p" / ("storm_density." + n + ".vdb")));
+            EXPECT_FALSE(fs::exists(work() / up / "p" / ("storm." + n + ".part-0-of-4.vdb")));
+        }
+    }
+}
+
+TEST_F(ShardRun, AMissingOrForeignPartIsRefused)
+{
+    const std::string run = "run smoke --particle-scale 0.1 --frames 1-2 --quiet";
+    for (int r = 0; r < 3; ++r)
+        ASSERT_EQ(windfx(run + " --shard " + std::to_string(r) + "/3 --out p/s.####.vdb").exitCode, 0);
+    fs::remove(work() / "p" / "s.0002.part-1-of-3.vdb");
+    test::CommandResult r = windfx("merge p/s.####.vdb --frames 2");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("p/s.0002.part-1-of-3.vdb: no such file"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(work() / "p" / "s.0002.vdb"));
+    // A part of a run with another seed.
+    ASSERT_EQ(windfx(run + " --seed 9 --shard 1/3 --out q/s.####.vdb").exitCode, 0);
+    fs::copy_file(work() / "q" / "s.0002.part-1-of-3.vdb", work() / "p" / "s.0002.part-1-of-3.vdb");
+    r = windfx("merge p/s.####.vdb");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("a part of another run"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::exists(work() / "p" / "s.0001.vdb")) << "frame 1 merged before frame 2 was refused";
+    EXPECT_FALSE(fs::exists(work() / "p" / "s.0002.vdb"));
+    r = windfx("merge nothing/s.####.vdb");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("no part files"), std::string::npos) << r.err;
+}
+
+// A farm kills one shard's job; it resumes alone, from its own last frame, and the merge is still
+// the whole run's.
+TEST_F(ShardRun, AKilledShardResumesAloneAndTheMergeIsStillTheWholeRun)
+{
+    const std::string run = "run storm --particle-scale 0.15 --frames 1-30 --quiet";
+    ASSERT_EQ(windfx(run + " --out whole/s.####.vdb").exitCode, 0);
+    for (int r : {0, 2}) ASSERT_EQ(windfx(run + " --shard " + std::to_string(r) + "/3 --out p/s.####.vdb").exitCode, 0);
+    const std::string shard1 = "'" WINDFX_BINARY "' " + run + " --shard 1/3 --out p/s.####.vdb";
+    // Started in the background, killed once its frame 8 is on disk.
+    ASSERT_EQ(runProgram("(" + shard1 + " & echo $! > pid; wait) >/dev/null 2>&1 &").exitCode, 0);
+    const fs::path frame8 = work() / "p" / "s.0008.part-1-of-3.vdb";
+    for (int i = 0; i < 4000 && !fs::exists(frame8); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(fs::exists(frame8));
+    ASSERT_EQ(runProgram("kill -KILL $(cat pid)").exitCode, 0);
+    for (int i = 0; i < 400 && runProgram("kill -0 $(cat pid) 2>/dev/null").exitCode == 0; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_FALSE(fs::exists(work() / "p" / "s.0030.part-1-of-3.vdb")) << "killed before the end";
+    const test::CommandResult resumed = windfx(run + " --shard 1/3 --out p/s.####.vdb --resume --json");
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+    EXPECT_NE(resumed.out.find("\"resumed_after\":"), std::string::npos) << resumed.out;
+    ASSERT_EQ(windfx("merge p/s.####.vdb --quiet").exitCode, 0);
+    for (int f : {8, 9, 20, 30}) {
+        const std::string n = (f < 10 ? "000" : "00") + std::to_string(f);
+        expectSamePoints(readFrameFile(work() / "whole" / ("s." + n + ".vdb")),
+                         readFrameFile(work() / "p" / ("s." + n + ".vdb")), "frame " + n);
     }
 }
 

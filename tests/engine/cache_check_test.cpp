@@ -57,7 +57,7 @@ ParticleSet syntheticParticles(std::int64_t frame, bool turning = false)
 
 FrameMetadata syntheticMetadata(std::int64_t frame)
 {
-    return {frame, double(frame) / kFps, kFps, 7, "synthetic", "", ""};
+    return {frame, double(frame) / kFps, kFps, 7, "synthetic", "", {}};
 }
 
 using Mutation = std::function<void(std::int64_t frame, ParticleSet&, FrameMetadata&)>;
@@ -126,7 +126,7 @@ TEST_F(CacheCheck, ASimulatedCourtyardPasses)
     for (std::int64_t f = 1; f <= 8; ++f) {
         sim.advanceFrame();
         writeFrame(frame(f), sim.captureState().particleSets(),
-                   FrameMetadata{f, sim.time(), fps, seed, "courtyard", "", ""}, options);
+                   FrameMetadata{f, sim.time(), fps, seed, "courtyard", "", {}}, options);
     }
     const CacheCheckReport r = checkCache(mDir / "c");
     EXPECT_TRUE(r.valid()) << describe(r);

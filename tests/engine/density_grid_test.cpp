@@ -283,7 +283,7 @@ TEST(DensityGrid, WritesTheGridWithTheFrameMetadata)
     CacheOptions o = withVoxel(0.025);
     o.upAxis = UpAxis::Y;
     const fs::path path = fs::temp_directory_path() / ("windfx_density_" + std::to_string(::getpid()) + ".vdb");
-    writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{72, 3.0, 24.0, 5, "smoke", "smoke:4", ""},
+    writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{72, 3.0, 24.0, 5, "smoke", "smoke:4", {}},
                       o);
     EXPECT_FALSE(fs::exists(temporaryPathFor(path)));
     openvdb::io::File file(path.string());
@@ -318,7 +318,7 @@ TEST(DensityGrid, VdbPrintReadsTheFile)
     ASSERT_TRUE(fs::exists("/usr/bin/vdb_print")) << "vdb_print (libopenvdb-tools) is not installed";
     const ParticleSet smoke = particlesInBox(1000, {0, 0, 0}, {1, 1, 1}, 0.02f, 0.04f, 8);
     const fs::path path = fs::temp_directory_path() / ("windfx_density_print_" + std::to_string(::getpid()) + ".vdb");
-    writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{3, 0.125, 24.0, 1, "t", "", ""},
+    writeDensityFrame(path, {{&smoke, ParticleKind::Smoke}}, FrameMetadata{3, 0.125, 24.0, 1, "t", "", {}},
                       CacheOptions{});
     FILE* pipe = ::popen(("/usr/bin/vdb_print -l -m '" + path.string() + "' 2>&1").c_str(), "r");
     ASSERT_NE(pipe, nullptr);

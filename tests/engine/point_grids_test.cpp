@@ -43,7 +43,7 @@ protected:
     {
         const FrameNumbering parts = numberingOf(sets);
         const auto transform = openvdb::math::Transform::createLinearTransform(options.voxelSize);
-        const FrameMetadata metadata{3, 0.125, 24.0, 5, "test", "smoke:4", ""};
+        const FrameMetadata metadata{3, 0.125, 24.0, 5, "test", "smoke:4", {}};
         const fs::path streamed = mDir / "streamed.vdb", converted = mDir / "converted.vdb";
         writeVdbFileAtomically(streamed, {streamedPointGrid(parts, options, groups, *transform, {})},
                                frameFileMetadata(metadata, options.upAxis));

@@ -87,7 +87,7 @@ TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
     const ParticleSet particles = simulatedParticles();
     ASSERT_GT(particles.size(), 1000u);
     const fs::path path = mDir / "smoke.0012.vdb";
-    writeFrame(path, particles, FrameMetadata{12, 0.5, 24.0, 77, "smoke", "", ""}, CacheOptions{});
+    writeFrame(path, particles, FrameMetadata{12, 0.5, 24.0, 77, "smoke", "", {}}, CacheOptions{});
 
     double voxelSize = 0;
     openvdb::MetaMap::Ptr meta;
@@ -178,7 +178,7 @@ TEST_F(VdbCache, GridMetadataListsTheAttributesAndCountForVdbPrint)
 
 TEST_F(VdbCache, LeavesOnlyTheFinishedFrameInTheFolder)
 {
-    writeFrame(mDir / "a.0001.vdb", simulatedParticles(), FrameMetadata{1, 1 / 24.0, 24.0, 1, "a", "", ""},
+    writeFrame(mDir / "a.0001.vdb", simulatedParticles(), FrameMetadata{1, 1 / 24.0, 24.0, 1, "a", "", {}},
                CacheOptions{});
     std::vector<std::string> names;
     for (const auto& entry : fs::directory_iterator(mDir)) names.push_back(entry.path().filename().string());
@@ -188,7 +188,7 @@ TEST_F(VdbCache, LeavesOnlyTheFinishedFrameInTheFolder)
 TEST_F(VdbCache, WritesAnEmptyFrame)
 {
     const fs::path path = mDir / "empty.0001.vdb";
-    writeFrame(path, ParticleSet{}, FrameMetadata{1, 1 / 24.0, 24.0, 1, "empty", "", ""}, CacheOptions{});
+    writeFrame(path, ParticleSet{}, FrameMetadata{1, 1 / 24.0, 24.0, 1, "empty", "", {}}, CacheOptions{});
     const CacheFileInfo info = inspectCacheFile(path);
     ASSERT_EQ(info.grids.size(), 1u);
     EXPECT_EQ(info.grids[0].name, "points");
@@ -199,7 +199,7 @@ TEST_F(VdbCache, InspectReportsPointsAttributesAndBounds)
 {
     const ParticleSet particles = simulatedParticles();
     const fs::path path = mDir / "s.0001.vdb";
-    writeFrame(path, particles, FrameMetadata{1, 1 / 24.0, 24.0, 1, "s", "", ""}, CacheOptions{0.05, 8});
+    writeFrame(path, particles, FrameMetadata{1, 1 / 24.0, 24.0, 1, "s", "", {}}, CacheOptions{0.05, 8});
     const CacheFileInfo info = inspectCacheFile(path);
     ASSERT_EQ(info.grids.size(), 1u);
     const GridInfo& g = info.grids[0];

@@ -14,7 +14,7 @@ namespace {
 
 TEST(VdbFile, FrameFileMetadataNamesTheFrameAndTheUpAxis)
 {
-    const openvdb::MetaMap meta = frameFileMetadata(FrameMetadata{7, 0.25, 28.0, 99, "storm", "dust:3", ""}, UpAxis::Y);
+    const openvdb::MetaMap meta = frameFileMetadata(FrameMetadata{7, 0.25, 28.0, 99, "storm", "dust:3", {}}, UpAxis::Y);
     EXPECT_EQ(meta.metaValue<std::int64_t>("frame"), 7);
     EXPECT_EQ(meta.metaValue<double>("time"), 0.25);
     EXPECT_EQ(meta.metaValue<double>("fps"), 28.0);
@@ -50,7 +50,7 @@ TEST(VdbFileCheck, AWholeFilePassesAndACutOneIsRefusedWherever)
     vel->setName("vel");
     vel->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1, 2, 3));
     writeVdbFileAtomically(file, {density, vel},
-                           frameFileMetadata(FrameMetadata{3, 0.125, 24.0, 1, "smoke", "", ""}, UpAxis::Z));
+                           frameFileMetadata(FrameMetadata{3, 0.125, 24.0, 1, "smoke", "", {}}, UpAxis::Z));
     EXPECT_EQ(vdbFileLayoutProblem(file), std::nullopt);
     const auto size = fs::file_size(file);
     std::string bytes(size, '\0');

@@ -48,9 +48,9 @@ TEST(WindGrid, OpenVdbMeasuresTheWrittenWindAsDivergenceFree)
     o.max = {2, 1, 2};
     o.time = 0.5;
     o.voxelSize = 0.1;
-    writeWindGrid(dir / "coarse.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", "", ""});
+    writeWindGrid(dir / "coarse.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", "", {}});
     o.voxelSize = 0.05;
-    writeWindGrid(dir / "fine.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", "", ""});
+    writeWindGrid(dir / "fine.vdb", scene.wind, o, FrameMetadata{12, 0.5, 24, 1, "smoke", "", {}});
     const double coarse = meanDivergenceOverCurl(dir / "coarse.vdb");
     const double fine = meanDivergenceOverCurl(dir / "fine.vdb");
     EXPECT_LT(fine, 0.05);
@@ -115,7 +115,7 @@ TEST(WindGrid, FrameFileSamplesTheSceneWindAtTheFrameTime)
     SceneDef scene = loadScene("smoke");
     scene.cache.windVoxelSize = 0.5;
     const fs::path path = fs::temp_directory_path() / ("windfx_wind_frame_" + std::to_string(::getpid()) + ".vdb");
-    const FrameMetadata meta{36, 1.5, 24.0, 3, "smoke", "smoke:4", ""};
+    const FrameMetadata meta{36, 1.5, 24.0, 3, "smoke", "smoke:4", {}};
     writeWindFrame(path, scene, meta);
     openvdb::MetaMap::Ptr fileMeta;
     const auto grid = readVel(path, &fileMeta);
@@ -154,7 +154,7 @@ TEST(WindGrid, YUpFramesHoldTheTurnedWindOnTheTurnedLattice)
     SceneDef scene = loadScene("smoke");
     scene.cache.windVoxelSize = 0.5;
     const fs::path dir = fs::temp_directory_path() / ("windfx_wind_yup_" + std::to_string(::getpid()));
-    const FrameMetadata meta{36, 1.5, 24.0, 3, "smoke", "", ""};
+    const FrameMetadata meta{36, 1.5, 24.0, 3, "smoke", "", {}};
     writeWindFrame(dir / "z.vdb", scene, meta);
     scene.cache.upAxis = UpAxis::Y;
     writeWindFrame(dir / "y.vdb", scene, meta);
