@@ -61,6 +61,7 @@ add_executable(windfx
   cli/main.cpp
   cli/run_command.cpp
   cli/merge_command.cpp
+  cli/mpi_ranks.cpp
   cli/presets_command.cpp
   cli/inspect_command.cpp
   cli/verify_command.cpp
@@ -71,4 +72,8 @@ add_executable(windfx
   cli/stop_signals.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_engine CLI11::CLI11)
+if(WINDFX_WITH_MPI)
+  target_link_libraries(windfx PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(windfx PRIVATE WINDFX_WITH_MPI=1)
+endif()
 set_target_properties(windfx PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

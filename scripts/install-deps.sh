@@ -15,6 +15,7 @@ packages=(
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev
+  openmpi-bin libopenmpi-dev                           # MPI ranks (optional to build; ctest runs mpirun)
 )
 if [ "${1:-}" = "--fuzz" ]; then
   packages+=(clang libclang-rt-14-dev)

@@ -95,6 +95,10 @@ windfx_test(cli_tests
   cli/shard_test.cpp
 )
 target_link_libraries(cli_tests PRIVATE PNG::PNG OpenVDB::openvdb)
+if(WINDFX_WITH_MPI)
+  # mpirun runs windfx as ranks in shard_test.cpp; found with MPI itself (FindMPI).
+  target_compile_definitions(cli_tests PRIVATE WINDFX_TEST_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()
 add_dependencies(cli_tests windfx)
 # OpenVDB's command-line tools (Debian's libopenvdb-tools, from scripts/install-deps.sh) read our
 # frames in vdb_tools_test.cpp. A tool that is not found is passed on as its NOTFOUND path, so its

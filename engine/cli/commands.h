@@ -17,13 +17,14 @@ struct RunOptions {
     int threads = 0;                // 0 = all cores
     std::optional<std::int64_t> seed;
     std::optional<double> particleScale;
-    std::string up;          // "y" or "z"; empty = the preset's [cache] up_axis
-    bool resume = false;     // continue from the cache's resume state
-    bool density = false;    // also write the smoke and dust as a fog volume per frame
-    bool wind = false;       // also write the wind as a vel grid per frame
-    std::string shard;       // "R/N": simulate and write only shard R of N (part files); empty = the whole run
-    bool lowMemory = false;  // write each frame from the particles themselves, the simulation waiting
-    bool json = false;       // a machine-readable summary on stdout at the end
+    std::string up;        // "y" or "z"; empty = the preset's [cache] up_axis
+    bool resume = false;   // continue from the cache's resume state
+    bool density = false;  // also write the smoke and dust as a fog volume per frame
+    bool wind = false;     // also write the wind as a vel grid per frame
+    std::string shard;     // "R/N": simulate and write only shard R of N (part files); empty = the whole run
+    std::string mpiFrames = "merged";  // under mpirun: "merged" frames or the ranks' "parts"
+    bool lowMemory = false;            // write each frame from the particles themselves, the simulation waiting
+    bool json = false;                 // a machine-readable summary on stdout at the end
     bool quiet = false;
 };
 int runCommand(const RunOptions& options);

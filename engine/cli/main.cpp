@@ -10,11 +10,20 @@
 #include "core/errors.h"
 #include "core/version.h"
 #include "engine/cli/commands.h"
+#include "engine/cli/mpi_ranks.h"
 
 namespace {
 
 int fail(int code, const std::string& message)
 {
+    const windfx::cli::MpiRanks& ranks = windfx::cli::mpiRanks();
+    if (ranks.active() && ranks.size() > 1) {
+        // One rank's failure ends the job: the others would wait for it at the next collective.
+        std::fprintf(stderr, "windfx: error: rank %u of %u: %s\n", ranks.rank(), ranks.size(),
+                     windfx::oneLine(message).c_str());
+        std::fflush(stderr);
+        ranks.abort(code);
+    }
     std::fprintf(stderr, "windfx: error: %s\n", windfx::oneLine(message).c_str());
     return code;
 }
@@ -24,6 +33,8 @@ int fail(int code, const std::string& message)
 int main(int argc, char** argv)
 {
     using namespace windfx::cli;
+    const MpiRanks ranks(argc, argv);
+    setMpiRanks(&ranks);
     CLI::App app{
         "windfx — smoke and dust carried by a divergence-free procedural wind, written as OpenVDB point caches.\n"
         "Example: windfx run smoke   (writes cache/smoke.0001.vdb ...)",
@@ -70,6 +81,10 @@ int main(int argc, char** argv)
     runCmd->add_flag("--resume", run.resume,
                      "continue a killed or interrupted run from its last complete frame, giving the same frames as "
                      "an uninterrupted run (starts afresh when there is nothing to resume)");
+    runCmd->add_option("--mpi-frames", run.mpiFrames,
+                       "under mpirun, where the frames end up: merged (default) - the ranks merge each frame's parts "
+                       "into one file when all ranks are done; parts - one file per rank and frame, as --shard "
+                       "writes them");
     runCmd->add_option("--shard", run.shard,
                        "R/N: simulate only shard R (0 <= R < N) of the run split N ways, writing part files "
                        "<name>.####.part-R-of-N.vdb; the N parts together hold exactly the whole run's particles "

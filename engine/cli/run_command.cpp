@@ -19,6 +19,7 @@
 #include "engine/background_writer.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
+#include "engine/cli/mpi_ranks.h"
 #include "engine/cli/progress.h"
 #include "engine/cli/stop_signals.h"
 #include "engine/frame_outputs.h"
@@ -119,7 +120,8 @@ void removeStaleTemporaries(const FrameOutputs& outputs, std::int64_t first, std
 // The frame a run continues from: the saved state, after checking that the frames asked for
 // begin within the saved run's frames and that every frame it claims is on disk. nullopt when
 // there is nothing to resume (a first attempt): the run starts afresh.
-std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t firstFrame)
+std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t firstFrame,
+                                      const std::string& mergedPattern = "")
 {
     std::error_code ec;
     if (!std::filesystem::exists(outputs.state, ec)) return std::nullopt;
@@ -135,7 +137,10 @@ std::optional<SavedRun> stateToResume(const FrameOutputs& outputs, std::int64_t 
     for (const std::string& pattern : outputs.framePatterns()) {
         for (std::int64_t f = saved.firstFrame; f <= state.frame; ++f) {
             const std::string frame = expandFramePattern(pattern, f);
-            if (!std::filesystem::is_regular_file(frame, ec)) {
+            // A shard's part may already be merged into the whole frame (mpirun, merged frames).
+            const bool merged = pattern == outputs.points && !mergedPattern.empty() &&
+                                std::filesystem::is_regular_file(expandFramePattern(mergedPattern, f), ec);
+            if (!merged && !std::filesystem::is_regular_file(frame, ec)) {
                 throw InputError(frame + ": missing, although the resume state " + outputs.state.string() +
                                  " is at frame " + std::to_string(state.frame) +
                                  "; run without --resume to start again");
@@ -220,8 +225,11 @@ void printRunSummary(const RunSummary& r, const Simulation& simulation)
 
 }  // namespace
 
-int runCommand(const RunOptions& options)
+int runCommand(const RunOptions& given)
 {
+    RunOptions options = given;
+    const MpiRanks& ranks = mpiRanks();
+    if (ranks.active() && ranks.rank() != 0) options.quiet = true, options.json = false;  // rank 0 speaks for the job
     // Everything the user gave is validated before the first file is touched.
     SceneDef scene = loadScene(options.preset, options.sets);
     if (options.seed) {
@@ -241,7 +249,16 @@ int runCommand(const RunOptions& options)
     if (!options.frames.empty()) std::tie(scene.firstFrame, scene.lastFrame) = parseFrameRange(options.frames);
     if (options.threads < 0)
         throw InputError("--threads " + std::to_string(options.threads) + ": expected N >= 1 (or 0 for all cores)");
-    const Shard shard = parseShard(options.shard);
+    // Under mpirun each rank is its shard.
+    if (launchedAsRanks() && !ranks.active())
+        throw InputError(
+            "started as MPI ranks, but this windfx was built without MPI (CMake WINDFX_MPI); run the "
+            "shards as separate processes with --shard R/N instead");
+    if (ranks.active() && !options.shard.empty())
+        throw InputError("--shard " + options.shard + ": under mpirun each rank is its own shard; leave --shard out");
+    if (options.mpiFrames != "merged" && options.mpiFrames != "parts")
+        throw InputError("--mpi-frames " + options.mpiFrames + ": expected merged or parts");
+    const Shard shard = ranks.active() ? Shard{ranks.rank(), ranks.size()} : parseShard(options.shard);
     if (shard.count > scene.timeStep.cohorts) {
         throw InputError("--shard " + options.shard +
                          ": the preset's [time_step] cohorts = " + std::to_string(scene.timeStep.cohorts) +
@@ -263,7 +280,9 @@ int runCommand(const RunOptions& options)
     outputs.fingerprint = runFingerprint(scene, outputs);
     outputs.firstFrame = scene.firstFrame;
     std::optional<SavedRun> resumeFrom;
-    if (options.resume) resumeFrom = stateToResume(outputs, scene.firstFrame);
+    if (options.resume)
+        resumeFrom = stateToResume(outputs, scene.firstFrame,
+                                   ranks.active() && options.mpiFrames == "merged" ? pattern : std::string());
     if (resumeFrom) outputs.firstFrame = resumeFrom->firstFrame;  // the state keeps naming all its frames
 
     const int threads = options.threads > 0 ? options.threads : tbb::info::default_concurrency();
@@ -280,7 +299,8 @@ int runCommand(const RunOptions& options)
     const SceneDef& s = simulation.scene();
     removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
     if (resumeFrom) {
-        if (resumeFrom->state.frame >= s.lastFrame) {
+        // Under mpirun the ranks still merge what is left to merge.
+        if (resumeFrom->state.frame >= s.lastFrame && !ranks.active()) {
             if (!options.quiet)
                 std::fprintf(stderr, "windfx: nothing to resume: frames %s .. %s are complete\n",
                              expandFramePattern(pattern, resumeFrom->firstFrame).c_str(),
@@ -379,6 +399,36 @@ int runCommand(const RunOptions& options)
     if (simulation.deaths().nonFinite > 0) {
         std::fprintf(stderr, "windfx: warning: %llu particle(s) became non-finite and were removed, never written\n",
                      static_cast<unsigned long long>(simulation.deaths().nonFinite));
+    }
+    if (ranks.active()) {
+        // Every rank's parts are on disk once all ranks get here; then the ranks merge the frames
+        // side by side, frame f by rank f mod N, each exactly as `windfx merge` does.
+        if (!ranks.allSucceeded(true)) throw RuntimeError("another rank failed; its error is above");
+        std::uint64_t merged = 0;
+        if (options.mpiFrames == "merged") {
+            for (std::int64_t f = s.firstFrame; f <= s.lastFrame; ++f) {
+                if (static_cast<std::uint64_t>(f - s.firstFrame) % ranks.size() != ranks.rank()) continue;
+                std::error_code ec;
+                if (!std::filesystem::exists(expandFramePattern(partFramePattern(pattern, 0, ranks.size()), f), ec) &&
+                    std::filesystem::exists(expandFramePattern(pattern, f), ec))
+                    continue;  // merged before a resume
+                const MergedFrame m = mergeFrame(pattern, f);
+                for (const std::filesystem::path& p : m.partFiles) std::filesystem::remove(p);
+                ++merged;
+            }
+            if (!ranks.allSucceeded(true)) throw RuntimeError("another rank failed to merge; its error is above");
+            summary.files.clear();
+            for (std::int64_t f = s.firstFrame; f <= s.lastFrame; ++f) {
+                summary.files.push_back(expandFramePattern(pattern, f));
+                if (options.density)
+                    summary.files.push_back(expandFramePattern(derivedFramePattern(pattern, "density"), f));
+                if (options.wind) summary.files.push_back(expandFramePattern(derivedFramePattern(pattern, "wind"), f));
+            }
+        }
+        if (!options.quiet && options.mpiFrames == "merged")
+            std::fprintf(stderr, "windfx: %u ranks merged their parts into %lld frame(s)\n", ranks.size(),
+                         static_cast<long long>(s.lastFrame - s.firstFrame + 1));
+        static_cast<void>(merged);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (options.json) {

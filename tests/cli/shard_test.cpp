@@ -234,3 +234,77 @@ TEST_F(ShardRun, ABadShardIsRefusedAndWritesNothing)
 
 }  // namespace
 }  // namespace windfx
+
+namespace windfx {
+namespace {
+
+#ifdef WINDFX_TEST_MPIEXEC
+// The same runs as MPI ranks: `mpirun -np 3 windfx run` gives the whole run's frames, merged by the
+// ranks or left as parts for `windfx merge`; a rank killed mid-run is resumed with the job.
+class MpiRun : public test::WorkFolderTest {
+protected:
+    std::string mpirun(int ranks) const
+    {
+        return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 '" +
+               std::string(WINDFX_TEST_MPIEXEC) + "' --oversubscribe -np " + std::to_string(ranks) +
+               " '" WINDFX_BINARY "' ";
+    }
+};
+
+TEST_F(MpiRun, ThreeRanksWriteTheWholeRunsFramesBitForBit)
+{
+    const std::string run = "run storm --particle-scale 0.1 --frames 1-12 --quiet --threads 1";
+    ASSERT_EQ(windfx(run + " --out whole/s.####.vdb").exitCode, 0);
+    const test::CommandResult merged = runProgram(mpirun(3) + run + " --out m/s.####.vdb --json");
+    ASSERT_EQ(merged.exitCode, 0) << merged.err;
+    EXPECT_NE(merged.out.find("\"shard\":{\"rank\":0,\"count\":3}"), std::string::npos) << "rank 0 speaks";
+    const test::CommandResult parts = runProgram(mpirun(3) + run + " --out p/s.####.vdb --mpi-frames parts");
+    ASSERT_EQ(parts.exitCode, 0) << parts.err;
+    EXPECT_TRUE(fs::exists(work() / "p" / "s.0012.part-2-of-3.vdb"));
+    EXPECT_FALSE(fs::exists(work() / "m" / "s.0012.part-2-of-3.vdb")) << "merged frames leave no parts";
+    ASSERT_EQ(windfx("merge p/s.####.vdb --quiet").exitCode, 0);
+    for (int f = 1; f <= 12; ++f) {
+        const std::string n = (f < 10 ? "000" : "00") + std::to_string(f);
+        const FrameFile whole = readFrameFile(work() / "whole" / ("s." + n + ".vdb"));
+        expectSamePoints(whole, readFrameFile(work() / "m" / ("s." + n + ".vdb")), "mpirun, frame " + n);
+        expectSamePoints(whole, readFrameFile(work() / "p" / ("s." + n + ".vdb")), "parts + merge, frame " + n);
+    }
+}
+
+TEST_F(MpiRun, ARankKilledMidRunIsResumedWithTheJobAndTheFramesAreTheWholeRuns)
+{
+    const std::string run = "run storm --particle-scale 0.15 --frames 1-30 --quiet --threads 1 --out m/s.####.vdb";
+    ASSERT_EQ(windfx("run storm --particle-scale 0.15 --frames 1-30 --quiet --out whole/s.####.vdb").exitCode, 0);
+    ASSERT_EQ(runProgram("(" + mpirun(3) + run + " & echo $! > pid; wait) >/dev/null 2>&1 &").exitCode, 0);
+    const fs::path frame8 = work() / "m" / "s.0008.part-1-of-3.vdb";
+    for (int i = 0; i < 4000 && !fs::exists(frame8); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    ASSERT_TRUE(fs::exists(frame8));
+    // Rank 1 alone is killed; mpirun then ends the others.
+    const test::CommandResult kill = runProgram(
+        "for p in $(pgrep -f 'm/s.####.vdb'); do grep -qz '^OMPI_COMM_WORLD_RANK=1$' /proc/$p/environ 2>/dev/null && "
+        "kill -KILL $p && echo $p; done");
+    EXPECT_FALSE(kill.out.empty()) << "no rank 1 found to kill";
+    for (int i = 0; i < 2000 && runProgram("kill -0 $(cat pid) 2>/dev/null").exitCode == 0; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    EXPECT_FALSE(fs::exists(work() / "m" / "s.0030.vdb")) << "the job was stopped before its end";
+    const test::CommandResult resumed = runProgram(mpirun(3) + run + " --resume");
+    ASSERT_EQ(resumed.exitCode, 0) << resumed.err;
+    for (int f : {1, 8, 9, 20, 30}) {
+        const std::string n = (f < 10 ? "000" : "00") + std::to_string(f);
+        expectSamePoints(readFrameFile(work() / "whole" / ("s." + n + ".vdb")),
+                         readFrameFile(work() / "m" / ("s." + n + ".vdb")), "frame " + n);
+    }
+}
+#else
+// Without MPI a launcher's ranks are refused, not run as N whole runs over each other.
+TEST_F(ShardRun, RanksOfABuildWithoutMpiAreRefused)
+{
+    const test::CommandResult r = runProgram("env OMPI_COMM_WORLD_SIZE=3 '" WINDFX_BINARY "' run smoke --frames 1");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("built without MPI"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(work() / "cache"));
+}
+#endif
+
+}  // namespace
+}  // namespace windfx
