@@ -19,6 +19,8 @@
 #   workloads_bench     (a plain program) issue 7's workloads side by side, 1 and 2 threads: W1 smoke
 #                       RK2 through advanceFrame vs the bare field and OpenVDB advectPoints (128³
 #                       resampled wind), W2 dust per CPU-second vs Blender; medians
+#   frame_load_bench    (a plain program) a frame loaded whole or as a sharded run's part files:
+#                       open, read the points grid fully, decode every P and id; medians
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
@@ -53,3 +55,6 @@ target_link_libraries(memory_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::t
 # Issue 7: the W1/W2 workloads against the bare field, OpenVDB advectPoints and Blender's figure.
 add_executable(workloads_bench workloads_bench.cpp plume_points.h)
 target_link_libraries(workloads_bench PRIVATE windfx_engine TBB::tbb OpenVDB::openvdb)
+# Issue 9: loading a frame whole or as a sharded run's parts.
+add_executable(frame_load_bench frame_load_bench.cpp)
+target_link_libraries(frame_load_bench PRIVATE OpenVDB::openvdb)

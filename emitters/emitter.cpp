@@ -80,8 +80,8 @@ Emitter::Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed,
 void Emitter::emit(double t0, double t1, Births& out)
 {
     const auto total = static_cast<std::uint64_t>(std::floor(mSchedule.expectedCount(t1)));
-    for (std::uint64_t k = mState.born; k < total; ++k) {
-        if (!ownsBirth(mShard, mIndex, k)) continue;
+    for (std::uint64_t k = nextOwnedBirth(mShard, mIndex, mState.born); k < total;
+         k = nextOwnedBirth(mShard, mIndex, k + 1)) {
         CounterRng rng(mSeed, mIndex, k);
         const ShapeSample sample = sampleShapeWithNormal(mDef.shape, rng);
         const Vec3d p = sample.position;

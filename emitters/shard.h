@@ -22,6 +22,16 @@ constexpr bool ownsBirth(Shard shard, std::uint32_t emitter, std::uint64_t birth
     return shard.count <= 1 || (birthIndex / 2 + emitter) % shard.count == shard.rank;
 }
 
+/// The first birth index ≥ k that the share owns: a jump over the other shares' pairs, so a share
+/// of N costs nothing per birth it skips.
+constexpr std::uint64_t nextOwnedBirth(Shard shard, std::uint32_t emitter, std::uint64_t k)
+{
+    if (shard.count <= 1 || ownsBirth(shard, emitter, k)) return k;
+    const std::uint64_t n = shard.count, pair = k / 2;
+    const std::uint64_t ahead = (shard.rank + n - (pair + emitter) % n) % n;  // pairs to the next owned one
+    return 2 * (pair + ahead);
+}
+
 /// How many of the births 0, 1, …, born − 1 of `emitter` the share owns.
 constexpr std::uint64_t ownedBirths(Shard shard, std::uint32_t emitter, std::uint64_t born)
 {

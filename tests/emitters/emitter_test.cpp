@@ -158,6 +158,9 @@ TEST(Emitter, ShardsAreBalancedAndKeepPartnersTogether)
                 std::size_t owned = 0;
                 for (std::uint64_t born = 0; born <= whole; ++born) {
                     ASSERT_EQ(ownedBirths({rank, count}, emitter, born), owned) << born << " births";
+                    std::uint64_t next = born;
+                    while (!ownsBirth({rank, count}, emitter, next)) ++next;
+                    ASSERT_EQ(nextOwnedBirth({rank, count}, emitter, born), next) << "after " << born;
                     owned += born < whole && ownsBirth({rank, count}, emitter, born);
                 }
                 std::set<std::uint64_t> indices;
