@@ -2,9 +2,12 @@
 
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointDataGrid.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <exception>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -126,6 +129,30 @@ Part readPart(const std::filesystem::path& path)
         auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(vdb.readGrid("points"));
         vdb.close();
         if (!grid) throw InputError(file + ": the grid \"points\" is not a PointDataGrid");
+        // Each point's kind from its group; two passes, so every column is sized once.
+        auto kindsOf = [](const vdbp::PointDataTree::LeafNodeType& leaf) {
+            std::vector<std::pair<ParticleKind, vdbp::GroupHandle>> kinds;
+            for (ParticleKind k : kKinds) {
+                const std::string name(particleKindName(k));
+                if (leaf.attributeSet().descriptor().hasGroup(name)) kinds.emplace_back(k, leaf.groupHandle(name));
+            }
+            return kinds;
+        };
+        auto kindOf = [&](const auto& kinds, openvdb::Index index) {
+            std::optional<ParticleKind> kind;
+            for (const auto& [k, handle] : kinds)
+                if (handle.get(index)) kind = k;
+            if (!kind) throw InputError(file + ": a point in no kind's group");
+            return *kind;
+        };
+        std::map<ParticleKind, std::size_t> counts;
+        for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
+            const auto kinds = kindsOf(*leaf);
+            for (auto index = leaf->beginIndexOn(); index; ++index) ++counts[kindOf(kinds, *index)];
+        }
+        for (const auto& [k, n] : counts)
+            part.sets.try_emplace(k, false, k == ParticleKind::Leaves).first->second.resize(n);
+        std::map<ParticleKind, std::size_t> filled;
         for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
             const vdbp::AttributeSet::Descriptor& d = leaf->attributeSet().descriptor();
             const bool turns = d.find("orient") != vdbp::AttributeSet::INVALID_POS;
@@ -137,21 +164,12 @@ Part readPart(const std::filesystem::path& path)
             std::optional<vdbp::AttributeHandle<openvdb::math::Quat<float>>> orient;
             std::optional<vdbp::AttributeHandle<openvdb::Vec3f>> w;
             if (turns) orient.emplace(leaf->constAttributeArray("orient")), w.emplace(leaf->constAttributeArray("w"));
-            std::vector<std::pair<ParticleKind, vdbp::GroupHandle>> kinds;
-            for (ParticleKind k : kKinds) {
-                const std::string name(particleKindName(k));
-                if (d.hasGroup(name)) kinds.emplace_back(k, leaf->groupHandle(name));
-            }
+            const auto kinds = kindsOf(*leaf);
             for (auto index = leaf->beginIndexOn(); index; ++index) {
-                std::optional<ParticleKind> kind;
-                for (const auto& [k, handle] : kinds)
-                    if (handle.get(*index)) kind = k;
-                if (!kind) throw InputError(file + ": a point in no kind's group");
-                auto [it, added] = part.sets.try_emplace(*kind, false, *kind == ParticleKind::Leaves);
-                ParticleSet& s = it->second;
+                const ParticleKind kind = kindOf(kinds, *index);
+                ParticleSet& s = part.sets.at(kind);
                 if (s.tracksRotation() && !turns) throw InputError(file + ": leaves without orient and w");
-                const std::size_t i = s.size();
-                s.resize(i + 1);
+                const std::size_t i = filled[kind]++;
                 const openvdb::Vec3d world =
                     grid->transform().indexToWorld(index.getCoord().asVec3d() + openvdb::Vec3d(P.get(*index)));
                 s.px[i] = float(world.x()), s.py[i] = float(world.y()), s.pz[i] = float(world.z());
@@ -255,10 +273,22 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
         }
         if (count == 0) throw InputError(whole + ": no part files of this frame (" + prefix + "N" + suffix + ")");
     }
+    // The parts are read side by side; an error is reported for the lowest part that has one.
+    std::vector<Part> read(count);
+    std::vector<std::exception_ptr> failures(count);
+    tbb::parallel_for(std::uint32_t(0), count, [&](std::uint32_t r) {
+        try {
+            read[r] = readPart(expandFramePattern(partFramePattern(pattern, r, count), frame));
+        } catch (...) {
+            failures[r] = std::current_exception();
+        }
+    });
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
     std::vector<Part> parts;
     for (std::uint32_t r = 0; r < count; ++r) {
         const std::filesystem::path file = expandFramePattern(partFramePattern(pattern, r, count), frame);
-        Part part = readPart(file);
+        Part part = std::move(read[r]);
         const std::string expected = std::to_string(r) + "/" + std::to_string(count);
         if (part.shard != expected)
             throw InputError(file.string() + ": its shard metadata says " + part.shard + ", not " + expected);
@@ -293,7 +323,9 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
         for (const ParticleSet* s : of) all.append(*s);
         std::vector<std::size_t> order(all.size());
         std::iota(order.begin(), order.end(), std::size_t(0));
-        std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
+        // Ids are unique, so the order is the same whatever the threads.
+        tbb::parallel_sort(order.begin(), order.end(),
+                           [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
         ParticleSet sorted(false, k == ParticleKind::Leaves);
         sorted.resize(all.size());
         ParticleSet::forEachColumnMember(false, k == ParticleKind::Leaves, [&](auto member) {
