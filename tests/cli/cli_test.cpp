@@ -107,8 +107,9 @@ TEST_F(Cli, MalformedTomlIsBadInputWithItsLine)
 TEST_F(Cli, UnknownFlagIsBadUsage)
 {
     expectBadInput(run("run smoke --bogus 3"), "--bogus");
-    expectBadInput(run("frobnicate"),
-                   "unknown command \"frobnicate\" (commands: run, merge, presets, inspect, verify, field, schemes, preview;");
+    expectBadInput(
+        run("frobnicate"),
+        "unknown command \"frobnicate\" (commands: run, merge, presets, inspect, verify, field, schemes, preview;");
     expectBadInput(run(""), "a command is required");
 }
 
