@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <map>
+#include <regex>
 #include <utility>
 
 #include "core/errors.h"
@@ -32,10 +33,20 @@ std::optional<std::pair<std::string, std::int64_t>> parseTemporaryName(const std
 
 }  // namespace
 
+// Where a sharded run's ".part-R-of-N" tag starts in a name (engine/frame_path.h), or npos.
+std::size_t partTag(const std::string& name)
+{
+    static const std::regex tag(R"(\.part-[0-9]+-of-[0-9]+(\.[^.]*)?$)");
+    std::smatch m;
+    return std::regex_search(name, m, tag) ? static_cast<std::size_t>(m.position(0)) : std::string::npos;
+}
+
 FrameName parseFrameName(const std::string& fileName)
 {
     FrameName n;
-    std::size_t end = fileName.size();
+    // A part file's frame number is the run before its part tag: s.0012.part-1-of-3.vdb is frame 12.
+    const std::size_t tag = partTag(fileName);
+    std::size_t end = tag == std::string::npos ? fileName.size() : tag;
     while (end > 0 && !isDigit(fileName[end - 1])) --end;
     std::size_t begin = end;
     while (begin > 0 && isDigit(fileName[begin - 1])) --begin;

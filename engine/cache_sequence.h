@@ -1,6 +1,7 @@
 #pragma once
 // A cache folder's .vdb files as frame sequences. A file's frame number is the last run of digits
-// in its name; the name with that run replaced by '#'s (as many as the shortest run, the padding)
+// in its name (before a sharded run's ".part-R-of-N" tag: smoke.0012.part-1-of-3.vdb is frame 12
+// of smoke.####.part-1-of-3.vdb); the name with that run replaced by '#'s (as many as the shortest run, the padding)
 // is its sequence's pattern, like the `####` of `windfx run --out`: smoke.0001.vdb … smoke.0072.vdb
 // are frames 1-72 of smoke.####.vdb. Hidden files are not frames, but the hidden temporaries a
 // writer leaves when it is killed between writing and renaming (`.NAME.tmp-PID`, see

@@ -99,6 +99,11 @@ TEST_F(ShardRun, ThePartsTogetherHoldExactlyTheWholeRunsParticles)
     EXPECT_EQ(frame10, (std::vector<std::string>{"storm.0010.part-0-of-3.vdb", "storm.0010.part-1-of-3.vdb",
                                                  "storm.0010.part-2-of-3.vdb", "storm_wind.0010.vdb"}));
 
+    // The check knows part files: each part is a sequence of its own, whole frame by frame.
+    const test::CommandResult check = windfx("inspect parts --check");
+    EXPECT_EQ(check.exitCode, 0) << check.out << check.err;
+    EXPECT_NE(check.out.find("parts/storm.####.part-2-of-3.vdb: frames 1-10 (10 files)"), std::string::npos)
+        << check.out;
     for (const int f : {1, 10}) {
         const std::string n = f < 10 ? "000" + std::to_string(f) : "00" + std::to_string(f);
         const FrameFile whole = readFrameFile(work() / "whole" / ("storm." + n + ".vdb"));

@@ -43,6 +43,20 @@ TEST(CacheSequence, TheLastDigitRunIsTheFrameNumber)
     EXPECT_FALSE(parseFrameName("x.1234567890123456789.vdb").frame.has_value());
 }
 
+// A sharded run's part: the frame number comes before the part tag, so each part is a sequence.
+TEST(CacheSequence, APartFilesFrameNumberIsBeforeItsPartTag)
+{
+    const FrameName part = parseFrameName("storm.0012.part-1-of-3.vdb");
+    ASSERT_TRUE(part.frame.has_value());
+    EXPECT_EQ(*part.frame, 12);
+    EXPECT_EQ(part.prefix, "storm.");
+    EXPECT_EQ(part.suffix, ".part-1-of-3.vdb");
+    EXPECT_EQ(part.digits, 4);
+    EXPECT_EQ(*parseFrameName("storm.0012.part-10-of-64").frame, 12);
+    // Not a part tag: the last run as before.
+    EXPECT_EQ(*parseFrameName("storm.0012.part-2.vdb").frame, 2);
+}
+
 TEST(CacheSequence, FramePathKeepsThePadding)
 {
     const CacheSequence s{"cache", "smoke.", ".vdb", 4, {}};
