@@ -250,7 +250,11 @@ class MpiRun : public test::WorkFolderTest {
 protected:
     std::string mpirun(int ranks) const
     {
-        return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 '" +
+        // Open MPI's plugins stay loaded and LeakSanitizer unwinds them fully, so that in a sanitizer
+        // build tests/lsan.supp can name Open MPI's own leaks (no effect in other builds).
+        return "env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 "
+               "OMPI_MCA_mca_base_component_disable_dlclose=1 LSAN_OPTIONS=\"$LSAN_OPTIONS:fast_unwind_on_malloc=0\" "
+               "'" +
                std::string(WINDFX_TEST_MPIEXEC) + "' --oversubscribe -np " + std::to_string(ranks) +
                " '" WINDFX_BINARY "' ";
     }
