@@ -313,11 +313,12 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
     FrameGroups groups;
     std::vector<std::string> substeps;
     for (const Part& p : parts) substeps.push_back(p.substeps);
+    const std::string steps = mostSubsteps(substeps);  // names every kind of the run
     for (ParticleKind k : kKinds) {
         std::vector<const ParticleSet*> of;
         for (const Part& p : parts)
             if (auto it = p.sets.find(k); it != p.sets.end()) of.push_back(&it->second);
-        const bool named = mostSubsteps(substeps).find(std::string(particleKindName(k)) + ":") != std::string::npos;
+        const bool named = steps.find(std::string(particleKindName(k)) + ":") != std::string::npos;
         if (of.empty() && !named) continue;
         ParticleSet all(false, k == ParticleKind::Leaves);
         for (const ParticleSet* s : of) all.append(*s);
@@ -343,7 +344,7 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
     for (std::string name; names >> name;) groups.emitterNames.push_back(name);
 
     FrameMetadata metadata = first.metadata;
-    metadata.substeps = mostSubsteps(substeps);
+    metadata.substeps = steps;
     std::vector<const ParticleSet*> pointers;
     for (const ParticleSet& s : sets) pointers.push_back(&s);
     writeFrame(whole, pointers, metadata, options, &groups);

@@ -404,7 +404,6 @@ int runCommand(const RunOptions& given)
         // Every rank's parts are on disk once all ranks get here; then the ranks merge the frames
         // side by side, frame f by rank f mod N, each exactly as `windfx merge` does.
         if (!ranks.allSucceeded(true)) throw RuntimeError("another rank failed; its error is above");
-        std::uint64_t merged = 0;
         if (options.mpiFrames == "merged") {
             for (std::int64_t f = s.firstFrame; f <= s.lastFrame; ++f) {
                 if (static_cast<std::uint64_t>(f - s.firstFrame) % ranks.size() != ranks.rank()) continue;
@@ -414,7 +413,6 @@ int runCommand(const RunOptions& given)
                     continue;  // merged before a resume
                 const MergedFrame m = mergeFrame(pattern, f);
                 for (const std::filesystem::path& p : m.partFiles) std::filesystem::remove(p);
-                ++merged;
             }
             if (!ranks.allSucceeded(true)) throw RuntimeError("another rank failed to merge; its error is above");
             summary.files.clear();
@@ -428,7 +426,6 @@ int runCommand(const RunOptions& given)
         if (!options.quiet && options.mpiFrames == "merged")
             std::fprintf(stderr, "windfx: %u ranks merged their parts into %lld frame(s)\n", ranks.size(),
                          static_cast<long long>(s.lastFrame - s.firstFrame + 1));
-        static_cast<void>(merged);
     }
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (options.json) {
