@@ -23,17 +23,18 @@
 #                       open, read the points grid fully, decode every P and id; medians
 function(windfx_add_bench name)
   add_executable(${name} ${ARGN})
-  target_link_libraries(${name} PRIVATE windfx_engine TBB::tbb benchmark::benchmark
+  target_link_libraries(${name} PRIVATE windfx_run windfx_preview TBB::tbb benchmark::benchmark
                         benchmark::benchmark_main)
 endfunction()
 
 windfx_add_bench(field_bench field_bench.cpp plume_points.h)
 windfx_add_bench(smoke_step_bench smoke_step_bench.cpp plume_points.h)
 windfx_add_bench(cache_write_bench cache_write_bench.cpp plume_points.h)
+target_link_libraries(cache_write_bench PRIVATE OpenVDB::openvdb)
 windfx_add_bench(dust_step_bench dust_step_bench.cpp plume_points.h)
 add_executable(step_sequence_stability step_sequence_stability.cpp)
 find_package(Threads REQUIRED)
-target_link_libraries(step_sequence_stability PRIVATE windfx_engine Threads::Threads)
+target_link_libraries(step_sequence_stability PRIVATE windfx_run windfx_preview Threads::Threads)
 
 # Issue 3: every primitive, obstacle kind and built-in preset wind, 1 and 2 threads.
 windfx_add_bench(primitives_bench primitives_bench.cpp)
@@ -41,7 +42,7 @@ target_link_libraries(primitives_bench PRIVATE OpenVDB::openvdb)
 
 # Issue 6: writing frames in the background hides the writer behind the simulation.
 add_executable(background_write_bench background_write_bench.cpp)
-target_link_libraries(background_write_bench PRIVATE windfx_engine)
+target_link_libraries(background_write_bench PRIVATE windfx_run windfx_preview)
 
 # Issue 6: the extra per-frame outputs (density and wind grids).
 windfx_add_bench(density_write_bench density_write_bench.cpp plume_points.h)
@@ -49,12 +50,12 @@ target_link_libraries(density_write_bench PRIVATE OpenVDB::openvdb)
 
 # Issue 7: the floor for writing a frame, and peak memory per particle.
 add_executable(write_floor_bench write_floor_bench.cpp plume_particles.h plume_points.h)
-target_link_libraries(write_floor_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb)
+target_link_libraries(write_floor_bench PRIVATE windfx_run windfx_preview OpenVDB::openvdb TBB::tbb)
 add_executable(memory_bench memory_bench.cpp plume_particles.h plume_points.h)
-target_link_libraries(memory_bench PRIVATE windfx_engine OpenVDB::openvdb TBB::tbb Threads::Threads)
+target_link_libraries(memory_bench PRIVATE windfx_run windfx_preview OpenVDB::openvdb TBB::tbb Threads::Threads)
 # Issue 7: the W1/W2 workloads against the bare field, OpenVDB advectPoints and Blender's figure.
 add_executable(workloads_bench workloads_bench.cpp plume_points.h)
-target_link_libraries(workloads_bench PRIVATE windfx_engine TBB::tbb OpenVDB::openvdb)
+target_link_libraries(workloads_bench PRIVATE windfx_run windfx_preview TBB::tbb OpenVDB::openvdb)
 # Issue 9: loading a frame whole or as a sharded run's parts.
 add_executable(frame_load_bench frame_load_bench.cpp)
 target_link_libraries(frame_load_bench PRIVATE OpenVDB::openvdb)

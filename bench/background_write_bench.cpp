@@ -26,10 +26,10 @@
 #include <vector>
 
 #include "bench/scratch_folder.h"
-#include "engine/background_writer.h"
-#include "engine/frame_outputs.h"
-#include "engine/simulation.h"
-#include "engine/state_file.h"
+#include "engine/cache/state_file.h"
+#include "engine/run/background_writer.h"
+#include "engine/run/frame_outputs.h"
+#include "engine/sim/simulation.h"
 
 namespace {
 
@@ -53,7 +53,7 @@ void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& 
     if (gExtraOutputs) outputs.density = (folder / "f_density.####.vdb").string();
     if (gExtraOutputs) outputs.wind = (folder / "f_wind.####.vdb").string();
     outputs.state = stateFilePath(outputs.points);
-    const FrameMetadata meta{state.frame, state.time, scene.fps, scene.seed, scene.name, "", {}};
+    const FrameMetadata meta{state.frame, state.time, scene.simulation.fps, scene.simulation.seed, scene.name, "", {}};
     writeFrameOutputs(outputs, std::move(state), meta, scene);
 }
 
@@ -62,16 +62,16 @@ Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder
     fs::remove_all(folder);
     fs::create_directories(folder);
     const auto start = std::chrono::steady_clock::now();
-    Simulation simulation(scene);
+    Simulation simulation(scene.simulation);
     {
         BackgroundWriter writer;
         for (int f = 0; f < frames; ++f) {
             simulation.advanceFrame();
             if (mode == Mode::Background) writer.wait();
             auto state = std::make_shared<SimulationState>(simulation.captureState());
-            if (mode == Mode::Serial) writeFiles(folder, *state, simulation.scene());
+            if (mode == Mode::Serial) writeFiles(folder, *state, scene);
             if (mode == Mode::Background)
-                writer.submit([state, &folder, &simulation] { writeFiles(folder, *state, simulation.scene()); });
+                writer.submit([state, &folder, &scene] { writeFiles(folder, *state, scene); });
         }
         writer.finish();
     }

@@ -17,6 +17,7 @@
 // Counters: points_per_second (wall clock), bytes_per_point (the finished file's size / N) and
 // voxel_size_m (the automatic voxel size, m).
 #include <benchmark/benchmark.h>
+#include <openvdb/openvdb.h>
 
 #include <unistd.h>
 #include <cstddef>
@@ -28,10 +29,10 @@
 #include "bench/plume_particles.h"
 #include "bench/scratch_folder.h"
 #include "emitters/counter_rng.h"
-#include "engine/particle_set.h"
-#include "engine/scene.h"
-#include "engine/smoke_kind.h"
-#include "engine/vdb_cache.h"
+#include "engine/cache/frame_writer.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/kinds/smoke_kind.h"
+#include "engine/sim/particles/particle_set.h"
 
 namespace windfx::bench {
 namespace {
@@ -44,8 +45,9 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
     const auto n = static_cast<std::size_t>(state.range(0));
     static const SceneDef scene = loadScene("smoke");
     const ParticleSet particles = plumeParticles(scene, n, kTime);
-    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", {}};
-    initializeOpenVdb();
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.simulation.fps, scene.simulation.seed, scene.name,
+                                 "",           {}};
+    openvdb::initialize();
     const double voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     CacheOptions options = scene.cache;
     if (fixedVoxel) options.voxelSize = voxelSize;
@@ -70,7 +72,7 @@ void BM_WriteFrame(benchmark::State& state, bool fixedVoxel)
 /// the colour codecs compress realistic data rather than one constant.
 void spreadColours(const SceneDef& scene, ParticleSet& particles)
 {
-    const EmitterDef& source = scene.emitters.at(0).def;
+    const EmitterDef& source = scene.simulation.emitters.at(0).def;
     for (std::size_t i = 0; i < particles.size(); ++i) {
         CounterRng rng(/*seed=*/3, /*emitter=*/0, i);
         const double brightness = rng.uniform(1.0 - source.colorSpread, 1.0 + source.colorSpread);
@@ -86,8 +88,9 @@ void BM_WriteFrameCodecs(benchmark::State& state, CacheOptions codecs)
     static const SceneDef scene = loadScene("smoke");
     ParticleSet particles = plumeParticles(scene, n, kTime);
     spreadColours(scene, particles);
-    const FrameMetadata metadata{/*frame=*/24, kTime, scene.fps, scene.seed, scene.name, "", {}};
-    initializeOpenVdb();
+    const FrameMetadata metadata{/*frame=*/24, kTime, scene.simulation.fps, scene.simulation.seed, scene.name,
+                                 "",           {}};
+    openvdb::initialize();
     codecs.voxelSize = chooseVoxelSize(particles, scene.cache);  // m
     const ScratchFolder folder("cache-bench");
     const std::filesystem::path file = folder.path() / "smoke.0024.vdb";

@@ -22,10 +22,10 @@
 #include "bench/plume_points.h"
 #include "bench/scratch_folder.h"
 #include "emitters/counter_rng.h"
-#include "engine/density_grid.h"
-#include "engine/density_grid_vdb.h"
-#include "engine/simulation.h"
-#include "engine/wind_grid.h"
+#include "engine/cache/density_grid.h"
+#include "engine/cache/density_grid_vdb.h"
+#include "engine/cache/wind_grid.h"
+#include "engine/sim/simulation.h"
 
 namespace windfx::bench {
 namespace {
@@ -33,7 +33,7 @@ namespace {
 const SimulationState& smokeAtFrame72()
 {
     static const SimulationState* state = [] {
-        Simulation s(loadScene("smoke"));
+        Simulation s(loadScene("smoke").simulation);
         while (s.frame() < 72) s.advanceFrame();
         return new SimulationState(s.captureState());
     }();
@@ -48,7 +48,7 @@ const ParticleSet& plumeMillion()
         ParticleSet p;
         p.resize(points.size());
         p.px = points.x, p.py = points.y, p.pz = points.z;
-        const EmitterDef& source = scene.emitters.at(0).def;
+        const EmitterDef& source = scene.simulation.emitters.at(0).def;
         for (std::size_t i = 0; i < p.size(); ++i) {
             CounterRng rng(/*seed=*/3, /*emitter=*/0, i);
             p.pscale[i] =
@@ -71,7 +71,7 @@ void BM_Density(benchmark::State& state, bool smokeFrame, bool write)
     } else {
         sources = {{&plumeMillion(), ParticleKind::Smoke}};
     }
-    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", {}};
+    const FrameMetadata metadata{72, 3.0, scene.simulation.fps, scene.simulation.seed, scene.name, "", {}};
     const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_density.0072.vdb";
     const openvdb::FloatGrid::Ptr grid = densityGrid(sources, scene.cache);  // untimed: the counters' grid
@@ -102,10 +102,10 @@ void BM_WindFrame(benchmark::State& state)
     const tbb::global_control threads(tbb::global_control::max_allowed_parallelism,
                                       static_cast<std::size_t>(state.range(0)));
     const SceneDef scene = loadScene("smoke");
-    const FrameMetadata metadata{72, 3.0, scene.fps, scene.seed, scene.name, "", {}};
+    const FrameMetadata metadata{72, 3.0, scene.simulation.fps, scene.simulation.seed, scene.name, "", {}};
     const ScratchFolder folder("density-bench");
     const std::filesystem::path file = folder.path() / "smoke_wind.0072.vdb";
-    for (auto _ : state) writeWindFrame(file, scene, metadata);
+    for (auto _ : state) writeWindFrame(file, scene.simulation.wind, windFrameOptions(scene, metadata.time), metadata);
     state.counters["voxels"] = static_cast<double>(windGridVoxelCount(windFrameOptions(scene, 3.0)));
     state.counters["bytes"] = static_cast<double>(std::filesystem::file_size(file));
 }

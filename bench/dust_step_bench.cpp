@@ -15,8 +15,8 @@
 #include <cstdint>
 
 #include "bench/plume_points.h"
-#include "engine/dust_kind.h"
-#include "engine/scene.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/kinds/dust_kind.h"
 
 namespace windfx::bench {
 namespace {
@@ -32,11 +32,11 @@ void BM_DustStep(benchmark::State& state, SecondOrderScheme scheme)
     const PlumePoints<float> plume = plumePoints<float>(scene, kParticles);
     DustDef def;
     def.method.scheme = scheme;
-    DustIntegrator dust(def, scene.wind);
+    DustIntegrator dust(def, scene.simulation.wind);
     ParticleSet particles(dust.tracksDrift());
     particles.resize(kParticles);
     particles.px = plume.x, particles.py = plume.y, particles.pz = plume.z;
-    const double dt = 1.0 / (scene.fps * scene.substeps);  // s
+    const double dt = 1.0 / (scene.simulation.fps * scene.simulation.substeps);  // s
 
     double t = kStartTime;
     dust.step(particles, Step{t, t + dt, false});  // starts TBB's workers untimed

@@ -18,7 +18,7 @@
 
 #include "bench/plume_points.h"
 #include "core/parallel.h"
-#include "engine/scene.h"
+#include "engine/scene/scene.h"
 
 namespace windfx::bench {
 namespace {
@@ -55,7 +55,7 @@ template <class T>
 void sampleBatch(benchmark::State& state, bool withJacobian)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
-    const WindField& wind = smokeScene().wind;
+    const WindField& wind = smokeScene().simulation.wind;
     const PlumePoints<T> points = plumePoints<T>(smokeScene(), n);
     Outputs<T> out(n, withJacobian);
     for (auto _ : state) {
@@ -73,7 +73,7 @@ void BM_SampleDouble(benchmark::State& state, bool withJacobian) { sampleBatch<d
 void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
-    const WindField& wind = smokeScene().wind;
+    const WindField& wind = smokeScene().simulation.wind;
     const PlumePoints<float> points = plumePoints<float>(smokeScene(), n);
     Outputs<float> out(n, withJacobian);
     const auto run = [&] {
@@ -103,7 +103,7 @@ void BM_SampleFloatParallel(benchmark::State& state, bool withJacobian)
 void BM_SampleAtScalar(benchmark::State& state)
 {
     const auto n = static_cast<std::size_t>(state.range(0));
-    const WindField& wind = smokeScene().wind;
+    const WindField& wind = smokeScene().simulation.wind;
     const PlumePoints<double> points = plumePoints<double>(smokeScene(), n);
     for (auto _ : state) {
         double sum = 0.0;

@@ -47,11 +47,11 @@
 #include "bench/plume_particles.h"
 #include "bench/scratch_folder.h"
 #include "emitters/births.h"
-#include "engine/background_writer.h"
-#include "engine/frame_outputs.h"
-#include "engine/simulation.h"
-#include "engine/state_file.h"
-#include "engine/vdb_cache.h"
+#include "engine/cache/frame_writer.h"
+#include "engine/cache/state_file.h"
+#include "engine/run/background_writer.h"
+#include "engine/run/frame_outputs.h"
+#include "engine/sim/simulation.h"
 
 namespace {
 
@@ -200,13 +200,13 @@ int main(int argc, char** argv)
         lowMemory = lowMemory || std::string(argv[a]) == "low-memory";
     }
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
-    initializeOpenVdb();
+    openvdb::initialize();
 
     const double start = seconds();
     SceneDef scene = loadScene("smoke");
     scene.lastFrame = 1000;
-    Simulation simulation(scene);
-    const SceneDef& s = simulation.scene();
+    Simulation simulation(scene.simulation);
+    const SceneDef& s = scene;
     endPhase("baseline (scene, OpenVDB, no particles)", count, start);
 
     double t0 = seconds();
@@ -241,7 +241,8 @@ int main(int argc, char** argv)
         endPhase("step (nothing in flight)", simulation.particleCount(), t0);
         t0 = seconds();
         SimulationState state = simulation.lendState();
-        const FrameMetadata meta{simulation.frame(), state.time, s.fps, s.seed, s.name, "smoke:4", {}};
+        const FrameMetadata meta{simulation.frame(), state.time, s.simulation.fps, s.simulation.seed, s.name,
+                                 "smoke:4",          {}};
         writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
         writer.wait();
         simulation.takeBackState(std::move(state));
@@ -259,7 +260,8 @@ int main(int argc, char** argv)
         t0 = seconds();
         auto state = std::make_shared<SimulationState>(simulation.captureState());
         endPhase("captureState (the copy for the writer)", simulation.particleCount(), t0);
-        const FrameMetadata meta{simulation.frame(), state->time, s.fps, s.seed, s.name, "smoke:4", {}};
+        const FrameMetadata meta{simulation.frame(), state->time, s.simulation.fps, s.simulation.seed, s.name,
+                                 "smoke:4",          {}};
         writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
     }
     t0 = seconds();

@@ -12,9 +12,9 @@
 
 #include "bench/plume_points.h"
 #include "emitters/counter_rng.h"
-#include "engine/particle_set.h"
-#include "engine/scene.h"
-#include "engine/smoke_kind.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/kinds/smoke_kind.h"
+#include "engine/sim/particles/particle_set.h"
 
 namespace windfx::bench {
 
@@ -25,7 +25,7 @@ inline ParticleSet plumeParticles(const SceneDef& scene, std::size_t n, double t
         const PlumePoints<float> points = plumePoints<float>(scene, n);
         particles.resize(n);
         particles.px = points.x, particles.py = points.y, particles.pz = points.z;
-        const EmitterDef& source = scene.emitters.at(0).def;
+        const EmitterDef& source = scene.simulation.emitters.at(0).def;
         const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
         for (std::size_t i = 0; i < n; ++i) {
             CounterRng rng(/*seed=*/2, /*emitter=*/0, i);
@@ -43,7 +43,7 @@ inline ParticleSet plumeParticles(const SceneDef& scene, std::size_t n, double t
             particles.cb[i] = static_cast<float>(source.color.z * brightness);
         }
     }
-    sampleWind(scene.wind, particles.positions(), particles.velocities(), time);
+    sampleWind(scene.simulation.wind, particles.positions(), particles.velocities(), time);
     return particles;
 }
 

@@ -26,8 +26,8 @@
 
 #include "core/vec3.h"
 #include "emitters/counter_rng.h"
-#include "engine/scene.h"
-#include "engine/smoke_kind.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/kinds/smoke_kind.h"
 
 namespace windfx::bench {
 
@@ -79,9 +79,9 @@ template <class T>
 PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t seed = 1)
 {
     std::vector<EmitterDef> sources;
-    for (const EmitterEntry& entry : scene.emitters) sources.push_back(entry.def);
+    for (const EmitterEntry& entry : scene.simulation.emitters) sources.push_back(entry.def);
     if (sources.empty()) sources.emplace_back();
-    const double dt = 1.0 / (scene.fps * scene.substeps);  // s
+    const double dt = 1.0 / (scene.simulation.fps * scene.simulation.substeps);  // s
 
     // Tracer k belongs to emitter k mod (number of emitters) and lives lastStep[k] steps.
     const std::size_t tracers = detail::kTracers;
@@ -108,8 +108,8 @@ PlumePoints<T> plumePoints(const SceneDef& scene, std::size_t n, std::uint64_t s
         std::copy(z.begin(), z.end(), positions.begin() + 2 * tracers);
         track.push_back(std::move(positions));
         if (s < steps) {
-            advanceSmoke(FirstOrderScheme::RK2, scene.wind, Vec3Span<float>{x.data(), y.data(), z.data(), tracers},
-                         static_cast<double>(s) * dt, dt);
+            advanceSmoke(FirstOrderScheme::RK2, scene.simulation.wind,
+                         Vec3Span<float>{x.data(), y.data(), z.data(), tracers}, static_cast<double>(s) * dt, dt);
         }
     }
 

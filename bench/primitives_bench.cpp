@@ -20,8 +20,8 @@
 
 #include "core/parallel.h"
 #include "emitters/counter_rng.h"
-#include "engine/builtin_presets.h"
-#include "engine/scene.h"
+#include "engine/scene/builtin_presets.h"
+#include "engine/scene/scene.h"
 
 namespace windfx::bench {
 namespace {
@@ -97,7 +97,7 @@ const std::vector<std::pair<std::string, std::function<WindField()>>>& fields()
         });
         for (std::size_t k = 0; k < builtinPresets().size(); ++k) {
             l.emplace_back("preset_" + std::string(builtinPresets()[k].name),
-                           [k] { return loadScene(std::string(builtinPresets()[k].name)).wind; });
+                           [k] { return loadScene(std::string(builtinPresets()[k].name)).simulation.wind; });
         }
         return l;
     }();

@@ -15,8 +15,8 @@
 #include <cstdint>
 
 #include "bench/plume_points.h"
-#include "engine/scene.h"
-#include "engine/smoke_kind.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/kinds/smoke_kind.h"
 
 namespace windfx::bench {
 namespace {
@@ -30,13 +30,13 @@ void BM_AdvanceSmoke(benchmark::State& state, FirstOrderScheme scheme)
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
     static const SceneDef scene = loadScene("smoke");
     PlumePoints<float> particles = plumePoints<float>(scene, kParticles);
-    const double dt = 1.0 / (scene.fps * scene.substeps);  // s
+    const double dt = 1.0 / (scene.simulation.fps * scene.simulation.substeps);  // s
 
     double t = kStartTime;
-    advanceSmoke(scheme, scene.wind, particles.span(), t, dt);  // starts TBB's workers untimed
+    advanceSmoke(scheme, scene.simulation.wind, particles.span(), t, dt);  // starts TBB's workers untimed
     t += dt;
     for (auto _ : state) {
-        advanceSmoke(scheme, scene.wind, particles.span(), t, dt);
+        advanceSmoke(scheme, scene.simulation.wind, particles.span(), t, dt);
         t += dt;
         benchmark::DoNotOptimize(particles.x.data());
         benchmark::ClobberMemory();

@@ -49,10 +49,10 @@
 #include <vector>
 
 #include "core/errors.h"
-#include "engine/frame_clock.h"
-#include "engine/scheme_measurement.h"
-#include "engine/second_order_step.h"
-#include "engine/time_stepper.h"
+#include "engine/sim/frame_clock.h"
+#include "engine/sim/schemes/scheme_measurement.h"
+#include "engine/sim/schemes/second_order_step.h"
+#include "engine/sim/schemes/step_controller.h"
 
 namespace {
 

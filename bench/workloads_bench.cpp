@@ -80,8 +80,8 @@
 #include "emitters/births.h"
 #include "emitters/counter_rng.h"
 #include "emitters/emission_schedule.h"
-#include "engine/scene.h"
-#include "engine/simulation.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/simulation.h"
 
 namespace {
 
@@ -123,8 +123,9 @@ double median(std::vector<double> v)
 bench::PlumePoints<float> plumePointsInDomain(const SceneDef& scene, std::size_t n)
 {
     const auto inside = [&](double x, double y, double z) {
-        return x >= scene.domainMin.x && x <= scene.domainMax.x && y >= scene.domainMin.y && y <= scene.domainMax.y &&
-               z >= scene.domainMin.z && z <= scene.domainMax.z;
+        return x >= scene.simulation.domainMin.x && x <= scene.simulation.domainMax.x &&
+               y >= scene.simulation.domainMin.y && y <= scene.simulation.domainMax.y &&
+               z >= scene.simulation.domainMin.z && z <= scene.simulation.domainMax.z;
     };
     for (std::size_t m = n + n / 8 + 64;; m *= 2) {
         const bench::PlumePoints<float> cloud = bench::plumePoints<float>(scene, m);
@@ -141,8 +142,8 @@ bench::PlumePoints<float> plumePointsInDomain(const SceneDef& scene, std::size_t
 // The scene's one emitter scaled so its rate is n / mean lifetime: births ≈ deaths at n alive.
 void scaleForSteadyState(SceneDef& scene, std::size_t n)
 {
-    if (scene.emitters.size() != 1) throw std::runtime_error("expected a scene with one emitter");
-    const EmitterDef& def = scene.emitters[0].def;
+    if (scene.simulation.emitters.size() != 1) throw std::runtime_error("expected a scene with one emitter");
+    const EmitterDef& def = scene.simulation.emitters[0].def;
     // lifetimes are uniform in lifetime × [1 − spread, 1 + spread]: the mean is `lifetime`
     scaleParticleCount(scene, double(n) / (def.rate * def.lifetime));
 }
@@ -151,8 +152,8 @@ void scaleForSteadyState(SceneDef& scene, std::size_t n)
 // first frame by which the emitter has given birth to at least n particles.
 SimulationState seededState(const Simulation& simulation, const bench::PlumePoints<float>& points)
 {
-    const SceneDef& scene = simulation.scene();
-    const EmitterDef& def = scene.emitters[0].def;
+    const SimulationDef& sim = simulation.def();
+    const EmitterDef& def = sim.emitters[0].def;
     const std::size_t n = points.size();
     SimulationState state = simulation.captureState();
     const EmissionSchedule schedule(def.schedule());
@@ -168,18 +169,18 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
     // with the wind plus its settling velocity g/D.
     std::vector<float> ux(n), uy(n), uz(n);
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
-        scene.wind.sample<float>(state.time, points.span().subspan(begin, end - begin),
-                                 Vec3Span<float>{ux.data(), uy.data(), uz.data(), n}.subspan(begin, end - begin));
+        sim.wind.sample<float>(state.time, points.span().subspan(begin, end - begin),
+                               Vec3Span<float>{ux.data(), uy.data(), uz.data(), n}.subspan(begin, end - begin));
     });
-    const Vec3d extra = population.kind == ParticleKind::Smoke ? scene.smoke.buoyancy
-                        : scene.dust.drag > 0.0                ? (1.0 / scene.dust.drag) * scene.dust.gravity
+    const Vec3d extra = population.kind == ParticleKind::Smoke ? sim.smoke.buoyancy
+                        : sim.dust.drag > 0.0                  ? (1.0 / sim.dust.drag) * sim.dust.gravity
                                                                : Vec3d{0.0, 0.0, 0.0};
 
     ParticleSet& p = population.particles;
     p.resize(n);
     const double lo = def.lifetime * (1.0 - def.lifetimeSpread), hi = def.lifetime * (1.0 + def.lifetimeSpread);
     for (std::size_t i = 0; i < n; ++i) {
-        CounterRng rng(scene.seed + 1000, 0, i);
+        CounterRng rng(sim.seed + 1000, 0, i);
         p.px[i] = points.x[i], p.py[i] = points.y[i], p.pz[i] = points.z[i];
         p.vx[i] = ux[i] + float(extra.x), p.vy[i] = uy[i] + float(extra.y), p.vz[i] = uz[i] + float(extra.z);
         const double age = points.age[i];
@@ -222,15 +223,15 @@ SceneDef dustScene()
 {
     SceneDef scene = loadScene("smoke");
     scene.name = "smoke-dust";
-    for (EmitterEntry& entry : scene.emitters) {
+    for (EmitterEntry& entry : scene.simulation.emitters) {
         entry.kind = ParticleKind::Dust;
         entry.def.inheritWind = 1.0;
     }
-    scene.dust.method = SecondOrderMethod{SecondOrderScheme::StaggeredImplicitExplicit, {}};
-    scene.dust.drag = 40.0;
-    scene.dust.gravity = Vec3d{0.0, 0.0, -9.81};
-    scene.dust.brownian = 0.3;
-    scene.dust.collision = CollisionDef{CollisionResponse::Bounce, 0.1, 0.6};
+    scene.simulation.dust.method = SecondOrderMethod{SecondOrderScheme::StaggeredImplicitExplicit, {}};
+    scene.simulation.dust.drag = 40.0;
+    scene.simulation.dust.gravity = Vec3d{0.0, 0.0, -9.81};
+    scene.simulation.dust.brownian = 0.3;
+    scene.simulation.dust.collision = CollisionDef{CollisionResponse::Bounce, 0.1, 0.6};
     return scene;
 }
 
@@ -298,7 +299,7 @@ namespace vdbp = openvdb::points;
 class OpenVdbBaseline {
 public:
     OpenVdbBaseline(const SceneDef& scene, const bench::PlumePoints<float>& points)
-        : mScene(scene), mMin(scene.domainMin), mMax(scene.domainMax)
+        : mScene(scene), mMin(scene.simulation.domainMin), mMax(scene.simulation.domainMax)
     {
         openvdb::initialize();
         std::vector<openvdb::Vec3f> positions(points.size());
@@ -340,12 +341,12 @@ public:
     Run run(int order, double time0, int frames)
     {
         vdbp::PointDataGrid::Ptr points = mPoints->deepCopy();  // outside the timing
-        const double dt = 1.0 / (mScene.fps * kSubsteps);
+        const double dt = 1.0 / (mScene.simulation.fps * kSubsteps);
         Run r;
         const double wall0 = wallSeconds(), cpu0 = cpuSeconds();
         for (int f = 0; f < frames; ++f) {
             const double t0 = wallSeconds();
-            resample(time0 + f / mScene.fps);
+            resample(time0 + f / mScene.simulation.fps);
             r.resample += wallSeconds() - t0;
             vdbp::advectPoints(*points, *mVelocity, static_cast<openvdb::Index>(order), dt,
                                static_cast<openvdb::Index>(kSubsteps));
@@ -368,7 +369,7 @@ private:
     // the engine's chunk) per task.
     void resample(double time)
     {
-        const Vec3d buoyancy = mScene.smoke.buoyancy;
+        const Vec3d buoyancy = mScene.simulation.smoke.buoyancy;
         const openvdb::Vec3d min = toVdb(mMin), h = mVoxel;
         mLeaves->foreach ([&](openvdb::Vec3STree::LeafNodeType& leaf, std::size_t) {
             constexpr openvdb::Index kVoxels = openvdb::Vec3STree::LeafNodeType::SIZE;
@@ -379,8 +380,8 @@ private:
                 y[i] = float(min.y() + (ijk.y() + 0.5) * h.y());
                 z[i] = float(min.z() + (ijk.z() + 0.5) * h.z());
             }
-            mScene.wind.sample<float>(time, Vec3Span<const float>{x, y, z, kVoxels},
-                                      Vec3Span<float>{ux, uy, uz, kVoxels});
+            mScene.simulation.wind.sample<float>(time, Vec3Span<const float>{x, y, z, kVoxels},
+                                                 Vec3Span<float>{ux, uy, uz, kVoxels});
             for (openvdb::Index i = 0; i < kVoxels; ++i) {
                 leaf.setValueOnly(
                     i, openvdb::Vec3f(ux[i] + float(buoyancy.x), uy[i] + float(buoyancy.y), uz[i] + float(buoyancy.z)));
@@ -498,12 +499,12 @@ int main(int argc, char** argv)
     SceneDef dust = dustScene();
     scaleForSteadyState(dust, n);
     // Built only for the workloads asked for (a profile of one workload stays clean).
-    const auto smokeSimulation = std::make_unique<Simulation>(smoke);
+    const auto smokeSimulation = std::make_unique<Simulation>(smoke.simulation);
     const SimulationState smokeStart = seededState(*smokeSimulation, points);
     std::unique_ptr<Simulation> dustSimulation;
     SimulationState dustStart;
     if (runW2) {
-        dustSimulation = std::make_unique<Simulation>(dust);
+        dustSimulation = std::make_unique<Simulation>(dust.simulation);
         dustStart = seededState(*dustSimulation, points);
     }
     std::unique_ptr<OpenVdbBaseline> vdb;
@@ -512,10 +513,10 @@ int main(int argc, char** argv)
                 wallSeconds() - setup0, n, frames, repeats);
     for (int t : threadCounts) std::printf(" %d", t);
     std::printf("\n  W1 smoke: emitter rate %.0f/s (particle_scale %.3g), starts at frame %lld (t = %.3f s)\n",
-                smoke.emitters[0].def.rate, smoke.particleScale, static_cast<long long>(smokeStart.frame),
+                smoke.simulation.emitters[0].def.rate, smoke.particleScale, static_cast<long long>(smokeStart.frame),
                 smokeStart.time);
     if (runW2) {
-        std::printf("  W2 dust:  emitter rate %.0f/s, starts at frame %lld\n", dust.emitters[0].def.rate,
+        std::printf("  W2 dust:  emitter rate %.0f/s, starts at frame %lld\n", dust.simulation.emitters[0].def.rate,
                     static_cast<long long>(dustStart.frame));
     }
     if (runOpenVdb) {
@@ -534,7 +535,7 @@ int main(int argc, char** argv)
         for (int threads : threadCounts) {
             tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
             if (runField) {
-                const Rate field = fieldRate(smoke.wind, points, smokeStart.time, 2);
+                const Rate field = fieldRate(smoke.simulation.wind, points, smokeStart.time, 2);
                 table.add("field", threads, field.wall);
                 table.add("field cpu", threads, field.cpu);
                 std::printf("rep %d, %d thread(s): field %.3f M eval/s, %.3f M eval per CPU-second\n", r + 1, threads,

@@ -51,8 +51,8 @@
 
 #include "bench/plume_particles.h"
 #include "bench/scratch_folder.h"
-#include "engine/scene.h"
-#include "engine/vdb_cache.h"
+#include "engine/cache/frame_writer.h"
+#include "engine/scene/scene.h"
 
 namespace {
 
@@ -194,7 +194,7 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
     f.fixedOptions = scene.cache;
     f.fixedOptions.voxelSize = voxel;
     f.floor = floorInputOf(f.particles, voxel);
-    f.metadata = FrameMetadata{24, kTime, scene.fps, scene.seed, scene.name, "smoke:4", {}};
+    f.metadata = FrameMetadata{24, kTime, scene.simulation.fps, scene.simulation.seed, scene.name, "smoke:4", {}};
     return f;
 }
 
@@ -435,7 +435,7 @@ int loop(const std::string& variantName, std::size_t n, int threads, int count)
 
 int main(int argc, char** argv)
 {
-    initializeOpenVdb();
+    openvdb::initialize();
     const std::vector<std::string> args(argv + 1, argv + argc);
     if (!args.empty() && args[0] == "phases") return phases(args.size() > 1 ? std::atoi(args[1].c_str()) : 5);
     if (!args.empty() && args[0] == "loop" && args.size() == 5)

@@ -3,6 +3,7 @@
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version.h @ONLY)
 
 add_library(windfx_core STATIC
+  atomic_file.cpp
   preset_table.cpp
   parallel.cpp
 )

@@ -5,9 +5,9 @@
 #include <cstdio>
 
 #include "core/errors.h"
-#include "engine/frame_clock.h"
-#include "engine/scene.h"
-#include "engine/wind_slice.h"
+#include "engine/preview/wind_slice.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/frame_clock.h"
 
 int main(int argc, char** argv)
 {
@@ -34,9 +34,9 @@ int main(int argc, char** argv)
         windfx::WindSliceOptions o;
         if (plane.size() != 2) throw windfx::InputError("--plane " + plane + ": use xy, xz or yz");
         o.plane[0] = plane[0], o.plane[1] = plane[1];
-        o.at = at, o.min = scene.domainMin, o.max = scene.domainMax, o.width = width;
-        o.time = windfx::FrameClock(scene.fps, scene.substeps).frameTime(frame);
-        const windfx::WindSlice slice = windfx::renderWindSlice(scene.wind, o);
+        o.at = at, o.min = scene.simulation.domainMin, o.max = scene.simulation.domainMax, o.width = width;
+        o.time = windfx::FrameClock(scene.simulation.fps, scene.simulation.substeps).frameTime(frame);
+        const windfx::WindSlice slice = windfx::renderWindSlice(scene.simulation.wind, o);
         slice.image.writePng(out);
         std::fprintf(stderr,
                      "windfx_field_slice: wrote %s (%dx%d), plane %s at %g m, t = %g s, colour scale 0 .. %.2f m/s\n",

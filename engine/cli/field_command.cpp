@@ -3,10 +3,11 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "engine/cache/frame_writer.h"
+#include "engine/cache/wind_grid.h"
 #include "engine/cli/commands.h"
-#include "engine/frame_clock.h"
-#include "engine/scene.h"
-#include "engine/wind_grid.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/frame_clock.h"
 
 namespace windfx::cli {
 
@@ -20,12 +21,13 @@ int fieldCommand(const FieldOptions& options)
     const std::filesystem::path out(options.out);
     if (out.extension() != ".vdb") throw InputError("--out " + options.out + ": the file must end in .vdb");
     WindGridOptions grid;
-    grid.min = scene.domainMin, grid.max = scene.domainMax;
+    grid.min = scene.simulation.domainMin, grid.max = scene.simulation.domainMax;
     grid.voxelSize = options.voxelSize;
-    grid.time = FrameClock(scene.fps, scene.substeps).frameTime(options.frame);
+    grid.time = FrameClock(scene.simulation.fps, scene.simulation.substeps).frameTime(options.frame);
     checkOutputDirectory(out.parent_path());
-    writeWindGrid(out, scene.wind, grid,
-                  FrameMetadata{options.frame, grid.time, scene.fps, scene.seed, scene.name, "", {}});
+    writeWindGrid(
+        out, scene.simulation.wind, grid,
+        FrameMetadata{options.frame, grid.time, scene.simulation.fps, scene.simulation.seed, scene.name, "", {}});
     if (!options.quiet) {
         std::fprintf(stderr, "windfx: wrote %s: vel (Vec3SGrid), voxel size %g m, frame %lld (t = %g s)\n",
                      options.out.c_str(), windGridVoxelSize(grid), static_cast<long long>(options.frame), grid.time);

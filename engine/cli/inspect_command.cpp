@@ -6,11 +6,11 @@
 #include <set>
 
 #include "core/errors.h"
-#include "engine/cache_check.h"
-#include "engine/cache_sequence.h"
+#include "engine/cache/cache_check.h"
+#include "engine/cache/cache_sequence.h"
+#include "engine/cache/file_inspection.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
-#include "engine/vdb_cache.h"
 
 namespace windfx::cli {
 

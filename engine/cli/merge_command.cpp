@@ -4,10 +4,10 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "engine/cache/frame_path.h"
+#include "engine/cache/shard_parts.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
-#include "engine/frame_path.h"
-#include "engine/shard_parts.h"
 
 namespace windfx::cli {
 

@@ -3,8 +3,8 @@
 
 #include "core/errors.h"
 #include "core/preset_table.h"
-#include "engine/builtin_presets.h"
 #include "engine/cli/commands.h"
+#include "engine/scene/builtin_presets.h"
 
 namespace windfx::cli {
 

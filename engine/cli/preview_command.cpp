@@ -5,13 +5,14 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "engine/cache/frame_writer.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/progress.h"
-#include "engine/frame_points.h"
-#include "engine/point_preview.h"
-#include "engine/rgb_png.h"
-#include "engine/simulation.h"
-#include "engine/vdb_cache.h"
+#include "engine/preview/frame_points.h"
+#include "engine/preview/point_preview.h"
+#include "engine/preview/rgb_png.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/simulation.h"
 
 namespace windfx::cli {
 
@@ -39,9 +40,9 @@ std::pair<int, int> parseSize(const std::string& text)
 }
 
 // Simulates the scene from its start up to `frame`, with the progress line `windfx run` shows.
-PreviewPoints simulateTo(SceneDef scene, std::int64_t frame, bool quiet)
+PreviewPoints simulateTo(SimulationDef def, std::int64_t frame, bool quiet)
 {
-    Simulation simulation(std::move(scene));
+    Simulation simulation(std::move(def));
     Progress progress(frame, quiet);
     while (simulation.frame() < frame) {
         simulation.advanceFrame();
@@ -80,7 +81,7 @@ int previewCommand(const PreviewOptions& options)
         }
         checkOutputDirectory(out.parent_path());
         what = scene.name + " frame " + std::to_string(frame);
-        points = simulateTo(std::move(scene), frame, options.quiet);
+        points = simulateTo(std::move(scene.simulation), frame, options.quiet);
     }
 
     const PreviewCamera camera = framePreview(robustBounds(points), *view, width, height);

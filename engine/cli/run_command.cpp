@@ -12,22 +12,22 @@
 #include <optional>
 #include <set>
 
+#include "core/atomic_file.h"
 #include "core/digest.h"
 #include "core/errors.h"
 #include "core/version.h"
-#include "engine/atomic_file.h"
-#include "engine/background_writer.h"
+#include "engine/cache/frame_path.h"
+#include "engine/cache/frame_writer.h"
+#include "engine/cache/shard_parts.h"
+#include "engine/cache/state_file.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
 #include "engine/cli/mpi_ranks.h"
 #include "engine/cli/progress.h"
-#include "engine/cli/stop_signals.h"
-#include "engine/frame_outputs.h"
-#include "engine/frame_path.h"
-#include "engine/shard_parts.h"
-#include "engine/simulation.h"
-#include "engine/state_file.h"
-#include "engine/vdb_cache.h"
+#include "engine/run/background_writer.h"
+#include "engine/run/frame_outputs.h"
+#include "engine/run/stop_signals.h"
+#include "engine/sim/simulation.h"
 
 namespace windfx::cli {
 
@@ -86,7 +86,7 @@ std::uint64_t runFingerprint(const SceneDef& scene, const FrameOutputs& outputs)
     Digest d;
     d.add(kEngineVersion).add("\n");
     for (const std::string& pattern : outputs.framePatterns()) d.add(pattern).add("\n");
-    d.addValue(scene.presetDigest).addValue(scene.seed).addValue(scene.particleScale);
+    d.addValue(scene.presetDigest).addValue(scene.simulation.seed).addValue(scene.particleScale);
     d.addValue(static_cast<int>(scene.cache.upAxis));
     return d.value();
 }
@@ -154,11 +154,11 @@ FrameMetadata frameMetadata(std::int64_t frame, double time, const SceneDef& sce
                             const std::string& steps, Shard shard, bool density)
 {
     FrameMetadata meta;
-    meta.frame = frame, meta.time = time, meta.fps = scene.fps, meta.seed = scene.seed;
+    meta.frame = frame, meta.time = time, meta.fps = scene.simulation.fps, meta.seed = scene.simulation.seed;
     meta.preset = preset, meta.substeps = steps;
     if (shard.count > 1) {
         std::vector<std::string> emitters;
-        for (const EmitterEntry& e : scene.emitters) emitters.push_back(e.def.name);
+        for (const EmitterEntry& e : scene.simulation.emitters) emitters.push_back(e.def.name);
         meta.extra = partMetadata(shard, scene.cache, emitters, density);
     }
     return meta;
@@ -234,7 +234,7 @@ int runCommand(const RunOptions& given)
     SceneDef scene = loadScene(options.preset, options.sets);
     if (options.seed) {
         if (*options.seed < 0) throw InputError("--seed " + std::to_string(*options.seed) + ": expected a seed >= 0");
-        scene.seed = static_cast<std::uint64_t>(*options.seed);
+        scene.simulation.seed = static_cast<std::uint64_t>(*options.seed);
     }
     if (options.particleScale) {
         if (!(*options.particleScale > 0.0 && *options.particleScale <= 1000.0))
@@ -259,10 +259,10 @@ int runCommand(const RunOptions& given)
     if (options.mpiFrames != "merged" && options.mpiFrames != "parts")
         throw InputError("--mpi-frames " + options.mpiFrames + ": expected merged or parts");
     const Shard shard = ranks.active() ? Shard{ranks.rank(), ranks.size()} : parseShard(options.shard);
-    if (shard.count > scene.timeStep.cohorts) {
+    if (shard.count > scene.simulation.timeStep.cohorts) {
         throw InputError("--shard " + options.shard +
-                         ": the preset's [time_step] cohorts = " + std::to_string(scene.timeStep.cohorts) +
-                         " splits a run into at most " + std::to_string(scene.timeStep.cohorts) + " shards");
+                         ": the preset's [time_step] cohorts = " + std::to_string(scene.simulation.timeStep.cohorts) +
+                         " splits a run into at most " + std::to_string(scene.simulation.timeStep.cohorts) + " shards");
     }
     const std::string pattern = options.out.empty() ? "cache/" + scene.name + ".####.vdb" : options.out;
     checkFramePattern(pattern);
@@ -295,8 +295,8 @@ int runCommand(const RunOptions& given)
     RunSummary summary;
     summary.preset = presetName, summary.firstFrame = scene.firstFrame, summary.lastFrame = scene.lastFrame;
     summary.threads = threads;
-    Simulation simulation(std::move(scene), shard);
-    const SceneDef& s = simulation.scene();
+    const SceneDef s = scene;
+    Simulation simulation(std::move(scene.simulation), shard);
     removeStaleTemporaries(outputs, s.firstFrame, s.lastFrame);
     if (resumeFrom) {
         // Under mpirun the ranks still merge what is left to merge.
@@ -325,7 +325,7 @@ int runCommand(const RunOptions& given)
 
     Progress progress(s.lastFrame - resumedAt, options.quiet);
     for (ParticleKind kind : simulation.kinds()) outputs.groups.setNames.emplace_back(particleKindName(kind));
-    for (const EmitterEntry& e : s.emitters) outputs.groups.emitterNames.push_back(e.def.name);
+    for (const EmitterEntry& e : s.simulation.emitters) outputs.groups.emitterNames.push_back(e.def.name);
     std::int64_t written = 0;
     std::uint64_t totalSteps = 0;
     BackgroundWriter writer;
@@ -393,7 +393,7 @@ int runCommand(const RunOptions& given)
         std::fprintf(stderr,
                      "windfx: warning: the particle cap [scene] max_particles = %llu was reached: %llu birth(s) "
                      "dropped\n",
-                     static_cast<unsigned long long>(s.maxParticles),
+                     static_cast<unsigned long long>(s.simulation.maxParticles),
                      static_cast<unsigned long long>(simulation.deaths().dropped));
     }
     if (simulation.deaths().nonFinite > 0) {

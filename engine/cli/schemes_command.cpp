@@ -8,7 +8,7 @@
 #include "core/errors.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
-#include "engine/scheme_measurement.h"
+#include "engine/sim/schemes/scheme_measurement.h"
 
 namespace windfx::cli {
 

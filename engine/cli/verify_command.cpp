@@ -4,8 +4,8 @@
 #include "core/errors.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
-#include "engine/frame_clock.h"
-#include "engine/scene.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/frame_clock.h"
 #include "fields/verification.h"
 
 namespace windfx::cli {
@@ -89,10 +89,10 @@ int verifyCommand(const VerifyCommandOptions& options)
     const std::int64_t frame = options.frame.value_or(scene.firstFrame);
     if (frame < 0) throw InputError("--frame " + std::to_string(frame) + ": expected a frame >= 0");
     VerifyOptions v;
-    v.min = scene.domainMin, v.max = scene.domainMax;
-    v.time = FrameClock(scene.fps, scene.substeps).frameTime(frame);
+    v.min = scene.simulation.domainMin, v.max = scene.simulation.domainMax;
+    v.time = FrameClock(scene.simulation.fps, scene.simulation.substeps).frameTime(frame);
     v.resolution = options.resolution;
-    const VerifyReport report = verifyWind(scene.wind, v);
+    const VerifyReport report = verifyWind(scene.simulation.wind, v);
     options.json ? printJson(scene.name, frame, v, report) : printText(scene.name, frame, v, report);
     return report.passed() ? 0 : 1;
 }

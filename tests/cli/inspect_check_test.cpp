@@ -5,7 +5,7 @@
 #include <openvdb/points/PointDataGrid.h>
 #include <cmath>
 
-#include "engine/vdb_cache.h"
+#include "engine/cache/frame_writer.h"
 #include "tests/cli/cli_runner.h"
 
 namespace windfx {
@@ -22,7 +22,7 @@ struct Frame {
 // A frame as windfx wrote it, read back with OpenVDB's own API.
 Frame readFrame(const fs::path& path)
 {
-    initializeOpenVdb();
+    openvdb::initialize();
     openvdb::io::File file(path.string());
     file.open(false);
     const openvdb::MetaMap::Ptr meta = file.getMetadata();

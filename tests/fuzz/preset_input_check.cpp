@@ -4,7 +4,7 @@
 #include <filesystem>
 
 #include "core/errors.h"
-#include "engine/scene.h"
+#include "engine/scene/scene.h"
 
 namespace windfx::fuzz {
 

@@ -1,0 +1,289 @@
+#pragma once
+// What a frame's point grid holds, said once for both ways of building it (point_grids.h): the
+// frame's numbering of its sets' points, the written positions, and every other attribute with
+// its codec and the value each point gets. Internal to the engine (it exposes OpenVDB types).
+#include <openvdb/openvdb.h>
+#include <openvdb/points/AttributeArray.h>
+#include <algorithm>
+#include <cstddef>
+#include <optional>
+#include <utility>
+#include <vector>
+
+#include "engine/cache/cache_options.h"
+#include "engine/cache/frame_contract.h"
+#include "engine/cache/up_axis.h"
+#include "engine/sim/particles/particle_set.h"
+
+namespace windfx {
+
+// The frame's numbering of the sets' points, taken once: a set's size() is its id column's,
+// which a caller may free while the frame is written (FrameColumns).
+struct FramePart {
+    const ParticleSet* set;
+    std::size_t end;  // one past the set's last point in the frame's numbering
+};
+using FrameNumbering = std::vector<FramePart>;
+
+inline FrameNumbering numberingOf(const std::vector<const ParticleSet*>& sets)
+{
+    FrameNumbering parts;
+    std::size_t end = 0;
+    for (const ParticleSet* s : sets) parts.push_back({s, end += s->size()});
+    return parts;
+}
+
+inline std::size_t pointCount(const FrameNumbering& parts) { return parts.empty() ? 0 : parts.back().end; }
+
+// Asks for the cache line of a column's element i ahead of reading it: a gather in the grid's
+// order jumps through the columns, and without this each value waits for memory in turn. An
+// asm statement on x86, as g++ 12 drops a __builtin_prefetch whose function it inlines late
+// (it takes such a function for one without effects).
+template <class T>
+void touch(const std::vector<T>& column, std::size_t i)
+{
+    if (i >= column.size()) return;
+#if defined(__x86_64__) || defined(__i386__)
+    asm volatile("prefetcht0 %0" : : "m"(column.data()[i]));
+#else
+    __builtin_prefetch(column.data() + i);
+#endif
+}
+struct TouchingNothing {
+    void operator()(const ParticleSet&, std::size_t) const {}
+};
+
+// Every set's points under one index, in set order, as OpenVDB's converters read them
+// (value_type, size(), get(value, n, m) and, for positions, PosType and getPos): each value is
+// read from the sets' columns where it is asked for, so writing gathers no copy of a column.
+// prefetch(n) asks for what reading n will read (Touch(set, i): see touch).
+template <class Value, class Read, class Touch = TouchingNothing>
+class SetsAttribute {
+public:
+    using value_type = Value;
+    using PosType = Value;
+
+    SetsAttribute(const FrameNumbering& parts, Read read, Touch touch = {})
+        : mParts(parts), mRead(std::move(read)), mTouch(std::move(touch))
+    {
+    }
+    std::size_t size() const { return pointCount(mParts); }
+    Value operator[](std::size_t n) const
+    {
+        const auto [set, i] = locate(n);
+        return mRead(*set, i);
+    }
+    void prefetch(std::size_t n) const
+    {
+        const auto [set, i] = locate(n);
+        mTouch(*set, i);
+    }
+    void get(Value& value, std::size_t n, openvdb::Index = 0) const { value = (*this)[n]; }
+    void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
+
+private:
+    // The set holding the frame's point n, and n's index in it.
+    std::pair<const ParticleSet*, std::size_t> locate(std::size_t n) const
+    {
+        std::size_t k = 0, begin = 0;
+        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
+        return {mParts[k].set, n - begin};
+    }
+
+    const FrameNumbering& mParts;
+    Read mRead;
+    Touch mTouch;
+};
+
+template <class Value, class Read, class Touch = TouchingNothing>
+SetsAttribute<Value, Read, Touch> setsAttribute(const FrameNumbering& parts, Read read, Touch touch = {})
+{
+    return SetsAttribute<Value, Read, Touch>(parts, std::move(read), std::move(touch));
+}
+
+inline openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v.z); }
+
+// P in the written frame (a permutation and a sign change: exact in float).
+inline auto positionsOf(const FrameNumbering& sets, UpAxis axis)
+{
+    return setsAttribute<openvdb::Vec3f>(
+        sets,
+        [axis](const ParticleSet& s, std::size_t i) {
+            return vdbVec(toUpAxis(axis, Vec3f{s.px[i], s.py[i], s.pz[i]}));
+        },
+        [](const ParticleSet& s, std::size_t i) { touch(s.px, i), touch(s.py, i), touch(s.pz, i); });
+}
+
+// The written positions as OpenVDB's converters read them (the PointIndexGrid's `PosType`, the
+// point-data converter's `value_type`), each moved by `shift` metres along every axis. Double, so
+// the sub-step move is not lost to the rounding of a float coordinate far from the origin.
+template <class Positions>
+class ShiftedPositions {
+public:
+    using PosType = openvdb::Vec3d;
+    using value_type = openvdb::Vec3d;
+
+    ShiftedPositions(const Positions& positions, double shift) : mPositions(positions), mShift(shift) {}
+    std::size_t size() const { return mPositions.size(); }
+    void getPos(std::size_t n, openvdb::Vec3d& xyz) const
+    {
+        openvdb::Vec3f p;
+        mPositions.getPos(n, p);
+        xyz = openvdb::Vec3d(p) + mShift;
+    }
+
+private:
+    const Positions& mPositions;
+    double mShift;
+};
+
+/// Tells a ColumnsWritten of the groups of columns in their order, each once: through(c) tells of
+/// every group up to c not told yet, so groups with no attribute of their own (Rotations when no
+/// set turns) are told with the next.
+class ColumnsAnnouncer {
+public:
+    explicit ColumnsAnnouncer(ColumnsWritten written) : mWritten(std::move(written)) {}
+    void through(FrameColumns last)
+    {
+        for (; mNext <= static_cast<int>(last); ++mNext)
+            if (mWritten) mWritten(static_cast<FrameColumns>(mNext));
+    }
+
+private:
+    ColumnsWritten mWritten;
+    int mNext = 0;
+};
+
+/// FixedPointCodec<_, PositionRange> stores s = offset + ½ ∈ [0, 1] (the offset from the voxel
+/// centre in voxels) as ⌊s·(2ᵇ − 1)⌋: a truncation. Moving every position up by half a step,
+/// ½ voxel/(2ᵇ − 1), before voxels are assigned makes that floor round to nearest: the error is
+/// ≤ voxel/(2·(2ᵇ − 1)) per axis and unbiased, not < voxel/(2ᵇ − 1) towards each voxel's lower
+/// corner. A point moved across a voxel face lands at the new voxel's −½, the same nearest level.
+double roundingShift(PositionCodec codec, double voxelSize);
+
+/// The position attribute's array type for a codec: f(TypedAttributeArray<Vec3f, Codec>{}).
+template <class F>
+decltype(auto) withPositionArray(PositionCodec codec, F&& f)
+{
+    namespace vdbp = openvdb::points;
+    switch (codec) {
+        case PositionCodec::Fixed16:
+            return f(static_cast<vdbp::TypedAttributeArray<openvdb::Vec3f, vdbp::FixedPointCodec<false>>*>(nullptr));
+        case PositionCodec::Fixed8:
+            return f(static_cast<vdbp::TypedAttributeArray<openvdb::Vec3f, vdbp::FixedPointCodec<true>>*>(nullptr));
+        case PositionCodec::Float:
+            break;
+    }
+    return f(static_cast<vdbp::TypedAttributeArray<openvdb::Vec3f, vdbp::NullCodec>*>(nullptr));
+}
+
+/// Every attribute after P, in the order they are appended: calls
+/// `add(name, static_cast<TypedAttributeArray<Value, Codec>*>(nullptr), values, read)` where
+/// `values` is a SetsAttribute of the values the points get and `read`, when set, names the
+/// columns no attribute after this one reads.
+template <class Add>
+void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& options, Add&& add)
+{
+    namespace vdbp = openvdb::points;
+    using VdbVec3f = openvdb::Vec3f;
+    using Read = std::optional<FrameColumns>;
+    const UpAxis axis = options.upAxis;
+    const bool halfVectors = options.velocityCodec == VectorCodec::Half;
+    const bool halfScalars = options.scalarCodec == ScalarCodec::Half;
+    // TruncateCodec stores IEEE half, rounded to nearest even by Imath's conversion.
+    auto floatOrHalf = [&](const char* name, bool half, const auto& values, Read read) {
+        using Value = typename std::decay_t<decltype(values)>::value_type;
+        if (half) {
+            add(name, static_cast<vdbp::TypedAttributeArray<Value, vdbp::TruncateCodec>*>(nullptr), values, read);
+        } else {
+            add(name, static_cast<vdbp::TypedAttributeArray<Value, vdbp::NullCodec>*>(nullptr), values, read);
+        }
+    };
+    floatOrHalf("v", halfVectors,
+                setsAttribute<VdbVec3f>(
+                    parts,
+                    [axis](const ParticleSet& s, std::size_t i) {
+                        return vdbVec(toUpAxis(axis, Vec3f{s.vx[i], s.vy[i], s.vz[i]}));
+                    },
+                    [](const ParticleSet& s, std::size_t i) { touch(s.vx, i), touch(s.vy, i), touch(s.vz, i); }),
+                FrameColumns::Velocities);
+    add("id", static_cast<vdbp::TypedAttributeArray<std::int64_t, vdbp::NullCodec>*>(nullptr),
+        setsAttribute<std::int64_t>(
+            parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; },
+            [](const ParticleSet& s, std::size_t i) { touch(s.id, i); }),
+        Read(FrameColumns::Ids));
+    auto floats = [&](const char* name, std::vector<float> ParticleSet::*column, Read read) {
+        floatOrHalf(name, halfScalars,
+                    setsAttribute<float>(
+                        parts, [column](const ParticleSet& s, std::size_t i) { return (s.*column)[i]; },
+                        [column](const ParticleSet& s, std::size_t i) { touch(s.*column, i); }),
+                    read);
+    };
+    floats("age", &ParticleSet::age, std::nullopt);
+    floats("life", &ParticleSet::life, std::nullopt);
+    floats("pscale", &ParticleSet::pscale, FrameColumns::Scalars);
+
+    // FixedPointCodec<_, UnitRange> stores c ∈ [0, 1] as ⌊c·(2ᵇ − 1)⌋ and clamps outside it: a
+    // truncation. Clamping first (NaN to 0) and adding half a step makes that floor round to
+    // nearest, so the error is ≤ 1/(2·(2ᵇ − 1)) and unbiased rather than < 1/(2ᵇ − 1) and always
+    // downwards.
+    const ColorCodec colours = options.colorCodec;
+    auto touchColours = [](const ParticleSet& s, std::size_t i) { touch(s.cr, i), touch(s.cg, i), touch(s.cb, i); };
+    if (colours == ColorCodec::Float || colours == ColorCodec::Half) {
+        floatOrHalf("Cd", colours == ColorCodec::Half,
+                    setsAttribute<VdbVec3f>(
+                        parts, [](const ParticleSet& s, std::size_t i) { return VdbVec3f(s.cr[i], s.cg[i], s.cb[i]); },
+                        touchColours),
+                    FrameColumns::Colours);
+    } else {
+        const float halfStep = colours == ColorCodec::Unit8 ? 0.5f / 255.0f : 0.5f / 65535.0f;
+        const auto rounded = setsAttribute<VdbVec3f>(
+            parts,
+            [halfStep](const ParticleSet& s, std::size_t i) {
+                auto unit = [halfStep](float c) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; };
+                return VdbVec3f(unit(s.cr[i]), unit(s.cg[i]), unit(s.cb[i]));
+            },
+            touchColours);
+        if (colours == ColorCodec::Unit8) {
+            add("Cd",
+                static_cast<vdbp::TypedAttributeArray<VdbVec3f, vdbp::FixedPointCodec<true, vdbp::UnitRange>>*>(
+                    nullptr),
+                rounded, Read(FrameColumns::Colours));
+        } else {
+            add("Cd",
+                static_cast<vdbp::TypedAttributeArray<VdbVec3f, vdbp::FixedPointCodec<false, vdbp::UnitRange>>*>(
+                    nullptr),
+                rounded, Read(FrameColumns::Colours));
+        }
+    }
+    if (std::any_of(parts.begin(), parts.end(), [](const FramePart& p) { return p.set->tracksRotation(); })) {
+        // The orientation of every set that turns, in the written frame. The others get the
+        // engine's identity turned the same way, so every point's orient means one thing: its body
+        // frame in the written frame, with an unturned body's z (a leaf's normal) pointing up.
+        const Quatf still = toUpAxis(axis, Quatf{});
+        // OpenVDB 10 registers no codec for quats but the null one.
+        add("orient", static_cast<vdbp::TypedAttributeArray<openvdb::math::Quat<float>, vdbp::NullCodec>*>(nullptr),
+            setsAttribute<openvdb::math::Quat<float>>(
+                parts,
+                [axis, still](const ParticleSet& s, std::size_t i) {
+                    const Quatf q =
+                        s.tracksRotation() ? toUpAxis(axis, Quatf{s.qw[i], s.qx[i], s.qy[i], s.qz[i]}) : still;
+                    return openvdb::math::Quat<float>(q.x, q.y, q.z, q.w);
+                },
+                [](const ParticleSet& s, std::size_t i) {
+                    touch(s.qw, i), touch(s.qx, i), touch(s.qy, i), touch(s.qz, i);
+                }),
+            Read());
+        floatOrHalf("w", halfVectors,
+                    setsAttribute<VdbVec3f>(
+                        parts,
+                        [axis](const ParticleSet& s, std::size_t i) {
+                            return s.tracksRotation() ? vdbVec(toUpAxis(axis, Vec3f{s.wx[i], s.wy[i], s.wz[i]}))
+                                                      : VdbVec3f(0.0f);
+                        },
+                        [](const ParticleSet& s, std::size_t i) { touch(s.wx, i), touch(s.wy, i), touch(s.wz, i); }),
+                    FrameColumns::Rotations);
+    }
+}
+
+}  // namespace windfx

@@ -1,0 +1,152 @@
+#include "engine/cache/frame_writer.h"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointConversion.h>
+#include <openvdb/points/PointDataGrid.h>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <type_traits>
+
+#include "core/errors.h"
+#include "emitters/counter_rng.h"
+#include "engine/cache/frame_attributes.h"
+#include "engine/cache/point_grids.h"
+#include "engine/cache/up_axis.h"
+#include "engine/cache/vdb_file.h"
+#include "engine/cache/vdb_file_check.h"
+
+namespace windfx {
+
+namespace vdbp = openvdb::points;
+
+namespace {
+
+std::string systemError() { return std::strerror(errno); }
+
+// OpenVDB's computeVoxelSize builds point-index grids over every point several times: a third of
+// a frame's write at 10⁶ points. Points per voxel scale with the density, so a sample of a
+// fraction 1/k of a frame's points (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k:
+// the choice from ~32 768 points, scaled, stays within 4 % of the full one on a plume
+// (vdb_cache_test). The sample is the points whose id hashes below a threshold, taken in id order,
+// so it depends on which points the frame holds, never on their order or the threads: a frame
+// merged from a sharded run's parts (`windfx merge`) gets the whole run's voxel size.
+constexpr std::size_t kVoxelSizeSample = 1 << 15;
+
+double voxelSizeFor(const FrameNumbering& parts, const CacheOptions& options)
+{
+    if (options.voxelSize > 0.0) return options.voxelSize;
+    const std::size_t n = pointCount(parts);
+    double size = 1.0;
+    if (n >= 2) {
+        const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
+        const bool all = n <= kVoxelSizeSample;
+        const std::uint64_t threshold = all ? ~std::uint64_t(0) : (~std::uint64_t(0) / n) * kVoxelSizeSample;
+        std::vector<std::pair<std::int64_t, openvdb::Vec3f>> chosen;
+        for (const FramePart& part : parts) {
+            const ParticleSet& s = *part.set;
+            for (std::size_t i = 0; i < s.size(); ++i) {
+                if (!all && mix64(static_cast<std::uint64_t>(s.id[i])) > threshold) continue;
+                chosen.emplace_back(s.id[i], vdbVec(toUpAxis(options.upAxis, Vec3f{s.px[i], s.py[i], s.pz[i]})));
+            }
+        }
+        std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<openvdb::Vec3f> sample;
+        sample.reserve(chosen.size());
+        for (const auto& c : chosen) sample.push_back(c.second);
+        if (sample.size() >= 2) {
+            size = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
+            if (!all) size /= std::cbrt(static_cast<double>(n) / static_cast<double>(sample.size()));
+        }
+    }
+    // A power of two scales a float exactly, so P's offset in its voxel, stored as a float, holds
+    // every bit of it and P reads back exactly (a sharded run's part files: `windfx merge`).
+    if (options.exactPositions) size = std::exp2(std::round(std::log2(size)));
+    return size;
+}
+
+}  // namespace
+
+double chooseVoxelSize(const ParticleSet& particles, const CacheOptions& options)
+{
+    return voxelSizeFor(numberingOf({&particles}), options);
+}
+
+void writeFrame(const std::filesystem::path& path, const ParticleSet& particles, const FrameMetadata& metadata,
+                const CacheOptions& options)
+{
+    writeFrame(path, std::vector<const ParticleSet*>{&particles}, metadata, options);
+}
+
+void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
+                const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups,
+                const ColumnsWritten& written)
+{
+    initializeOpenVdb();
+    const FrameNumbering parts = numberingOf(sets);
+    const double voxelSize = voxelSizeFor(parts, options);
+    const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
+    // The grid holds no values: it encodes them from the sets as the file is written.
+    const auto grid = streamedPointGrid(parts, options, groups, *transform, written);
+    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis));
+}
+
+namespace {
+
+template <class... Columns>
+void release(Columns&... columns)
+{
+    (std::decay_t<decltype(columns)>().swap(columns), ...);
+}
+
+}  // namespace
+
+void releaseFrameColumns(ParticleSet& p, FrameColumns written)
+{
+    switch (written) {
+        case FrameColumns::Positions:
+            release(p.px, p.py, p.pz);
+            return;
+        case FrameColumns::Velocities:
+            release(p.vx, p.vy, p.vz, p.drift);
+            return;
+        case FrameColumns::Ids:
+            release(p.id);
+            return;
+        case FrameColumns::Scalars:
+            release(p.age, p.life, p.pscale);
+            return;
+        case FrameColumns::Colours:
+            release(p.cr, p.cg, p.cb);
+            return;
+        case FrameColumns::Rotations:
+            release(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
+            return;
+        case FrameColumns::Emitters:
+            release(p.emitter);
+            return;
+    }
+}
+
+void checkOutputDirectory(const std::filesystem::path& directory)
+{
+    const std::filesystem::path dir = directory.empty() ? std::filesystem::path(".") : directory;
+    std::error_code ec;
+    if (std::filesystem::exists(dir, ec) && !std::filesystem::is_directory(dir, ec)) {
+        throw InputError(dir.string() + ": output folder is not a directory");
+    }
+    std::filesystem::create_directories(dir, ec);
+    if (ec) throw InputError(dir.string() + ": cannot create output folder: " + ec.message());
+    const std::filesystem::path probe = dir / (".windfx-write-test-" + std::to_string(::getpid()));
+    const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+    if (fd < 0) throw InputError(dir.string() + ": output folder is not writable: " + systemError());
+    ::close(fd);
+    std::filesystem::remove(probe, ec);
+}
+
+}  // namespace windfx

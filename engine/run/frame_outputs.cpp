@@ -1,0 +1,64 @@
+#include "engine/run/frame_outputs.h"
+
+#include <memory>
+
+#include "engine/cache/density_grid.h"
+#include "engine/cache/frame_path.h"
+#include "engine/cache/state_file.h"
+#include "engine/cache/wind_grid.h"
+
+namespace windfx {
+
+std::vector<std::string> FrameOutputs::framePatterns() const
+{
+    std::vector<std::string> patterns{points};
+    if (!density.empty()) patterns.push_back(density);
+    if (!wind.empty()) patterns.push_back(wind);
+    return patterns;
+}
+
+namespace {
+
+// `consumed`, when given, is the state itself, whose columns are freed as they are written.
+void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                     const SceneDef& scene, SimulationState* consumed)
+{
+    // The state's bytes first, while every column is at hand; it is put in place last, so it never
+    // names a frame whose files are not all on disk.
+    std::unique_ptr<StagedFile> stateFile;
+    if (!outputs.state.empty())
+        stateFile = stageStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint);
+    if (!outputs.density.empty()) {
+        writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
+                          scene.cache);
+    }
+    ColumnsWritten release;
+    if (consumed) {
+        release = [consumed](FrameColumns written) {
+            for (PopulationState& p : consumed->populations) releaseFrameColumns(p.particles, written);
+        };
+    }
+    writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata,
+               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &outputs.groups, release);
+    if (!outputs.wind.empty()) {
+        writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene.simulation.wind,
+                       windFrameOptions(scene, metadata.time), metadata);
+    }
+    if (stateFile) stateFile->commit();
+}
+
+}  // namespace
+
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene)
+{
+    writeFrameFiles(outputs, state, metadata, scene, &state);
+}
+
+void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                       const SceneDef& scene)
+{
+    writeFrameFiles(outputs, state, metadata, scene, nullptr);
+}
+
+}  // namespace windfx

@@ -1,0 +1,43 @@
+#pragma once
+// Everything a run writes for one frame: the point frame, the density and wind grids when asked
+// for, and the resume state, written first (while the whole copy is at hand) but put in place
+// last, so the state never names a frame whose files are not all on disk. The writer thread calls
+// it with the frame's own copy of the state, which it uses up.
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "engine/cache/frame_writer.h"
+#include "engine/scene/scene.h"
+#include "engine/sim/simulation.h"
+
+namespace windfx {
+
+struct FrameOutputs {
+    std::string points;                        // pattern with ####
+    std::string density;                       // fog-volume pattern; empty = not written
+    std::string wind;                          // wind-grid pattern; empty = not written
+    std::filesystem::path state;               // the resume state; empty = not written
+    std::uint64_t fingerprint = 0;             // of the command, stored in the state
+    std::int64_t firstFrame = 0;               // of the run (kept through resumes), stored in the state
+    FrameGroups groups;                        // the point groups: each kind, each emitter
+    std::optional<CacheOptions> pointOptions;  // how the points are written when not as [cache] says (a shard's parts)
+
+    /// The patterns of the frame files (points, then density and wind when written).
+    std::vector<std::string> framePatterns() const;
+};
+
+/// Writes frame state.frame's files, consuming the state: its particle columns are freed as the
+/// point frame has written them, so a copy made for the writer shrinks as the frame is written.
+/// The resume state is written first (all columns at hand) and put in place after the frame's
+/// files. Throws RuntimeError naming the file on an I/O failure.
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene);
+/// The same, leaving the state whole: for the simulation's own particles (Simulation::lendState),
+/// which go back to it afterwards.
+void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
+                       const SceneDef& scene);
+
+}  // namespace windfx

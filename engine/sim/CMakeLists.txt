@@ -1,0 +1,12 @@
+# windfx_sim: the simulation loop. Births dealt into cohorts, each kind of each cohort a
+# population with its integrator and step controller, advanced frame to frame; its input is a
+# SimulationDef, never a preset.
+add_subdirectory(schemes)
+add_subdirectory(particles)
+add_subdirectory(kinds)
+
+add_library(windfx_sim STATIC
+  simulation.cpp
+  simulation_def.cpp
+)
+target_link_libraries(windfx_sim PUBLIC windfx_kinds windfx_emitters TBB::tbb)

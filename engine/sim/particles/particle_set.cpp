@@ -1,0 +1,109 @@
+#include "engine/sim/particles/particle_set.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <functional>
+#include <sstream>
+#include <stdexcept>
+#include <type_traits>
+
+namespace windfx {
+
+void ParticleSet::resize(std::size_t n)
+{
+    forEachColumn([n](auto& column) { column.resize(n); });
+}
+
+void ParticleSet::reserve(std::size_t n)
+{
+    forEachColumn([n](auto& column) { column.reserve(n); });
+}
+
+std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
+{
+    // Each hole nearest the front is filled with the survivor nearest the back, so a step moves
+    // one particle per death instead of every particle behind the first hole (a stable removal
+    // moved about the whole population each step). The moves depend only on the flags.
+    const std::size_t n = size();
+    std::vector<std::pair<std::size_t, std::size_t>> moves;  // (from, to)
+    std::size_t front = 0, back = n;                         // [0, front) survives; [back, n) is dead or moved away
+    for (;;) {
+        while (front < back && !dead[front]) ++front;
+        while (back > front && dead[back - 1]) --back;
+        if (front == back) break;
+        moves.emplace_back(--back, front++);
+    }
+    const std::size_t removed = n - front;
+    if (removed == 0) return 0;
+    // The columns are independent, so they are moved in parallel without the result depending
+    // on threads.
+    std::vector<std::function<void()>> columns;
+    forEachColumn([&](auto& column) {
+        columns.emplace_back([&column, &moves] {
+            for (const auto& [from, to] : moves) column[to] = column[from];
+        });
+    });
+    tbb::parallel_for(std::size_t(0), columns.size(), [&](std::size_t c) { columns[c](); });
+    resize(front);
+    return removed;
+}
+
+void ParticleSet::append(const ParticleSet& other)
+{
+    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+        auto& column = this->*member;
+        const auto& from = other.*member;
+        column.insert(column.end(), from.begin(), from.end());
+    });
+}
+
+ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
+{
+    if (parts.empty()) return ParticleSet();
+    ParticleSet all(parts.front()->tracksDrift(), parts.front()->tracksRotation());
+    std::size_t n = 0;
+    for (const ParticleSet* part : parts) n += part->size();
+    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, [&](auto member) {
+        auto& column = all.*member;
+        column.reserve(n);
+        for (ParticleSet* part : parts) {
+            auto& from = part->*member;
+            column.insert(column.end(), from.begin(), from.end());
+            std::remove_reference_t<decltype(from)>().swap(from);
+        }
+    });
+    return all;
+}
+
+void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vector<std::size_t>& counts)
+{
+    std::size_t n = 0;
+    for (std::size_t c : counts) n += c;
+    if (parts.size() != counts.size() || n != size())
+        throw std::logic_error("ParticleSet::scatter: counts do not add up");
+    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+        auto& column = this->*member;
+        std::size_t at = 0;
+        for (std::size_t i = 0; i < parts.size(); ++i) {
+            auto& to = parts[i]->*member;
+            to.assign(column.begin() + static_cast<std::ptrdiff_t>(at),
+                      column.begin() + static_cast<std::ptrdiff_t>(at + counts[i]));
+            at += counts[i];
+        }
+        std::remove_reference_t<decltype(column)>().swap(column);
+    });
+}
+
+std::string ParticleSet::describe(std::size_t maxParticles) const
+{
+    std::ostringstream os;
+    os << size() << " particle(s)";
+    for (std::size_t i = 0; i < size() && i < maxParticles; ++i) {
+        os << "\n  id=" << id[i] << " P=(" << px[i] << ", " << py[i] << ", " << pz[i] << ") v=(" << vx[i] << ", "
+           << vy[i] << ", " << vz[i] << ") age=" << age[i] << " life=" << life[i] << " pscale=" << pscale[i];
+    }
+    return os.str();
+}
+
+}  // namespace windfx

@@ -1,0 +1,133 @@
+#pragma once
+// The simulation loop. The particles are dealt into cohorts (cohort.h) that never meet, advanced
+// in parallel; within a cohort each particle kind is a population with its own integrator and
+// step controller, so smoke and dust each take the steps their own limits allow; every
+// population lands exactly on every frame time. A population's step is a list of stages:
+//   limits → choose Δt (time_stepper.h) → integrate → age → emit → collide → reap
+// integrate moves the particles alive at the start of the step; emit adds the step's newborns
+// (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
+// advanced from its own birth time to the end of the step; reap removes every particle whose
+// age reached its life, that left the domain, or whose state is no longer finite. At the frame time the kind brings v in step with x (smoke: the wind at P;
+// staggered schemes: the closing half kick).
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "emitters/shard.h"
+#include "engine/sim/cohort.h"
+#include "engine/sim/frame_clock.h"
+#include "engine/sim/simulation_def.h"
+
+namespace windfx {
+
+/// What one frame did, per kind in kind order.
+struct FrameStats {
+    std::vector<int> steps;               // substeps per kind: the most any cohort took
+    std::uint64_t unconvergedSolves = 0;  // implicit solves that did not converge, all kinds, so far
+    std::uint64_t solves = 0;             // implicit solves so far
+};
+
+/// One cohort's part of a PopulationState.
+struct CohortState {
+    std::uint32_t cohort = 0;
+    std::uint64_t count = 0;                // its particles, consecutive in PopulationState::particles
+    std::vector<std::uint64_t> born;        // birth indices passed, per emitter of the kind in order
+    double previousStep = 0.0;              // s, the step controller's last step
+    std::vector<std::uint64_t> integrator;  // KindIntegrator::saveState()
+};
+
+/// One kind's part of SimulationState: its particles, cohort after cohort in cohort order.
+struct PopulationState {
+    ParticleKind kind = ParticleKind::Smoke;
+    ParticleSet particles;
+    std::vector<CohortState> cohorts;
+};
+
+/// Everything a simulation carries from one frame to the next, copied out at a frame: what the
+/// cache writer writes while the next frame runs, and what a resumed run starts from
+/// (state_file.h). Restoring it and advancing gives bit for bit what the original run gave.
+struct SimulationState {
+    std::int64_t frame = 0;
+    double time = 0.0;          // s, the frame's time
+    std::uint32_t cohorts = 1;  // [time_step] cohorts of the run
+    Shard shard;                // the share of the cohorts simulated
+    std::uint64_t collisions = 0;
+    DeathCounts deaths;
+    std::vector<PopulationState> populations;  // in kind order
+
+    std::vector<const ParticleSet*> particleSets() const;
+    std::size_t particleCount() const;
+};
+
+class Simulation {
+public:
+    /// Simulates the cohorts `shard` owns (cohort.h): all of them by default. Throws InputError
+    /// when the scene has fewer cohorts than the shard's count.
+    explicit Simulation(SimulationDef def, Shard shard = {});
+    // The integrators hold references into the definition: a simulation stays where it was built.
+    Simulation(const Simulation&) = delete;
+    Simulation& operator=(const Simulation&) = delete;
+
+    /// Runs every cohort from frame() to frame() + 1.
+    void advanceFrame();
+
+    /// The frame the state is at: 0 before the first advanceFrame().
+    std::int64_t frame() const { return mFrame; }
+    double time() const { return mClock.frameTime(mFrame); }
+    const SimulationDef& def() const { return mDef; }
+    const FrameClock& clock() const { return mClock; }
+    Shard shard() const { return mShard; }
+
+    /// The kinds some emitter uses, in kind order (smoke, dust, leaves).
+    const std::vector<ParticleKind>& kinds() const { return mKinds; }
+    /// The cohorts simulated, in cohort order.
+    const std::vector<Cohort>& cohorts() const { return mCohorts; }
+    /// A copy of one kind's particles, cohort after cohort (empty when no emitter has that kind).
+    ParticleSet particles(ParticleKind kind) const;
+    std::size_t particleCount() const;
+    FrameStats lastFrameStats() const;
+    /// "smoke:4 dust:6": the substeps each kind took in the last frame (the most of any cohort).
+    std::string describeSteps() const;
+
+    /// A copy of the state at the current frame.
+    SimulationState captureState() const;
+    /// The state at the current frame with the particles themselves moved into it, column by
+    /// column, so no second copy of them is ever whole: for writing a frame with the least memory.
+    /// The simulation holds none until takeBackState gets them back; advancing it in between would
+    /// lose them.
+    SimulationState lendState();
+    /// Moves back the particles of the state lendState gave at this frame.
+    void takeBackState(SimulationState&& state);
+    /// Continues from a captured state of a simulation of the same definition and shard. Throws
+    /// InputError when the state does not fit (other kinds, emitters, schemes, cohorts or shard).
+    void restoreState(SimulationState state);
+
+    /// Births made so far by the cohorts simulated (a shard's own share).
+    std::uint64_t totalBorn() const;
+    using Deaths = DeathCounts;
+    /// Particles that met an obstacle so far (killed, stuck or bounced).
+    std::uint64_t collisions() const;
+    Deaths deaths() const;
+    std::uint64_t totalDied() const { return deaths().total(); }
+
+private:
+    SimulationState stateWithoutParticles() const;
+    void advance(Cohort& cohort, Population& population, double t0, double t1);
+    void emit(Cohort& cohort, Population& population, double t0, double t1);
+    /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
+    void inheritWind(Population& population, std::size_t first, double time) const;
+    void collide(Cohort& cohort, Population& population);
+    void reap(Cohort& cohort, Population& population);
+
+    SimulationDef mDef;
+    FrameClock mClock;
+    Shard mShard;
+    std::vector<ParticleKind> mKinds;
+    std::vector<Cohort> mCohorts;
+    std::uint64_t mCollisionsBefore = 0;  // restored from a saved state; the cohorts count the rest
+    Deaths mDeathsBefore;
+    std::int64_t mFrame = 0;
+};
+
+}  // namespace windfx

@@ -1,0 +1,212 @@
+#include "engine/cache/state_file.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "core/errors.h"
+#include "engine/scene/scene.h"
+
+namespace windfx {
+namespace {
+
+namespace fs = std::filesystem;
+
+// The storm preset has all three kinds: smoke (rk2), dust (staggered, Brownian) and leaves.
+SceneDef smallStorm()
+{
+    SceneDef scene = loadScene("storm");
+    scaleParticleCount(scene, 0.05);
+    return scene;
+}
+
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b)
+{
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+// Each column's raw bytes, in forEachColumn order.
+std::vector<std::string> columnBytes(const ParticleSet& p)
+{
+    std::vector<std::string> out;
+    p.forEachColumn([&](const auto& column) {
+        out.push_back(column.empty() ? std::string()
+                                     : std::string(reinterpret_cast<const char*>(column.data()),
+                                                   column.size() * sizeof(column[0])));
+    });
+    return out;
+}
+
+// Every column of every population, every counter: bit for bit.
+void expectSameState(const SimulationState& a, const SimulationState& b)
+{
+    EXPECT_EQ(a.frame, b.frame);
+    EXPECT_EQ(std::memcmp(&a.time, &b.time, sizeof a.time), 0);
+    EXPECT_EQ(a.collisions, b.collisions);
+    EXPECT_EQ(a.deaths.age, b.deaths.age);
+    EXPECT_EQ(a.deaths.outside, b.deaths.outside);
+    EXPECT_EQ(a.deaths.nonFinite, b.deaths.nonFinite);
+    EXPECT_EQ(a.deaths.collision, b.deaths.collision);
+    EXPECT_EQ(a.deaths.dropped, b.deaths.dropped);
+    EXPECT_EQ(a.cohorts, b.cohorts);
+    EXPECT_EQ(a.shard.rank, b.shard.rank);
+    EXPECT_EQ(a.shard.count, b.shard.count);
+    ASSERT_EQ(a.populations.size(), b.populations.size());
+    for (std::size_t i = 0; i < a.populations.size(); ++i) {
+        const PopulationState &p = a.populations[i], &q = b.populations[i];
+        EXPECT_EQ(p.kind, q.kind);
+        ASSERT_EQ(p.cohorts.size(), q.cohorts.size());
+        for (std::size_t c = 0; c < p.cohorts.size(); ++c) {
+            EXPECT_EQ(p.cohorts[c].cohort, q.cohorts[c].cohort);
+            EXPECT_EQ(p.cohorts[c].count, q.cohorts[c].count);
+            EXPECT_EQ(p.cohorts[c].born, q.cohorts[c].born);
+            EXPECT_EQ(std::memcmp(&p.cohorts[c].previousStep, &q.cohorts[c].previousStep, sizeof(double)), 0);
+            EXPECT_EQ(p.cohorts[c].integrator, q.cohorts[c].integrator);
+        }
+        ASSERT_EQ(p.particles.size(), q.particles.size()) << "population " << i;
+        EXPECT_EQ(p.particles.tracksDrift(), q.particles.tracksDrift());
+        EXPECT_EQ(p.particles.tracksRotation(), q.particles.tracksRotation());
+        const std::vector<std::string> columnsA = columnBytes(p.particles), columnsB = columnBytes(q.particles);
+        ASSERT_EQ(columnsA.size(), columnsB.size());
+        for (std::size_t k = 0; k < columnsA.size(); ++k)
+            EXPECT_TRUE(columnsA[k] == columnsB[k]) << "population " << i << " column " << k;
+    }
+}
+
+class StateFile : public ::testing::Test {
+protected:
+    void SetUp() override
+    {
+        mDir = fs::temp_directory_path() / ("windfx_state_file_test_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(mDir);
+        fs::create_directories(mDir);
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+    fs::path mDir;
+};
+
+TEST_F(StateFile, RoundTripsEveryColumnAndCounterBitForBit)
+{
+    Simulation sim(smallStorm().simulation);
+    for (int f = 0; f < 30; ++f) sim.advanceFrame();
+    const SimulationState state = sim.captureState();
+    ASSERT_EQ(state.populations.size(), 3u);
+    for (const PopulationState& p : state.populations) EXPECT_GT(p.particles.size(), 10u);
+    EXPECT_TRUE(state.populations[1].particles.tracksDrift());
+    EXPECT_TRUE(state.populations[2].particles.tracksRotation());
+
+    const fs::path path = mDir / ".s.####.vdb.state";
+    writeStateFile(path, state, 12, 42);
+    const SavedRun saved = readStateFile(path, 42);
+    EXPECT_EQ(saved.firstFrame, 12);
+    expectSameState(saved.state, state);
+    for (const auto& e : fs::directory_iterator(mDir)) EXPECT_EQ(e.path(), path) << "only the state is left";
+}
+
+TEST_F(StateFile, CorruptTruncatedForeignAndOtherCommandsAreRejected)
+{
+    Simulation sim(smallStorm().simulation);
+    for (int f = 0; f < 5; ++f) sim.advanceFrame();
+    const fs::path path = mDir / "state";
+    writeStateFile(path, sim.captureState(), 1, 7);
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    auto rewrite = [&](const std::string& content) { std::ofstream(path, std::ios::binary) << content; };
+    auto expectRejected = [&](const std::string& fragment, std::uint64_t fingerprint = 7) {
+        try {
+            readStateFile(path, fingerprint);
+            ADD_FAILURE() << "accepted; expected an error with \"" << fragment << "\"";
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(path.string()), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+        }
+    };
+    expectRejected("different command", 8);
+    std::string flipped = bytes;
+    flipped[bytes.size() / 2] ^= 0x10;
+    rewrite(flipped);
+    expectRejected("corrupt");
+    rewrite(bytes.substr(0, bytes.size() - 100));
+    expectRejected("corrupt");
+    rewrite("not a state at all");
+    expectRejected("not a windfx resume state");
+    fs::remove(path);
+    expectRejected("cannot read");
+}
+
+TEST(StateFilePath, IsHiddenNextToTheFirstFrameFolder)
+{
+    EXPECT_EQ(stateFilePath("cache/smoke.####.vdb"), fs::path("cache/.smoke.####.vdb.state"));
+    EXPECT_EQ(stateFilePath("smoke.####.vdb"), fs::path(".smoke.####.vdb.state"));
+    EXPECT_EQ(stateFilePath("shot/####/smoke.vdb"), fs::path("shot/.####_smoke.vdb.state"));
+    EXPECT_EQ(stateFilePath("cache/s_####/a/p.vdb"), fs::path("cache/.s_####_a_p.vdb.state"));
+    EXPECT_NE(stateFilePath("shot/####/smoke.vdb"), stateFilePath("shot/####/dust.vdb"))
+        << "two runs in the same frame folders keep their own states";
+}
+
+// Run A straight to frame 36; run B to frame 13, save, read back into a fresh simulation C and go on
+// to frame 36: C must equal A bit for bit, for every kind of particle.
+TEST(SimulationResume, ContinuesBitForBitFromASavedState)
+{
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_" + std::to_string(::getpid()));
+    for (const char* preset : {"smoke", "dust", "leaves", "storm"}) {
+        SCOPED_TRACE(preset);
+        SceneDef scene = loadScene(preset);
+        scaleParticleCount(scene, 0.25);
+        Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+        for (int f = 0; f < 36; ++f) straight.advanceFrame();
+        for (int f = 0; f < 13; ++f) interrupted.advanceFrame();
+        writeStateFile(path, interrupted.captureState(), 1, 1);
+        resumed.restoreState(readStateFile(path, 1).state);
+        EXPECT_EQ(resumed.frame(), 13);
+        while (resumed.frame() < 36) resumed.advanceFrame();
+        const SimulationState a = straight.captureState(), c = resumed.captureState();
+        EXPECT_GT(a.particleCount(), 50u);
+        expectSameState(c, a);
+    }
+    fs::remove(path);
+}
+
+// The comparison above has teeth: losing one counter (the dust's Brownian step number, which keys
+// its random kicks) changes the continuation.
+TEST(SimulationResume, ARestoreWithoutTheIntegratorCountersDiverges)
+{
+    SceneDef scene = loadScene("dust");
+    scaleParticleCount(scene, 0.05);
+    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    for (int f = 0; f < 12; ++f) straight.advanceFrame();
+    for (int f = 0; f < 6; ++f) interrupted.advanceFrame();
+    SimulationState state = interrupted.captureState();
+    ASSERT_EQ(state.populations.size(), 1u);
+    // Every cohort's counter is lost: solve counts, then the step number.
+    for (CohortState& c : state.populations[0].cohorts) {
+        ASSERT_EQ(c.integrator.size(), 4u);
+        EXPECT_GT(c.integrator[3], 0u);
+        c.integrator[3] = 0;
+    }
+    resumed.restoreState(std::move(state));
+    while (resumed.frame() < 12) resumed.advanceFrame();
+    const ParticleSet &a = straight.particles(ParticleKind::Dust), &c = resumed.particles(ParticleKind::Dust);
+    ASSERT_EQ(a.size(), c.size());
+    EXPECT_FALSE(sameBits(a.px, c.px)) << "the Brownian kicks must depend on the restored step number";
+}
+
+TEST(SimulationResume, AStateOfAnotherSceneIsRejected)
+{
+    SceneDef dust = loadScene("dust"), storm = loadScene("storm");
+    scaleParticleCount(dust, 0.05), scaleParticleCount(storm, 0.05);
+    Simulation a(dust.simulation), b(storm.simulation);
+    a.advanceFrame();
+    EXPECT_THROW(b.restoreState(a.captureState()), InputError);
+}
+
+}  // namespace
+}  // namespace windfx

@@ -1,0 +1,154 @@
+#include "engine/sim/kinds/smoke_kind.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "emitters/counter_rng.h"
+
+namespace windfx {
+namespace {
+
+struct Positions {
+    std::vector<float> x, y, z;
+    explicit Positions(std::size_t n, std::uint64_t seed = 5) : x(n), y(n), z(n)
+    {
+        CounterRng rng(seed, 0, 0);
+        for (std::size_t i = 0; i < n; ++i)
+            x[i] = float(rng.uniform(-3, 3)), y[i] = float(rng.uniform(-3, 3)), z[i] = float(rng.uniform(0, 3));
+    }
+    Vec3Span<float> span() { return {x.data(), y.data(), z.data(), x.size()}; }
+};
+
+WindField turbulence(Vec3d drift = {0, 0, 0})
+{
+    CurlNoiseDef noise;
+    noise.amplitude = 1.0;
+    noise.featureSize = 2.0;
+    noise.octaves = 2;
+    noise.drift = drift;
+    noise.seed = 3;
+    return WindField({UniformFlow(UniformFlowDef{{0.5, 0.0, 0.2}}), CurlNoise(noise)});
+}
+
+Positions integrate(FirstOrderScheme scheme, const WindField& wind, int steps, double duration)
+{
+    Positions p(256);
+    const double dt = duration / steps;
+    for (int s = 0; s < steps; ++s) advanceSmoke(scheme, wind, p.span(), s * dt, dt);
+    return p;
+}
+
+double rmsDifference(const Positions& a, const Positions& b)
+{
+    double sum = 0;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+        const double dx = a.x[i] - b.x[i], dy = a.y[i] - b.y[i], dz = a.z[i] - b.z[i];
+        sum += dx * dx + dy * dy + dz * dz;
+    }
+    return std::sqrt(sum / a.x.size());
+}
+
+// Observed order from three step counts n, 2n, 4n: e(h) = |x_h − x_{h/2}| ∝ h^p.
+double observedOrder(FirstOrderScheme scheme, const WindField& wind, int n = 8)
+{
+    const Positions a = integrate(scheme, wind, n, 1.0), b = integrate(scheme, wind, 2 * n, 1.0),
+                    c = integrate(scheme, wind, 4 * n, 1.0);
+    return std::log2(rmsDifference(a, b) / rmsDifference(b, c));
+}
+
+TEST(SmokeKind, UniformWindTranslatesExactlyUnderEveryScheme)
+{
+    const WindField wind({UniformFlow(UniformFlowDef{{2.0, -1.0, 0.5}})});
+    for (FirstOrderScheme scheme :
+         {FirstOrderScheme::Euler, FirstOrderScheme::RK2, FirstOrderScheme::RK3, FirstOrderScheme::RK4}) {
+        Positions p(1000), start(1000);
+        for (int s = 0; s < 10; ++s) advanceSmoke(scheme, wind, p.span(), s * 0.1, 0.1);
+        for (std::size_t i = 0; i < p.x.size(); ++i) {
+            ASSERT_NEAR(p.x[i], start.x[i] + 2.0, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.y[i], start.y[i] - 1.0, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
+            ASSERT_NEAR(p.z[i], start.z[i] + 0.5, 1e-5) << firstOrderSchemeName(scheme) << " particle " << i;
+        }
+    }
+}
+
+// Drifting curl noise exercises the time dependence. Its velocity is only C¹ (the noise's
+// quintic fade makes ψ C²), enough for second order, not for third or fourth.
+WindField drifting() { return turbulence({0.3, 0.0, 0.1}); }
+
+// A breeze and two vortices: C∞, for the higher orders.
+WindField smoothSwirl()
+{
+    LineVortexDef a;
+    a.axis.center = {0.5, -0.5, 0.0};
+    a.coreRadius = 1.0;
+    VortexRingDef b;
+    b.axis.center = {0.0, 0.5, 1.5};
+    b.radius = 1.5;
+    b.coreRadius = 0.6;
+    return WindField({UniformFlow(UniformFlowDef{{0.5, 0.0, 0.2}}), LineVortex(a), VortexRing(b)});
+}
+
+TEST(SmokeKind, Rk2IsSecondOrderInTime)
+{
+    const double order = observedOrder(FirstOrderScheme::RK2, drifting());
+    EXPECT_GT(order, 1.8);
+    EXPECT_LT(order, 2.3);
+}
+
+TEST(SmokeKind, EulerIsFirstOrderInTime)
+{
+    const double order = observedOrder(FirstOrderScheme::Euler, drifting());
+    EXPECT_GT(order, 0.85);
+    EXPECT_LT(order, 1.2);
+}
+
+TEST(SmokeKind, Rk3IsThirdOrderInTime)
+{
+    const double order = observedOrder(FirstOrderScheme::RK3, smoothSwirl(), 16);
+    EXPECT_GT(order, 2.7);
+    EXPECT_LT(order, 3.4);
+}
+
+// Fewer, larger steps: with many small ones float rounding would hide the error.
+TEST(SmokeKind, Rk4IsFourthOrderInTime)
+{
+    const double order = observedOrder(FirstOrderScheme::RK4, smoothSwirl(), 4);
+    EXPECT_GT(order, 3.6);
+    EXPECT_LT(order, 4.5);
+}
+
+TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
+{
+    const WindField wind = turbulence();
+    Positions full(700), partial(700);
+    const std::vector<float> duration(700, 0.05f);
+    advanceSmoke(FirstOrderScheme::RK2, wind, full.span(), 1.0, 0.05);
+    advanceSmokePartial(FirstOrderScheme::RK2, wind, partial.span(), duration.data(), 1.025);
+    for (std::size_t i = 0; i < 700; ++i) {
+        ASSERT_EQ(full.x[i], partial.x[i]) << i;
+        ASSERT_EQ(full.z[i], partial.z[i]) << i;
+    }
+    // A zero duration leaves a particle where it is.
+    Positions still(10), start(10);
+    const std::vector<float> zero(10, 0.0f);
+    advanceSmokePartial(FirstOrderScheme::RK2, wind, still.span(), zero.data(), 0.0);
+    EXPECT_EQ(still.x, start.x);
+}
+
+TEST(SmokeKind, SampleWindMatchesTheField)
+{
+    const WindField wind = turbulence();
+    Positions p(100);
+    std::vector<float> u(100), v(100), w(100);
+    sampleWind(wind, p.span(), Vec3Span<float>{u.data(), v.data(), w.data(), 100}, 0.0);
+    for (std::size_t i = 0; i < 100; ++i) {
+        const Eigen::Vector3d exact = wind.sampleAt({p.x[i], p.y[i], p.z[i]}, 0.0).velocity;
+        ASSERT_NEAR(u[i], exact.x(), 1e-5) << i;
+        ASSERT_NEAR(w[i], exact.z(), 1e-5) << i;
+    }
+}
+
+}  // namespace
+}  // namespace windfx
