@@ -4,7 +4,8 @@
 //
 //   simulate     advanceFrame + captureState per frame, nothing written
 //   serial       the same, then the frame's files (points + resume state) written in the loop
-//   background   the same, the files written by BackgroundWriter while the next frame simulates
+//   background   windfx run's own frame loop (engine/run/run_scene.h): the files written by the
+//                background writer while the next frame simulates
 //
 // write = serial − simulate is the writing's own cost; the ideal background run takes
 // max(simulate, write). Files go to a ScratchFolder (bench/scratch_folder.h), removed afterwards.
@@ -27,8 +28,8 @@
 
 #include "bench/scratch_folder.h"
 #include "engine/cache/state_file.h"
-#include "engine/run/background_writer.h"
 #include "engine/run/frame_outputs.h"
+#include "engine/run/run_scene.h"
 #include "engine/sim/simulation.h"
 
 namespace {
@@ -57,23 +58,28 @@ void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& 
     writeFrameOutputs(outputs, std::move(state), meta, scene);
 }
 
-Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder)
+Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder, int threads)
 {
     fs::remove_all(folder);
     fs::create_directories(folder);
     const auto start = std::chrono::steady_clock::now();
+    if (mode == Mode::Background) {
+        RunSettings settings;
+        settings.scene = scene;
+        settings.scene.firstFrame = 1, settings.scene.lastFrame = frames;
+        settings.pattern = (folder / "f.####.vdb").string();
+        settings.threads = threads;
+        settings.density = settings.wind = gExtraOutputs;
+        const RunResult r = runScene(std::move(settings));
+        return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), r.live};
+    }
     Simulation simulation(scene.simulation);
     {
-        BackgroundWriter writer;
         for (int f = 0; f < frames; ++f) {
             simulation.advanceFrame();
-            if (mode == Mode::Background) writer.wait();
             auto state = std::make_shared<SimulationState>(simulation.captureState());
             if (mode == Mode::Serial) writeFiles(folder, *state, scene);
-            if (mode == Mode::Background)
-                writer.submit([state, &folder, &scene] { writeFiles(folder, *state, scene); });
         }
-        writer.finish();
     }
     return {std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
             simulation.particleCount()};
@@ -105,9 +111,9 @@ int main(int argc, char** argv)
     std::vector<double> simulate, serial, background;
     std::size_t particles = 0;
     for (int r = 0; r < repeats; ++r) {
-        simulate.push_back(runOnce(scene, frames, Mode::Simulate, folder).seconds);
-        serial.push_back(runOnce(scene, frames, Mode::Serial, folder).seconds);
-        const Run b = runOnce(scene, frames, Mode::Background, folder);
+        simulate.push_back(runOnce(scene, frames, Mode::Simulate, folder, threads).seconds);
+        serial.push_back(runOnce(scene, frames, Mode::Serial, folder, threads).seconds);
+        const Run b = runOnce(scene, frames, Mode::Background, folder, threads);
         background.push_back(b.seconds);
         particles = b.particles;
     }

@@ -100,6 +100,7 @@ windfx_test(preview_tests
 target_link_libraries(preview_tests PRIVATE windfx_preview windfx_scene OpenVDB::openvdb PNG::PNG)
 windfx_test(run_tests
   engine/run/background_writer_test.cpp
+  engine/run/run_scene_test.cpp
 )
 target_link_libraries(run_tests PRIVATE windfx_run)
 

@@ -4,6 +4,8 @@
 add_library(windfx_run STATIC
   background_writer.cpp
   frame_outputs.cpp
+  resume.cpp
+  run_scene.cpp
   stop_signals.cpp
 )
 target_link_libraries(windfx_run PUBLIC windfx_scene windfx_sim windfx_cache)

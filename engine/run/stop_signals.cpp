@@ -7,7 +7,7 @@
 
 #include "core/atomic_file.h"
 
-namespace windfx::cli {
+namespace windfx {
 
 namespace {
 
@@ -49,4 +49,4 @@ const char* stopSignalName(int signal)
     return signal == SIGINT ? "interrupt (SIGINT)" : signal == SIGTERM ? "terminate (SIGTERM)" : "signal";
 }
 
-}  // namespace windfx::cli
+}  // namespace windfx

@@ -2,7 +2,7 @@
 // SIGINT and SIGTERM during a run: the first asks the run to stop after the frame in hand, whose
 // files are then finished, so the cache stays whole and resumable; a second stops the process at
 // once, removing the temporaries of the writes in progress (nothing half-written is left).
-namespace windfx::cli {
+namespace windfx {
 
 class StopSignals {
 public:
@@ -18,4 +18,4 @@ public:
 /// "interrupt" for SIGINT, "terminate" for SIGTERM.
 const char* stopSignalName(int signal);
 
-}  // namespace windfx::cli
+}  // namespace windfx
