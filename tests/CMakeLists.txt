@@ -74,6 +74,7 @@ windfx_test(cache_tests
   engine/cache/cache_sequence_test.cpp
   engine/cache/density_grid_test.cpp
   engine/cache/frame_path_test.cpp
+  engine/cache/frame_reader_test.cpp
   engine/cache/frame_writer_test.cpp
   engine/cache/point_grids_test.cpp
   engine/cache/state_file_test.cpp

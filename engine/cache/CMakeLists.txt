@@ -9,6 +9,7 @@ add_library(windfx_cache STATIC
   density_grid.cpp
   file_inspection.cpp
   frame_path.cpp
+  frame_reader.cpp
   frame_writer.cpp
   point_layout.cpp
   shard_parts.cpp

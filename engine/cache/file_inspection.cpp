@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "engine/cache/frame_reader.h"
 #include "engine/cache/vdb_file.h"
 #include "engine/cache/vdb_file_check.h"
 
@@ -22,46 +23,34 @@ CacheFileInfo inspectCacheFile(const std::filesystem::path& path)
     info.bytes = std::filesystem::file_size(path, ec);
     checkVdbFileIsWhole(path);
     try {
+        // Headers first (metadata, grids' metadata and transforms, no trees); the points grid is
+        // then read by the frame reader, P alone.
         openvdb::io::File file(path.string());
         file.open(/*delayLoad=*/false);
         const openvdb::MetaMap::Ptr meta = file.getMetadata();
         for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it) {
             info.metadata.push_back({it->first, it->second->typeName(), it->second->str()});
         }
-        const openvdb::GridPtrVecPtr grids = file.getGrids();
+        const openvdb::GridPtrVecPtr grids = file.readAllGridMetadata();
         file.close();
         for (const openvdb::GridBase::Ptr& base : *grids) {
             GridInfo g;
             g.name = base->getName();
             g.type = base->isType<vdbp::PointDataGrid>() ? "PointDataGrid" : base->valueType() + " grid";
             g.voxelSize = base->voxelSize()[0];
-            if (auto points = openvdb::gridPtrCast<vdbp::PointDataGrid>(base)) {
-                auto leaf = points->tree().cbeginLeaf();
-                if (leaf) {
-                    const vdbp::AttributeSet::Descriptor& descriptor = leaf->attributeSet().descriptor();
-                    for (const auto& [name, pos] : descriptor.map()) {
-                        const openvdb::NamePair& type = descriptor.type(pos);
-                        g.attributes.push_back({name, type.first, type.second});
+            if (base->isType<vdbp::PointDataGrid>() && g.name == "points") {
+                const std::vector<std::string> onlyP;
+                const FrameData frame = readFrame(path, &onlyP);
+                for (const FrameAttribute& a : frame.attributes) g.attributes.push_back({a.name, a.type, a.codec});
+                for (const FrameGroup& group : frame.groups) g.groups.push_back(group.name);
+                g.pointCount = frame.count;
+                for (std::size_t i = 0; i < frame.count; ++i) {
+                    const double world[3] = {frame.x[i], frame.y[i], frame.z[i]};
+                    for (int k = 0; k < 3; ++k) {
+                        if (!g.hasBounds || world[k] < g.boundsMin[k]) g.boundsMin[k] = world[k];
+                        if (!g.hasBounds || world[k] > g.boundsMax[k]) g.boundsMax[k] = world[k];
                     }
-                    std::sort(g.attributes.begin(), g.attributes.end(),
-                              [&](const AttributeInfo& a, const AttributeInfo& b) {
-                                  return descriptor.find(a.name) < descriptor.find(b.name);
-                              });
-                    for (const auto& [name, offset] : descriptor.groupMap()) g.groups.push_back(name);
-                }
-                const openvdb::math::Transform& xform = points->transform();
-                for (auto l = points->tree().cbeginLeaf(); l; ++l) {
-                    const vdbp::AttributeHandle<openvdb::Vec3f> handle(l->constAttributeArray("P"));
-                    for (auto idx = l->beginIndexOn(); idx; ++idx) {
-                        const openvdb::Vec3d world =
-                            xform.indexToWorld(idx.getCoord().asVec3d() + openvdb::Vec3d(handle.get(*idx)));
-                        for (int a = 0; a < 3; ++a) {
-                            if (!g.hasBounds || world[a] < g.boundsMin[a]) g.boundsMin[a] = world[a];
-                            if (!g.hasBounds || world[a] > g.boundsMax[a]) g.boundsMax[a] = world[a];
-                        }
-                        g.hasBounds = true;
-                        ++g.pointCount;
-                    }
+                    g.hasBounds = true;
                 }
             }
             info.grids.push_back(std::move(g));

@@ -1,11 +1,14 @@
 #pragma once
 // What a .vdb file holds, for `windfx inspect`: its metadata, and per grid its type, voxel size,
-// and for a point grid the points, attributes with their codecs, groups and world bounds. A
+// and for the point grid "points" (read by frame_reader.h) the points, attributes with their
+// codecs, groups and world bounds (z up, a y-up frame turned back). A
 // damaged file is refused before OpenVDB reads it (vdb_file_check.h).
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
+
+#include "engine/cache/frame_contract.h"
 
 namespace windfx {
 
@@ -23,11 +26,7 @@ struct GridInfo {
     std::vector<AttributeInfo> attributes;
     std::vector<std::string> groups;
     bool hasBounds = false;
-    double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};  // world-space P bounds
-};
-
-struct MetadataEntry {
-    std::string name, type, value;
+    double boundsMin[3] = {0, 0, 0}, boundsMax[3] = {0, 0, 0};  // P's bounds in the z-up world (frame_reader.h)
 };
 
 struct CacheFileInfo {

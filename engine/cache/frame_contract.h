@@ -22,6 +22,11 @@ struct FrameMetadata {
     std::vector<std::pair<std::string, std::string>> extra;
 };
 
+/// One entry of a file's metadata as text: its name, OpenVDB type name and value.
+struct MetadataEntry {
+    std::string name, type, value;
+};
+
 /// Point groups of a frame: one per set (its particle kind's name) and one per emitter (its name,
 /// indexed by the particles' `emitter` column).
 struct FrameGroups {

@@ -1,7 +1,5 @@
 #include "engine/cache/shard_parts.h"
 
-#include <openvdb/openvdb.h>
-#include <openvdb/points/PointDataGrid.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_sort.h>
 
@@ -19,14 +17,12 @@
 #include "engine/cache/cache_codecs.h"
 #include "engine/cache/density_grid.h"
 #include "engine/cache/frame_path.h"
+#include "engine/cache/frame_reader.h"
 #include "engine/cache/frame_writer.h"
 #include "engine/cache/up_axis.h"
 #include "engine/cache/vdb_file.h"
-#include "engine/cache/vdb_file_check.h"
 
 namespace windfx {
-
-namespace vdbp = openvdb::points;
 
 namespace {
 
@@ -91,13 +87,6 @@ CacheOptions parseCacheOptionsText(const std::string& text, const std::string& f
     return c;
 }
 
-std::string metaText(const openvdb::MetaMap& meta, const char* key, const std::string& file)
-{
-    const openvdb::Metadata::ConstPtr value = meta[key];
-    if (!value) throw InputError(file + ": no \"" + key + "\" metadata: not a part file of a sharded windfx run");
-    return value->str();
-}
-
 // One part read back: its particles by kind, and what its metadata says.
 struct Part {
     std::map<ParticleKind, ParticleSet> sets;
@@ -108,91 +97,66 @@ struct Part {
 Part readPart(const std::filesystem::path& path)
 {
     const std::string file = path.string();
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(file + ": no such file");
+    const FrameData frame = readFrame(path);
+    auto text = [&](const char* key) {
+        for (const auto& [name, value] : frame.frame.extra)
+            if (name == key) return value;
+        throw InputError(file + ": no \"" + key + "\" metadata: not a part file of a sharded windfx run");
+    };
     Part part;
-    try {
-        checkVdbFileIsWhole(path);
-        openvdb::io::File vdb(file);
-        vdb.open(/*delayLoad=*/false);
-        const openvdb::MetaMap::Ptr meta = vdb.getMetadata();
-        part.shard = metaText(*meta, "shard", file);
-        part.cache = metaText(*meta, "merge_cache", file);
-        part.emitters = metaText(*meta, "merge_emitters", file);
-        part.density = metaText(*meta, "merge_density", file);
-        if (metaText(*meta, "up_axis", file) != "z") throw InputError(file + ": a part file is written z-up");
-        FrameMetadata& m = part.metadata;
-        m.frame = meta->metaValue<std::int64_t>("frame"), m.time = meta->metaValue<double>("time");
-        m.fps = meta->metaValue<double>("fps");
-        m.seed = static_cast<std::uint64_t>(meta->metaValue<std::int64_t>("seed"));
-        m.preset = metaText(*meta, "preset", file);
-        if ((*meta)["substeps"]) part.substeps = (*meta)["substeps"]->str();
-        if (!vdb.hasGrid("points")) throw InputError(file + ": no grid named \"points\"");
-        auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(vdb.readGrid("points"));
-        vdb.close();
-        if (!grid) throw InputError(file + ": the grid \"points\" is not a PointDataGrid");
-        // Each point's kind from its group; two passes, so every column is sized once.
-        auto kindsOf = [](const vdbp::PointDataTree::LeafNodeType& leaf) {
-            std::vector<std::pair<ParticleKind, vdbp::GroupHandle>> kinds;
-            for (ParticleKind k : kKinds) {
-                const std::string name(particleKindName(k));
-                if (leaf.attributeSet().descriptor().hasGroup(name)) kinds.emplace_back(k, leaf.groupHandle(name));
-            }
-            return kinds;
-        };
-        auto kindOf = [&](const auto& kinds, openvdb::Index index) {
-            std::optional<ParticleKind> kind;
-            for (const auto& [k, handle] : kinds)
-                if (handle.get(index)) kind = k;
-            if (!kind) throw InputError(file + ": a point in no kind's group");
-            return *kind;
-        };
-        std::map<ParticleKind, std::size_t> counts;
-        for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
-            const auto kinds = kindsOf(*leaf);
-            for (auto index = leaf->beginIndexOn(); index; ++index) ++counts[kindOf(kinds, *index)];
+    part.shard = text("shard"), part.cache = text("merge_cache");
+    part.emitters = text("merge_emitters"), part.density = text("merge_density");
+    if (frame.fileUpAxis != "z") throw InputError(file + ": a part file is written z-up");
+    part.metadata = frame.frame;
+    part.metadata.extra.clear();
+    part.substeps = frame.frame.substeps;
+    auto column = [&](const char* name, const char* type) -> const FrameAttribute& {
+        const FrameAttribute* a = frame.attribute(name);
+        if (!a || a->type != type)
+            throw InputError(file + ": no " + type + " attribute " + name +
+                             ": not a part file of a sharded windfx run");
+        return *a;
+    };
+    const FrameAttribute &v = column("v", "vec3s"), &Cd = column("Cd", "vec3s"), &id = column("id", "int64");
+    const FrameAttribute &age = column("age", "float"), &life = column("life", "float");
+    const FrameAttribute& pscale = column("pscale", "float");
+    const bool turns = frame.attribute("orient") != nullptr;
+    const FrameAttribute* orient = turns ? &column("orient", "quats") : nullptr;
+    const FrameAttribute* w = turns ? &column("w", "vec3s") : nullptr;
+    // Each point's kind from its group: the last of the kinds' groups it is in.
+    std::vector<std::pair<ParticleKind, const FrameGroup*>> groups;
+    for (ParticleKind k : kKinds)
+        if (const FrameGroup* g = frame.group(std::string(particleKindName(k)))) groups.emplace_back(k, g);
+    std::vector<ParticleKind> kindOf(frame.count);
+    std::map<ParticleKind, std::size_t> counts;
+    for (std::size_t n = 0; n < frame.count; ++n) {
+        std::optional<ParticleKind> kind;
+        for (const auto& [k, g] : groups)
+            if (g->members[n]) kind = k;
+        if (!kind) throw InputError(file + ": a point in no kind's group");
+        kindOf[n] = *kind;
+        ++counts[*kind];
+    }
+    for (const auto& [k, n] : counts) {
+        ParticleSet& s = part.sets.try_emplace(k, false, k == ParticleKind::Leaves).first->second;
+        if (s.tracksRotation() && !turns) throw InputError(file + ": leaves without orient and w");
+        s.resize(n);
+    }
+    std::map<ParticleKind, std::size_t> filled;
+    for (std::size_t n = 0; n < frame.count; ++n) {
+        ParticleSet& s = part.sets.at(kindOf[n]);
+        const std::size_t i = filled[kindOf[n]]++;
+        s.px[i] = frame.x[n], s.py[i] = frame.y[n], s.pz[i] = frame.z[n];
+        s.vx[i] = v.values[3 * n], s.vy[i] = v.values[3 * n + 1], s.vz[i] = v.values[3 * n + 2];
+        s.cr[i] = Cd.values[3 * n], s.cg[i] = Cd.values[3 * n + 1], s.cb[i] = Cd.values[3 * n + 2];
+        s.age[i] = age.values[n], s.life[i] = life.values[n], s.pscale[i] = pscale.values[n];
+        s.id[i] = id.integers[n];
+        s.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(s.id[i]) >> 40);
+        if (s.tracksRotation()) {
+            const float* q = &orient->values[4 * n];  // x y z w
+            s.qw[i] = q[3], s.qx[i] = q[0], s.qy[i] = q[1], s.qz[i] = q[2];
+            s.wx[i] = w->values[3 * n], s.wy[i] = w->values[3 * n + 1], s.wz[i] = w->values[3 * n + 2];
         }
-        for (const auto& [k, n] : counts)
-            part.sets.try_emplace(k, false, k == ParticleKind::Leaves).first->second.resize(n);
-        std::map<ParticleKind, std::size_t> filled;
-        for (auto leaf = grid->tree().cbeginLeaf(); leaf; ++leaf) {
-            const vdbp::AttributeSet::Descriptor& d = leaf->attributeSet().descriptor();
-            const bool turns = d.find("orient") != vdbp::AttributeSet::INVALID_POS;
-            vdbp::AttributeHandle<openvdb::Vec3f> P(leaf->constAttributeArray("P")), v(leaf->constAttributeArray("v")),
-                Cd(leaf->constAttributeArray("Cd"));
-            vdbp::AttributeHandle<std::int64_t> id(leaf->constAttributeArray("id"));
-            vdbp::AttributeHandle<float> age(leaf->constAttributeArray("age")), life(leaf->constAttributeArray("life")),
-                pscale(leaf->constAttributeArray("pscale"));
-            std::optional<vdbp::AttributeHandle<openvdb::math::Quat<float>>> orient;
-            std::optional<vdbp::AttributeHandle<openvdb::Vec3f>> w;
-            if (turns) orient.emplace(leaf->constAttributeArray("orient")), w.emplace(leaf->constAttributeArray("w"));
-            const auto kinds = kindsOf(*leaf);
-            for (auto index = leaf->beginIndexOn(); index; ++index) {
-                const ParticleKind kind = kindOf(kinds, *index);
-                ParticleSet& s = part.sets.at(kind);
-                if (s.tracksRotation() && !turns) throw InputError(file + ": leaves without orient and w");
-                const std::size_t i = filled[kind]++;
-                const openvdb::Vec3d world =
-                    grid->transform().indexToWorld(index.getCoord().asVec3d() + openvdb::Vec3d(P.get(*index)));
-                s.px[i] = float(world.x()), s.py[i] = float(world.y()), s.pz[i] = float(world.z());
-                const openvdb::Vec3f vi = v.get(*index), c = Cd.get(*index);
-                s.vx[i] = vi.x(), s.vy[i] = vi.y(), s.vz[i] = vi.z();
-                s.cr[i] = c.x(), s.cg[i] = c.y(), s.cb[i] = c.z();
-                s.age[i] = age.get(*index), s.life[i] = life.get(*index), s.pscale[i] = pscale.get(*index);
-                s.id[i] = id.get(*index);
-                s.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(s.id[i]) >> 40);
-                if (s.tracksRotation()) {
-                    const openvdb::math::Quat<float> q = orient->get(*index);
-                    const openvdb::Vec3f wi = w->get(*index);
-                    s.qw[i] = q.w(), s.qx[i] = q.x(), s.qy[i] = q.y(), s.qz[i] = q.z();
-                    s.wx[i] = wi.x(), s.wy[i] = wi.y(), s.wz[i] = wi.z();
-                }
-            }
-        }
-    } catch (const openvdb::Exception& e) {
-        throw InputError(file + ": not a readable VDB file: " + e.what());
-    } catch (const std::ios_base::failure& e) {
-        throw InputError(file + ": not a readable VDB file: " + e.what());
     }
     return part;
 }

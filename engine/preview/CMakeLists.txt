@@ -9,4 +9,4 @@ add_library(windfx_preview STATIC
   rgb_png.cpp
   wind_slice.cpp
 )
-target_link_libraries(windfx_preview PUBLIC windfx_sim windfx_cache windfx_fields PRIVATE OpenVDB::openvdb PNG::PNG)
+target_link_libraries(windfx_preview PUBLIC windfx_sim windfx_cache windfx_fields PRIVATE PNG::PNG)

@@ -1,0 +1,271 @@
+#include "engine/cache/frame_reader.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/points/PointCount.h>
+#include <openvdb/points/PointDataGrid.h>
+
+#include <algorithm>
+#include <optional>
+
+#include "core/errors.h"
+#include "engine/cache/up_axis.h"
+#include "engine/cache/vdb_file.h"
+#include "engine/cache/vdb_file_check.h"
+
+namespace windfx {
+
+namespace vdbp = openvdb::points;
+
+const FrameAttribute* FrameData::attribute(const std::string& name) const
+{
+    for (const FrameAttribute& a : attributes)
+        if (a.name == name) return &a;
+    return nullptr;
+}
+
+const FrameGroup* FrameData::group(const std::string& name) const
+{
+    for (const FrameGroup& g : groups)
+        if (g.name == name) return &g;
+    return nullptr;
+}
+
+const MetadataEntry* FrameData::metadataEntry(const std::string& name) const
+{
+    for (const MetadataEntry& m : metadata)
+        if (m.name == name) return &m;
+    return nullptr;
+}
+
+namespace {
+
+using Leaf = vdbp::PointDataTree::LeafNodeType;
+
+// How an attribute's values land in its column, by its value type; nullopt for types not read.
+enum class Column { Float, Vec3, Quat, Double, Vec3d, Integer };
+
+std::optional<Column> columnOf(const std::string& type)
+{
+    if (type == "float") return Column::Float;
+    if (type == "vec3s") return Column::Vec3;
+    if (type == "quats") return Column::Quat;
+    if (type == "double") return Column::Double;
+    if (type == "vec3d") return Column::Vec3d;
+    for (const char* t : {"bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32", "uint64"})
+        if (type == t) return Column::Integer;
+    return std::nullopt;
+}
+
+int widthOf(Column c) { return c == Column::Vec3 || c == Column::Vec3d ? 3 : c == Column::Quat ? 4 : 1; }
+
+// The attribute of one leaf appended at point n onwards: n is the frame's index of the leaf's first
+// point. Vectors are turned back from the file's up axis (a colour is not a direction).
+template <class Integer>
+void readIntegers(const Leaf& leaf, std::size_t pos, std::size_t n, FrameAttribute& out)
+{
+    const vdbp::AttributeHandle<Integer> h(leaf.constAttributeArray(pos));
+    for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.integers[n++] = static_cast<std::int64_t>(h.get(*idx));
+}
+
+void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis axis, std::size_t n,
+                       FrameAttribute& out)
+{
+    const bool turn = out.name != "Cd";
+    switch (column) {
+        case Column::Float: {
+            const vdbp::AttributeHandle<float> h(leaf.constAttributeArray(pos));
+            for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.values[n++] = h.get(*idx);
+            return;
+        }
+        case Column::Vec3: {
+            const vdbp::AttributeHandle<openvdb::Vec3f> h(leaf.constAttributeArray(pos));
+            for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
+                const openvdb::Vec3f s = h.get(*idx);
+                const Vec3f v = turn ? fromUpAxis(axis, Vec3f{s.x(), s.y(), s.z()}) : Vec3f{s.x(), s.y(), s.z()};
+                out.values[3 * n] = v.x, out.values[3 * n + 1] = v.y, out.values[3 * n + 2] = v.z;
+            }
+            return;
+        }
+        case Column::Quat: {
+            const vdbp::AttributeHandle<openvdb::math::Quat<float>> h(leaf.constAttributeArray(pos));
+            for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
+                const openvdb::math::Quat<float> s = h.get(*idx);
+                const Quatf q = fromUpAxis(axis, Quatf{s.w(), s.x(), s.y(), s.z()});
+                out.values[4 * n] = q.x, out.values[4 * n + 1] = q.y, out.values[4 * n + 2] = q.z;
+                out.values[4 * n + 3] = q.w;
+            }
+            return;
+        }
+        case Column::Double: {
+            const vdbp::AttributeHandle<double> h(leaf.constAttributeArray(pos));
+            for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.doubles[n++] = h.get(*idx);
+            return;
+        }
+        case Column::Vec3d: {
+            const vdbp::AttributeHandle<openvdb::Vec3d> h(leaf.constAttributeArray(pos));
+            for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
+                const openvdb::Vec3d s = h.get(*idx);
+                const Vec3d v = turn ? fromUpAxis(axis, Vec3d{s.x(), s.y(), s.z()}) : Vec3d{s.x(), s.y(), s.z()};
+                out.doubles[3 * n] = v.x, out.doubles[3 * n + 1] = v.y, out.doubles[3 * n + 2] = v.z;
+            }
+            return;
+        }
+        case Column::Integer: {
+            const std::string& type = out.type;
+            if (type == "bool") return readIntegers<bool>(leaf, pos, n, out);
+            if (type == "int8") return readIntegers<std::int8_t>(leaf, pos, n, out);
+            if (type == "int16") return readIntegers<std::int16_t>(leaf, pos, n, out);
+            if (type == "int32") return readIntegers<std::int32_t>(leaf, pos, n, out);
+            if (type == "uint8") return readIntegers<std::uint8_t>(leaf, pos, n, out);
+            if (type == "uint16") return readIntegers<std::uint16_t>(leaf, pos, n, out);
+            if (type == "uint32") return readIntegers<std::uint32_t>(leaf, pos, n, out);
+            if (type == "uint64") return readIntegers<std::uint64_t>(leaf, pos, n, out);
+            return readIntegers<std::int64_t>(leaf, pos, n, out);
+        }
+    }
+}
+
+// The typed entries writeFrame wrote (frameFileMetadata, vdb_file.h), the inverse of it.
+FrameMetadata frameMetadataOf(const openvdb::MetaMap& meta)
+{
+    FrameMetadata m;
+    auto integer = [&](const char* key) -> std::int64_t {
+        if (auto v = meta.getMetadata<openvdb::Int64Metadata>(key)) return v->value();
+        if (auto v = meta.getMetadata<openvdb::Int32Metadata>(key)) return v->value();
+        return 0;
+    };
+    auto number = [&](const char* key) -> double {
+        if (auto v = meta.getMetadata<openvdb::DoubleMetadata>(key)) return v->value();
+        if (auto v = meta.getMetadata<openvdb::FloatMetadata>(key)) return v->value();
+        return 0.0;
+    };
+    m.frame = integer("frame"), m.time = number("time"), m.fps = number("fps");
+    m.seed = static_cast<std::uint64_t>(integer("seed"));
+    for (auto it = meta.beginMeta(); it != meta.endMeta(); ++it) {
+        // By type name, as OpenVDB compares types: safe across shared-library boundaries.
+        if (it->second->typeName() != openvdb::StringMetadata::staticTypeName()) continue;
+        const auto* text = static_cast<const openvdb::StringMetadata*>(it->second.get());
+        if (it->first == "preset")
+            m.preset = text->value();
+        else if (it->first == "substeps")
+            m.substeps = text->value();
+        else if (it->first != "up_axis" && it->first != "windfx_version")
+            m.extra.emplace_back(it->first, text->value());
+    }
+    return m;
+}
+
+UpAxis upAxisOf(const openvdb::MetaMap& meta, const std::filesystem::path& path, std::string& name)
+{
+    const openvdb::Metadata::ConstPtr value = meta["up_axis"];
+    name = value ? value->str() : "z";
+    if (name == "z") return UpAxis::Z;
+    if (name == "y") return UpAxis::Y;
+    throw InputError(path.string() + ": up_axis metadata \"" + name + "\" is neither \"z\" nor \"y\"");
+}
+
+void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<std::string>* only, FrameData& out)
+{
+    out.voxelSize = grid.voxelSize()[0];
+    out.count = static_cast<std::size_t>(vdbp::pointCount(grid.tree()));
+    out.x.resize(out.count), out.y.resize(out.count), out.z.resize(out.count);
+    auto first = grid.tree().cbeginLeaf();
+    if (!first) return;
+    // Every leaf of a point grid shares one descriptor: the columns are laid out once.
+    const vdbp::AttributeSet::Descriptor& d = first->attributeSet().descriptor();
+    std::vector<std::pair<std::size_t, std::string>> byPosition;
+    for (const auto& [name, pos] : d.map()) byPosition.emplace_back(pos, name);
+    std::sort(byPosition.begin(), byPosition.end());
+    struct Read {
+        std::size_t pos;
+        Column column;
+        std::size_t index;  // in out.attributes
+    };
+    std::vector<Read> reads;
+    for (const auto& [pos, name] : byPosition) {
+        const openvdb::NamePair& type = d.type(pos);
+        const std::optional<Column> column = columnOf(type.first);
+        FrameAttribute a{name, type.first, type.second, column ? widthOf(*column) : 1, {}, {}, {}};
+        // P's values are the columns x, y, z; the groups' storage is read as groups below.
+        const bool values = name != "P" && type.second != "grp";
+        const bool wanted = !only || std::find(only->begin(), only->end(), name) != only->end();
+        if (values && !column) out.skipped.push_back(name);
+        if (values && column && wanted) {
+            const std::size_t n = out.count * static_cast<std::size_t>(a.width);
+            if (*column == Column::Double || *column == Column::Vec3d)
+                a.doubles.resize(n);
+            else if (*column == Column::Integer)
+                a.integers.resize(n);
+            else
+                a.values.resize(n);
+            reads.push_back({pos, *column, out.attributes.size()});
+        }
+        out.attributes.push_back(std::move(a));
+    }
+    for (const auto& [name, offset] : d.groupMap())
+        out.groups.push_back({name, std::vector<std::uint8_t>(out.count, 0)});
+
+    const std::size_t P = d.find("P");
+    if (P == vdbp::AttributeSet::INVALID_POS || d.type(P).first != "vec3s")
+        throw InputError(out.path + ": the points grid has no vec3s attribute P");
+    const openvdb::math::Transform& xform = grid.transform();
+    std::size_t n = 0;
+    for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
+        if (&leaf->attributeSet().descriptor() != &d && !(leaf->attributeSet().descriptor() == d))
+            throw InputError(out.path + ": the points grid's leaves hold different attributes");
+        const vdbp::AttributeHandle<openvdb::Vec3f> position(leaf->constAttributeArray(P));
+        std::size_t i = n;
+        for (auto idx = leaf->beginIndexOn(); idx; ++idx, ++i) {
+            const openvdb::Vec3d written =
+                xform.indexToWorld(idx.getCoord().asVec3d() + openvdb::Vec3d(position.get(*idx)));
+            const Vec3d world = fromUpAxis(axis, Vec3d{written.x(), written.y(), written.z()});
+            out.x[i] = static_cast<float>(world.x), out.y[i] = static_cast<float>(world.y);
+            out.z[i] = static_cast<float>(world.z);
+        }
+        for (const Read& r : reads) readLeafAttribute(*leaf, r.pos, r.column, axis, n, out.attributes[r.index]);
+        for (FrameGroup& g : out.groups) {
+            const vdbp::GroupHandle handle = leaf->groupHandle(g.name);
+            std::size_t k = n;
+            for (auto idx = leaf->beginIndexOn(); idx; ++idx, ++k) g.members[k] = handle.get(*idx) ? 1 : 0;
+        }
+        n = i;
+    }
+    if (n != out.count) throw InputError(out.path + ": the points grid's leaves disagree on their point count");
+}
+
+}  // namespace
+
+FrameData readFrame(const std::filesystem::path& path, const std::vector<std::string>* only)
+{
+    initializeOpenVdb();
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such file");
+    FrameData frame;
+    frame.path = path.string();
+    checkVdbFileIsWhole(path);
+    try {
+        openvdb::io::File file(path.string());
+        file.open(/*delayLoad=*/false);
+        const openvdb::MetaMap::Ptr meta = file.getMetadata();
+        for (auto it = meta->beginMeta(); it != meta->endMeta(); ++it)
+            frame.metadata.push_back({it->first, it->second->typeName(), it->second->str()});
+        const UpAxis axis = upAxisOf(*meta, path, frame.fileUpAxis);
+        frame.frame = frameMetadataOf(*meta);
+        if (!file.hasGrid("points")) {
+            file.close();
+            throw InputError(path.string() + ": no grid named \"points\" (not a windfx point cache frame)");
+        }
+        const openvdb::GridBase::Ptr base = file.readGrid("points");
+        file.close();
+        const auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(base);
+        if (!grid) throw InputError(path.string() + ": the grid \"points\" is not a PointDataGrid");
+        readPoints(*grid, axis, only, frame);
+    } catch (const openvdb::Exception& e) {
+        throw InputError(path.string() + ": not a readable VDB file: " + e.what());
+    } catch (const std::ios_base::failure& e) {
+        throw InputError(path.string() + ": not a readable VDB file: " + e.what());
+    }
+    return frame;
+}
+
+}  // namespace windfx
