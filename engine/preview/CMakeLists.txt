@@ -2,6 +2,7 @@
 # an RGB image, slices of a wind, written as PNG through libpng.
 add_library(windfx_preview STATIC
   frame_points.cpp
+  png_file.cpp
   png_image.cpp
   point_preview.cpp
   preview_camera.cpp

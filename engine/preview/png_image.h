@@ -1,7 +1,6 @@
 #pragma once
-// A palette (8-bit indexed) image written as PNG with no library: the pixels go into
-// uncompressed ("stored") deflate blocks, which any PNG reader accepts. One byte per pixel
-// keeps the files small enough for pictures in the docs without pulling in zlib or libpng.
+// A palette (8-bit indexed) image, for the wind slices of the docs (wind_slice.h): one byte per
+// pixel, written as a palette PNG by the one PNG writer (png_file.h).
 #include <array>
 #include <cstdint>
 #include <filesystem>
@@ -20,7 +19,7 @@ public:
     std::uint8_t& at(int x, int y) { return mPixels[static_cast<std::size_t>(y) * mWidth + x]; }
     std::uint8_t at(int x, int y) const { return mPixels[static_cast<std::size_t>(y) * mWidth + x]; }
 
-    /// Writes the PNG (atomically: temporary name, then rename). Throws RuntimeError.
+    /// Writes the PNG atomically (png_file.h). Throws RuntimeError naming the file.
     void writePng(const std::filesystem::path& path) const;
 
 private:

@@ -1,7 +1,6 @@
 #pragma once
-// True-colour PNG files through libpng (8 bits per channel, RGB, no alpha). The file appears
-// whole or not at all: it is written under a hidden temporary name in the destination folder,
-// flushed to disk and renamed, so a failure never leaves a partial picture behind.
+// True-colour PNG files (8 bits per channel, RGB, no alpha) of an RgbImage, through the one PNG
+// writer (png_file.h): the file appears whole or not at all.
 #include <filesystem>
 
 #include "engine/preview/rgb_image.h"

@@ -1,7 +1,11 @@
 #include "engine/preview/png_image.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cstring>
 
 #include <fstream>
 #include <iterator>
@@ -59,25 +63,45 @@ TEST(PngImage, WritesValidChunksWhosePixelsReadBack)
         if (type == "PLTE") plte.assign(bytes.begin() + at + 8, bytes.begin() + at + 8 + length);
         at += 12 + length;
     }
-    EXPECT_EQ(types, (std::vector<std::string>{"IHDR", "PLTE", "IDAT", "IEND"}));
+    ASSERT_GE(types.size(), 4u);
+    EXPECT_EQ(types.front(), "IHDR");
+    EXPECT_EQ(types.back(), "IEND");
+    EXPECT_NE(std::find(types.begin(), types.end(), "PLTE"), types.end());
+    EXPECT_NE(std::find(types.begin(), types.end(), "IDAT"), types.end());
     EXPECT_EQ(plte[15], 10);
     EXPECT_EQ(plte[16], 20);
     EXPECT_EQ(plte[17], 30);
-    // Inflate the stored blocks and compare every scanline.
-    std::vector<std::uint8_t> raw;
-    std::size_t p = 2;
-    for (bool last = false; !last;) {
-        last = idat[p] & 1;
-        ASSERT_EQ(idat[p] >> 1, 0) << "a stored block";
-        const std::size_t n = idat[p + 1] | (idat[p + 2] << 8);
-        raw.insert(raw.end(), idat.begin() + p + 5, idat.begin() + p + 5 + n);
-        p += 5 + n;
-    }
-    ASSERT_EQ(raw.size(), 11u * 38u);
+    // libpng's own reader, as true colour: every pixel is its index's palette colour.
+    png_image png;
+    std::memset(&png, 0, sizeof png);
+    png.version = PNG_IMAGE_VERSION;
+    ASSERT_TRUE(png_image_begin_read_from_memory(&png, bytes.data(), bytes.size())) << png.message;
+    EXPECT_NE(png.format & PNG_FORMAT_FLAG_COLORMAP, 0u) << "a palette PNG";
+    png.format = PNG_FORMAT_RGB;
+    std::vector<std::uint8_t> rgb(37 * 11 * 3);
+    ASSERT_TRUE(png_image_finish_read(&png, nullptr, rgb.data(), 0, nullptr)) << png.message;
     for (int y = 0; y < 11; ++y) {
-        EXPECT_EQ(raw[y * 38], 0);
-        for (int x = 0; x < 37; ++x) ASSERT_EQ(raw[y * 38 + 1 + x], image.at(x, y)) << x << "," << y;
+        for (int x = 0; x < 37; ++x) {
+            const std::size_t i = image.at(x, y), o = (std::size_t(y) * 37 + x) * 3;
+            ASSERT_EQ(rgb[o], plte[3 * i]) << x << "," << y;
+            ASSERT_EQ(rgb[o + 1], plte[3 * i + 1]) << x << "," << y;
+            ASSERT_EQ(rgb[o + 2], plte[3 * i + 2]) << x << "," << y;
+        }
     }
+}
+
+TEST(PngImage, AFailedWriteLeavesNothingBehind)
+{
+    // A "folder" that is a file: nothing can be written under it.
+    const auto file =
+        std::filesystem::temp_directory_path() / ("windfx_png_not_a_folder_" + std::to_string(::getpid()));
+    std::ofstream(file) << "x";
+    EXPECT_THROW(IndexedImage(4, 4).writePng(file / "a.png"), RuntimeError);
+    EXPECT_TRUE(std::filesystem::is_regular_file(file));
+    std::filesystem::remove(file);
+    EXPECT_THROW(IndexedImage(0, 4).writePng(std::filesystem::temp_directory_path() / "windfx_empty.png"),
+                 RuntimeError);
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::temp_directory_path() / "windfx_empty.png"));
 }
 
 TEST(WindSlice, ObstaclesAreGreyAndTheScaleCoversTheFlowRoundThem)

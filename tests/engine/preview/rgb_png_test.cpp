@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cstring>
+#include <fstream>
 
 #include "core/errors.h"
 
@@ -56,10 +57,12 @@ TEST(RgbPng, PixelsRoundTripThroughLibpng)
 
 TEST(RgbPng, AFailedWriteLeavesNothingBehind)
 {
-    const auto folder = scratch("missing_folder");
-    std::filesystem::remove_all(folder);
-    EXPECT_THROW(writeRgbPng(folder / "a.png", RgbImage(4, 4)), RuntimeError);
-    EXPECT_FALSE(std::filesystem::exists(folder));
+    // A "folder" that is a file: nothing can be written under it, and nothing is left behind.
+    const auto file = scratch("not_a_folder");
+    std::ofstream(file) << "x";
+    EXPECT_THROW(writeRgbPng(file / "a.png", RgbImage(4, 4)), RuntimeError);
+    EXPECT_TRUE(std::filesystem::is_regular_file(file));
+    std::filesystem::remove(file);
 
     // An inconsistent image is refused before any file is created, and an existing picture stays.
     const auto path = scratch("kept.png");
