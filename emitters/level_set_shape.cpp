@@ -2,6 +2,8 @@
 // includes OpenVDB.
 #include "emitters/level_set_shape.h"
 
+#include "core/vdb_file_check.h"
+
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/Interpolation.h>
 #include <openvdb/tools/LevelSetRebuild.h>
@@ -31,6 +33,9 @@ Vec3d toVec3d(const openvdb::Vec3s& v) { return {double(v.x()), double(v.y()), d
 
 openvdb::FloatGrid::Ptr readLevelSet(const std::string& file, const std::string& gridName)
 {
+    // Checked before OpenVDB reads it: a damaged file is refused in bounded time and memory.
+    if (const auto why = vdbFileProblem(file, gridName.empty() ? std::vector<std::string>{} : std::vector{gridName}))
+        throw LevelSetShape::Error("file", file + ": cannot read the level set: " + *why);
     openvdb::GridBase::Ptr base;
     try {
         openvdb::io::File in(file);

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "fields/obstacles.h"
 
 namespace windfx {
@@ -76,6 +77,9 @@ void sampleBspline(const LevelSetObstacle::Grid& g, const PositionBlock<T>& x, J
 LevelSetObstacle::LevelSetObstacle(const std::string& file, const std::string& gridName, double influence) : mFile(file)
 {
     openvdb::initialize();
+    // Checked before OpenVDB reads it: a damaged file is refused in bounded time and memory.
+    if (const auto why = vdbFileProblem(file, gridName.empty() ? std::vector<std::string>{} : std::vector{gridName}))
+        throw InputError(file + ": cannot read the level set: " + *why);
     openvdb::GridBase::Ptr base;
     try {
         openvdb::io::File in(file);

@@ -10,8 +10,9 @@ packages=(
   libeigen3-dev
   libopenvdb-dev libboost-dev libboost-iostreams-dev   # OpenVDB's headers need Boost
   libopenvdb-tools                                     # vdb_print and vdb_tool: ctest runs them on our caches
+  libblosc-dev                                         # (OpenVDB's own) decodes voxel offsets when a .vdb is checked
   libtbb-dev
-  libpng-dev                                           # true-colour PNGs of windfx preview
+  libpng-dev                                           # the PNGs of windfx preview and the wind slices
   libtomlplusplus-dev libcli11-dev
   libgtest-dev libgmock-dev googletest
   libbenchmark-dev

@@ -12,8 +12,10 @@ windfx_test(core_tests
   core/errors_test.cpp
   core/preset_table_test.cpp
   core/parallel_test.cpp
+  core/vdb_file_check_test.cpp
 )
-target_link_libraries(core_tests PRIVATE windfx_core)
+# OpenVDB writes the files the pre-read check is tested on.
+target_link_libraries(core_tests PRIVATE windfx_core OpenVDB::openvdb)
 windfx_test(fields_tests
   fields/field_test_support.cpp
   fields/gradient_noise_test.cpp
@@ -121,6 +123,7 @@ windfx_test(cli_tests
   cli/resume_test.cpp
   cli/shard_test.cpp
   cli/golden_outputs_test.cpp
+  cli/damaged_files_test.cpp
 )
 target_link_libraries(cli_tests PRIVATE windfx_run windfx_preview PNG::PNG OpenVDB::openvdb)
 if(WINDFX_WITH_MPI)

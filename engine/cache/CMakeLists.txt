@@ -16,7 +16,6 @@ add_library(windfx_cache STATIC
   state_file.cpp
   streamed_point_grid.cpp
   vdb_file.cpp
-  vdb_file_check.cpp
   wind_grid.cpp
 )
 # OpenVDB 10's points/PointRasterizeFrustum.h pulls in tools/GridTransformer.h, whose reduction

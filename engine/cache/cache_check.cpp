@@ -17,9 +17,9 @@
 #include <unordered_map>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "engine/cache/cache_sequence.h"
 #include "engine/cache/vdb_file.h"
-#include "engine/cache/vdb_file_check.h"
 
 namespace windfx {
 
@@ -349,7 +349,7 @@ void SequenceChecker::check(const SequenceFrame& frame)
 
     openvdb::MetaMap::Ptr meta;
     openvdb::GridPtrVecPtr grids;
-    if (const auto why = vdbFileLayoutProblem(file)) return report("unreadable", "not a readable VDB file: " + *why);
+    if (const auto why = vdbFileProblem(file)) return report("unreadable", "not a readable VDB file: " + *why);
     try {
         openvdb::io::File in(file);
         in.open(/*delayLoad=*/false);  // read everything now: a damaged file fails here

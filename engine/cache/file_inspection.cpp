@@ -5,9 +5,9 @@
 #include <algorithm>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "engine/cache/frame_reader.h"
 #include "engine/cache/vdb_file.h"
-#include "engine/cache/vdb_file_check.h"
 
 namespace windfx {
 
@@ -21,7 +21,7 @@ CacheFileInfo inspectCacheFile(const std::filesystem::path& path)
     CacheFileInfo info;
     info.path = path.string();
     info.bytes = std::filesystem::file_size(path, ec);
-    checkVdbFileIsWhole(path);
+    checkVdbFile(path, {"points"});
     try {
         // Headers first (metadata, grids' metadata and transforms, no trees); the points grid is
         // then read by the frame reader, P alone.

@@ -8,9 +8,9 @@
 #include <optional>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "engine/cache/up_axis.h"
 #include "engine/cache/vdb_file.h"
-#include "engine/cache/vdb_file_check.h"
 
 namespace windfx {
 
@@ -242,7 +242,7 @@ FrameData readFrame(const std::filesystem::path& path, const std::vector<std::st
     if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such file");
     FrameData frame;
     frame.path = path.string();
-    checkVdbFileIsWhole(path);
+    checkVdbFile(path, {"points"});
     try {
         openvdb::io::File file(path.string());
         file.open(/*delayLoad=*/false);

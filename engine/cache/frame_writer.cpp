@@ -14,12 +14,12 @@
 #include <type_traits>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "emitters/counter_rng.h"
 #include "engine/cache/frame_attributes.h"
 #include "engine/cache/point_grids.h"
 #include "engine/cache/up_axis.h"
 #include "engine/cache/vdb_file.h"
-#include "engine/cache/vdb_file_check.h"
 
 namespace windfx {
 

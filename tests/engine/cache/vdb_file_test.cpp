@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "core/errors.h"
-#include "engine/cache/vdb_file_check.h"
+#include "core/vdb_file_check.h"
 
 namespace windfx {
 namespace {
@@ -51,19 +51,19 @@ TEST(VdbFileCheck, AWholeFilePassesAndACutOneIsRefusedWherever)
     vel->tree().setValue(openvdb::Coord(1, 2, 3), openvdb::Vec3s(1, 2, 3));
     writeVdbFileAtomically(file, {density, vel},
                            frameFileMetadata(FrameMetadata{3, 0.125, 24.0, 1, "smoke", "", {}}, UpAxis::Z));
-    EXPECT_EQ(vdbFileLayoutProblem(file), std::nullopt);
+    EXPECT_EQ(vdbFileProblem(file), std::nullopt);
     const auto size = fs::file_size(file);
     std::string bytes(size, '\0');
     std::ifstream(file, std::ios::binary).read(bytes.data(), static_cast<std::streamsize>(size));
     for (const std::uintmax_t cut : {std::uintmax_t(4), size / 7, size / 3, size / 2, size - 100, size - 1}) {
         std::ofstream(file, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(cut));
-        const auto why = vdbFileLayoutProblem(file);
+        const auto why = vdbFileProblem(file);
         ASSERT_TRUE(why.has_value()) << "cut at " << cut << " of " << size;
         EXPECT_NE(why->find("truncated"), std::string::npos) << *why;
-        EXPECT_THROW(checkVdbFileIsWhole(file), InputError);
+        EXPECT_THROW(checkVdbFile(file), InputError);
     }
     std::ofstream(file, std::ios::trunc) << "not a vdb file at all";
-    EXPECT_EQ(vdbFileLayoutProblem(file), std::optional<std::string>("no VDB magic number"));
+    EXPECT_EQ(vdbFileProblem(file), std::optional<std::string>("no VDB magic number"));
     fs::remove_all(dir);
 }
 
