@@ -11,6 +11,7 @@
 #include <bit>
 #include <cctype>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <set>
@@ -37,6 +38,22 @@ struct Problem {
 void need(bool ok, const std::string& why)
 {
     if (!ok) fail(why);
+}
+
+// A name read from the file, fit to print: a damaged one may hold any bytes.
+std::string printable(std::string_view text)
+{
+    std::string out;
+    for (unsigned char c : text.substr(0, 80)) {
+        if (c >= 0x20 && c < 0x7f) {
+            out += static_cast<char>(c);
+        } else {
+            char hex[8];
+            std::snprintf(hex, sizeof hex, "\\x%02x", c);
+            out += hex;
+        }
+    }
+    return text.size() > 80 ? out + "..." : out;
 }
 
 constexpr std::int64_t kVdbMagic = 0x56444220;  // " BDV"
@@ -167,10 +184,10 @@ GridMetadata checkMetaMap(Bytes& in, const std::string& what)
         const std::string_view type = in.string(what + " type");
         const auto bytes = in.value<std::uint32_t>(what + " size");
         need(!name.empty() && names.insert(name).second, what + ": an empty or repeated name");
-        const std::string entry = what + " \"" + std::string(name) + "\"";
+        const std::string entry = what + " \"" + printable(name) + "\"";
         need(bytes <= in.left(), "truncated: " + entry + " of " + std::to_string(bytes) + " bytes");
         if (const std::uint32_t size = typedMetadataSize(type)) {
-            need(bytes == size, entry + ": " + std::to_string(bytes) + " bytes for a " + std::string(type));
+            need(bytes == size, entry + ": " + std::to_string(bytes) + " bytes for a " + printable(type));
             const unsigned char* value = in.take(bytes, entry);
             if (type == "bool") need(value[0] <= 1, entry + ": a bool of " + std::to_string(value[0]));
             if (name == "is_saved_as_half_float" && type == "bool") found.halfFloat = value[0] == 1;
@@ -200,7 +217,7 @@ void checkTransform(Bytes& in, const std::string& what)
         return;
     }
     const auto it = bodies.find(map);
-    need(it != bodies.end(), what + ": an unknown map \"" + std::string(map) + "\"");
+    need(it != bodies.end(), what + ": an unknown map \"" + printable(map) + "\"");
     in.take(it->second, what);
 }
 
@@ -236,7 +253,7 @@ std::uint64_t popcount(const unsigned char* mask, std::uint64_t bytes)
 class GridWalk {
 public:
     GridWalk(const std::string& name, ValueType type, std::uint32_t compression, bool half)
-        : mName("grid \"" + name + "\""), mType(type), mCompression(compression), mHalf(half && type.halfSize > 0)
+        : mName("grid \"" + printable(name) + "\""), mType(type), mCompression(compression), mHalf(half && type.halfSize > 0)
     {
     }
 
@@ -399,7 +416,7 @@ std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& wh
     for (std::uint64_t a = 0; a < count; ++a) {
         const std::string_view type = in.string(what + " attribute type"), codec = in.string(what + " attribute codec");
         const std::uint64_t bytes = attributeStorage(type, codec);
-        need(bytes > 0, what + ": an attribute of the unknown type " + std::string(type) + "/" + std::string(codec));
+        need(bytes > 0, what + ": an attribute of the unknown type " + printable(type) + "/" + printable(codec));
         storage.push_back(bytes);
         groupArrays += type == "uint8" && codec == "grp";
     }
@@ -421,7 +438,7 @@ std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& wh
         const auto offset = in.value<std::uint64_t>(what + " group offset");
         need(validAttributeName(name) && groupNames.insert(name).second,
              what + ": an empty, odd or repeated group name");
-        need(offset < 8 * groupArrays, what + ": group \"" + std::string(name) + "\" beyond the group arrays");
+        need(offset < 8 * groupArrays, what + ": group \"" + printable(name) + "\" beyond the group arrays");
     }
     checkMetaMap(in, what + " metadata");
     return storage;
@@ -636,14 +653,14 @@ void checkUuid(const unsigned char* uuid)
 void checkGrid(Bytes& in, const std::string& name, std::optional<ValueType> type, const std::string& tree,
                bool halfSuffix, bool instance, bool read, std::optional<std::uint64_t> blockPosition)
 {
-    const std::string what = "grid \"" + name + "\"";
+    const std::string what = "grid \"" + printable(name) + "\"";
     const auto compression = in.value<std::uint32_t>(what + " compression");
     need((compression & ~std::uint32_t(7)) == 0, what + ": compression flags " + std::to_string(compression));
     const GridMetadata meta = checkMetaMap(in, what + " metadata");
     need(meta.halfFloat == halfSuffix, what + ": its type and its metadata disagree on half floats");
     checkTransform(in, what + " transform");
     if (instance || !read) return;
-    need(type.has_value(), what + " is a " + tree + ", which windfx does not read");
+    need(type.has_value(), what + " is a " + printable(tree) + ", which windfx does not read");
     GridWalk walk(name, *type, compression, meta.halfFloat);
     walk.topology(in);
     if (blockPosition)
@@ -683,18 +700,18 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
         const bool read = wanted.empty() || std::find(wanted.begin(), wanted.end(), base) != wanted.end();
         const std::optional<ValueType> type = valueTypeOf(tree);
         if (offsets) {
-            need(gridPosition == std::int64_t(in.position()), "grid \"" + base + "\": damaged offsets");
+            need(gridPosition == std::int64_t(in.position()), "grid \"" + printable(base) + "\": damaged offsets");
             need(endPosition >= gridPosition && std::uint64_t(endPosition) <= file.size,
                  "truncated: grid \"" + base + "\" ends at byte " + std::to_string(endPosition) + " of " +
                      std::to_string(file.size));
             need(instance ? blockPosition == 0 : blockPosition > gridPosition && blockPosition <= endPosition,
-                 "grid \"" + base + "\": damaged offsets");
+                 "grid \"" + printable(base) + "\": damaged offsets");
             Bytes block(file.data, std::uint64_t(gridPosition), std::uint64_t(endPosition));
             checkGrid(block, base, type, tree, half, instance, read,
                       instance ? std::nullopt : std::optional<std::uint64_t>(blockPosition));
             if (read || instance)
                 need(block.left() == 0,
-                     "grid \"" + base + "\": " + std::to_string(block.left()) + " bytes after its last leaf");
+                     "grid \"" + printable(base) + "\": " + std::to_string(block.left()) + " bytes after its last leaf");
             in = Bytes(file.data, std::uint64_t(endPosition), file.size);
         } else {
             // A stream's grids follow their descriptors: every one is read, and walked to find the next.
