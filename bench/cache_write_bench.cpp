@@ -1,4 +1,4 @@
-// Throughput and size of one cache frame, writeFrame (engine/vdb_cache.h): 10⁵ and 10⁶ smoke
+// Throughput and size of one cache frame, writeFrame (engine/cache/frame_writer.h): 10⁵ and 10⁶ smoke
 // particles over the built-in `smoke` preset's plume, with its cache options (automatic voxel
 // size, about 8 points per voxel), written to a fresh folder under the system's temporary
 // directory ($TMPDIR, else /tmp) that is removed afterwards.

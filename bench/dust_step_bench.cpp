@@ -1,4 +1,4 @@
-// Throughput of one dust step per second-order scheme (engine/second_order_step.h through
+// Throughput of one dust step per second-order scheme (engine/sim/schemes/second_order_step.h through
 // DustIntegrator), on 10⁵ particles spread over the built-in `smoke` preset's plume, in its wind,
 // with drag D = 20 1/s and Δt = 1 / (fps · substeps): the cost of each scheme on real work.
 //

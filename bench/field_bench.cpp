@@ -24,7 +24,7 @@ namespace windfx::bench {
 namespace {
 
 constexpr double kTime = 1.0;        // s: the evaluation time, mid-way through the preset
-constexpr std::size_t kChunk = 512;  // points per parallel task, as in engine/smoke_kind.cpp
+constexpr std::size_t kChunk = 512;  // points per parallel task, as in engine/sim/kinds/smoke_kind.cpp
 
 const SceneDef& smokeScene()
 {

@@ -1,4 +1,4 @@
-// Throughput of one smoke integration step, advanceSmoke (engine/smoke_kind.h), on 10⁶
+// Throughput of one smoke integration step, advanceSmoke (engine/sim/kinds/smoke_kind.h), on 10⁶
 // particles spread over the built-in `smoke` preset's plume, in its wind, with its step
 // Δt = 1 / (fps · substeps).
 //

@@ -18,7 +18,7 @@
 //   windfx         writeFrame(path, sets, metadata, the preset's CacheOptions, groups) exactly as
 //                  writeFrameOutputs calls it for `windfx run`: the voxel size chosen per frame
 //                  (computeVoxelSize), the half-step rounding shift, the streamed point grid
-//                  (engine/point_grids.h: the values encoded from the SoA columns as the file is
+//                  (engine/cache/point_grids.h: the values encoded from the SoA columns as the file is
 //                  written), the groups, the checked stream, fsync, rename, fsync of the folder.
 //   windfx-fixed   the same with [cache] voxel_size set to that voxel size: windfx less the choice.
 //
@@ -309,7 +309,7 @@ int table(int rounds)
 
 // ---- phases: the floor step by step, and windfx's extra steps on their own ------------------
 
-// windfx's positions as its writer hands them to OpenVDB (vdb_cache.cpp's ShiftedPositions):
+// windfx's positions as its writer hands them to OpenVDB (frame_writer.cpp's ShiftedPositions):
 // doubles, moved by half a fixed-point step.
 class ShiftedPositions {
 public:

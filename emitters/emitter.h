@@ -8,7 +8,7 @@
 // at its start, and no birth depends on the step schedule. Randomness is counter-based on
 // (seed, emitter index, particle index): see counter_rng.h.
 //
-// Preset table [[emitter]] (shape keys in emitter_shape.h; `kind` in engine/scene.h)
+// Preset table [[emitter]] (shape keys in emitter_shape.h; `kind` in engine/scene/scene.h)
 // | key             | type   | unit | default   | range      | meaning                          |
 // |-----------------|--------|------|-----------|------------|----------------------------------|
 // | name            | string | —    | "emitter" |            | name of the emitter              |

@@ -1,6 +1,6 @@
 #pragma once
 // Which of an emitter's births a share of a run owns. A run's particles are dealt into a fixed
-// number of cohorts (engine/cohort.h), and cohorts into the shards of a run split over processes
+// number of cohorts (engine/sim/cohort.h), and cohorts into the shards of a run split over processes
 // (issue 9). Particles never interact except partner pairs, so a share can be simulated alone;
 // ids and every random number are counter-based on (seed, emitter, birth index), so an owned
 // birth is the same particle, bit for bit, whoever else is simulated beside it.

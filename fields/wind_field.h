@@ -113,7 +113,7 @@ private:
 
     // The fits of the last few evaluation times. They are a function of the time alone, so
     // sharing them between threads and calls changes no result; a copy of the field starts empty.
-    // Several: the cohorts (engine/cohort.h) step one after another and side by side, each
+    // Several: the cohorts (engine/sim/cohort.h) step one after another and side by side, each
     // through its own stage times, and one entry was refitted at nearly every call.
     struct GaugeCache {
         static constexpr std::size_t kEntries = 32;

@@ -1,7 +1,7 @@
 #pragma once
 // Validating a whole cache (`windfx inspect DIR --check`): the folder's frame sequences
 // (cache_sequence.h) are read one frame at a time, fully (no delayed loading), and each is held
-// to the cache contract of vdb_cache.h:
+// to the cache contract of frame_writer.h:
 //
 //   check              what is a problem
 //   missing_frame      a gap between a sequence's first and last frame

@@ -1,7 +1,7 @@
 #pragma once
 // How the cache stores each attribute: the OpenVDB codecs a frame's attributes may use, chosen
 // by the preset's [cache] keys (scene.h) and resolved once per frame into a template in
-// vdb_cache.cpp. docs/CACHE.md lists each codec's measured error and size.
+// frame_writer.cpp. docs/CACHE.md lists each codec's measured error and size.
 //
 // | enum          | preset key       | names                              | attributes          |
 // |---------------|------------------|------------------------------------|---------------------|

@@ -33,7 +33,7 @@ std::optional<std::pair<std::string, std::int64_t>> parseTemporaryName(const std
 
 }  // namespace
 
-// Where a sharded run's ".part-R-of-N" tag starts in a name (engine/frame_path.h), or npos.
+// Where a sharded run's ".part-R-of-N" tag starts in a name (engine/cache/frame_path.h), or npos.
 std::size_t partTag(const std::string& name)
 {
     static const std::regex tag(R"(\.part-[0-9]+-of-[0-9]+(\.[^.]*)?$)");

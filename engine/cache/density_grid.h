@@ -4,7 +4,7 @@
 // Houdini, Karma, Arnold; docs/EXTRA-OUTPUTS.md). Leaves are solid bodies, never fog: their
 // sets are left out whatever is passed.
 //
-// Preset table [cache] (the density keys; parsed by engine/scene.cpp)
+// Preset table [cache] (the density keys; parsed by engine/scene/scene.cpp)
 // | key                  | type   | unit | default | range      | meaning |
 // |----------------------|--------|------|---------|------------|---------|
 // | density_voxel_size   | number | m    | 0       | [0, 10⁴]   | voxel size h; 0 = max(median pscale, longest side of the particles' 1st–99th percentile box / 256) |

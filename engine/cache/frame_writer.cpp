@@ -33,7 +33,7 @@ std::string systemError() { return std::strerror(errno); }
 // a frame's write at 10⁶ points. Points per voxel scale with the density, so a sample of a
 // fraction 1/k of a frame's points (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k:
 // the choice from ~32 768 points, scaled, stays within 4 % of the full one on a plume
-// (vdb_cache_test). The sample is the points whose id hashes below a threshold, taken in id order,
+// (frame_writer_test). The sample is the points whose id hashes below a threshold, taken in id order,
 // so it depends on which points the frame holds, never on their order or the threads: a frame
 // merged from a sharded run's parts (`windfx merge`) gets the whole run's voxel size.
 constexpr std::size_t kVoxelSizeSample = 1 << 15;

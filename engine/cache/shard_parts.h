@@ -8,7 +8,7 @@
 // the whole run writes its frames (`merge_cache`: the preset's [cache] codecs, voxel size and up
 // axis; `merge_emitters`: the emitter names in preset order; `merge_density`: whether the run
 // asked for density). The merge reads the N parts back into exactly the particles the shards
-// simulated — the whole run's particles, since shards are unions of cohorts (engine/cohort.h) —
+// simulated — the whole run's particles, since shards are unions of cohorts (engine/sim/cohort.h) —
 // and writes them as the whole run writes a frame: its points are the whole run's, bit for bit.
 #include <cstdint>
 #include <filesystem>

@@ -1,6 +1,6 @@
 // windfx inspect: what a cache file holds — grids, point counts, attributes with their codecs,
 // groups, bounds and file metadata — or one line per file of a folder; with --check, the report of
-// checkCache (engine/cache_check.h) on a folder or a file. Text or JSON.
+// checkCache (engine/cache/cache_check.h) on a folder or a file. Text or JSON.
 #include <cstdio>
 #include <filesystem>
 #include <set>

@@ -1,5 +1,5 @@
 // windfx merge: joins the part files of a run split into shards (`windfx run --shard R/N`) into the
-// whole run's frames, frame by frame (engine/shard_parts.h).
+// whole run's frames, frame by frame (engine/cache/shard_parts.h).
 #include <cstdio>
 #include <filesystem>
 

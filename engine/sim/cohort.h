@@ -2,7 +2,7 @@
 // A cohort: the particles of a fixed share of every emitter's births (emitters/shard.h deals
 // them), with everything that moves them. Particles never interact except partner pairs, which
 // share a cohort, so a cohort takes its own time steps from its own particles' limits
-// (time_stepper.h) and its particles are the same, bit for bit, whichever other cohorts run beside
+// (step_controller.h) and its particles are the same, bit for bit, whichever other cohorts run beside
 // it: in one process, or split by cohort over processes and machines (`windfx run --shard R/N`,
 // MPI ranks). That is what makes a sharded run exact; a cohort's smaller share of the particles
 // also lets it take larger steps where its own particles allow, while every particle's own limit

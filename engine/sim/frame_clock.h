@@ -1,7 +1,7 @@
 #pragma once
 // Frame times. Frame f shows the state at t = f / fps; the simulation starts empty at t = 0
 // (frame 0), so frame 1 already holds the first 1/fps seconds of particles. Every frame time is
-// computed from integer counts, never accumulated; the step controller (time_stepper.h) lands on
+// computed from integer counts, never accumulated; the step controller (step_controller.h) lands on
 // it exactly. substepTime() gives the even split of a frame into `substeps`.
 #include <cstdint>
 

@@ -3,7 +3,7 @@
 // in parallel; within a cohort each particle kind is a population with its own integrator and
 // step controller, so smoke and dust each take the steps their own limits allow; every
 // population lands exactly on every frame time. A population's step is a list of stages:
-//   limits → choose Δt (time_stepper.h) → integrate → age → emit → collide → reap
+//   limits → choose Δt (step_controller.h) → integrate → age → emit → collide → reap
 // integrate moves the particles alive at the start of the step; emit adds the step's newborns
 // (second-order kinds with the emitter's initial velocity and a fraction of the wind), each
 // advanced from its own birth time to the end of the step; reap removes every particle whose

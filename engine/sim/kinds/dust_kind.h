@@ -1,6 +1,6 @@
 #pragma once
 // The dust particle kind: second-order and light,
-//     a = g + D (u(x, t) − v) − c |v − u| (v − u) + forces (engine/forces.h):
+//     a = g + D (u(x, t) − v) − c |v − u| (v − u) + forces (engine/sim/particles/forces.h):
 // gravity, a linear drag towards the wind, D = drag coefficient / mass (1/s), an optional
 // quadratic wind-relative drag c (1/m), and the preset's attractors and springs. Dust at rest
 // falls towards the settling speed relative to the air (|g|/D linear, √(|g|/c) quadratic only);
@@ -28,7 +28,7 @@
 // | newton_tolerance  | number | —    | 1e-4                          | [1e-12, 0.1] | implicit solves: relative velocity change to stop |
 // | newton_iterations | integer| —    | 8                             | [1, 100]  | implicit solves: iteration cap|
 // | brownian          | number | m/s/√s | 0                           | [0, 1e3]  | σ of a random velocity jitter |
-// | collision, restitution, friction: engine/collisions.h (dust bounces with 0.2 and 0.4)             |
+// | collision, restitution, friction: engine/sim/particles/collisions.h (dust bounces with 0.2 and 0.4)             |
 //
 // Brownian jitter: after each step v += σ √Δt ξ, ξ a standard normal 3-vector drawn from the
 // counter-based generator keyed on (seed, step number, particle id): the same run gives the same

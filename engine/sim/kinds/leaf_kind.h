@@ -38,7 +38,7 @@
 // | angular_damping   | number | 1/s   | 6.0                          | [0, 1e4]     | D_ω                             |
 // | spin              | number | rad/s | 3.0                          | [0, 1e3]     | angular speed at birth, random axis |
 // | gravity           | vec3   | m/s²  | [0, 0, -9.81]                | finite       | g                               |
-// | collision, restitution, friction: engine/collisions.h (leaves bounce with 0.1 and 0.8)              |
+// | collision, restitution, friction: engine/sim/particles/collisions.h (leaves bounce with 0.1 and 0.8)              |
 //
 // Attractors and springs ([[attractor]], [[spring]]: forces.h) act on leaves as on dust.
 //

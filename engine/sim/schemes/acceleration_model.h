@@ -20,7 +20,7 @@ struct AccelerationJacobians {
 };
 
 /// The largest rates over a batch of particles, from which a stable and accurate Δt follows
-/// (time_stepper.h).
+/// (step_controller.h).
 struct StepLimits {
     double damping = 0.0;    // 1/s: D in a = −Dv (the largest drag rate)
     double stiffness = 0.0;  // 1/s²: K in a = −Kx (the stiffest spring)

@@ -400,7 +400,7 @@ TEST_F(VdbCache, LeavesCarryTheirOrientationAndSpinAsQuatsAndVec3s)
 // ---- Codecs and the up axis ------------------------------------------------------------------
 //
 // Every attribute under every codec, read back through OpenVDB's own reader and matched by id,
-// against the bounds cache_codecs.h documents (derived in vdb_cache.cpp). Each lossy codec must
+// against the bounds cache_codecs.h documents (derived in frame_writer.cpp). Each lossy codec must
 // also come close to its bound, so a codec silently left out would fail.
 
 namespace windfx {

@@ -1,4 +1,4 @@
-// The forces of engine/forces.h and the dust kind's quadratic drag: exact Jacobians, analytic
+// The forces of engine/sim/particles/forces.h and the dust kind's quadratic drag: exact Jacobians, analytic
 // solutions, conservation laws, partner pairs and their preset errors.
 //
 // GCC 12 warns falsely (-Wmaybe-uninitialized) that the schemes' chunk scratch, filled for the
