@@ -40,6 +40,8 @@ if(WINDFX_FUZZ)
   target_link_options(windfx_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 
+include(cmake/SimdKernels.cmake)
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB)

@@ -7,6 +7,7 @@ add_library(windfx_core STATIC
   atomic_file.cpp
   vdb_file_check.cpp
   preset_table.cpp
+  simd_dispatch.cpp
   parallel.cpp
 )
 target_include_directories(windfx_core PUBLIC ${PROJECT_SOURCE_DIR}

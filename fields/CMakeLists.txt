@@ -8,7 +8,6 @@ add_library(windfx_fields STATIC
   obstacles.cpp
   region_mask.cpp
   simd_kernels.cpp
-  simd_kernels_portable.cpp
   time_window.cpp
   uniform_flow.cpp
   verification.cpp
@@ -17,18 +16,5 @@ add_library(windfx_fields STATIC
 )
 target_link_libraries(windfx_fields PUBLIC windfx_core Eigen3::Eigen TBB::tbb PRIVATE OpenVDB::openvdb)
 
-# The SIMD kernels: one source per instruction set, each with its own flags, chosen at run time
-# (simd_kernels.h). FMA contraction is allowed there only: those paths are compared with the
-# reference to a stated tolerance, not bit for bit. -Wno-psabi: the 64-byte vector types never
-# cross a non-inlined call in these files.
-set_source_files_properties(simd_kernels_portable.cpp PROPERTIES COMPILE_OPTIONS "-Wno-psabi")
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag(-march=x86-64-v4 WINDFX_COMPILER_HAS_X86_64_V4)
-if(WINDFX_COMPILER_HAS_X86_64_V4 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  target_sources(windfx_fields PRIVATE simd_kernels_v4.cpp simd_kernels_v3.cpp)
-  set_source_files_properties(simd_kernels_v4.cpp PROPERTIES COMPILE_OPTIONS
-                              "-march=x86-64-v4;-ffp-contract=fast;-Wno-psabi")
-  set_source_files_properties(simd_kernels_v3.cpp PROPERTIES COMPILE_OPTIONS
-                              "-march=x86-64-v3;-ffp-contract=fast;-Wno-psabi")
-  set_source_files_properties(simd_kernels.cpp PROPERTIES COMPILE_DEFINITIONS "WINDFX_SIMD_V4;WINDFX_SIMD_V3")
-endif()
+# The wind's SIMD kernels (simd_kernels.h), one source per instruction set (cmake/SimdKernels.cmake).
+windfx_simd_sources(windfx_fields simd_kernels)

@@ -9,8 +9,9 @@
 // Paths differ from each other and from the reference only by float rounding (FMA contraction,
 // summation order); simd_kernels_test.cpp states and checks the tolerance.
 //
-// WINDFX_SIMD=avx512|avx2|portable in the environment picks a path (for tests and benchmarks);
-// a path the CPU lacks is refused.
+// The level is chosen once for the process by core/simd_dispatch.h (WINDFX_SIMD=avx512|avx2|portable
+// picks one for tests and benchmarks). The simulation's own kernels live in its rooms:
+// engine/sim/schemes/implicit_kernels.h, engine/sim/kinds/brownian_kernels.h, engine/sim/reap_kernels.h.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
@@ -92,18 +93,6 @@ struct FirstJetBlockRef {
     float* grad[3][3];
 };
 
-/// The columns and bounds deathMarks reads: positions, velocities, age and life (s), the
-/// collision kills (non-zero: killed), and the domain box, which only kills when `bounded`.
-struct DeathMarkInput {
-    const float* p[3];
-    const float* v[3];
-    const float* age;
-    const float* life;
-    const std::uint8_t* killed;
-    float lo[3], hi[3];
-    bool bounded;
-};
-
 struct SimdKernels {
     std::string_view name;  // "avx512", "avx2" or "portable"
     /// Adds the octaves' ψ and ∇ψ at every point of the block; all octaves share `offset`.
@@ -114,32 +103,13 @@ struct SimdKernels {
     /// Adds the uniform flows to the block's free ψ and ∇ψ, applies the gauge and the obstacles,
     /// and writes the wind u = ∇×ψ of every point to u[0..2] (the jet's arrays are read only).
     void (*finishFirst)(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3]);
-    /// v += scale · (n₀, n₁, n₂) for every point: three normals by Box–Muller from the point's
-    /// four 32-bit random words bits[0..3][i] (their top 23 bits each, as uniforms (2k + 1)/2²⁴;
-    /// the normals' tails are cut at 5.8 σ, where the smallest of those puts them).
-    void (*gaussianKicks)(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy,
-                          float* vz);
-    /// gaussianKicks with each point's words drawn by counter_rng.h: the first two draws of
-    /// CounterRng(seed, stream, ids[i]), low half first, given keyPrefix =
-    /// mix64(mix64(seed + 0x9e3779b97f4a7c15) ^ stream); the same kicks, without the words in memory.
-    void (*counterGaussianKicks)(std::uint64_t keyPrefix, const std::int64_t* ids, std::size_t count, float scale,
-                                 float* vx, float* vy, float* vz);
     /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
     /// cheap test (no square roots) that lets collision handling skip most particles.
     void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,
                           const float* y, const float* z, std::size_t count, std::uint8_t* near);
-    /// For the particles i of [begin, end): dead[i] = why particle i dies: 0 it lives, 1 age ≥ life,
-    /// 2 outside the box (bounded only), 3 a non-finite position or velocity, 4 killed; the largest
-    /// that applies. counts[c] += the number marked c, for c = 1 … 4 (counts[0] is left alone).
-    void (*deathMarks)(const DeathMarkInput& in, std::size_t begin, std::size_t end, std::uint8_t* dead,
-                       std::uint64_t counts[5]);
-    /// The closed form of implicit_solve.h for every point i: with J = I − cv[i] M (M_rk = m[3r+k][i],
-    /// ∂a/∂v), a ← a − J⁻¹(a − f). Returns how many points' results are not finite.
-    std::size_t (*linearImplicitSolve)(const float* const m[9], const float* cv, const float* const f[3],
-                                       float* const a[3], std::size_t count);
 };
 
-/// The best path this CPU runs (or the one WINDFX_SIMD names), chosen on the first call.
+/// The wind's kernels for the level core/simd_dispatch.h chose for the process.
 const SimdKernels& simdKernels();
 
 /// Every path this CPU can run, best first: for tests that compare them.

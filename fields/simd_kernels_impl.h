@@ -5,57 +5,20 @@
 // first. Everything here has internal linkage or lives in that namespace, so code built for
 // one instruction set never stands in for another's.
 //
-// No includes beyond these: an inline function of another header, emitted here with AVX-512
-// instructions, could be the copy the linker keeps for the whole program.
+// No includes beyond these (core/simd_lanes.h holds the lanes' helpers every kernel shares): an
+// inline function of another header, emitted here with AVX-512 instructions, could be the copy
+// the linker keeps for the whole program.
 #ifndef WINDFX_SIMD_NAMESPACE
 #error "define WINDFX_SIMD_NAMESPACE before including simd_kernels_impl.h"
 #endif
 
-#include <cstddef>
-#include <cstdint>
-#include <cstring>
-
-#if defined(__AVX2__) || defined(__AVX512F__)
-// GCC 12 warns falsely inside avx512fintrin.h (its own _mm512_undefined_ps pass-through).
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <immintrin.h>
-#pragma GCC diagnostic pop
-#endif
-
+#include "core/simd_lanes.h"
 #include "fields/gradient_noise.h"  // only its constants: the lattice multipliers and gradients
 #include "fields/simd_kernels.h"
 
 namespace windfx::WINDFX_SIMD_NAMESPACE {
 
 namespace {
-
-// One native register per vector: 16 lanes with AVX-512, 8 with AVX2, 4 with the baseline.
-#if defined(__AVX512F__)
-constexpr std::size_t kLanes = 16;
-#elif defined(__AVX2__)
-constexpr std::size_t kLanes = 8;
-#else
-constexpr std::size_t kLanes = 4;
-#endif
-using vf = float __attribute__((vector_size(4 * kLanes)));
-using vi = std::int32_t __attribute__((vector_size(4 * kLanes)));
-using vu = std::uint32_t __attribute__((vector_size(4 * kLanes)));
-
-inline vf load(const float* p)
-{
-    vf v;
-    std::memcpy(&v, p, sizeof v);
-    return v;
-}
-
-inline void store(float* p, vf v) { std::memcpy(p, &v, sizeof v); }
-
-inline vi floorToInt(vf x)
-{
-    const vi truncated = __builtin_convertvector(x, vi);
-    return truncated + (vi)(__builtin_convertvector(truncated, vf) > x);  // −1 where truncation rounded up
-}
 
 /// One axis of the 16 gradients, held in registers: a lookup is a permute, never a gather.
 struct GradientAxis {
@@ -195,104 +158,6 @@ inline void noiseOctave(vf px, vf py, vf pz, std::uint32_t seed, const GradientA
         grad[c][1] = lerp(yz[0].G[1], yz[1].G[1], f[2]) + df[1] * lerp(yz[0].Dy, yz[1].Dy, f[2]);
         grad[c][2] = lerp(yz[0].G[2], yz[1].G[2], f[2]) + df[2] * Dz;
     }
-}
-
-/// eˣ to about 2 ulp (Cephes' expf: e^x = 2ⁿ e^r, |r| ≤ ln 2 / 2, a degree-5 polynomial);
-/// 0 below −87 (where float underflows), for the vortices' axial fade.
-inline vf expNegative(vf x)
-{
-    const vf clamped = x < -87.0f ? vf{} - 87.0f : x;
-    const vf n = __builtin_convertvector(floorToInt(clamped * 1.44269504088896341f + 0.5f), vf);
-    const vf r = (clamped - n * 0.693359375f) + n * 2.12194440e-4f;  // ln 2 in two parts, exactly
-    vf p = vf{} + 1.9875691500e-4f;
-    p = p * r + 1.3981999507e-3f;
-    p = p * r + 8.3334519073e-3f;
-    p = p * r + 4.1665795894e-2f;
-    p = p * r + 1.6666665459e-1f;
-    p = p * r + 5.0000001201e-1f;
-    const vf e = (p * r) * r + r + 1.0f;
-    const vi scale = (__builtin_convertvector(n, vi) + 127) << 23;  // 2ⁿ, n ≥ −126 here
-    return x < -87.0f ? vf{} : e * (vf)scale;
-}
-
-/// ln x for x > 0 (normal floats) to about 2 ulp (Cephes' logf: x = 2ᵉ m, m ∈ [√½, √2)).
-inline vf logPositive(vf x)
-{
-    const vi bits = (vi)x;
-    vi e = ((bits >> 23) & 0xff) - 126;
-    vf m = (vf)((bits & 0x007fffff) | 0x3f000000);  // in [½, 1)
-    const vi small = m < 0.707106781186547524f;
-    e += small;                      // −1 where m is below √½
-    m = (small ? m + m : m) - 1.0f;  // 2m − 1 or m − 1, in [√½ − 1, √2 − 1)
-    const vf z = m * m;
-    vf p = vf{} + 7.0376836292e-2f;
-    p = p * m - 1.1514610310e-1f;
-    p = p * m + 1.1676998740e-1f;
-    p = p * m - 1.2420140846e-1f;
-    p = p * m + 1.4249322787e-1f;
-    p = p * m - 1.6668057665e-1f;
-    p = p * m + 2.0000714765e-1f;
-    p = p * m - 2.4999993993e-1f;
-    p = p * m + 3.3333331174e-1f;
-    const vf ef = __builtin_convertvector(e, vf);
-    vf y = p * m * z + ef * -2.12194440e-4f - 0.5f * z;
-    return (m + y) + ef * 0.693359375f;
-}
-
-inline vf sqrtLanes(vf x)
-{
-#if defined(__AVX512F__)
-    // The zero-masked form: GCC 12 warns falsely about _mm512_sqrt_ps's undefined pass-through.
-    return (vf)_mm512_maskz_sqrt_ps(__mmask16(0xffff), (__m512)x);
-#elif defined(__AVX2__)
-    return (vf)_mm256_sqrt_ps((__m256)x);
-#else
-    for (std::size_t i = 0; i < kLanes; ++i) x[i] = __builtin_sqrtf(x[i]);
-    return x;
-#endif
-}
-
-inline bool anyLane(vi mask)
-{
-#if defined(__AVX512F__)
-    return _mm512_test_epi32_mask((__m512i)mask, (__m512i)mask) != 0;
-#elif defined(__AVX2__)
-    return !_mm256_testz_si256((__m256i)mask, (__m256i)mask);
-#else
-    int any = 0;
-    for (std::size_t i = 0; i < kLanes; ++i) any |= mask[i];
-    return any != 0;
-#endif
-}
-
-inline bool allLanes(vi mask)
-{
-#if defined(__AVX512F__)
-    return _mm512_test_epi32_mask((__m512i)mask, (__m512i)mask) == 0xffff;
-#elif defined(__AVX2__)
-    return _mm256_movemask_ps((__m256)mask) == 0xff;
-#else
-    int all = -1;
-    for (std::size_t i = 0; i < kLanes; ++i) all &= mask[i];
-    return all != 0;
-#endif
-}
-
-inline vf clampLanes(vf x, float lo, float hi) { return x < lo ? vf{} + lo : (x > hi ? vf{} + hi : x); }
-
-/// n ≤ kLanes values, the missing lanes set to `fill`.
-inline vf loadPart(const float* p, std::size_t n, float fill)
-{
-    if (n == kLanes) return load(p);
-    vf v = vf{} + fill;
-    for (std::size_t i = 0; i < n; ++i) v[i] = p[i];
-    return v;
-}
-
-inline void storePart(float* p, vf v, std::size_t n)
-{
-    if (n == kLanes) return store(p, v);
-    for (std::size_t i = 0; i < n; ++i) p[i] = v[i];
 }
 
 /// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²). The
@@ -600,166 +465,9 @@ void nearObstacles(const ObstacleKernel* obstacles, std::size_t obstacleCount, f
     }
 }
 
-void deathMarks(const DeathMarkInput& in, std::size_t first, std::size_t end, std::uint8_t* dead,
-                std::uint64_t counts[5])
-{
-    using vbyte = std::uint8_t __attribute__((vector_size(kLanes)));
-    vi lane;
-    for (std::size_t i = 0; i < kLanes; ++i) lane[i] = static_cast<std::int32_t>(i);
-    vi tally[4] = {vi{}, vi{}, vi{}, vi{}};  // per lane: −(how many marked 1 … 4)
-    for (std::size_t begin = first; begin < end; begin += kLanes) {
-        const std::size_t n = end - begin < kLanes ? end - begin : kLanes;
-        vf p[3], sum = vf{};
-        for (int a = 0; a < 3; ++a) {
-            p[a] = loadPart(in.p[a] + begin, n, 0.0f);
-            sum += p[a] + loadPart(in.v[a] + begin, n, 0.0f);
-        }
-        const vi infinite = ~(vi)(sum - sum == 0.0f);  // s − s is 0 for a finite sum, NaN otherwise
-        vi inside = vi{} - 1;
-        for (int a = 0; a < 3; ++a) inside &= (vi)(p[a] >= in.lo[a]) & (vi)(p[a] <= in.hi[a]);
-        const vi away = in.bounded ? ~inside : vi{};
-        const vi old = (vi)(loadPart(in.age + begin, n, 0.0f) >= loadPart(in.life + begin, n, 1.0f));
-        vbyte hit = vbyte{};
-        if (n == kLanes) {
-            std::memcpy(&hit, in.killed + begin, sizeof hit);
-        } else {
-            for (std::size_t i = 0; i < n; ++i) hit[i] = in.killed[begin + i];
-        }
-        const vi killed = __builtin_convertvector(hit, vi) != 0;
-        vi cause = old & 1;
-        cause = away ? vi{} + 2 : cause;
-        cause = infinite ? vi{} + 3 : cause;
-        cause = killed ? vi{} + 4 : cause;
-        cause = lane < static_cast<std::int32_t>(n) ? cause : vi{};
-        for (int c = 0; c < 4; ++c) tally[c] += cause == c + 1;
-        const vbyte bytes = __builtin_convertvector(cause, vbyte);
-        std::memcpy(dead + begin, &bytes, n);
-    }
-    for (int c = 0; c < 4; ++c)
-        for (std::size_t i = 0; i < kLanes; ++i) counts[c + 1] += static_cast<std::uint64_t>(-tally[c][i]);
-}
-
-/// sin 2πv and cos 2πv (Cephes' sinf and cosf polynomials on [−π/4, π/4] after reducing v to
-/// a quarter turn), to about 1e-7.
-inline void sinCosTurns(vf v, vf& sine, vf& cosine)
-{
-    const vf w = v - __builtin_convertvector(floorToInt(v + 0.5f), vf);           // [−½, ½]
-    const vf quarter = __builtin_convertvector(floorToInt(4.0f * w + 0.5f), vf);  // −2 … 2
-    const vf t = (w - 0.25f * quarter) * 6.28318530717958648f;                    // [−π/4, π/4]
-    const vf t2 = t * t;
-    const vf s = t + t * t2 * (-1.6666654611e-1f + t2 * (8.3321608736e-3f + t2 * -1.9515295891e-4f));
-    const vf c = 1.0f - 0.5f * t2 +
-                 t2 * t2 * (4.166664568298827e-2f + t2 * (-1.388731625493765e-3f + t2 * 2.443315711809948e-5f));
-    const vi q = __builtin_convertvector(quarter, vi) & 3;  // the angle is t + q π/2
-    sine = q == 0 ? s : (q == 1 ? c : (q == 2 ? -s : -c));
-    cosine = q == 0 ? c : (q == 1 ? -s : (q == 2 ? -c : s));
-}
-
-/// v += scale · (three normals) for the lanes < n at v + begin, from four words of random bits
-/// per lane.
-inline void boxMullerKick(const vu bits[4], std::size_t n, float scale, float* vx, float* vy, float* vz)
-{
-    vf uniform[4];
-    for (int k = 0; k < 4; ++k) {
-        // (2k + 1) / 2²⁴ for the top 23 bits k: exact in float, in (0, 1), never 0 or 1.
-        uniform[k] = __builtin_convertvector((vi)((bits[k] >> 9) * 2u + 1u), vf) * 0x1.0p-24f;
-    }
-    const vf r1 = sqrtLanes(-2.0f * logPositive(uniform[0]));
-    const vf r2 = sqrtLanes(-2.0f * logPositive(uniform[2]));
-    vf s1, c1, s2, c2;
-    sinCosTurns(uniform[1], s1, c1);
-    sinCosTurns(uniform[3], s2, c2);
-    storePart(vx, loadPart(vx, n, 0.0f) + scale * (r1 * c1), n);
-    storePart(vy, loadPart(vy, n, 0.0f) + scale * (r1 * s1), n);
-    storePart(vz, loadPart(vz, n, 0.0f) + scale * (r2 * c2), n);
-}
-
-void gaussianKicks(const std::uint32_t* const bits[4], std::size_t count, float scale, float* vx, float* vy, float* vz)
-{
-    for (std::size_t begin = 0; begin < count; begin += kLanes) {
-        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
-        vu b[4];
-        for (int k = 0; k < 4; ++k) {
-            b[k] = vu{};
-            if (n == kLanes) {
-                std::memcpy(&b[k], bits[k] + begin, sizeof b[k]);
-            } else {
-                for (std::size_t i = 0; i < n; ++i) b[k][i] = bits[k][begin + i];
-            }
-        }
-        boxMullerKick(b, n, scale, vx + begin, vy + begin, vz + begin);
-    }
-}
-
-using vu64 = std::uint64_t __attribute__((vector_size(8 * kLanes)));
-
-/// counter_rng.h's mix64, lane by lane.
-inline vu64 mix64Lanes(vu64 z)
-{
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    return z ^ (z >> 31);
-}
-
-void counterGaussianKicks(std::uint64_t keyPrefix, const std::int64_t* ids, std::size_t count, float scale, float* vx,
-                          float* vy, float* vz)
-{
-    constexpr std::uint64_t kGolden = 0x9e3779b97f4a7c15ULL;
-    for (std::size_t begin = 0; begin < count; begin += kLanes) {
-        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
-        vu64 id = vu64{};
-        if (n == kLanes) {
-            std::memcpy(&id, ids + begin, sizeof id);
-        } else {
-            for (std::size_t i = 0; i < n; ++i) id[i] = static_cast<std::uint64_t>(ids[begin + i]);
-        }
-        // CounterRng(seed, stream, id): key = mix64(prefix + id); its first two draws.
-        const vu64 key = mix64Lanes(id + keyPrefix);
-        const vu64 a = mix64Lanes(key + kGolden), b = mix64Lanes(key + 2 * kGolden);
-        const vu bits[4] = {__builtin_convertvector(a, vu), __builtin_convertvector(a >> 32, vu),
-                            __builtin_convertvector(b, vu), __builtin_convertvector(b >> 32, vu)};
-        boxMullerKick(bits, n, scale, vx + begin, vy + begin, vz + begin);
-    }
-}
-
-/// The implicit solves' closed form: J = I − c_v M, A ← A − J⁻¹(A − F), J⁻¹ = adj J / det J by
-/// cofactors (J is near the identity for the drags it serves, so no pivoting is needed).
-std::size_t linearImplicitSolve(const float* const m[9], const float* cv, const float* const f[3], float* const a[3],
-                                std::size_t count)
-{
-    vi nonFinite = vi{};
-    for (std::size_t begin = 0; begin < count; begin += kLanes) {
-        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
-        const vf k = loadPart(cv + begin, n, 0.0f);
-        vf j[9];
-        for (int e = 0; e < 9; ++e) j[e] = (e % 4 == 0 ? 1.0f : 0.0f) - k * loadPart(m[e] + begin, n, 0.0f);
-        vf A[3], R[3];
-        for (int c = 0; c < 3; ++c) {
-            A[c] = loadPart(a[c] + begin, n, 0.0f);
-            R[c] = A[c] - loadPart(f[c] + begin, n, 0.0f);
-        }
-        // C[r][c], the cofactor of J_rc; (J⁻¹R)_r = Σ_c C[c][r] R_c / det.
-        const vf C[3][3] = {{j[4] * j[8] - j[5] * j[7], j[5] * j[6] - j[3] * j[8], j[3] * j[7] - j[4] * j[6]},
-                            {j[2] * j[7] - j[1] * j[8], j[0] * j[8] - j[2] * j[6], j[1] * j[6] - j[0] * j[7]},
-                            {j[1] * j[5] - j[2] * j[4], j[2] * j[3] - j[0] * j[5], j[0] * j[4] - j[1] * j[3]}};
-        const vf inverseDet = 1.0f / (j[0] * C[0][0] + j[1] * C[0][1] + j[2] * C[0][2]);
-        for (int r = 0; r < 3; ++r) {
-            A[r] -= (C[0][r] * R[0] + C[1][r] * R[1] + C[2][r] * R[2]) * inverseDet;
-            storePart(a[r] + begin, A[r], n);
-        }
-        const vf sum = A[0] + A[1] + A[2];
-        nonFinite -= sum - sum != 0.0f;  // a lane's mask is −1 where its sum is NaN or infinite
-    }
-    std::size_t total = 0;
-    for (std::size_t i = 0; i < kLanes; ++i) total += static_cast<std::size_t>(nonFinite[i]);
-    return total;
-}
-
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst,
-                           &finishFirst,     &gaussianKicks,  &counterGaussianKicks,
-                           &nearObstacles,   &deathMarks,     &linearImplicitSolve};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &finishFirst, &nearObstacles};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

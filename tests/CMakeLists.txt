@@ -53,6 +53,7 @@ windfx_test(schemes_tests
   engine/sim/schemes/scheme_measurement_test.cpp
   engine/sim/schemes/second_order_step_test.cpp
   engine/sim/schemes/step_controller_test.cpp
+  engine/sim/schemes/implicit_kernels_test.cpp
 )
 target_link_libraries(schemes_tests PRIVATE windfx_schemes)
 windfx_test(particles_tests
@@ -62,12 +63,14 @@ windfx_test(particles_tests
 )
 target_link_libraries(particles_tests PRIVATE windfx_particles windfx_scene)
 windfx_test(kinds_tests
+  engine/sim/kinds/brownian_kernels_test.cpp
   engine/sim/kinds/dust_kind_test.cpp
   engine/sim/kinds/leaf_kind_test.cpp
   engine/sim/kinds/smoke_kind_test.cpp
 )
 target_link_libraries(kinds_tests PRIVATE windfx_kinds windfx_scene)
 windfx_test(sim_tests
+  engine/sim/reap_kernels_test.cpp
   engine/sim/simulation_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE windfx_sim windfx_scene)

@@ -6,7 +6,9 @@ add_subdirectory(particles)
 add_subdirectory(kinds)
 
 add_library(windfx_sim STATIC
+  reap_kernels.cpp
   simulation.cpp
   simulation_def.cpp
 )
+windfx_simd_sources(windfx_sim reap_kernels)
 target_link_libraries(windfx_sim PUBLIC windfx_kinds windfx_emitters TBB::tbb)

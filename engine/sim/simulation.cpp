@@ -14,7 +14,7 @@
 #include "engine/sim/kinds/dust_kind.h"
 #include "engine/sim/kinds/leaf_kind.h"
 #include "engine/sim/kinds/smoke_kind.h"
-#include "fields/simd_kernels.h"
+#include "engine/sim/reap_kernels.h"
 
 namespace windfx {
 
@@ -409,7 +409,7 @@ void Simulation::reap(Cohort& cohort, Population& population)
     // after the wind); integer sums of the chunks' counts do not depend on their order.
     constexpr std::size_t kChunk = 4096;
     std::vector<std::array<std::uint64_t, 5>> counts((n + kChunk - 1) / kChunk);
-    const SimdKernels& kernels = simdKernels();
+    const ReapKernels& kernels = reapKernels();
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
         std::array<std::uint64_t, 5>& c = counts[begin / kChunk];
         c.fill(0);

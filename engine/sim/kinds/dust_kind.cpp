@@ -6,8 +6,8 @@
 #include "core/largest_length.h"
 #include "core/parallel.h"
 #include "emitters/counter_rng.h"
+#include "engine/sim/kinds/brownian_kernels.h"
 #include "engine/sim/schemes/second_order_step.h"
-#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -114,10 +114,10 @@ void DustIntegrator::jitter(ParticleSet& p, double dt)
     const double scale = mDef.brownian * std::sqrt(dt);
     const std::uint64_t stepKey = mSeed ^ mix64(mSteps * 0x9e3779b97f4a7c15ULL);
     // Each particle's four random words come from its own counter stream (keyed by id and step),
-    // which one SIMD kernel draws and turns into three normals by Box–Muller (simd_kernels.h).
+    // which one SIMD kernel draws and turns into three normals by Box–Muller (brownian_kernels.h).
     constexpr std::uint32_t kStream = 0xB7;
     const std::uint64_t keyPrefix = mix64(mix64(stepKey + 0x9e3779b97f4a7c15ULL) ^ kStream);
-    const SimdKernels& kernels = simdKernels();
+    const BrownianKernels& kernels = brownianKernels();
     forEachChunk(p.size(), 4096, [&](std::size_t begin, std::size_t end) {
         kernels.counterGaussianKicks(keyPrefix, &p.id[begin], end - begin, float(scale), &p.vx[begin], &p.vy[begin],
                                      &p.vz[begin]);

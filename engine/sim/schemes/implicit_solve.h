@@ -8,7 +8,7 @@
 //
 // When the model is linear in v and the solve does not move x (c_x = 0), one Newton step is
 // exact: that is the closed form, taken without a second evaluation (in float, the particle
-// kinds' case, by the SIMD kernel linearImplicitSolve of simd_kernels.h). Otherwise Newton iterates
+// kinds' case, by the SIMD kernel linearImplicitSolve of implicit_kernels.h). Otherwise Newton iterates
 // until the velocity change of its last correction, |δ|(c_v + c_x/Δt), is below
 // tolerance · (|V| + 1 m/s), or the iteration cap is reached; particles that did not converge are
 // counted, never silently accepted as converged. Each particle's iterations depend only on that
@@ -19,8 +19,8 @@
 #include <type_traits>
 
 #include "engine/sim/schemes/acceleration_model.h"
+#include "engine/sim/schemes/implicit_kernels.h"
 #include "engine/sim/schemes/motion_chunk.h"
-#include "fields/simd_kernels.h"
 
 namespace windfx {
 
@@ -55,7 +55,7 @@ void solveImplicitAcceleration(const M& model, double time, std::size_t first, V
                                     AccelerationJacobians<T>{nullptr, dadv.columns});
             const float* const f[3] = {F.x, F.y, F.z};
             float* const a[3] = {A.x, A.y, A.z};
-            const std::size_t nonFinite = simdKernels().linearImplicitSolve(dadv.columns, cv, f, a, n);
+            const std::size_t nonFinite = implicitKernels().linearImplicitSolve(dadv.columns, cv, f, a, n);
             counts.solves += n, counts.iterations += n,
                 counts.unconverged += nonFinite;  // non-finite: the kind reaps it
             return;

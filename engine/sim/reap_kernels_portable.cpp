@@ -1,0 +1,4 @@
+// reap_kernels.h's kernels built for the compiler's baseline; cmake/SimdKernels.cmake sets this file's flags.
+#define WINDFX_SIMD_NAMESPACE simd_portable
+#define WINDFX_SIMD_NAME "portable"
+#include "engine/sim/reap_kernels_impl.h"
