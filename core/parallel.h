@@ -1,11 +1,16 @@
 #pragma once
 // The one parallel-loop idiom of windfx: a range of fixed-size chunks handed to a lambda,
-// run by TBB or, with the same lambda, serially. Chunks always start at multiples of the
+// run by TBB or, with the same lambda, serially (forEachChunk; forEachIndex for a few large
+// items, parallelSort for sorts, both with the same serial switch). Nothing else calls TBB's
+// loops directly. Chunks always start at multiples of the
 // chunk size from 0, so which particles share a chunk never depends on the thread count;
 // together with per-particle arithmetic that reads only its own particle, results are
 // identical whatever the schedule.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_sort.h>
+
+#include <algorithm>
 #include <cstddef>
 
 namespace windfx {
@@ -42,6 +47,30 @@ void forEachChunk(std::size_t n, std::size_t chunk, const Body& body)
         tbb::parallel_for(tbb::blocked_range<std::size_t>(0, chunks), run);
     } else {
         run(tbb::blocked_range<std::size_t>(0, chunks));
+    }
+}
+
+/// Calls body(i) for every i of [first, end), each index a task of its own: for loops over a few
+/// large independent items (columns, leaves, files) rather than over particles.
+template <class Body>
+void forEachIndex(std::size_t first, std::size_t end, const Body& body)
+{
+    if (parallelEnabled() && end > first + 1) {
+        tbb::parallel_for(first, end, [&](std::size_t i) { body(i); });
+    } else {
+        for (std::size_t i = first; i < end; ++i) body(i);
+    }
+}
+
+/// Sorts [begin, end) by `less`, in parallel unless a SerialScope is alive. The result is the same
+/// on any schedule when `less` is a strict total order on the values (unique keys).
+template <class Iterator, class Less>
+void parallelSort(Iterator begin, Iterator end, const Less& less)
+{
+    if (parallelEnabled()) {
+        tbb::parallel_sort(begin, end, less);
+    } else {
+        std::sort(begin, end, less);
     }
 }
 

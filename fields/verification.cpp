@@ -1,12 +1,11 @@
 #include "fields/verification.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <sstream>
+
+#include "core/parallel.h"
 
 namespace windfx {
 
@@ -137,17 +136,16 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
         double analytic, curl, speed, fd, fdHalf;
     };
     std::vector<PointResult> results(lattice.size());
-    tbb::parallel_for(
-        tbb::blocked_range<std::size_t>(0, lattice.size()), [&](const tbb::blocked_range<std::size_t>& r) {
-            for (std::size_t p = r.begin(); p != r.end(); ++p) {
-                const WindSample s = sampler(lattice[p]);
-                const Eigen::Matrix3d& J = s.jacobian;
-                const Eigen::Vector3d curl(J(2, 1) - J(1, 2), J(0, 2) - J(2, 0), J(1, 0) - J(0, 1));
-                results[p] = {std::abs(J.trace()), curl.norm(), s.velocity.norm(),
-                              std::abs(finiteDifferenceDivergence(sampler, lattice[p], report.step)),
-                              std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
-            }
-        });
+    forEachChunk(lattice.size(), 64, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t p = begin; p != end; ++p) {
+            const WindSample s = sampler(lattice[p]);
+            const Eigen::Matrix3d& J = s.jacobian;
+            const Eigen::Vector3d curl(J(2, 1) - J(1, 2), J(0, 2) - J(2, 0), J(1, 0) - J(0, 1));
+            results[p] = {std::abs(J.trace()), curl.norm(), s.velocity.norm(),
+                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], report.step)),
+                          std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
+        }
+    });
     double sumAnalytic = 0, sumFd = 0, sumFdHalf = 0;
     for (const PointResult& r : results) {
         report.meanCurl += r.curl, report.meanSpeed += r.speed;

@@ -1,8 +1,5 @@
 #include "engine/cache/shard_parts.h"
 
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_sort.h>
-
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -14,6 +11,7 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "engine/cache/cache_codecs.h"
 #include "engine/cache/density_grid.h"
 #include "engine/cache/frame_path.h"
@@ -242,7 +240,7 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
     // The parts are read side by side; an error is reported for the lowest part that has one.
     std::vector<Part> read(count);
     std::vector<std::exception_ptr> failures(count);
-    tbb::parallel_for(std::uint32_t(0), count, [&](std::uint32_t r) {
+    forEachIndex(0, count, [&](std::size_t r) {
         try {
             read[r] = readPart(expandFramePattern(partFramePattern(pattern, r, count), frame));
         } catch (...) {
@@ -291,8 +289,7 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
         std::vector<std::size_t> order(all.size());
         std::iota(order.begin(), order.end(), std::size_t(0));
         // Ids are unique, so the order is the same whatever the threads.
-        tbb::parallel_sort(order.begin(), order.end(),
-                           [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
+        parallelSort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
         ParticleSet sorted(false, k == ParticleKind::Leaves);
         sorted.resize(all.size());
         ParticleSet::forEachColumnMember(false, k == ParticleKind::Leaves, [&](auto member) {

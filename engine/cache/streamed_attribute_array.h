@@ -9,7 +9,6 @@
 #include <openvdb/math/Math.h>
 #include <openvdb/points/AttributeArray.h>
 #include <openvdb/points/StreamCompression.h>
-#include <tbb/parallel_for.h>
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
@@ -17,6 +16,8 @@
 #include <memory>
 #include <ostream>
 #include <vector>
+
+#include "core/parallel.h"
 
 namespace windfx {
 
@@ -66,7 +67,7 @@ private:
             points += leaves[end].uniform ? 0 : leaves[end].size;
         }
         mBatch.resize(points);
-        tbb::parallel_for(first, end, [&](std::size_t s) {
+        forEachIndex(first, end, [&](std::size_t s) {
             if (!leaves[s].uniform) encode(leaves[s].order, leaves[s].size, mBatch.data() + mOffsets[s - first]);
         });
         mBatchBegin = first, mBatchEnd = end;

@@ -1,12 +1,12 @@
 // The frame's point grid as topology, voxel offsets and a permutation, with arrays that encode
 // their values as the file is written (point_grids.h).
 #include <openvdb/points/AttributeGroup.h>
-#include <tbb/parallel_for.h>
 
 #include <cmath>
 #include <map>
 #include <memory>
 
+#include "core/parallel.h"
 #include "core/errors.h"
 #include "engine/cache/point_grids.h"
 #include "engine/cache/point_layout.h"
@@ -141,7 +141,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
     auto tree = std::make_shared<vdbp::PointDataTree>();
     {
         std::vector<std::unique_ptr<vdbp::PointDataTree::LeafNodeType>> made(layout->leaves.size());
-        tbb::parallel_for(std::size_t(0), made.size(), [&](std::size_t l) {
+        forEachIndex(0, made.size(), [&](std::size_t l) {
             made[l] = std::make_unique<vdbp::PointDataTree::LeafNodeType>(layout->leaves[l].origin);
             const auto* ends = layout->voxelEnds.data() + l * PointLayout::kVoxelsPerLeaf;
             made[l]->setOffsets(std::vector<openvdb::PointDataIndex32>(ends, ends + PointLayout::kVoxelsPerLeaf));
@@ -238,7 +238,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
     }
 
     // Every leaf's attributes, in parallel (each array settles only its own leaf).
-    tbb::parallel_for(std::size_t(0), visited.size(), [&](std::size_t sequence) {
+    forEachIndex(0, visited.size(), [&](std::size_t sequence) {
         auto set = std::make_unique<vdbp::AttributeSet>(descriptor, 1);
         for (std::size_t position = 0; position < arrays.size(); ++position)
             set->replace(position, arrays[position](sequence));

@@ -1,12 +1,12 @@
 #include "engine/sim/particles/particle_set.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+
+#include "core/parallel.h"
 
 namespace windfx {
 
@@ -44,7 +44,7 @@ std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
             for (const auto& [from, to] : moves) column[to] = column[from];
         });
     });
-    tbb::parallel_for(std::size_t(0), columns.size(), [&](std::size_t c) { columns[c](); });
+    forEachIndex(0, columns.size(), [&](std::size_t c) { columns[c](); });
     resize(front);
     return removed;
 }
