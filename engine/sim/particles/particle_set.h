@@ -1,7 +1,10 @@
 #pragma once
-// The particles of a simulation as structure-of-arrays columns. The integrated state
-// (positions) is kept apart from per-particle data the integrator never reads (id, life,
-// pscale), so the hot loops stream only what they use.
+// The particles of a simulation as structure-of-arrays columns, one column per attribute, so
+// each hot loop streams only the columns it uses: the schemes the state (positions, velocities,
+// the staggered drift, orientations and spins); the cold columns (life, pscale, colour) only
+// emission, reaping and the cache. `id` is read by the integrators where randomness is a
+// function of identity (the dust's Brownian kicks, the leaves' spin kicks) and by partner forces,
+// which pair births 2k and 2k + 1.
 #include <cstddef>
 #include <cstdint>
 #include <string>
