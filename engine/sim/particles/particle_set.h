@@ -3,7 +3,7 @@
 // each hot loop streams only the columns it uses: the schemes the state (positions, velocities,
 // the staggered drift, orientations and spins); the cold columns (life, pscale, colour) only
 // emission, reaping and the cache. `id` is read by the integrators where randomness is a
-// function of identity (the dust's Brownian kicks, the leaves' spin kicks) and by partner forces,
+// function of identity (the dust's Brownian kicks, a newborn leaf's orientation and spin) and by partner forces,
 // which pair births 2k and 2k + 1.
 #include <cstddef>
 #include <cstdint>
