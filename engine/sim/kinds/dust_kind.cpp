@@ -76,16 +76,11 @@ template void DustAcceleration::accelerate<double>(double, std::size_t, Vec3Span
                                                    Vec3Span<double>, AccelerationJacobians<double>) const;
 
 DustIntegrator::DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed, ForcesDef forces)
-    : mDef(def), mAcceleration(wind, def, std::move(forces)), mLimits(measureLimits(def.method)), mSeed(seed)
+    : SecondOrderKind(def.method, def.newton, DustAcceleration(wind, def, std::move(forces))),
+      mDef(def),
+      mLimits(measureLimits(def.method)),
+      mSeed(seed)
 {
-}
-
-void DustIntegrator::prepareForces(const ParticleSet& particles)
-{
-    const Forces& forces = mAcceleration.forces();
-    if (forces.empty()) return;
-    mSnapshot.capture(particles, forces.usesPartners());
-    mAcceleration.setForceInputs(mSnapshot.inputs());
 }
 
 double DustIntegrator::largestRelativeSpeed(const ParticleSet& p, double t) const
@@ -142,12 +137,7 @@ StepLimits DustIntegrator::beginStep(ParticleSet& particles, double t)
 
 void DustIntegrator::step(ParticleSet& particles, const Step& step)
 {
-    StepSpan<float> span;
-    span.time = step.t0, span.duration = static_cast<float>(step.duration());
-    prepareForces(particles);
-    forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
-        stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
-    });
+    stepAll(particles, step, [](const MotionChunk<float>&, float) {});
     jitter(particles, step.duration());
 }
 
@@ -156,20 +146,7 @@ void DustIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, con
     if (particles.tracksDrift()) {
         for (std::size_t i = first; i < particles.size(); ++i) particles.drift[i] = 0.0f;  // in step at birth
     }
-    prepareForces(particles);
-    forEachMotionChunk(particles, first, [&](MotionChunk<float> chunk, std::size_t begin, SolveCounts& counts) {
-        StepSpan<float> span;
-        span.time = time, span.durations = durations + begin;
-        stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
-    });
-}
-
-void DustIntegrator::finishFrame(ParticleSet& particles, double t)
-{
-    if (mDef.method.staggered()) prepareForces(particles);  // the closing kick
-    forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
-        finishStaggeredMotion<float>(mDef.method, mAcceleration, chunk, t, mDef.newton, counts);
-    });
+    stepNewbornsFrom(particles, first, durations, time, [](const MotionChunk<float>&, const float*) {});
 }
 
 }  // namespace windfx

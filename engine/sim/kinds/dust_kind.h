@@ -38,6 +38,7 @@
 
 #include "core/vec3.h"
 #include "engine/sim/kinds/kind_integrator.h"
+#include "engine/sim/kinds/second_order_kind.h"
 #include "engine/sim/particles/collisions.h"
 #include "engine/sim/particles/forces.h"
 #include "engine/sim/schemes/acceleration_model.h"
@@ -85,16 +86,14 @@ private:
     ForceInputs mForceInputs;
 };
 
-class DustIntegrator final : public KindIntegrator {
+class DustIntegrator final : public SecondOrderKind<DustAcceleration> {
 public:
     DustIntegrator(const DustDef& def, const WindField& wind, std::uint64_t seed = 0, ForcesDef forces = {});
 
     SchemeLimits schemeLimits() const override { return mLimits; }
-    bool tracksDrift() const override { return mDef.method.staggered(); }
     StepLimits beginStep(ParticleSet& particles, double t) override;
     void step(ParticleSet& particles, const Step& step) override;
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
-    void finishFrame(ParticleSet& particles, double t) override;
 
 protected:
     void saveKindState(std::vector<std::uint64_t>& words) const override { words.push_back(mSteps); }
@@ -107,17 +106,13 @@ protected:
 
 private:
     void jitter(ParticleSet& particles, double dt);
-    /// Refreshes the forces' partner map and snapshot from the particles as they are now.
-    void prepareForces(const ParticleSet& particles);
     /// The largest |v − u| over the particles at time t.
     double largestRelativeSpeed(const ParticleSet& particles, double t) const;
 
     DustDef mDef;
-    DustAcceleration mAcceleration;
     SchemeLimits mLimits;
     std::uint64_t mSeed;
     std::uint64_t mSteps = 0;  // steps taken: part of the jitter's random key
-    ForceSnapshot mSnapshot;
 };
 
 }  // namespace windfx

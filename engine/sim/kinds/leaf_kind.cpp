@@ -118,9 +118,9 @@ void LeafAcceleration::accelerate(double t, std::size_t first, Vec3Span<const fl
 }
 
 LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed, ForcesDef forces)
-    : mDef(def),
+    : SecondOrderKind(def.method, def.newton, LeafAcceleration(wind, def, std::move(forces))),
+      mDef(def),
       mWind(wind),
-      mAcceleration(wind, def, std::move(forces)),
       mLimits(measureLimits(def.method)),
       mSeed(seed),
       mPitchStiffness(float(16.0 * def.dragPerMass() * def.torque / def.size))
@@ -128,14 +128,6 @@ LeafIntegrator::LeafIntegrator(const LeafDef& def, const WindField& wind, std::u
     // The rotation is a symplectic Euler step: stable while Δt√K < 2, whatever the translation's
     // scheme allows.
     mLimits.springStability = std::min(mLimits.springStability.value_or(2.0), 2.0);
-}
-
-void LeafIntegrator::prepareForces(const ParticleSet& particles)
-{
-    mAcceleration.bind(&particles);  // the columns may have moved since the last pass
-    if (mAcceleration.forces().empty()) return;
-    mSnapshot.capture(particles, mAcceleration.forces().usesPartners());
-    mAcceleration.setForceInputs(mSnapshot.inputs());
 }
 
 void LeafIntegrator::turn(ParticleSet& p, std::size_t offset, std::size_t n, double time, float duration,
@@ -202,12 +194,9 @@ StepLimits LeafIntegrator::beginStep(ParticleSet& p, double t)
 
 void LeafIntegrator::step(ParticleSet& particles, const Step& step)
 {
-    StepSpan<float> span;
-    span.time = step.t0, span.duration = static_cast<float>(step.duration());
-    prepareForces(particles);
-    forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
-        turn(particles, chunk.first, chunk.size(), step.t0, span.duration, nullptr);
-        stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
+    // Each chunk turns first, then moves (see leaf_kind.h).
+    stepAll(particles, step, [&](const MotionChunk<float>& chunk, float duration) {
+        turn(particles, chunk.first, chunk.size(), step.t0, duration, nullptr);
     });
 }
 
@@ -225,20 +214,8 @@ void LeafIntegrator::stepNewborns(ParticleSet& p, std::size_t first, const float
         p.wy[i] = float(mDef.spin * sinTheta * std::sin(phi));
         p.wz[i] = float(mDef.spin * cosTheta);
     }
-    prepareForces(p);
-    forEachMotionChunk(p, first, [&](MotionChunk<float> chunk, std::size_t begin, SolveCounts& counts) {
-        turn(p, chunk.first, chunk.size(), time, 0.0f, durations + begin);
-        StepSpan<float> span;
-        span.time = time, span.durations = durations + begin;
-        stepMotion<float>(mDef.method, mAcceleration, chunk, span, mDef.newton, counts);
-    });
-}
-
-void LeafIntegrator::finishFrame(ParticleSet& particles, double t)
-{
-    if (mDef.method.staggered()) prepareForces(particles);  // the closing kick
-    forEachMotionChunk(particles, 0, [&](MotionChunk<float> chunk, std::size_t, SolveCounts& counts) {
-        finishStaggeredMotion<float>(mDef.method, mAcceleration, chunk, t, mDef.newton, counts);
+    stepNewbornsFrom(p, first, durations, time, [&](const MotionChunk<float>& chunk, const float* chunkDurations) {
+        turn(p, chunk.first, chunk.size(), time, 0.0f, chunkDurations);
     });
 }
 

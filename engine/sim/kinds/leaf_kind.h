@@ -49,6 +49,7 @@
 
 #include "core/vec3.h"
 #include "engine/sim/kinds/kind_integrator.h"
+#include "engine/sim/kinds/second_order_kind.h"
 #include "engine/sim/particles/collisions.h"
 #include "engine/sim/particles/forces.h"
 #include "engine/sim/schemes/acceleration_model.h"
@@ -107,33 +108,26 @@ private:
     ForceInputs mForceInputs;
 };
 
-class LeafIntegrator final : public KindIntegrator {
+class LeafIntegrator final : public SecondOrderKind<LeafAcceleration> {
 public:
     LeafIntegrator(const LeafDef& def, const WindField& wind, std::uint64_t seed = 0, ForcesDef forces = {});
 
     SchemeLimits schemeLimits() const override { return mLimits; }
-    bool tracksDrift() const override { return mDef.method.staggered(); }
     bool tracksRotation() const override { return true; }
     StepLimits beginStep(ParticleSet& particles, double t) override;
     void step(ParticleSet& particles, const Step& step) override;
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
-    void finishFrame(ParticleSet& particles, double t) override;
 
 private:
     /// Advances the orientation and angular velocity of particles [offset, offset + n), each by
     /// durations[i] (or `duration` when durations is null), from the wind at `time`.
-    /// Points the acceleration at the particles' columns and refreshes the forces' partner map and
-    /// snapshot from the particles as they are now: before every pass that evaluates it.
-    void prepareForces(const ParticleSet& particles);
     void turn(ParticleSet& particles, std::size_t offset, std::size_t n, double time, float duration,
               const float* durations) const;
 
     LeafDef mDef;
     const WindField& mWind;
-    LeafAcceleration mAcceleration;
     SchemeLimits mLimits;
     std::uint64_t mSeed;
-    ForceSnapshot mSnapshot;
     float mPitchStiffness;  // 16 k C_m / ℓ, 1/m²: times |w|² the broadside spring, 1/s²
 };
 
