@@ -253,7 +253,10 @@ std::uint64_t popcount(const unsigned char* mask, std::uint64_t bytes)
 class GridWalk {
 public:
     GridWalk(const std::string& name, ValueType type, std::uint32_t compression, bool half)
-        : mName("grid \"" + printable(name) + "\""), mType(type), mCompression(compression), mHalf(half && type.halfSize > 0)
+        : mName("grid \"" + printable(name) + "\""),
+          mType(type),
+          mCompression(compression),
+          mHalf(half && type.halfSize > 0)
     {
     }
 
@@ -710,8 +713,8 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
             checkGrid(block, base, type, tree, half, instance, read,
                       instance ? std::nullopt : std::optional<std::uint64_t>(blockPosition));
             if (read || instance)
-                need(block.left() == 0,
-                     "grid \"" + printable(base) + "\": " + std::to_string(block.left()) + " bytes after its last leaf");
+                need(block.left() == 0, "grid \"" + printable(base) + "\": " + std::to_string(block.left()) +
+                                            " bytes after its last leaf");
             in = Bytes(file.data, std::uint64_t(endPosition), file.size);
         } else {
             // A stream's grids follow their descriptors: every one is read, and walked to find the next.

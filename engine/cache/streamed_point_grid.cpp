@@ -6,8 +6,8 @@
 #include <map>
 #include <memory>
 
-#include "core/parallel.h"
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "engine/cache/point_grids.h"
 #include "engine/cache/point_layout.h"
 #include "engine/cache/streamed_attribute_array.h"
