@@ -158,6 +158,7 @@ void checkDelayedLoad(Bytes& in, std::uint32_t bytes, const std::string& what)
     }
     const auto sizeBytes = body.value<std::uint32_t>(what);
     if (sizeBytes == 0xFFFFFFFFu) {
+        // no compressed sizes: written for archives compressed with neither blosc nor zip
     } else if (sizeBytes > 0) {
         const unsigned char* chunk = body.take(sizeBytes, what);
         checkBlosc(chunk, sizeBytes, std::uint64_t(count) * 8, true, what + " (sizes)");

@@ -90,15 +90,14 @@ std::int64_t startFrom(Simulation& simulation, const FrameOutputs& outputs, std:
         return -1;
     }
     const std::int64_t after = saved->state.frame;
-    if (after >= settings.scene.lastFrame) {
-        note("nothing to resume: frames " + expandFramePattern(settings.pattern, saved->firstFrame) + " .. " +
+    const std::int64_t savedFirst = saved->firstFrame;
+    simulation.restoreState(std::move(saved->state));
+    if (after >= settings.scene.lastFrame)
+        note("nothing to resume: frames " + expandFramePattern(settings.pattern, savedFirst) + " .. " +
              expandFramePattern(settings.pattern, after) + " are complete");
-        simulation.restoreState(std::move(saved->state));
-    } else {
-        simulation.restoreState(std::move(saved->state));
+    else
         note("resuming after frame " + std::to_string(after) + " (" + std::to_string(simulation.particleCount()) +
              " particles)");
-    }
     return after;
 }
 
