@@ -15,4 +15,15 @@ Axis parseAxis(const PresetTable& table)
     return axis;
 }
 
+Axis mirroredAxis(const Axis& axis, double height)
+{
+    return {{axis.center.x, axis.center.y, 2.0 * height - axis.center.z},
+            {axis.direction.x, axis.direction.y, -axis.direction.z}};
+}
+
+AxialCut groundCut(const Axis& axis, double height, double width, double sign)
+{
+    return {true, sign * (axis.center.z - height) / width, sign * axis.direction.z / width};
+}
+
 }  // namespace windfx

@@ -36,6 +36,43 @@ struct Axis {
 /// Reads `center` and `axis` (normalised; a zero axis is an error).
 Axis parseAxis(const PresetTable& table);
 
+/// The axis mirrored in the horizontal plane z = height.
+Axis mirroredAxis(const Axis& axis, double height);
+
+/// The part of a column or vortex on one side of a plane along its axis, for the ground's
+/// images (wind_field.h): the axial profile is multiplied by τ(s) = T(offset + slope · s) with
+/// T(ζ) = smootherstep((ζ + 1)/2) — 0 for ζ ≤ −1, 1 for ζ ≥ 1, and T(−ζ) = 1 − T(ζ), so a column
+/// standing across the ground and its image add up to the column itself. τ depends on s alone,
+/// so the swirl it scales stays pure swirl (u = τ g ∇Φ × a) and the potential stays a potential.
+struct AxialCut {
+    bool active = false;
+    double offset = 0.0;  // the axis centre's signed height above the plane, in cut widths
+    double slope = 0.0;   // the axis' signed climb per metre of s, in cut widths
+
+    /// τ, dτ/ds, d²τ/ds² at s.
+    template <class T>
+    void evaluate(T s, T& tau, T& tauS, T& tauSS) const
+    {
+        if (!active) {
+            tau = T(1), tauS = T(0), tauSS = T(0);
+            return;
+        }
+        const T t = (T(offset) + T(slope) * s + T(1)) * T(0.5);
+        if (t <= T(0) || t >= T(1)) {
+            tau = t <= T(0) ? T(0) : T(1), tauS = T(0), tauSS = T(0);
+            return;
+        }
+        const T q = t * (T(1) - t);
+        tau = t * t * t * (t * (t * T(6) - T(15)) + T(10));
+        tauS = T(30) * q * q * T(0.5) * T(slope);
+        tauSS = T(60) * q * (T(1) - T(2) * t) * T(0.25) * T(slope) * T(slope);
+    }
+};
+
+/// The cut keeping the part of `axis` above z = height (sign +1) or below it (sign −1), fading
+/// over ± width about the plane.
+AxialCut groundCut(const Axis& axis, double height, double width, double sign);
+
 /// Adds ψ = a F + (a×y) G for every point of the block. `profiles(w, s, F, G)` fills both
 /// profiles; with `hasSwirl`/`hasPoloidal` false the corresponding part is skipped.
 template <JetOrder Order, bool hasSwirl, bool hasPoloidal, class T, class Profiles>

@@ -7,7 +7,8 @@
 // With u = ∇×((a×y) G) = a (2G + 2ρ² G_w) − G_s y⊥, the updraft rises as
 // W h e^{−ρ²/r_c²}(1 − ρ²/r_c²): W on the axis at mid-height, sinking gently outside r_c, and
 // moves radially as −(W/2) e^{−ρ²/r_c²} h' ρ: drawn in at the bottom, where h grows, and thrown
-// out at the top, where it falls. The whole column is exactly divergence-free.
+// out at the top, where it falls. The whole column is exactly divergence-free. Over a ground h
+// also carries the ground's cut τ(s) (axisymmetric_potential.h, wind_field.h).
 //
 // Preset table [[wind.dust_devil]]
 // | key           | type   | unit | default   | range  | meaning                                  |
@@ -53,9 +54,15 @@ public:
                 T h = T(0), hs = T(0), hss = T(0);
                 if (t > T(0) && t < T(1)) {
                     const T u = T(1) - t;
-                    h = T(64) * t * t * t * u * u * u;
-                    hs = T(192) * t * t * u * u * (T(1) - T(2) * t) * invH;
-                    hss = T(384) * t * u * ((T(1) - T(2) * t) * (T(1) - T(2) * t) - t * u) * invH * invH;
+                    const T column = T(64) * t * t * t * u * u * u;
+                    const T columnS = T(192) * t * t * u * u * (T(1) - T(2) * t) * invH;
+                    const T columnSS = T(384) * t * u * ((T(1) - T(2) * t) * (T(1) - T(2) * t) - t * u) * invH * invH;
+                    T tau, tauS, tauSS;
+                    mCut.evaluate(s, tau, tauS, tauSS);
+                    // h = column · τ (τ = 1 without a cut)
+                    h = column * tau;
+                    hs = columnS * tau + column * tauS;
+                    hss = columnSS * tau + T(2) * columnS * tauS + column * tauSS;
                 }
                 T phi, phiW, phiWW;
                 kaufmannScully(w, circulation, rc, phi, phiW, phiWW);
@@ -69,8 +76,13 @@ public:
     const DustDevilDef& def() const { return mDef; }
     std::string describe() const;
 
+    /// Keeps the part on one side of a plane (axisymmetric_potential.h), for the ground's images.
+    void setCut(const AxialCut& cut) { mCut = cut; }
+    const AxialCut& cut() const { return mCut; }
+
 private:
     DustDevilDef mDef;
+    AxialCut mCut;
 };
 
 }  // namespace windfx

@@ -140,6 +140,36 @@ void LevelSetObstacle::signedDistance(const PositionBlock<double>& x, JetOrder o
 
 double LevelSetObstacle::voxelSize() const { return mGrid->voxelSize; }
 
+void LevelSetObstacle::surfaceBounds(Vec3d& min, Vec3d& max) const
+{
+    openvdb::CoordBBox box;
+    for (auto it = mGrid->grid->cbeginValueOn(); it; ++it) {
+        if (*it > 0.0f) continue;
+        if (it.isVoxelValue()) {
+            box.expand(it.getCoord());
+        } else {
+            openvdb::CoordBBox tile;
+            it.getBoundingBox(tile);
+            box.expand(tile);
+        }
+    }
+    if (box.empty()) return bounds(min, max);  // no voxel inside: the band is all there is
+    const openvdb::Vec3d lo = mGrid->grid->indexToWorld(box.min()), hi = mGrid->grid->indexToWorld(box.max());
+    min = {lo.x(), lo.y(), lo.z()};
+    max = {hi.x(), hi.y(), hi.z()};
+}
+
+void LevelSetObstacle::widenBand(double distance)
+{
+    const double voxel = mGrid->voxelSize;
+    const float halfWidth = static_cast<float>(distance / voxel + 3.0);
+    if (mGrid->grid->background() >= halfWidth * voxel) return;
+    auto g = std::make_shared<Grid>(*mGrid);
+    g->grid = openvdb::tools::levelSetRebuild(*mGrid->grid, 0.0f, halfWidth, halfWidth);
+    g->origin = g->grid->transform().indexToWorld(openvdb::Vec3d(0, 0, 0));
+    mGrid = g;
+}
+
 void LevelSetObstacle::bounds(Vec3d& min, Vec3d& max) const
 {
     const openvdb::CoordBBox box = mGrid->grid->evalActiveVoxelBoundingBox();

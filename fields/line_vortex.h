@@ -3,7 +3,8 @@
 // v(ρ) = 2 v_c r_c ρ / (r_c² + ρ²), which peaks at `speed` v_c at ρ = r_c and decays as 1/ρ,
 // optionally fading along the axis as g(s) = exp(−s²/L²). The potential is ψ = a Φ(ρ²) g(s)
 // (axisymmetric_potential.h); u = g ∇Φ × a is pure swirl, so the fade does not add any
-// radial or axial flow. Positive speed turns right-handed about the axis.
+// radial or axial flow. Positive speed turns right-handed about the axis. Over a ground the
+// profile also carries the ground's cut τ(s) (axisymmetric_potential.h, wind_field.h).
 //
 // Preset table [[wind.vortex]]
 // | key         | type   | unit | default   | range   | meaning                                     |
@@ -55,7 +56,10 @@ public:
                                           {float(a.x), float(a.y), float(a.z)},
                                           circulation / float(4 * 3.14159265358979323846),
                                           rc * rc,
-                                          invL2};
+                                          invL2,
+                                          mCut.active ? 1u : 0u,
+                                          float(mCut.offset),
+                                          float(mCut.slope)};
             simdKernels().lineVortexFirst(kernel, firstJetBlock(x, jet));
             return;
         }
@@ -64,9 +68,14 @@ public:
             [&](T w, T s, AxialProfile<T>& F, AxialProfile<T>&) {
                 T phi, phiW, phiWW;
                 kaufmannScully(w, circulation, rc, phi, phiW, phiWW);
-                const T g = std::exp(-s * s * invL2);
-                const T gs = T(-2) * s * invL2 * g;
-                const T gss = (T(4) * s * s * invL2 * invL2 - T(2) * invL2) * g;
+                const T fade = std::exp(-s * s * invL2);
+                const T fadeS = T(-2) * s * invL2 * fade;
+                const T fadeSS = (T(4) * s * s * invL2 * invL2 - T(2) * invL2) * fade;
+                T tau, tauS, tauSS;
+                mCut.evaluate(s, tau, tauS, tauSS);
+                // g = fade · τ (τ = 1 without a cut)
+                const T g = fade * tau, gs = fadeS * tau + fade * tauS;
+                const T gss = fadeSS * tau + T(2) * fadeS * tauS + fade * tauSS;
                 F = {phi * g, phiW * g, phi * gs, phiWW * g, phiW * gs, phi * gss};
             },
             jet);
@@ -75,8 +84,13 @@ public:
     const LineVortexDef& def() const { return mDef; }
     std::string describe() const;
 
+    /// Keeps the part on one side of a plane (axisymmetric_potential.h), for the ground's images.
+    void setCut(const AxialCut& cut) { mCut = cut; }
+    const AxialCut& cut() const { return mCut; }
+
 private:
     LineVortexDef mDef;
+    AxialCut mCut;
 };
 
 }  // namespace windfx

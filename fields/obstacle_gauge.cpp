@@ -2,12 +2,14 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <optional>
 
 namespace windfx {
 
 Vec3d GaugeCentre::fitPoint(int k) const
 {
-    const double i = (k % 5 - 2) * 0.5, j = ((k / 5) % 5 - 2) * 0.5, l = (k / 25 - 2) * 0.5;
+    const double i = (k % 5 - 2) * 0.5, j = ((k / 5) % 5 - 2) * 0.5;
+    const double l = grounded ? (k / 25) * 0.25 : (k / 25 - 2) * 0.5;
     return centre + Vec3d{i * fitHalf.x, j * fitHalf.y, l * fitHalf.z};
 }
 
@@ -24,8 +26,28 @@ static void gradientRow(const Vec3d& y, int a, double row[kGaugeCoefficients])
         for (int c = 0; c < 3; ++c) row[9 + thirdIndex(a, b, c)] += 0.5 * y[b] * y[c];
 }
 
+// Whether coefficient c multiplies a term odd in y_z: K_z; S_ab with one z; T_abc with one or
+// three.
+static bool oddInZ(int c)
+{
+    auto zs = [](std::initializer_list<int> axes) {
+        int n = 0;
+        for (int a : axes) n += a == 2;
+        return n;
+    };
+    if (c < 3) return c == 2;
+    if (c < 9) {
+        for (int a = 0; a < 3; ++a)
+            for (int b = a; b < 3; ++b)
+                if (3 + hessianIndex(a, b) == c) return zs({a, b}) % 2 == 1;
+    }
+    const int* t = kTriples[c - 9];
+    return zs({t[0], t[1], t[2]}) % 2 == 1;
+}
+
 // The least-squares solve c = M⁺ ψ over the fit lattice, ψ stacked as (ψ_x, ψ_y, ψ_z) per point.
-// 375 equations for 19 unknowns; the lattice has five points per axis, so M has full rank.
+// 375 equations for 19 unknowns; the lattice has five points per axis, so M has full rank. A
+// grounded centre's even columns are zero, and the minimum-norm solve gives them zero.
 static std::vector<double> gaugeFitSolve(const GaugeCentre& c)
 {
     Eigen::MatrixXd M(3 * kGaugeFitPoints, kGaugeCoefficients);
@@ -33,7 +55,7 @@ static std::vector<double> gaugeFitSolve(const GaugeCentre& c)
     for (int k = 0; k < kGaugeFitPoints; ++k)
         for (int a = 0; a < 3; ++a) {
             gradientRow(c.fitPoint(k) - c.centre, a, row);
-            for (int j = 0; j < kGaugeCoefficients; ++j) M(3 * k + a, j) = row[j];
+            for (int j = 0; j < kGaugeCoefficients; ++j) M(3 * k + a, j) = c.grounded && !oddInZ(j) ? 0.0 : row[j];
         }
     const Eigen::MatrixXd solve = M.completeOrthogonalDecomposition().pseudoInverse();
     std::vector<double> fit(solve.size());
@@ -44,62 +66,92 @@ static std::vector<double> gaugeFitSolve(const GaugeCentre& c)
 
 }  // namespace detail
 
-std::vector<GaugeCentre> gaugeCentres(const std::vector<Obstacle>& obstacles, bool hasGround, double groundHeight,
-                                      double groundInfluence)
+GaugeCentre gaugeCentre(Vec3d centre, const Vec3d& halfSize, double radius, double d0, bool hasGround,
+                        double groundHeight, double groundRamp)
 {
-    std::vector<GaugeCentre> centres;
-    for (const Obstacle& o : obstacles) {
-        std::visit(
-            [&](const auto& s) {
-                using S = std::decay_t<decltype(s)>;
-                if constexpr (!std::is_same_v<S, GroundObstacle>) {
-                    Vec3d centre, halfSize;
-                    double radius, bottom;
-                    if constexpr (std::is_same_v<S, LevelSetObstacle>) {
-                        Vec3d lo, hi;
-                        s.bounds(lo, hi);
-                        centre = 0.5 * (lo + hi);
-                        halfSize = 0.5 * (hi - lo);
-                        radius = 0.5 * length(hi - lo);
-                        bottom = lo.z;
-                    } else if constexpr (std::is_same_v<S, BoxObstacle>) {
-                        centre = s.center;
-                        halfSize = s.halfSize;
-                        radius = length(s.halfSize);
-                        bottom = s.center.z - s.halfSize.z;
-                    } else {
-                        centre = s.center;
-                        halfSize = s.radius * Vec3d{1.0, 1.0, 1.0};
-                        radius = s.radius;
-                        bottom = s.center.z - s.radius;
-                    }
-                    // An obstacle whose ramp zone meets the ground's is centred at ground level, so
-                    // the ground's boundary layer is not reversed at its foot; one clear of the
-                    // ground is centred on itself. Either way the centre's ball of full weight
-                    // covers the whole ramp zone.
-                    double reach = radius + o.influence;
-                    Vec3d fitHalf = halfSize + (0.5 * o.influence) * Vec3d{1.0, 1.0, 1.0};
-                    const bool grounded = hasGround && bottom - o.influence < groundHeight + groundInfluence;
-                    if (grounded) {
-                        reach += std::abs(centre.z - groundHeight);
-                        // The lattice spans the obstacle and its mirror image in the ground.
-                        fitHalf.z = centre.z + halfSize.z - groundHeight + 0.5 * o.influence;
-                        centre.z = groundHeight;
-                    }
-                    // A cube: on an isotropic lattice the rotational part of a linear field is
-                    // orthogonal to every gradient, so a uniform flow's fit is its value at g.
-                    const double half = std::max({fitHalf.x, fitHalf.y, fitHalf.z});
-                    centres.push_back(
-                        {centre, reach, reach + std::max(o.influence, 0.5 * radius), half * Vec3d{1.0, 1.0, 1.0}, {}});
-                }
-            },
-            o.shape);
+    double reach = radius + d0;
+    double outer = reach + std::max(d0, 0.5 * radius);
+    Vec3d fitHalf = halfSize + (0.5 * d0) * Vec3d{1.0, 1.0, 1.0};
+    // An obstacle whose ramp zone meets the ground's, or whose blend cannot end above the
+    // ground, is centred on the ground, with its mirror image (obstacle_gauge.h): a gradient
+    // with a tangential part on the ground would let wind through it. One clear of the ground
+    // is centred on itself, its blend ending above the ground. Either way the centre's ball of
+    // full weight covers the whole ramp zone.
+    bool grounded = false;
+    if (hasGround) {
+        const double room = centre.z - groundHeight;
+        grounded = centre.z - halfSize.z - d0 < groundHeight + groundRamp || room < reach + 0.25 * d0;
+        if (!grounded) outer = std::min(outer, room);
     }
-    for (GaugeCentre& c : centres) c.fit = detail::gaugeFitSolve(c);
-    // Smallest reach first: the blend gives earlier centres priority (obstacle_gauge.h).
-    std::stable_sort(centres.begin(), centres.end(),
-                     [](const GaugeCentre& a, const GaugeCentre& b) { return a.inner < b.inner; });
-    return centres;
+    if (grounded) {
+        const double top = std::max(centre.z + halfSize.z - groundHeight, 0.0);
+        reach = length(Vec3d{halfSize.x, halfSize.y, top}) + d0;
+        outer = reach + std::max(d0, 0.5 * radius);
+        fitHalf.z = top + 0.5 * d0;
+        centre.z = groundHeight;
+    }
+    GaugeCentre c{centre, reach, outer, fitHalf, grounded, {}};
+    c.fit = detail::gaugeFitSolve(c);
+    return c;
+}
+
+std::optional<GaugeCentre> gaugeCentre(const Obstacle& o, bool hasGround, double groundHeight, double groundRamp)
+{
+    Vec3d centre, halfSize;
+    if (!obstacleBox(o, centre, halfSize)) return std::nullopt;
+    const auto* sphere = std::get_if<SphereObstacle>(&o.shape);
+    const double radius = sphere ? sphere->radius : length(halfSize);  // the bounding sphere
+    return gaugeCentre(centre, halfSize, radius, o.rampDistance(), hasGround, groundHeight, groundRamp);
+}
+
+std::vector<Vec3d> residualSamples(const Obstacle& o)
+{
+    Vec3d centre, half;
+    if (!obstacleBox(o, centre, half)) return {};
+    // A 5 × 5 grid on each face of the bounding box (edges and corners included), each point
+    // taken onto the surface along the distance's gradient.
+    std::vector<Vec3d> points;
+    for (int axis = 0; axis < 3; ++axis) {
+        const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+        for (double side : {-1.0, 1.0})
+            for (int i = 0; i < 5; ++i)
+                for (int j = 0; j < 5; ++j) {
+                    Vec3d p = centre;
+                    p[axis] += side * half[axis];
+                    p[u] += half[u] * (i - 2) * 0.5;
+                    p[v] += half[v] * (j - 2) * 0.5;
+                    for (int step = 0; step < 20; ++step) {
+                        const DistanceSample d = o.distanceAt(p);
+                        const double g2 = dot(d.gradient, d.gradient);
+                        if (!(g2 > 1e-12) || std::abs(d.distance) < 1e-9) break;
+                        p = p - (d.distance / g2) * d.gradient;
+                    }
+                    points.push_back(p);
+                }
+    }
+    return points;
+}
+
+double breezeResidual(const GaugeCentre& c, const std::vector<Vec3d>& surface)
+{
+    double worst = 0.0;
+    std::vector<Vec3d> psi(kGaugeFitPoints);
+    for (int k = 0; k < (c.grounded ? 2 : 3); ++k) {
+        Vec3d half{0.0, 0.0, 0.0};
+        half[k] = 0.5;  // ψ = ½ e_k × (x − g): a breeze of 1 m/s along axis k
+        for (int i = 0; i < kGaugeFitPoints; ++i) psi[i] = cross(half, c.fitPoint(i) - c.centre);
+        const GaugeExpansion e = fitGauge(c, psi.data());
+        for (const Vec3d& x : surface) {
+            if (c.grounded && x.z < c.centre.z) continue;  // under the ground
+            const Vec3d y = x - c.centre;
+            const double yy[3] = {y.x, y.y, y.z};
+            detail::ThirdOrderJet<double> P;
+            detail::expansionJet<false>(e, yy, P);
+            const Vec3d rest = cross(half, y) - Vec3d{P.g[0], P.g[1], P.g[2]};
+            worst = std::max(worst, length(rest));
+        }
+    }
+    return worst;
 }
 
 GaugeExpansion fitGauge(const GaugeCentre& where, const Vec3d* psi)

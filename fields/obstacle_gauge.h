@@ -8,13 +8,12 @@
 // a strong one-sided jet round it. So near each obstacle i we subtract from the summed,
 // windowed, masked potential (before the obstacles' A) a polynomial gradient ∇P_i,
 //   P_i(x) = K·y + ½ yᵀ S y + ⅙ T:yyy,   y = x − g_i   (S, T symmetric),
-// fitted at the evaluation time t by least squares to ψ on a cubic lattice of 5³ points about
-// the gauge centre g_i that spans the obstacle and half its influence distance: the gradient
-// part of ψ over the obstacle, which is what a gauge can remove. What is left is ψ's
-// rotational part — to first order ½ u(g_i) × y, the local wind centred on the obstacle.
-//  - A uniform flow is the special case: on an isotropic lattice the rotational field
-//    ½ U × y is orthogonal to every gradient, so the fit is K = ½ U × (g_i − o), S = T = 0, and
-//    ψ − ∇P_i = ½ U × (x − g_i) exactly, the breeze centred on the obstacle (hence a cube).
+// fitted at the evaluation time t by least squares to ψ on a lattice of 5³ points about the
+// gauge centre g_i that spans the obstacle and half its ramp distance: the gradient part of ψ
+// over the obstacle, which is what a gauge can remove. What is left is ψ's rotational part, and
+// the least-squares fit leaves the smallest one over the obstacle's own shape: round a cube a
+// uniform flow keeps ½ U × (x − g_i), the breeze centred on it; along a long wall it keeps the
+// two-dimensional stream function that carries the flow over the wall rather than round its ends.
 //  - A Taylor expansion at g_i alone is not enough: a vortex's axial fade exp(−s²/L²) has zero
 //    slope at g_i and changes by 70 % over a 4.5 m building (measured: walls 4.5 and 3.1 m/s
 //    instead of 3.6 and 3.6); the fit sees the whole obstacle.
@@ -23,24 +22,24 @@
 //
 // Several obstacles cannot share one centre, so the gauge field is
 //   G = ∇φ,   φ = Σ_i W_i(x) P_i(x),   W_i = w_i Π_{j before i} (1 − w_j),
-// where w_i = 1 within obstacle i's reach (bounding radius plus influence) and falls to 0 beyond
-// it (a septic smoothstep in r², C³). Obstacles are ordered by reach, smallest first: where a
+// where w_i = 1 within obstacle i's reach (bounding radius plus ramp distance) and falls to 0
+// beyond it (a septic smoothstep in r², C³). Obstacles are ordered by reach, smallest first: where a
 // small obstacle stands within a large one's reach the small one is fully re-centred on itself,
 // and ΣW_i = 1 − Π(1 − w_i) = 1 wherever some w_i = 1, so G blends fits and never adds two of
 // them up. G is a gradient, so ∇×G = 0 identically and the free wind is exactly unchanged;
 // φ's derivatives are stored once per symmetric set of indices (G_l = ∂_l φ, ∂_j G_l = ∂_jl φ,
 // ∂_jk G_l = ∂_jkl φ), so that cancellation is exact in floating point too.
 //
-// g_i is the obstacle's centre. With a ground plane, o is on the ground, and an obstacle whose
-// ramp zone meets the ground's has g_i at ground height and a lattice spanning it and its
-// mirror image, so a building standing on the ground keeps the ground's boundary layer at its
-// foot (the flow then speeds up over its roof: ∇A × ½ U × (x − g_i) grows with height). The
-// ground itself has no centre and is not re-centred: beyond every obstacle's reach the
-// horizontal part of ψ at the ground (that of a roll vortex along it, say) still enters ∇A × ψ.
+// g_i is the obstacle's centre. An obstacle whose ramp zone meets the ground is one obstacle
+// with its mirror image to the wind (the ground meets the wind by images, wind_field.h): g_i is
+// on the ground, the lattice spans the obstacle above it, and P_i keeps only the terms odd in
+// z − h (K_z, S_xz, S_yz, T_xxz, T_xyz, T_yyz, T_zzz). Then ∇P_i has no tangential part on the
+// ground, and the re-centring leaves the ground's no-flux condition exact.
 //
 // The fits are computed once per evaluation time (WindField::sample evaluates the free
 // potential at every lattice point, in double, before its blocks), so float and double
 // sampling use the same coefficients and the wind stays a function of position and time alone.
+#include <optional>
 #include <vector>
 
 #include "fields/obstacles.h"
@@ -52,20 +51,39 @@ struct GaugeCentre {
     Vec3d centre;             // g_i, m
     double inner;             // w = 1 for r ≤ inner, m
     double outer;             // w = 0 for r ≥ outer, m
-    Vec3d fitHalf;            // half extents of the fit lattice about g_i (a cube), m
+    Vec3d fitHalf;            // half extents of the fit lattice about g_i, m
+    bool grounded = false;    // on the ground: the lattice above it, P odd in z − h
     std::vector<double> fit;  // kGaugeCoefficients × 3·kGaugeFitPoints least-squares solve, row-major
 
-    /// Fit point k (k < kGaugeFitPoints): the 5 × 5 × 5 lattice g_i + fitHalf ⊙ {−1, −½, 0, ½, 1}³.
+    /// Fit point k (k < kGaugeFitPoints): the 5 × 5 × 5 lattice g_i + fitHalf ⊙ {−1, −½, 0, ½, 1}³,
+    /// or {0, ¼, ½, ¾, 1} in z when grounded.
     Vec3d fitPoint(int k) const;
 };
 
 inline constexpr int kGaugeFitPoints = 125;
 inline constexpr int kGaugeCoefficients = 19;  // K (3), S (6), T (10)
 
+/// The gauge centre of a box-shaped region (an obstacle, or a cluster of them) with bounding
+/// radius `radius` and ramp distance d0.
+GaugeCentre gaugeCentre(Vec3d centre, const Vec3d& halfSize, double radius, double d0, bool hasGround,
+                        double groundHeight, double groundRamp);
+
+/// The gauge centre of one obstacle; none for the ground. Its ramp distance must be set.
+std::optional<GaugeCentre> gaugeCentre(const Obstacle& o, bool hasGround, double groundHeight, double groundRamp);
+
+/// Points on an obstacle's surface where breezeResidual looks (none for the ground).
+std::vector<Vec3d> residualSamples(const Obstacle& o);
+
+/// The largest potential a breeze of 1 m/s leaves on the surface points after the gauge fit
+/// about `c`, over the breeze's directions (horizontal ones for a grounded centre): the flux per
+/// metre the obstacle's ramp turns aside, in m²/s per m/s (wind_field.cpp sets the ramp
+/// distance by it).
+double breezeResidual(const GaugeCentre& c, const std::vector<Vec3d>& surface);
+
 /// One gauge centre per obstacle that has a centre (spheres, boxes, level sets), smallest reach
-/// first (the order of the blend's priority).
+/// first (the order of the blend's priority). The obstacles' ramp distances must be set.
 std::vector<GaugeCentre> gaugeCentres(const std::vector<Obstacle>& obstacles, bool hasGround, double groundHeight,
-                                      double groundInfluence);
+                                      double groundRamp);
 
 /// The gradient ∇P_i fitted to ψ about one gauge centre at one time.
 struct GaugeExpansion {

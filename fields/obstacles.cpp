@@ -48,7 +48,7 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
 
 std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o)
 {
-    ObstacleKernel k{ObstacleKernel::Shape::Ground, {0, 0, 0}, {0, 0, 0}, 1.0f / float(o.influence)};
+    ObstacleKernel k{ObstacleKernel::Shape::Ground, {0, 0, 0}, {0, 0, 0}, 1.0f / float(o.rampDistance())};
     if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
         k.shape = ObstacleKernel::Shape::Sphere;
         k.center[0] = float(s->center.x), k.center[1] = float(s->center.y), k.center[2] = float(s->center.z);
@@ -63,6 +63,28 @@ std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o)
         return std::nullopt;
     }
     return k;
+}
+
+bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize)
+{
+    if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
+        centre = s->center;
+        halfSize = s->radius * Vec3d{1.0, 1.0, 1.0};
+        return true;
+    }
+    if (const auto* b = std::get_if<BoxObstacle>(&o.shape)) {
+        centre = b->center;
+        halfSize = b->halfSize;
+        return true;
+    }
+    if (const auto* l = std::get_if<LevelSetObstacle>(&o.shape)) {
+        Vec3d lo, hi;
+        l->surfaceBounds(lo, hi);
+        centre = 0.5 * (lo + hi);
+        halfSize = 0.5 * (hi - lo);
+        return true;
+    }
+    return false;
 }
 
 DistanceSample Obstacle::distanceAt(const Vec3d& x) const
@@ -94,6 +116,7 @@ std::string Obstacle::describe() const
         },
         shape);
     os << " influence=" << influence << " m";
+    if (rampDistance() > influence) os << " (ramp " << rampDistance() << " m, for its size)";
     return os.str();
 }
 

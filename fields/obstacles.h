@@ -1,22 +1,32 @@
 #pragma once
 // Obstacles the wind flows around and never through (Bridson, Hourihan & Nordenstam 2007,
 // §2.4). Each obstacle has a signed distance d(x) (negative inside). The summed potential is
-// multiplied by A(x) = Π_i ramp(d_i(x) / d0_i) with Bridson's C² ramp (smooth_step.h): A = 0 on
-// every surface, so there ψ' = Aψ = 0, and the normal velocity n·∇×ψ' — which depends only on
-// ψ' tangent to the surface — vanishes: no wind through solids. Beyond the influence distance d0
-// of every obstacle A = 1 and the wind is untouched. A product rather than Bridson's min of
-// distances keeps A smooth where two obstacles' influence regions meet. Inside a solid the
-// ramp is odd, so the field there is a mirror image with no physical meaning.
+// multiplied by A(x) = Π_i ramp(d_i(x) / d0_i) with Bridson's C² ramp (smooth_step.h,
+// obstacleRamp): A = 0 on every surface, so there ψ' = Aψ = 0, and the normal velocity
+// n·∇×ψ' — which depends only on ψ' tangent to the surface — vanishes: no wind through solids.
+// Inside a solid A = 0 too, so a still obstacle holds still air. Beyond the ramp distance d0 of
+// every obstacle A = 1 and the wind is untouched. A product rather than Bridson's min of
+// distances keeps A smooth where two obstacles' ramp zones meet.
+//
+// The wind the ramp makes at a surface is ∇A × ψ = ramp'(0)/d0 · n × ψ: the flux that would have
+// crossed the obstacle, turned aside within d0. Over an obstacle of size R that flux is about
+// U R, so a thin ramp round a large obstacle makes a jet (U R / d0). The ramp distance is
+// therefore set so that the potential a breeze leaves on the surface after the gauge
+// (obstacle_gauge.h) is at most kRampPerSize · d0 per m/s (fields/wind_field.cpp): potential
+// flow round a body is disturbed over its own size too. `influence` is the least ramp distance;
+// larger obstacles get more (a sphere of radius R about 0.7 R, a long column of half-width h 1.3 h).
+//
+// The ground plane is not part of A: the wind meets it by images (wind_field.h).
 //
 // Preset table [[wind.obstacle]]
 // | key       | type   | unit | default   | range                          | meaning                         |
 // |-----------|--------|------|-----------|--------------------------------|---------------------------------|
 // | shape     | string | —    | "sphere"  | sphere, box, ground, level_set | obstacle kind                   |
-// | influence | number | m    | 1.0       | > 0                            | ramp distance d0                |
+// | influence | number | m    | 1.0       | > 0                            | least ramp distance d0 (a large obstacle gets more, about its size) |
 // | center    | vec3   | m    | [0, 0, 0] |                                | sphere or box centre            |
 // | radius    | number | m    | 1.0       | > 0                            | sphere radius                   |
 // | half_size | vec3   | m    | [1, 1, 1] | > 0                            | box half extents (axis-aligned; edges rounded by the smooth distance) |
-// | height    | number | m    | 0.0       |                                | ground plane height (z)         |
+// | height    | number | m    | 0.0       |                                | ground plane height (z); one ground per wind |
 // | file      | string | —    | —         | a .vdb path                    | level set file (relative to the preset) |
 // | grid      | string | —    | first float grid |                         | level set grid name             |
 //
@@ -86,8 +96,13 @@ public:
 
     const std::string& file() const { return mFile; }
     double voxelSize() const;
-    /// World-space bounds of the grid's active voxels.
+    /// World-space bounds of the grid's active voxels (the surface and its band).
     void bounds(Vec3d& min, Vec3d& max) const;
+    /// World-space bounds of the solid: the active voxels at or inside the surface.
+    void surfaceBounds(Vec3d& min, Vec3d& max) const;
+    /// Rebuilds the narrow band, if it is narrower, so that it holds true distances out to
+    /// `distance` (the ramp distance) plus the B-spline's reach.
+    void widenBand(double distance);
 
 private:
     std::string mFile;
@@ -102,9 +117,18 @@ struct DistanceSample {
     Vec3d gradient;
 };
 
+/// The most potential a breeze of 1 m/s may leave on an obstacle's surface per metre of ramp
+/// distance (obstacles.h): the ramp's profile then peaks at 2.1 U round a long column and 1.5 U
+/// round a sphere (potential flow: 2 U and 1.5 U).
+inline constexpr double kRampPerSize = 0.65;
+
 struct Obstacle {
     ObstacleShape shape;
-    double influence = 1.0;  // m, the ramp distance d0
+    double influence = 1.0;   // m, the least ramp distance (the preset's `influence`)
+    double rampLength = 0.0;  // m, the ramp distance d0 in use, ≥ influence; 0 until the wind sets it
+
+    /// d0: rampLength once the wind has set it, else the influence.
+    double rampDistance() const { return rampLength > 0.0 ? rampLength : influence; }
 
     /// d and ∇d at one point, in double: for verification, pictures and tests, not hot loops.
     DistanceSample distanceAt(const Vec3d& x) const;
@@ -117,6 +141,9 @@ struct Obstacle {
 
 /// The obstacle as the SIMD kernel takes it (simd_kernels.h); none for a level set.
 std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o);
+
+/// The solid's axis-aligned bounding box (centre and half extents); false for the ground.
+bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize);
 
 /// `presetDirectory` resolves relative level-set paths.
 Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory);
@@ -221,9 +248,9 @@ void Obstacle::ramp(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>
     ScalarJetBlock<T> d;
     std::visit([&](const auto& s) { s.signedDistance(x, order, d); }, shape);
     // A = ramp(d/d0):  ∇A = ramp'/d0 ∇d,  ∇²A = ramp''/d0² ∇d ∇dᵀ + ramp'/d0 ∇²d
-    const T inv = T(1) / T(influence);
+    const T inv = T(1) / T(rampDistance());
     for (std::size_t p = 0; p < x.count; ++p) {
-        const Profile<T> r = distanceRamp(d.value[p] * inv);
+        const Profile<T> r = obstacleRamp(d.value[p] * inv);
         a.value[p] = r.f;
         for (int i = 0; i < 3; ++i) a.grad[i][p] = r.df * inv * d.grad[i][p];
         if (order == JetOrder::Second) {

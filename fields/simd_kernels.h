@@ -28,13 +28,16 @@ struct NoiseOctaveKernel {
 };
 
 /// A line vortex (line_vortex.h) with its constants in float: ψ = a Φ(ρ²) g(s),
-/// Φ = −k ln(r_c² + ρ²), g = exp(−s² / L²).
+/// Φ = −k ln(r_c² + ρ²), g = exp(−s² / L²) τ(s), τ the ground's cut (axisymmetric_potential.h).
 struct LineVortexKernel {
     float center[3];
     float axis[3];      // unit
     float k;            // Γ / (4π), m²/s
     float coreRadius2;  // r_c², m²
     float invLength2;   // 1 / L², 1/m²; 0 = no axial fade
+    std::uint32_t cut;  // 1: multiply by τ(s) = smootherstep((cutOffset + cutSlope s + 1) / 2)
+    float cutOffset;
+    float cutSlope;  // 1/m
 };
 
 /// One gauge expansion of obstacle_gauge.h in float: the blend weight w(|y|²), y = x − centre,
@@ -48,7 +51,7 @@ struct GaugeKernel {
     float third[10];
 };
 
-/// An analytic obstacle's ramp A = ramp(d / d0) (obstacles.h).
+/// An analytic obstacle's ramp A = ramp(d / d0) (obstacles.h): 0 inside, 1 beyond d0.
 struct ObstacleKernel {
     enum class Shape : std::uint32_t { Sphere, Box, Ground };
     Shape shape;
@@ -69,12 +72,27 @@ struct ObstacleStage {
     const float* extraFactor[4];  // value, ∂x, ∂y, ∂z; all null for none
 };
 
+/// The ground plane as the finish takes it (wind_field.h): the ramped part of the potential is
+/// multiplied by A(z) = ramp((z − h)/d0), and the wind below the plane is zero.
+struct GroundStage {
+    bool present;
+    float height;   // h, m
+    float invRamp;  // 1 / d0, 1/m
+    // The ramped part's ψ and ∇ψ (grad[l][j] = ∂ψ_l/∂x_j), read only; the uniform flows join it.
+    const float* psi[3];
+    const float* grad[3][3];
+};
+
 /// The last stage of a block's first-order wind: the unbounded uniform flows, summed into one
-/// ψ = H × (x − o) + c (H = ½ Σ w_k U_k, c = Σ ½ w_k U_k × (o − o_k)), then the obstacles.
+/// ψ = H × (x − o) + c (H = ½ Σ w_k U_k, c = Σ ½ w_k U_k × (o − o_k)) in free air, or over the
+/// ground ψ = (z − h)(V_y, −V_x, 0) (V = Σ w_k U_k, horizontal; uniform_flow.h), then the
+/// ground, then the obstacles.
 struct FirstFinish {
-    float halfWind[3];  // H, m/s
-    float origin[3];    // o, m
-    float offset[3];    // c, m²/s
+    float halfWind[3];    // H, m/s
+    float origin[3];      // o, m
+    float offset[3];      // c, m²/s
+    float groundWind[2];  // V_x, V_y, m/s (with the ground stage)
+    GroundStage ground;
     ObstacleStage obstacles;
 };
 

@@ -181,8 +181,17 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const vf q = v.coreRadius2 + w;
         const vf phi = -v.k * logPositive(q);
         const vf phiW = -v.k / q;
-        const vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
-        const vf gs = -2.0f * s * v.invLength2 * g;
+        vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
+        vf gs = -2.0f * s * v.invLength2 * g;
+        if (v.cut) {
+            // g ← g τ, τ = smootherstep(t), t = (offset + slope s + 1)/2 clamped to [0, 1].
+            const vf t = clampLanes((v.cutOffset + v.cutSlope * s + 1.0f) * 0.5f, 0.0f, 1.0f);
+            const vf q = t * (1.0f - t);
+            const vf tau = t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
+            const vf tauS = (15.0f * v.cutSlope) * (q * q);
+            gs = gs * tau + g * tauS;
+            g *= tau;
+        }
         const vf Fw = phiW * g, Fs = phi * gs;
         store(F + begin, phi * g);
         for (int j = 0; j < 3; ++j) store(dF[j] + begin, Fw * (2.0f * perp[j]) + Fs * a[j]);
@@ -389,6 +398,7 @@ inline void signedDistance(const ObstacleKernel& o, const vf x[3], vf& d, vf n[3
 void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3])
 {
     const ObstacleStage& stage = finish.obstacles;
+    const GroundStage& ground = finish.ground;
     const bool obstacles = stage.gaugeCount + stage.obstacleCount > 0 || stage.extraFactor[0];
     const float* H = finish.halfWind;
     const float* source[3] = {block.x, block.y, block.z};
@@ -400,17 +410,49 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
             psi[l] = loadPart(block.psi[l] + begin, n, 0.0f);
             for (int j = 0; j < 3; ++j) grad[l][j] = loadPart(block.grad[l][j] + begin, n, 0.0f);
         }
+        // The ramped part (the ground's, else the jet itself) receives the uniform flows.
+        vf rampedPsi[3], rampedGrad[3][3];
+        vf* toPsi = psi;
+        vf(*toGrad)[3] = grad;
+        if (ground.present) {
+            for (int l = 0; l < 3; ++l) {
+                rampedPsi[l] = loadPart(ground.psi[l] + begin, n, 0.0f);
+                for (int j = 0; j < 3; ++j) rampedGrad[l][j] = loadPart(ground.grad[l][j] + begin, n, 0.0f);
+            }
+            toPsi = rampedPsi;
+            toGrad = rampedGrad;
+        }
         // The uniform flows: ψ += H × (x − o) + c, ∇ψ += the constant antisymmetric part.
         const vf y[3] = {x[0] - finish.origin[0], x[1] - finish.origin[1], x[2] - finish.origin[2]};
-        psi[0] += (H[1] * y[2] - H[2] * y[1]) + finish.offset[0];
-        psi[1] += (H[2] * y[0] - H[0] * y[2]) + finish.offset[1];
-        psi[2] += (H[0] * y[1] - H[1] * y[0]) + finish.offset[2];
-        grad[0][1] -= H[2], grad[0][2] += H[1];
-        grad[1][0] += H[2], grad[1][2] -= H[0];
-        grad[2][0] -= H[1], grad[2][1] += H[0];
+        toPsi[0] += (H[1] * y[2] - H[2] * y[1]) + finish.offset[0];
+        toPsi[1] += (H[2] * y[0] - H[0] * y[2]) + finish.offset[1];
+        toPsi[2] += (H[0] * y[1] - H[1] * y[0]) + finish.offset[2];
+        toGrad[0][1] -= H[2], toGrad[0][2] += H[1];
+        toGrad[1][0] += H[2], toGrad[1][2] -= H[0];
+        toGrad[2][0] -= H[1], toGrad[2][1] += H[0];
+        if (ground.present) {
+            // Over the ground: ψ += (z − h)(V_y, −V_x, 0).
+            const vf height = x[2] - ground.height;
+            toPsi[0] += finish.groundWind[1] * height;
+            toPsi[1] -= finish.groundWind[0] * height;
+            toGrad[0][2] += finish.groundWind[1];
+            toGrad[1][2] -= finish.groundWind[0];
+        }
+        if (ground.present) {
+            // ψ ← ψ + A ψ_r with A = ramp((z − h)/d0): ∂_j(A ψ_r,l) = A ∂_j ψ_r,l + δ_j3 A' ψ_r,l.
+            const vf height = x[2] - ground.height;
+            const vf r = clampLanes(height * ground.invRamp, 0.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
+            const vf A = r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
+            const vf slope = height >= 0.0f ? 1.875f * (q * q) * ground.invRamp : vf{};
+            for (int l = 0; l < 3; ++l) {
+                psi[l] += A * rampedPsi[l];
+                for (int j = 0; j < 3; ++j) grad[l][j] += A * rampedGrad[l][j];
+                grad[l][2] += slope * rampedPsi[l];
+            }
+        }
         if (obstacles) {
             subtractGauge(stage.gauge, stage.gaugeCount, x, psi, grad);
-            // A = Π ramp(d_i / d0_i); ramp(r) = (15r − 10r³ + 3r⁵)/8 on [−1, 1], ±1 beyond.
+            // A = Π ramp(d_i / d0_i); ramp(r) = (15r − 10r³ + 3r⁵)/8 on [0, 1], 0 inside, 1 beyond.
             vf A = vf{} + 1.0f, dA[3] = {vf{}, vf{}, vf{}};
             for (std::size_t i = 0; i < stage.obstacleCount; ++i) {
                 const ObstacleKernel& o = stage.obstacles[i];
@@ -418,9 +460,9 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
                 signedDistance(o, x, d, normal);
                 const vf unclamped = d * o.invInfluence;
                 if (allLanes(unclamped >= 1.0f)) continue;  // A × 1, ∇A × 1 + A × 0: unchanged
-                const vf r = clampLanes(unclamped, -1.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
+                const vf r = clampLanes(unclamped, 0.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
                 const vf f = r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
-                const vf slope = 1.875f * (q * q) * o.invInfluence;
+                const vf slope = unclamped >= 0.0f ? 1.875f * (q * q) * o.invInfluence : vf{};
                 for (int a = 0; a < 3; ++a) dA[a] = A * (slope * normal[a]) + f * dA[a];
                 A *= f;
             }
@@ -433,9 +475,12 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
             for (int l = 0; l < 3; ++l)
                 for (int j = 0; j < 3; ++j) grad[l][j] = A * grad[l][j] + dA[j] * psi[l];
         }
-        storePart(u[0] + begin, grad[2][1] - grad[1][2], n);
-        storePart(u[1] + begin, grad[0][2] - grad[2][0], n);
-        storePart(u[2] + begin, grad[1][0] - grad[0][1], n);
+        vf w[3] = {grad[2][1] - grad[1][2], grad[0][2] - grad[2][0], grad[1][0] - grad[0][1]};
+        if (ground.present) {
+            const vi below = x[2] < ground.height;  // the solid ground holds still air
+            for (vf& c : w) c = below ? vf{} : c;
+        }
+        for (int a = 0; a < 3; ++a) storePart(u[a] + begin, w[a], n);
     }
 }
 

@@ -33,4 +33,15 @@ inline Profile<T> distanceRamp(T r)
     return {r * (T(15) - r2 * (T(10) - T(3) * r2)) / T(8), T(15) / T(8) * q * q, T(-7.5) * r * q};
 }
 
+/// An obstacle's ramp: Bridson's for 0 ≤ r < 1, 1 beyond, and 0 inside the solid (r < 0), so the
+/// potential and the wind vanish there. C² where it meets 1; at the surface the value is
+/// continuous (0) and the slope jumps, so the wind keeps its tangential slip outside and is
+/// still inside: a jump along the surface, which adds no divergence (u·n is 0 on both sides).
+template <class T>
+inline Profile<T> obstacleRamp(T r)
+{
+    if (r < T(0)) return {T(0), T(0), T(0)};
+    return distanceRamp(r);  // on the surface itself, the limit from the air: the slip
+}
+
 }  // namespace windfx

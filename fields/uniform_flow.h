@@ -53,11 +53,31 @@ public:
     void setGaugeOrigin(const Vec3d& origin) { mOrigin = origin; }
     const Vec3d& gaugeOrigin() const { return mOrigin; }
 
-    /// Adds ψ = ½ U × (x − o) and its derivatives for the block's points (the Hessians are zero).
+    /// Over a ground plane z = h a horizontal breeze takes the potential ψ = (z − h) U × ẑ
+    /// instead: zero on the ground and the same at every horizontal position, so where the
+    /// scene sits does not matter to the ground's ramp (wind_field.h). U must be horizontal.
+    void setGroundGauge(double height) { mGroundHeight = height, mOnGround = true; }
+    bool onGround() const { return mOnGround; }
+    double groundHeight() const { return mGroundHeight; }
+
+    /// Adds ψ = ½ U × (x − o) (or (z − h) U × ẑ) and its derivatives for the block's points (the
+    /// Hessians are zero).
     template <JetOrder Order, class T>
     void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
         const Vec3d U = velocityAt(time);
+        if (mOnGround) {
+            // ψ = (z − h)(U_y, −U_x, 0): ∂_z ψ_x = U_y, ∂_z ψ_y = −U_x.
+            const T ux = T(U.x), uy = T(U.y), h = T(mGroundHeight);
+            for (std::size_t p = 0; p < x.count; ++p) {
+                const T height = x.z[p] - h;
+                jet.psi[0][p] += uy * height;
+                jet.psi[1][p] -= ux * height;
+                jet.grad[0][2][p] += uy;
+                jet.grad[1][2][p] -= ux;
+            }
+            return;
+        }
         const T ux = T(U.x) * T(0.5), uy = T(U.y) * T(0.5), uz = T(U.z) * T(0.5);
         const T ox = T(mOrigin.x), oy = T(mOrigin.y), oz = T(mOrigin.z);
         for (std::size_t p = 0; p < x.count; ++p) {
@@ -80,6 +100,8 @@ public:
 private:
     UniformFlowDef mDef;
     Vec3d mOrigin{0.0, 0.0, 0.0};
+    double mGroundHeight = 0.0;
+    bool mOnGround = false;
 };
 
 }  // namespace windfx

@@ -146,6 +146,27 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
                           std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.5 * report.step))};
         }
     });
+    // The worst points' local orders: the largest differences at δ, again at δ/2 and δ/4.
+    {
+        std::vector<std::size_t> order(results.size());
+        for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+        const std::size_t worst = std::min<std::size_t>(VerifyTolerances::kWorstPoints, order.size());
+        std::partial_sort(order.begin(), order.begin() + worst, order.end(),
+                          [&](std::size_t a, std::size_t b) { return results[a].fd > results[b].fd; });
+        for (std::size_t k = 0; k < worst; ++k) {
+            const std::size_t p = order[k];
+            const double half = results[p].fdHalf;
+            const double quarter = std::abs(finiteDifferenceDivergence(sampler, lattice[p], 0.25 * report.step));
+            // At rounding level the difference says nothing about the field.
+            const double floor = 1e-9 * std::max(results[p].curl, results[p].speed / report.step);
+            if (!(half > floor && quarter > floor)) continue;
+            const double local = std::log2(half / quarter);
+            if (!report.worstLocalOrder || local < *report.worstLocalOrder) {
+                report.worstLocalOrder = local;
+                report.worstLocalAt = lattice[p];
+            }
+        }
+    }
     double sumAnalytic = 0, sumFd = 0, sumFdHalf = 0;
     for (const PointResult& r : results) {
         report.meanCurl += r.curl, report.meanSpeed += r.speed;
@@ -189,6 +210,12 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
             format("finite-difference divergence does not vanish as the step halves: observed order", *report.order,
                    "<", tol.minimumOrder));
     }
+    if (report.worstLocalOrder && !(*report.worstLocalOrder >= tol.minimumLocalOrder)) {
+        std::ostringstream os;
+        os << "finite-difference divergence does not vanish where it is largest: local order "
+           << *report.worstLocalOrder << " < " << tol.minimumLocalOrder << " at " << report.worstLocalAt;
+        report.failures.push_back(os.str());
+    }
     if (!(report.normalFlowMax <= tol.normalFlow)) {
         report.failures.push_back(format(
             "wind through an obstacle surface: max |u.n| / mean |u| =", report.normalFlowMax, ">", tol.normalFlow));
@@ -196,10 +223,65 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
     return report;
 }
 
+ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions& options)
+{
+    ObstacleEffect e;
+    const WindField free(wind.terms(), {});
+    const int n = std::max(2, options.resolution);
+    const Vec3d extent = options.max - options.min;
+    std::vector<Vec3d> lattice;
+    lattice.reserve(std::size_t(n) * n * n);
+    for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k)
+                lattice.push_back({options.min.x + extent.x * i / (n - 1), options.min.y + extent.y * j / (n - 1),
+                                   options.min.z + extent.z * k / (n - 1)});
+    struct PointResult {
+        double with, without, distance;
+    };
+    std::vector<PointResult> results(lattice.size());
+    forEachChunk(lattice.size(), 256, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t p = begin; p != end; ++p) {
+            results[p] = {wind.sampleAt(lattice[p], options.time).velocity.norm(),
+                          free.sampleAt(lattice[p], options.time).velocity.norm(),
+                          minimumDistance(wind.obstacles(), lattice[p])};
+        }
+    });
+    for (std::size_t p = 0; p < lattice.size(); ++p) {
+        const PointResult& r = results[p];
+        e.freeFastest = std::max(e.freeFastest, r.without);
+        if (r.distance < 0.0) {
+            ++e.interiorSamples;
+            if (r.with > e.interiorMax) e.interiorMax = r.with, e.interiorAt = lattice[p];
+        } else if (r.with > e.fastest) {
+            e.fastest = r.with, e.fastestAt = lattice[p];
+        }
+    }
+    return e;
+}
+
 VerifyReport verifyWind(const WindField& wind, const VerifyOptions& options)
 {
-    return verifyWind([&](const Vec3d& x) { return wind.sampleAt(x, options.time); }, wind.obstacles(), options,
-                      wind.smallestFeature());
+    VerifyReport report = verifyWind([&](const Vec3d& x) { return wind.sampleAt(x, options.time); }, wind.obstacles(),
+                                     options, wind.smallestFeature());
+    if (wind.obstacles().empty()) return report;
+    const ObstacleEffect e = measureObstacleEffect(wind, options);
+    report.fastest = e.fastest, report.fastestAt = e.fastestAt, report.freeFastest = e.freeFastest;
+    report.interiorSamples = e.interiorSamples, report.interiorMax = e.interiorMax, report.interiorAt = e.interiorAt;
+    if (e.freeFastest > 0.0) report.speedUp = e.fastest / e.freeFastest;
+    const VerifyTolerances& tol = report.tolerances;
+    if (report.speedUp && !(*report.speedUp <= tol.maximumSpeedUp)) {
+        std::ostringstream os;
+        os << "the obstacles make wind: " << e.fastest << " m/s at " << e.fastestAt << ", " << *report.speedUp
+           << " x the fastest without them (" << e.freeFastest << " m/s) > " << tol.maximumSpeedUp;
+        report.failures.push_back(os.str());
+    }
+    if (!(e.interiorMax <= tol.interiorWind * std::max(e.freeFastest, 1e-300))) {
+        std::ostringstream os;
+        os << "wind inside a solid: " << e.interiorMax << " m/s at " << e.interiorAt;
+        report.failures.push_back(os.str());
+    }
+    return report;
 }
 
 }  // namespace windfx

@@ -14,55 +14,225 @@ namespace windfx {
 WindField::WindField(std::vector<WindPrimitive> primitives)
 {
     for (WindPrimitive& p : primitives) mTerms.push_back(WindTerm{std::move(p), TimeWindow{}, std::nullopt});
-    chooseGauges();
+    prepare();
 }
 
 WindField::WindField(std::vector<WindTerm> terms, std::vector<Obstacle> obstacles)
     : mTerms(std::move(terms)), mObstacles(std::move(obstacles))
 {
-    chooseGauges();
+    prepare();
 }
 
-// The uniform flows' potentials ψ = ½ U × (x − o) have o on the ground plane when there is one
-// (the breeze then has a boundary layer over it: the ground is not re-centred); a bounded
-// uniform flow is referenced to its region's centre. Near obstacles the gauge field of
-// obstacle_gauge.h re-centres the whole summed potential, these included.
-void WindField::chooseGauges()
+namespace {
+
+// The middle of the three half extents: the flux an obstacle turns aside is about U times its
+// cross-section, and the smaller of the two extents across the flow sets how far it has to go
+// round; over every direction of flow that is at most the middle extent.
+double obstacleSize(const Vec3d& half)
 {
-    bool hasGround = false;
-    double groundHeight = 0.0, groundInfluence = 0.0;
-    for (const Obstacle& o : mObstacles) {
-        if (const auto* g = std::get_if<GroundObstacle>(&o.shape); g && !hasGround) {
-            hasGround = true;
-            groundHeight = g->height;
-            groundInfluence = o.influence;
-        }
+    double e[3] = {half.x, half.y, half.z};
+    std::sort(e, e + 3);
+    return e[1];
+}
+
+// A term's image in the ground plane z = h (wind_field.h): ψ'(x) = −M ψ(M x).
+WindTerm mirroredTerm(const WindTerm& term, double h)
+{
+    WindTerm image = term;
+    if (term.bounds) {
+        RegionMaskDef def = term.bounds->def();
+        def.center.z = 2.0 * h - def.center.z;
+        image.bounds = RegionMask(def);
     }
-    mGaugeCentres = gaugeCentres(mObstacles, hasGround, groundHeight, groundInfluence);
+    std::visit(
+        [&](const auto& p) {
+            using P = std::decay_t<decltype(p)>;
+            if constexpr (std::is_same_v<P, LineVortex>) {
+                // −M (a F) = −(M a) F: the mirrored axis, turning the other way.
+                LineVortexDef def = p.def();
+                def.axis = mirroredAxis(def.axis, h);
+                def.speed = -def.speed;
+                LineVortex v(def);
+                v.setCut(p.cut());  // τ is a function of s, and s(M x) about the mirrored axis is s(x)
+                image.primitive = v;
+            } else if constexpr (std::is_same_v<P, VortexRing>) {
+                // −M ((a × y) G) = (M a × M y) G: the mirrored ring, the same way round.
+                VortexRingDef def = p.def();
+                def.axis = mirroredAxis(def.axis, h);
+                image.primitive = VortexRing(def);
+            } else if constexpr (std::is_same_v<P, DustDevil>) {
+                // The swirl is a F (turns the other way), the updraft (a × y) G (the same way).
+                DustDevilDef def = p.def();
+                def.axis = mirroredAxis(def.axis, h);
+                def.swirlSpeed = -def.swirlSpeed;
+                DustDevil d(def);
+                d.setCut(p.cut());
+                image.primitive = d;
+            }
+        },
+        term.primitive);
+    return image;
+}
+
+}  // namespace
+
+void WindField::prepare()
+{
+    mGround.reset();
+    for (const Obstacle& o : mObstacles) {
+        if (const auto* g = std::get_if<GroundObstacle>(&o.shape); g && !mGround)
+            mGround = Ground{g->height, o.influence};
+    }
+    // Ramp distances (obstacles.h): at least the influence, and at least what keeps the flux a
+    // breeze pushes round the obstacle slow. At the surface the ramp makes ramp'(0)/d0 · n × ψ
+    // from the potential ψ the gauge leaves there; a breeze of U leaves U · r (r = breezeResidual,
+    // ½ R round a sphere, the whole half-width round a long column), and with r ≤ kRampPerSize d0
+    // the ramp's profile peaks at 2.1 U (2.56 at r = d0).
+    //
+    // Obstacles whose gauge blends would reach into each other's ramp zones share one gauge
+    // centre (a cluster): in a blend between two fits the gauge field carries (P_i − P_j) ∇W,
+    // and a ramp there turns it into a jet (the courtyard's roof, 31 m/s beside its tree). The
+    // cluster's fit spans all its members, and each member's ramp distance follows from the
+    // potential that fit leaves on its own surface. The lattices depend on d0, and clusters grow
+    // with d0, so this settles in a few rounds.
+    mSolids.clear();
+    const double groundHeight = mGround ? mGround->height : 0.0, groundRamp = mGround ? mGround->ramp : 0.0;
+    struct Solid {
+        std::size_t index;
+        Vec3d centre, half;
+        double radius;               // bounding sphere
+        std::vector<Vec3d> surface;  // where the residual is measured
+    };
+    std::vector<Solid> solids;
+    for (std::size_t i = 0; i < mObstacles.size(); ++i) {
+        Obstacle& o = mObstacles[i];
+        Vec3d centre, half;
+        if (!obstacleBox(o, centre, half)) {
+            o.rampLength = o.influence;
+            continue;
+        }
+        mSolids.push_back(i);
+        const auto* sphere = std::get_if<SphereObstacle>(&o.shape);
+        solids.push_back({i, centre, half, sphere ? sphere->radius : length(half), residualSamples(o)});
+        o.rampLength = std::max(o.influence, kRampPerSize * obstacleSize(half));
+    }
+    std::vector<std::vector<std::size_t>> clusters;  // indices into solids
+    for (std::size_t k = 0; k < solids.size(); ++k) clusters.push_back({k});
+    auto clusterCentre = [&](const std::vector<std::size_t>& members) {
+        Vec3d lo = solids[members[0]].centre - solids[members[0]].half;
+        Vec3d hi = solids[members[0]].centre + solids[members[0]].half;
+        double d0 = 0.0;
+        for (std::size_t k : members) {
+            const Solid& m = solids[k];
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], m.centre[a] - m.half[a]);
+                hi[a] = std::max(hi[a], m.centre[a] + m.half[a]);
+            }
+            d0 = std::max(d0, mObstacles[m.index].rampLength);
+        }
+        const Vec3d half = 0.5 * (hi - lo);
+        const double radius = members.size() == 1 ? solids[members[0]].radius : length(half);
+        return gaugeCentre(0.5 * (lo + hi), half, radius, d0, mGround.has_value(), groundHeight, groundRamp);
+    };
+    std::vector<GaugeCentre> centres;
+    for (int round = 0; round < 8; ++round) {
+        centres.clear();
+        for (const std::vector<std::size_t>& members : clusters) {
+            for (int pass = 0; pass < 2; ++pass) {
+                const GaugeCentre c = clusterCentre(members);
+                for (std::size_t k : members) {
+                    Obstacle& o = mObstacles[solids[k].index];
+                    o.rampLength = std::max(o.influence, breezeResidual(c, solids[k].surface) / kRampPerSize);
+                }
+            }
+            centres.push_back(clusterCentre(members));
+        }
+        // Merge every pair where one's blend ball reaches the other's ramp zone.
+        bool merged = false;
+        for (std::size_t a = 0; a < clusters.size() && !merged; ++a) {
+            for (std::size_t b = 0; b < clusters.size() && !merged; ++b) {
+                if (a == b) continue;
+                for (std::size_t k : clusters[b]) {
+                    const Solid& m = solids[k];
+                    const double d0 = mObstacles[m.index].rampLength;
+                    Vec3d gap;
+                    for (int i = 0; i < 3; ++i)
+                        gap[i] = std::max(std::abs(centres[a].centre[i] - m.centre[i]) - m.half[i] - d0, 0.0);
+                    if (length(gap) < centres[a].outer) {
+                        clusters[a].insert(clusters[a].end(), clusters[b].begin(), clusters[b].end());
+                        clusters.erase(clusters.begin() + static_cast<std::ptrdiff_t>(b));
+                        merged = true;
+                        break;
+                    }
+                }
+            }
+        }
+        if (!merged) break;
+    }
+    for (std::size_t k = 0; k < solids.size(); ++k) {
+        Obstacle& o = mObstacles[solids[k].index];
+        if (auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape)) levelSet->widenBand(o.rampLength);
+    }
+    // Smallest reach first: the blend gives earlier centres priority (obstacle_gauge.h).
+    std::stable_sort(centres.begin(), centres.end(),
+                     [](const GaugeCentre& a, const GaugeCentre& b) { return a.inner < b.inner; });
+    mGaugeCentres = std::move(centres);
     mObstacleKernels.clear();
     mLevelSets.clear();
-    for (std::size_t i = 0; i < mObstacles.size(); ++i) {
+    for (std::size_t i : mSolids) {
         if (const std::optional<ObstacleKernel> k = obstacleKernel(mObstacles[i])) {
             mObstacleKernels.push_back(*k);
         } else {
             mLevelSets.push_back(i);
         }
     }
+
+    // The terms as they meet the ground (wind_field.h).
+    mWalled.clear();
+    mRamped.clear();
+    const double h = mGround ? mGround->height : 0.0;
     Vec3d meanWind{0.0, 0.0, 0.0};
-    for (WindTerm& term : mTerms) {
+    for (const WindTerm& user : mTerms) {
+        WindTerm term = user;
         if (auto* uniform = std::get_if<UniformFlow>(&term.primitive)) {
-            uniform->setGaugeOrigin(term.bounds ? term.bounds->def().center : Vec3d{0.0, 0.0, groundHeight});
-            meanWind = meanWind + uniform->def().velocity;
+            UniformFlowDef def = uniform->def();
+            if (mGround) def.velocity.z = 0.0;
+            UniformFlow flow(def);
+            // The origin of ½ U × (x − o): on the ground, where the breeze then has no tangential
+            // potential; a bounded flow's at its region's centre. Near obstacles the gauge field
+            // re-centres the whole sum (obstacle_gauge.h).
+            flow.setGaugeOrigin(term.bounds ? term.bounds->def().center : Vec3d{0.0, 0.0, h});
+            if (mGround && !term.bounds) flow.setGroundGauge(h);
+            term.primitive = flow;
+            meanWind = meanWind + def.velocity;
+            (mGround ? mRamped : mWalled).push_back(term);
+            continue;
         }
+        if (std::holds_alternative<CurlNoise>(term.primitive)) {
+            (mGround ? mRamped : mWalled).push_back(term);
+            continue;
+        }
+        if (mGround) {
+            if (auto* vortex = std::get_if<LineVortex>(&term.primitive)) {
+                vortex->setCut(groundCut(vortex->def().axis, h, vortex->def().coreRadius, 1.0));
+            } else if (auto* devil = std::get_if<DustDevil>(&term.primitive)) {
+                devil->setCut(groundCut(devil->def().axis, h, devil->def().coreRadius, 1.0));
+            }
+        }
+        mWalled.push_back(term);
+        if (mGround) mWalled.push_back(mirroredTerm(term, h));
     }
-    for (WindTerm& term : mTerms) {
-        if (auto* noise = std::get_if<CurlNoise>(&term.primitive)) noise->setMeanWind(meanWind);
+    for (std::vector<WindTerm>* list : {&mWalled, &mRamped}) {
+        for (WindTerm& term : *list) {
+            if (auto* noise = std::get_if<CurlNoise>(&term.primitive)) noise->setMeanWind(meanWind);
+        }
     }
 }
 
 template <class T>
-void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
-                                bool withNoise, bool withUnboundedUniform) const
+void WindField::accumulateTerms(const std::vector<WindTerm>& terms, double time, const PositionBlock<T>& block,
+                                JetOrder order, PotentialJetBlock<T>& jet, bool withNoise,
+                                bool withUnboundedUniform) const
 {
     const std::size_t n = block.count;
     PotentialJetBlock<T> term;
@@ -78,8 +248,7 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
             },
             primitive);
     };
-    jet.clear(n, order);
-    for (const WindTerm& t : mTerms) {
+    for (const WindTerm& t : terms) {
         const double w = t.window.weight(time);
         if (w == 0.0 || (!withNoise && std::holds_alternative<CurlNoise>(t.primitive))) continue;
         if (!withUnboundedUniform && !t.bounds && std::holds_alternative<UniformFlow>(t.primitive)) continue;
@@ -95,6 +264,39 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
         }
         addScaledJet(jet, term, T(w), order);
     }
+}
+
+template <class T>
+void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
+                                PotentialJetBlock<T>* ramped, bool withNoise, bool withUnboundedUniform) const
+{
+    const std::size_t n = block.count;
+    jet.clear(n, order);
+    accumulateTerms(mWalled, time, block, order, jet, withNoise, withUnboundedUniform);
+    if (mRamped.empty()) {
+        if (ramped) ramped->clear(n, order);
+        return;
+    }
+    if (ramped) {
+        ramped->clear(n, order);
+        accumulateTerms(mRamped, time, block, order, *ramped, withNoise, withUnboundedUniform);
+        return;
+    }
+    PotentialJetBlock<T> part;
+    part.clear(n, order);
+    accumulateTerms(mRamped, time, block, order, part, withNoise, withUnboundedUniform);
+    // The ground's still layer: A(z) = ramp((z − h)/d0), ∇A = A' ẑ, ∇²A = A'' ẑẑᵀ.
+    ScalarJetBlock<T> ramp;
+    const T h = T(mGround->height), inv = T(1) / T(mGround->ramp);
+    for (std::size_t p = 0; p < n; ++p) {
+        const Profile<T> r = obstacleRamp((block.z[p] - h) * inv);
+        ramp.value[p] = r.f;
+        ramp.grad[0][p] = T(0), ramp.grad[1][p] = T(0), ramp.grad[2][p] = r.df * inv;
+        for (int k = 0; k < 6; ++k) ramp.hess[k][p] = T(0);
+        ramp.hess[hessianIndex(2, 2)][p] = r.ddf * inv * inv;
+    }
+    multiplyJet(part, ramp, order);
+    addScaledJet(jet, part, T(1), order);
 }
 
 std::shared_ptr<const WindField::GaugeFits> WindField::gaugeAt(double time) const
@@ -132,7 +334,8 @@ WindField::GaugeFits WindField::fitGauges(double time) const
     PotentialJetBlock<double> jet;
     for (std::size_t begin = 0; begin < total; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, total - begin);
-        evaluateFreeJet(time, PositionBlock<double>{&x[begin], &y[begin], &z[begin], n}, JetOrder::First, jet, false);
+        evaluateFreeJet(time, PositionBlock<double>{&x[begin], &y[begin], &z[begin], n}, JetOrder::First, jet,
+                        static_cast<PotentialJetBlock<double>*>(nullptr), false);
         for (std::size_t i = 0; i < n; ++i) psi[begin + i] = {jet.psi[0][i], jet.psi[1][i], jet.psi[2][i]};
     }
     for (std::size_t c = 0; c < mGaugeCentres.size(); ++c)
@@ -150,42 +353,84 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
     const std::size_t n = block.count;
     ScalarJetBlock<T> mask, factor;
     subtractGauge(jet, block, gauge.expansions, order);
-    mask.setOne(n);
-    for (const Obstacle& o : mObstacles) {
-        o.ramp(block, order, factor);
-        multiplyScalarJet(mask, factor, n, order);
+    if (!mSolids.empty()) {
+        mask.setOne(n);
+        for (std::size_t i : mSolids) {
+            mObstacles[i].ramp(block, order, factor);
+            multiplyScalarJet(mask, factor, n, order);
+        }
+        multiplyJet(jet, mask, order);
     }
-    multiplyJet(jet, mask, order);
+    if (mGround) {
+        // Below the ground the images' mirror field would go on: the air there is the solid's.
+        const T h = T(mGround->height);
+        for (std::size_t p = 0; p < n; ++p) {
+            if (block.z[p] >= h) continue;
+            for (int l = 0; l < 3; ++l) {
+                jet.psi[l][p] = T(0);
+                for (int j = 0; j < 3; ++j) jet.grad[l][j][p] = T(0);
+                if (order == JetOrder::Second)
+                    for (int k = 0; k < 6; ++k) jet.hess[l][k][p] = T(0);
+            }
+        }
+    }
 }
 
 void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const
 {
     // The unbounded uniform flows summed about the first one's origin o:
     //   Σ ½ w_k U_k × (x − o_k) = H × (x − o) + Σ ½ w_k U_k × (o − o_k).
-    Vec3d half{0.0, 0.0, 0.0}, origin{0.0, 0.0, 0.0}, offset{0.0, 0.0, 0.0};
+    // Over the ground they are (z − h) Σ w_k U_k × ẑ (uniform_flow.h).
+    Vec3d half{0.0, 0.0, 0.0}, origin{0.0, 0.0, 0.0}, offset{0.0, 0.0, 0.0}, groundWind{0.0, 0.0, 0.0};
     bool first = true;
-    for (const WindTerm& t : mTerms) {
-        const auto* uniform = std::get_if<UniformFlow>(&t.primitive);
-        if (!uniform || t.bounds) continue;
-        const double w = t.window.weight(time);
-        if (w == 0.0) continue;
-        if (first) origin = uniform->gaugeOrigin(), first = false;
-        const Vec3d h = (0.5 * w) * uniform->velocityAt(time);
-        half = half + h;
-        offset = offset + cross(h, origin - uniform->gaugeOrigin());
+    for (const std::vector<WindTerm>* list : {&mWalled, &mRamped}) {
+        for (const WindTerm& t : *list) {
+            const auto* uniform = std::get_if<UniformFlow>(&t.primitive);
+            if (!uniform || t.bounds) continue;
+            const double w = t.window.weight(time);
+            if (w == 0.0) continue;
+            if (uniform->onGround()) {
+                groundWind = groundWind + w * uniform->velocityAt(time);
+                continue;
+            }
+            if (first) origin = uniform->gaugeOrigin(), first = false;
+            const Vec3d h = (0.5 * w) * uniform->velocityAt(time);
+            half = half + h;
+            offset = offset + cross(h, origin - uniform->gaugeOrigin());
+        }
+    }
+    PotentialJetBlock<float> jet, ramped;
+    const bool hasRamped = mGround && !mRamped.empty();
+    GroundStage ground{false, 0.0f, 0.0f, {}, {}};
+    if (hasRamped) {
+        ground = {true, float(mGround->height), float(1.0 / mGround->ramp), {}, {}};
+        for (int l = 0; l < 3; ++l) {
+            ground.psi[l] = ramped.psi[l];
+            for (int j = 0; j < 3; ++j) ground.grad[l][j] = ramped.grad[l][j];
+        }
+    } else if (mGround) {
+        // Nothing for the ground to ramp: only its floor (zero wind below it). A ramp over
+        // zeros adds nothing.
+        ground = {true, float(mGround->height), float(1.0 / mGround->ramp), {}, {}};
+        ramped.clear(kJetBlock, JetOrder::First);
+        for (int l = 0; l < 3; ++l) {
+            ground.psi[l] = ramped.psi[l];
+            for (int j = 0; j < 3; ++j) ground.grad[l][j] = ramped.grad[l][j];
+        }
     }
     FirstFinish finish{
         {float(half.x), float(half.y), float(half.z)},
         {float(origin.x), float(origin.y), float(origin.z)},
         {float(offset.x), float(offset.y), float(offset.z)},
+        {float(groundWind.x), float(groundWind.y)},
+        ground,
         {gauge.kernels.data(), gauge.kernels.size(), mObstacleKernels.data(), mObstacleKernels.size(), {}}};
     const SimdKernels& kernels = simdKernels();
-    PotentialJetBlock<float> jet;
     ScalarJetBlock<float> mask, factor;
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
         const PositionBlock<float> block{x.x + begin, x.y + begin, x.z + begin, n};
-        evaluateFreeJet(time, block, JetOrder::First, jet, true, false);
+        evaluateFreeJet(time, block, JetOrder::First, jet, hasRamped ? &ramped : nullptr, true, false);
         if (!mLevelSets.empty()) {
             // The level sets' ramps (fields/level_set_obstacle.cpp), multiplied in by the kernel.
             mask.setOne(n);
@@ -264,7 +509,12 @@ double WindField::smallestFeature() const
             t.primitive);
         if (t.bounds) smallest = std::min(smallest, t.bounds->def().falloff);
     }
-    for (const Obstacle& o : mObstacles) smallest = std::min(smallest, o.influence);
+    for (const Obstacle& o : mObstacles) {
+        smallest = std::min(smallest, o.rampDistance());
+        // The flow bends round the solid's own shape too: its radius, its box's edges.
+        Vec3d centre, half;
+        if (obstacleBox(o, centre, half)) smallest = std::min({smallest, half.x, half.y, half.z});
+    }
     return smallest;
 }
 
@@ -298,7 +548,14 @@ WindField parseWindField(const PresetTable& wind, const std::string& presetDirec
     add("vortex_ring", [](const PresetTable& t) { return WindPrimitive(VortexRing(parseVortexRingDef(t))); });
     add("dust_devil", [](const PresetTable& t) { return WindPrimitive(DustDevil(parseDustDevilDef(t))); });
     std::vector<Obstacle> obstacles;
-    for (const PresetTable& t : wind.tableArray("obstacle")) obstacles.push_back(parseObstacle(t, presetDirectory));
+    bool ground = false;
+    for (const PresetTable& t : wind.tableArray("obstacle")) {
+        obstacles.push_back(parseObstacle(t, presetDirectory));
+        if (std::holds_alternative<GroundObstacle>(obstacles.back().shape)) {
+            if (ground) t.fail("shape", "a wind has at most one ground plane");
+            ground = true;
+        }
+    }
     wind.finish();
     return WindField(std::move(terms), std::move(obstacles));
 }

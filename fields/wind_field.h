@@ -6,6 +6,28 @@
 // construction. The primitive set is closed (a std::variant) and dispatched once per block of
 // points, not once per point.
 //
+// Near each obstacle the summed potential is re-centred by a gradient before A multiplies it
+// (obstacle_gauge.h), so the wind does not depend on where a primitive's potential has its zero.
+//
+// The ground (one plane z = h per wind) is met by images rather than by a ramp, because a ramp
+// across an infinite plane turns aside every flux that meets it, however far away: a roll
+// vortex along the ground has a potential that grows like ln ρ, and ∇A × ψ grew with it into a
+// jet of ten times the breeze metres from the vortex. Mirroring in the plane, x' = M x with
+// M = diag(1, 1, −1) about z = h, maps a potential to its image ψ'(x) = −M ψ(M x), whose wind is
+// M u(M x): the sum ψ + ψ' has no tangential part on the plane, so no wind crosses it, and its
+// speed is never more than twice the primitive's own. Each kind meets the ground as it should:
+//  - vortices, rings and dust devils get their image (the image vortex of a vortex near a wall
+//    is the textbook solution). A vortex or column that crosses the ground is first cut at it
+//    (AxialCut, axisymmetric_potential.h: its profile fades out over one core radius below the
+//    plane), so an upright vortex and its image add up to the vortex itself, and a tilted one
+//    to the vortex above the ground and its reflection;
+//  - a uniform flow blows along the ground: its vertical part, which would have to come out of
+//    the ground, is dropped (ψ = ½ U_h × (x − o), o on the ground, already has no tangential
+//    part there). With curl noise it is multiplied by the ground's ramp over its `influence`,
+//    the layer of still air at the ground; noise is bounded and zero-mean, so the flux its ramp
+//    turns aside stays small;
+//  - below the ground the wind is zero.
+//
 // Preset table [wind] holds arrays of tables, one per primitive or obstacle:
 //   [[wind.uniform]]      uniform flow with gusts     (fields/uniform_flow.h)
 //   [[wind.curl_noise]]   curl noise                  (fields/curl_noise.h)
@@ -80,13 +102,21 @@ public:
     std::string describe() const;
 
 private:
-    void chooseGauges();
+    /// Sets the obstacles' ramp distances, the terms as they meet the ground, the gauge centres
+    /// and the SIMD kernels' obstacle lists.
+    void prepare();
     /// The summed, windowed, masked potential jet of one block (n ≤ kJetBlock), before the
-    /// gauge and the obstacles; without the curl noise for the gauge's fit, and without the
-    /// unbounded uniform flows when the SIMD finish adds them (FirstFinish).
+    /// gauge and the obstacles other than the ground; without the curl noise for the gauge's
+    /// fit, and without the unbounded uniform flows when the SIMD finish adds them
+    /// (FirstFinish). With a ground and `ramped` non-null the terms the ground ramps go there,
+    /// unramped, for the SIMD finish; with `ramped` null they are ramped and added to `jet`.
     template <class T>
     void evaluateFreeJet(double time, const PositionBlock<T>& block, JetOrder order, PotentialJetBlock<T>& jet,
-                         bool withNoise = true, bool withUnboundedUniform = true) const;
+                         PotentialJetBlock<T>* ramped = nullptr, bool withNoise = true,
+                         bool withUnboundedUniform = true) const;
+    template <class T>
+    void accumulateTerms(const std::vector<WindTerm>& terms, double time, const PositionBlock<T>& block, JetOrder order,
+                         PotentialJetBlock<T>& jet, bool withNoise, bool withUnboundedUniform) const;
     /// The gauge fits about every centre at one time (obstacle_gauge.h), in double whatever the
     /// sampling precision, and the same in float for the SIMD kernels.
     struct GaugeFits {
@@ -97,19 +127,33 @@ private:
     std::shared_ptr<const GaugeFits> gaugeAt(double time) const;
     GaugeFits fitGauges(double time) const;
     /// sample<float> without the Jacobian, the advection path: the free jet, then one SIMD
-    /// kernel for the uniform flows, the obstacles and the curl (simd_kernels.h).
+    /// kernel for the uniform flows, the ground, the obstacles and the curl (simd_kernels.h).
     void sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const;
-    /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A.
+    /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A,
+    /// zero below the ground.
     template <class T>
     void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,
                      PotentialJetBlock<T>& jet) const;
 
-    std::vector<WindTerm> mTerms;
-    std::vector<Obstacle> mObstacles;
+    /// The ground plane, when the wind has one.
+    struct Ground {
+        double height;  // m
+        double ramp;    // m, the still layer's depth (its `influence`)
+    };
+
+    std::vector<WindTerm> mTerms;      // as the preset gave them
+    std::vector<Obstacle> mObstacles;  // with their ramp distances set
+    std::optional<Ground> mGround;
+    // The terms as they are evaluated: with a ground, vortices, rings and dust devils cut at it
+    // with their images (walled), and the uniform flows made horizontal and the curl noise
+    // (ramped by the ground). Without a ground every term is walled and none is ramped.
+    std::vector<WindTerm> mWalled, mRamped;
     std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre the potential
-    // The analytic obstacles as the SIMD kernel takes them; the level sets are ramped apart.
+    // The analytic obstacles but the ground as the SIMD kernel takes them; the level sets are
+    // ramped apart.
     std::vector<ObstacleKernel> mObstacleKernels;
     std::vector<std::size_t> mLevelSets;  // indices into mObstacles
+    std::vector<std::size_t> mSolids;     // every obstacle but the ground, indices into mObstacles
 
     // The fits of the last few evaluation times. They are a function of the time alone, so
     // sharing them between threads and calls changes no result; a copy of the field starts empty.

@@ -26,6 +26,7 @@ windfx_test(fields_tests
   fields/region_mask_test.cpp
   fields/time_window_test.cpp
   fields/obstacles_test.cpp
+  fields/obstacle_sweep_test.cpp
   fields/wind_field_test.cpp
   fields/wind_properties_test.cpp
   fields/verification_test.cpp
@@ -35,8 +36,9 @@ target_link_libraries(fields_tests PRIVATE windfx_fields OpenVDB::openvdb)
 # The wind's tests again on the other SIMD paths (fields/simd_kernels.h): the paths this CPU
 # lacks fall back to the best, so these never skip; on an AVX-512 machine they cover all three.
 foreach(path avx2 portable)
+  # The long solid sweep runs on the default path only (its double sampling is the same on all).
   add_test(NAME fields_tests.simd_${path}
-           COMMAND fields_tests)
+           COMMAND fields_tests --gtest_filter=-ObstacleSweep.Solids*)
   set_tests_properties(fields_tests.simd_${path} PROPERTIES ENVIRONMENT WINDFX_SIMD=${path} TIMEOUT 600)
 endforeach()
 windfx_test(emitters_tests

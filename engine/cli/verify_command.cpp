@@ -30,11 +30,27 @@ void printText(const std::string& preset, std::int64_t frame, const VerifyOption
     } else {
         std::printf("  observed order         exact   (the differences vanish: the wind is at most linear)\n");
     }
+    if (r.worstLocalOrder) {
+        std::printf(
+            "  worst points' order    %.2f at (%g, %g, %g)   (the %d largest differences, step/2 to step/4; "
+            "tolerance >= %.1f)\n",
+            *r.worstLocalOrder, r.worstLocalAt.x, r.worstLocalAt.y, r.worstLocalAt.z, VerifyTolerances::kWorstPoints,
+            r.tolerances.minimumLocalOrder);
+    }
     if (r.surfaceSamples > 0) {
         std::printf("  obstacle surfaces      %d points, max |u.n| / mean |u| = %.3e   (tolerance <= %.0e)\n",
                     r.surfaceSamples, r.normalFlowMax, r.tolerances.normalFlow);
     } else {
         std::printf("  obstacle surfaces      none in the domain\n");
+    }
+    if (r.speedUp) {
+        std::printf(
+            "  obstacles' speed-up    %.3f: fastest %.4g m/s at (%g, %g, %g), %.4g m/s without them   "
+            "(tolerance <= %.1f)\n",
+            *r.speedUp, r.fastest, r.fastestAt.x, r.fastestAt.y, r.fastestAt.z, r.freeFastest,
+            r.tolerances.maximumSpeedUp);
+        std::printf("  wind inside solids     %d points, max %.3e m/s   (tolerance <= %.0e of the fastest)\n",
+                    r.interiorSamples, r.interiorMax, r.tolerances.interiorWind);
     }
     std::printf("%s\n", r.passed() ? "PASS" : "FAIL");
     for (const std::string& f : r.failures) std::printf("  %s\n", f.c_str());
@@ -64,13 +80,34 @@ void printJson(const std::string& preset, std::int64_t frame, const VerifyOption
         j.value(std::numeric_limits<double>::quiet_NaN());  // written as null: exact
     }
     j.endObject();
+    j.key("worst_local_order");
+    if (r.worstLocalOrder) {
+        j.beginObject().key("order").value(*r.worstLocalOrder).key("at").beginArray();
+        j.value(r.worstLocalAt.x).value(r.worstLocalAt.y).value(r.worstLocalAt.z).endArray().endObject();
+    } else {
+        j.value(std::numeric_limits<double>::quiet_NaN());  // null: every difference at rounding
+    }
     j.key("obstacle_surfaces").beginObject().key("samples").value(static_cast<std::int64_t>(r.surfaceSamples));
     j.key("max_normal_flow").value(r.normalFlowMax).endObject();
+    if (r.speedUp) {
+        j.key("obstacle_speed_up").beginObject().key("ratio").value(*r.speedUp).key("fastest").value(r.fastest);
+        j.key("at").beginArray().value(r.fastestAt.x).value(r.fastestAt.y).value(r.fastestAt.z).endArray();
+        j.key("fastest_without_obstacles").value(r.freeFastest).endObject();
+        j.key("interior_wind").beginObject().key("samples").value(static_cast<std::int64_t>(r.interiorSamples));
+        j.key("max").value(r.interiorMax).key("at").beginArray();
+        j.value(r.interiorAt.x).value(r.interiorAt.y).value(r.interiorAt.z).endArray().endObject();
+    }
     j.key("tolerances").beginObject().key("analytic_divergence").value(r.tolerances.analyticDivergence);
     j.key("minimum_order")
         .value(r.tolerances.minimumOrder)
+        .key("minimum_local_order")
+        .value(r.tolerances.minimumLocalOrder)
         .key("normal_flow")
         .value(r.tolerances.normalFlow)
+        .key("maximum_speed_up")
+        .value(r.tolerances.maximumSpeedUp)
+        .key("interior_wind")
+        .value(r.tolerances.interiorWind)
         .endObject();
     j.key("passed").value(r.passed()).key("failures").beginArray();
     for (const std::string& f : r.failures) j.value(f);

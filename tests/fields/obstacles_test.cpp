@@ -83,17 +83,23 @@ TEST(Obstacles, NoWindThroughTheGroundAndNoSlipForTheBreezeAtIt)
         worst = std::max(worst, std::abs(noisy.sampleAt({p.x, p.y, 0.5}, 0.4).velocity.z()));
     }
     EXPECT_LT(worst, 1e-12);
-    // The breeze's potential is referenced to the ground, so it ramps from 0 at the ground to
-    // its full value one influence distance above it: a smooth boundary layer.
+    // Over the ground the breeze's potential is (z − h) U × ẑ, zero on the ground, so it ramps
+    // from 0 at the ground to its full value one influence distance above it: a smooth
+    // boundary layer, the same wherever it is.
     const WindField breeze({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}))}, {ground});
-    EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 0.5}, 0.0).velocity.norm(), 0.0, 1e-12);
-    EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 1.6}, 0.0).velocity.x(), 2.0, 1e-12);
-    // In between, u = U (ramp(r) + ramp'(r) r/2) with r = height / influence: from
-    // u = A U + ∇A × ½ U × (x − o) with A = ramp(z/d0), ∇A = ramp'/d0 ẑ and o on the ground.
-    for (double r : {0.1, 0.5, 0.9}) {
-        const Profile<double> ramp = distanceRamp(r);
-        EXPECT_NEAR(breeze.sampleAt({3.0, -2.0, 0.5 + r}, 0.0).velocity.x(), 2.0 * (ramp.f + 0.5 * ramp.df * r), 1e-12);
+    for (const Vec3d& at : {Vec3d{3.0, -2.0, 0.0}, Vec3d{-400.0, 250.0, 0.0}}) {
+        EXPECT_NEAR(breeze.sampleAt(at + Vec3d{0, 0, 0.5}, 0.0).velocity.norm(), 0.0, 1e-12);
+        EXPECT_NEAR(breeze.sampleAt(at + Vec3d{0, 0, 1.6}, 0.0).velocity.x(), 2.0, 1e-12);
+        // In between, u = U (ramp(r) + r ramp'(r)) with r = height / influence: from
+        // u = A U + ∇A × (z − h) U × ẑ with A = ramp(r), ∇A = ramp'/d0 ẑ. The flux the layer holds
+        // back is carried just above it: at r = 1/√3 the breeze peaks at 1.35 U.
+        for (double r : {0.1, 0.5, 0.9, 1.0 / std::sqrt(3.0)}) {
+            const Profile<double> ramp = distanceRamp(r);
+            EXPECT_NEAR(breeze.sampleAt(at + Vec3d{0, 0, 0.5 + r}, 0.0).velocity.x(), 2.0 * (ramp.f + ramp.df * r),
+                        1e-9);
+        }
     }
+    EXPECT_NEAR(breeze.sampleAt({0.0, 0.0, 0.5 + 1.0 / std::sqrt(3.0)}, 0.0).velocity.x(), 2.0 * 1.3472, 1e-3);
 }
 
 TEST(Obstacles, NoWindThroughALevelSetSurfaceWhichMatchesTheAnalyticSphere)
@@ -109,27 +115,41 @@ TEST(Obstacles, NoWindThroughALevelSetSurfaceWhichMatchesTheAnalyticSphere)
         if (r > 0.8 && r < 1.1) near.push_back(Vec3d{0.2, 0.0, 0.5} + p);
     }
     ASSERT_GT(near.size(), 50u);
-    EXPECT_LT(worstNormalFlow(wind, levelSet, near), 1e-9);
+    // The wind's copy of the level set, its band widened to the ramp distance: its surface.
+    EXPECT_LT(worstNormalFlow(wind, wind.obstacles()[0], near), 1e-9);
     // Away from the surface the interpolated distance is the true one to within a small
     // fraction of a voxel, so the two winds agree closely.
-    const WindField exact(breezeAndNoise(), {analytic});
+    // Their ramp distances follow from their sizes and agree to a voxel's worth; the comparison
+    // below gives both the same one, so that it measures the interpolated distance alone.
+    const double d0 = wind.obstacles()[0].rampDistance();
+    EXPECT_NEAR(d0, WindField(breezeAndNoise(), {analytic}).obstacles()[0].rampDistance(), 0.02 * d0);
+    const WindField exact(breezeAndNoise(), {Obstacle{analytic.shape, d0}});
+    EXPECT_EQ(exact.obstacles()[0].rampDistance(), d0);
     for (const Vec3d& x : test::randomPoints(200, {-1.5, -1.5, -1}, {1.9, 1.5, 2})) {
         const double r = length(x - Vec3d{0.2, 0.0, 0.5});
         if (r < 1.1) continue;
         const Eigen::Vector3d a = wind.sampleAt(x, 0.4).velocity, b = exact.sampleAt(x, 0.4).velocity;
-        ASSERT_LT((a - b).norm(), 0.02 * (1 + b.norm())) << "at " << x;
+        ASSERT_LT((a - b).norm(), 0.02 * (1 + b.norm())) << "at " << x << ", " << r - 1.0 << " m out";
     }
     std::filesystem::remove(file);
 }
 
-TEST(Obstacles, BeyondTheInfluenceTheWindIsUntouched)
+// Beyond the ramp the gauge is a gradient and A = 1: the wind is the free wind to rounding. The
+// ramp distance is the influence or more, for the obstacle's size (obstacles.h).
+TEST(Obstacles, BeyondTheRampTheWindIsUntouched)
 {
     const WindField free(breezeAndNoise(), {});
     const WindField blocked(breezeAndNoise(), {Obstacle{SphereObstacle{{0, 0, 0}, 1.0}, 0.5}});
+    const double d0 = blocked.obstacles()[0].rampDistance();
+    EXPECT_GE(d0, 0.5);
+    EXPECT_LT(d0, 1.0);  // about ⅔ of the radius for a sphere
+    int checked = 0;
     for (const Vec3d& x : test::randomPoints(200, {-4, -4, -4}, {4, 4, 4})) {
-        if (length(x) < 1.5) continue;
+        if (length(x) < 1.0 + d0) continue;
+        ++checked;
         ASSERT_LT((free.sampleAt(x, 0.2).velocity - blocked.sampleAt(x, 0.2).velocity).norm(), 1e-12) << x;
     }
+    EXPECT_GT(checked, 150);
 }
 
 TEST(Obstacles, SeveralObstaclesEachBlockTheFlow)
@@ -249,14 +269,17 @@ TEST(Obstacles, ABuildingNearAVortexSeesNoSpuriousCirculation)
     EXPECT_NEAR(f.meanSide[0] / f.meanSide[1], 1.0, 0.25) << report;
     EXPECT_LT(std::max(f.meanSide[0], f.meanSide[1]), 3 * 2.0) << report;
     EXPECT_GT(f.meanSide[0], 1.0) << report;  // and the breeze does go round it
-    // The roof and the tops of the walls are fast in the breeze alone (the gauge centre is at
-    // ground level, so ∇A × ½ U × (x − g) grows with height, see obstacle_gauge.h); the vortex
-    // must not add to that.
+    // The vortex adds to the breeze on the faces no more than its own free wind there: the sum
+    // of the two, nothing made by the obstacle.
     const FaceSpeeds breeze =
         boxFaceSpeeds(WindField({always(UniformFlow(UniformFlowDef{{2.0, 0.0, 0.0}}))}, obstacles), box, 0.0);
+    const FaceSpeeds swirl = boxFaceSpeeds(WindField({always(LineVortex(vortex))}, {}), box, 0.0);
     EXPECT_NEAR(breeze.meanSide[0], breeze.meanSide[1], 1e-9);
-    EXPECT_LT(f.largestWall, 1.1 * breeze.largestWall) << report << "; the breeze alone: " << breeze.largestWall;
-    EXPECT_LT(f.largestRoof, 1.1 * breeze.largestRoof) << report << "; the breeze alone: " << breeze.largestRoof;
+    EXPECT_GT(swirl.largestWall, 0.1);
+    EXPECT_LT(f.largestWall, breeze.largestWall + swirl.largestWall)
+        << report << "; the breeze alone: " << breeze.largestWall << ", the free vortex: " << swirl.largestWall;
+    EXPECT_LT(f.largestRoof, breeze.largestRoof + swirl.largestRoof)
+        << report << "; the breeze alone: " << breeze.largestRoof << ", the free vortex: " << swirl.largestRoof;
 }
 
 }  // namespace

@@ -221,7 +221,10 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
                                                        {0.6f, 0.0f, 0.8f},
                                                        float(def.coreRadius * def.speed),
                                                        float(def.coreRadius * def.coreRadius),
-                                                       length > 0 ? float(1.0 / (length * length)) : 0.0f},
+                                                       length > 0 ? float(1.0 / (length * length)) : 0.0f,
+                                                       0u,
+                                                       0.0f,
+                                                       0.0f},
                                       jet.block(x, y, z, 0, n));
             double worstPsi = 0.0, worstGrad = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
@@ -349,6 +352,8 @@ TEST(SimdKernels, TheFinishMatchesTheDoubleReference)
             FirstFinish finish{{float(H.x), float(H.y), float(H.z)},
                                {float(origin.x), float(origin.y), float(origin.z)},
                                {float(offset.x), float(offset.y), float(offset.z)},
+                               {0.0f, 0.0f},
+                               {false, 0.0f, 0.0f, {}, {}},
                                {nullptr, 0, nullptr, 0, {}}};
             if (withObstacles) {
                 finish.obstacles = {

@@ -59,7 +59,10 @@ TEST(Verification, ADeliberatelyCompressibleFieldFails)
     EXPECT_GT(r.analyticMax, 0.01);
     ASSERT_TRUE(r.order.has_value());
     EXPECT_LT(*r.order, 0.5);
-    ASSERT_EQ(r.failures.size(), 2u);
+    // The mean's order, the worst points' order and the analytic divergence.
+    ASSERT_EQ(r.failures.size(), 3u);
+    ASSERT_TRUE(r.worstLocalOrder.has_value());
+    EXPECT_LT(*r.worstLocalOrder, 0.5);
 }
 
 // The same compressible field with a correct-looking analytic Jacobian: only the finite
