@@ -1,8 +1,9 @@
 #pragma once
 // Uniform flow: the same wind velocity U(t) everywhere, from the potential ψ = ½ U × (x − o)
 // (∇×(½ U×(x − o)) = U for any origin o). The origin does not change the free wind, but
-// obstacles multiply ψ by their ramp: WindField puts o on the ground, and the gauge field
-// re-centres it on each obstacle (obstacle_gauge.h).
+// obstacles multiply ψ by their ramp: the gauge field re-centres it on each obstacle
+// (obstacle_gauge.h). Over a ground WindField drops U's vertical part and takes the potential
+// ψ = (z − h) U × ẑ, zero on the ground wherever the scene is (wind_field.h).
 //
 // Gusts vary U smoothly in time with two channels of 1-D noise n₁, n₂ ∈ [−1, 1] of period T:
 //   U(t) = (1 + strength · n₁(t/T)) · R_z(angle · n₂(t/T)) U₀
