@@ -1,12 +1,13 @@
 # windfx_core: what every folder shares — errors, the small vector type, the parallel-loop
-# idiom, the validating preset-table reader, files written atomically and .vdb files checked
-# before OpenVDB reads them. It depends on nothing of ours.
+# idiom, the validating preset-table reader, keyframed rigid motion, files written atomically and
+# .vdb files checked before OpenVDB reads them. It depends on nothing of ours.
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version.h @ONLY)
 
 add_library(windfx_core STATIC
   atomic_file.cpp
   vdb_file_check.cpp
   preset_table.cpp
+  motion_track.cpp
   simd_dispatch.cpp
   parallel.cpp
 )

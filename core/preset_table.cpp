@@ -292,6 +292,56 @@ std::vector<std::pair<double, double>> PresetTable::numberPairs(std::string_view
     return pairs;
 }
 
+std::vector<PresetTable::VectorKey> PresetTable::vectorKeys(std::string_view key, bool withScalar, Range vectorRange,
+                                                            Range scalarRange) const
+{
+    const toml::node* node =
+        lookup(key, withScalar ? "array of [time, vec3, number] keys" : "array of [time, vec3] keys");
+    if (!node) return {};
+    const std::string shape = withScalar ? "[time, [x, y, z], number]" : "[time, [x, y, z]]";
+    auto* a = node->as_array();
+    if (!a) fail(key, "expected an array of " + shape + " keys, got " + describeNode(*node));
+    if (a->empty()) fail(key, "expected at least one " + shape + " key, got an empty array");
+    auto numberOf = [&](const toml::node& e, std::size_t i, const std::string& what, Range range) {
+        double v;
+        if (auto* n = e.as_integer()) {
+            v = static_cast<double>(n->get());
+        } else if (auto* f = e.as_floating_point()) {
+            v = f->get();
+        } else {
+            fail(key, "element " + std::to_string(i) + ": " + what + " must be a number, got " + describeNode(e));
+        }
+        if (!std::isfinite(v) || !range.contains(v)) {
+            fail(key, "element " + std::to_string(i) + ": " + what + " expected " +
+                          (std::isfinite(v) ? range.describe() : std::string("a finite number")) + ", got " +
+                          formatNumber(v));
+        }
+        return v;
+    };
+    std::vector<VectorKey> keys;
+    for (std::size_t i = 0; i < a->size(); ++i) {
+        auto* k = a->get(i)->as_array();
+        const std::size_t size = withScalar ? 3 : 2;
+        if (!k || k->size() != size || !k->get(1)->is_array() || k->get(1)->as_array()->size() != 3) {
+            fail(key, "element " + std::to_string(i) + ": expected " + shape + ", got " + describeNode(*a->get(i)));
+        }
+        VectorKey v;
+        v.time = numberOf(*k->get(0), i, "the time", Range::between(-1e9, 1e9));
+        const toml::array& xyz = *k->get(1)->as_array();
+        for (int c = 0; c < 3; ++c)
+            v.vector[c] =
+                numberOf(*xyz.get(static_cast<std::size_t>(c)), i, std::string("component ") + "xyz"[c], vectorRange);
+        if (withScalar) v.scalar = numberOf(*k->get(2), i, "the number", scalarRange);
+        if (!keys.empty() && !(v.time > keys.back().time)) {
+            fail(key, "element " + std::to_string(i) + ": time " + formatNumber(v.time) + " is not after element " +
+                          std::to_string(i - 1) + "'s time " + formatNumber(keys.back().time) +
+                          " (keys must be in time order)");
+        }
+        keys.push_back(v);
+    }
+    return keys;
+}
+
 std::pair<std::int64_t, std::int64_t> PresetTable::integerPair(std::string_view key,
                                                                std::pair<std::int64_t, std::int64_t> fallback,
                                                                std::int64_t min, std::int64_t max) const

@@ -67,6 +67,18 @@ public:
     /// empty when the key is absent.
     std::vector<std::pair<double, double>> numberPairs(std::string_view key, Range first, Range second) const;
 
+    /// One key of a keyframed vector: [time, [x, y, z]] or, with a trailing number,
+    /// [time, [x, y, z], a].
+    struct VectorKey {
+        double time;
+        Vec3d vector;
+        double scalar = 0.0;
+    };
+    /// An array of such keys, every number finite and in its range, the times strictly
+    /// increasing; absent: empty. The message of a bad key names its element.
+    std::vector<VectorKey> vectorKeys(std::string_view key, bool withScalar, Range vectorRange,
+                                      Range scalarRange = {}) const;
+
     /// An array of strings; empty when the key is absent.
     std::vector<std::string> strings(std::string_view key) const;
 

@@ -80,11 +80,6 @@ std::vector<Vec3d> residualSamples(const Obstacle& o);
 /// distance by it).
 double breezeResidual(const GaugeCentre& c, const std::vector<Vec3d>& surface);
 
-/// One gauge centre per obstacle that has a centre (spheres, boxes, level sets), smallest reach
-/// first (the order of the blend's priority). The obstacles' ramp distances must be set.
-std::vector<GaugeCentre> gaugeCentres(const std::vector<Obstacle>& obstacles, bool hasGround, double groundHeight,
-                                      double groundRamp);
-
 /// The gradient ∇P_i fitted to ψ about one gauge centre at one time.
 struct GaugeExpansion {
     Vec3d centre;

@@ -122,6 +122,11 @@ struct DistanceSample {
 /// round a sphere (potential flow: 2 U and 1.5 U).
 inline constexpr double kRampPerSize = 0.65;
 
+/// The widest ramp a level set gets for its size, in its voxels (its band is rebuilt that wide):
+/// 64 voxels of 5 cm is 3.2 m. A larger level set keeps its influence, or this, whichever is
+/// more, and `windfx verify` reports the speed-up that leaves.
+inline constexpr double kLevelSetRampVoxels = 64.0;
+
 struct Obstacle {
     ObstacleShape shape;
     double influence = 1.0;   // m, the least ramp distance (the preset's `influence`)

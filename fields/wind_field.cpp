@@ -142,7 +142,13 @@ void WindField::prepare()
                 const GaugeCentre c = clusterCentre(members);
                 for (std::size_t k : members) {
                     Obstacle& o = mObstacles[solids[k].index];
-                    o.rampLength = std::max(o.influence, breezeResidual(c, solids[k].surface) / kRampPerSize);
+                    double ramp = breezeResidual(c, solids[k].surface) / kRampPerSize;
+                    // A level set's band must hold true distances across the whole ramp, and a
+                    // band is voxels: a terrain 100 m wide would ask for tens of metres of band.
+                    // Past kLevelSetRampVoxels the ramp stays thinner (fields/obstacles.h).
+                    if (const auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape))
+                        ramp = std::min(ramp, kLevelSetRampVoxels * levelSet->voxelSize());
+                    o.rampLength = std::max(o.influence, ramp);
                 }
             }
             centres.push_back(clusterCentre(members));

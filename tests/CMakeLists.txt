@@ -11,6 +11,7 @@ windfx_test(core_tests
   core/atomic_file_test.cpp
   core/errors_test.cpp
   core/preset_table_test.cpp
+  core/motion_track_test.cpp
   core/parallel_test.cpp
   core/vdb_file_check_test.cpp
 )
