@@ -67,6 +67,22 @@ struct AxialCut {
         tauS = T(30) * q * q * T(0.5) * T(slope);
         tauSS = T(60) * q * (T(1) - T(2) * t) * T(0.25) * T(slope) * T(slope);
     }
+
+    /// Whether τ = 0 at every point of the block (an image whose cut part lies wholly on the
+    /// far side): the primitive would add exact zeros there, so it can be skipped exactly. The
+    /// margin keeps the answer the same as the kernels' own clamp, whatever their rounding, so a
+    /// point's wind never depends on the block it was sampled in.
+    template <class T>
+    bool cutsAway(const Axis& axis, const PositionBlock<T>& x) const
+    {
+        const T a[3] = {T(axis.direction.x), T(axis.direction.y), T(axis.direction.z)};
+        const T c[3] = {T(axis.center.x), T(axis.center.y), T(axis.center.z)};
+        for (std::size_t p = 0; p < x.count; ++p) {
+            const T s = a[0] * (x.x[p] - c[0]) + a[1] * (x.y[p] - c[1]) + a[2] * (x.z[p] - c[2]);
+            if ((T(offset) + T(slope) * s + T(1)) * T(0.5) > T(-1e-3)) return false;
+        }
+        return true;
+    }
 };
 
 /// The cut keeping the part of `axis` above z = height (sign +1) or below it (sign −1), fading

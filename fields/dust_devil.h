@@ -47,6 +47,7 @@ public:
         const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * mDef.swirlSpeed);
         const T rc = T(mDef.coreRadius), invRc2 = T(1) / (rc * rc);
         const T invH = T(1) / T(mDef.height), halfW = T(0.5 * mDef.updraftSpeed);
+        if (mCut.active && mCut.cutsAway(mDef.axis, x)) return;  // τ = 0 everywhere: exact zeros
         accumulateAxisymmetric<Order, true, true>(
             x, mDef.axis,
             [&](T w, T s, AxialProfile<T>& F, AxialProfile<T>& G) {

@@ -19,6 +19,7 @@
 //   center = [3, 0, 0]
 //   speed = 2.5
 //   core_radius = 0.6
+#include <optional>
 #include <string>
 #include <type_traits>
 
@@ -43,15 +44,44 @@ public:
     explicit LineVortex(const LineVortexDef& def) : mDef(def) {}
 
     template <JetOrder Order, class T>
-    void accumulate(const PositionBlock<T>& x, double /*time*/, PotentialJetBlock<T>& jet) const
+    void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
     {
-        const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * mDef.speed);
+        accumulateOne<Order>(x, mDef.axis, mDef.speed, jet);
+        // The ground's image (wind_field.h): −M ψ(M x), the vortex about the mirrored axis
+        // turning the other way, with the same cut τ(s) (s(M x) about the axis is s(x) about its
+        // mirror). A horizontal vortex's image shares s and the fade, and the float kernel takes
+        // both in one pass (accumulateOne); any other is a second pass.
+        if (mImage && !(Order == JetOrder::First && std::is_same_v<T, float> && horizontal()))
+            accumulateOne<Order>(x, mirroredAxis(mDef.axis, *mImage), -mDef.speed, jet);
+        (void)time;
+    }
+
+    const LineVortexDef& def() const { return mDef; }
+    std::string describe() const;
+
+    /// Keeps the part on one side of a plane (axisymmetric_potential.h), for the ground's images.
+    void setCut(const AxialCut& cut) { mCut = cut; }
+    const AxialCut& cut() const { return mCut; }
+    /// Adds the vortex's mirror image in the ground plane z = height.
+    void setGroundImage(double height) { mImage = height; }
+    bool hasGroundImage() const { return mImage.has_value(); }
+
+private:
+    bool horizontal() const { return mDef.axis.direction.z == 0.0; }
+
+    template <JetOrder Order, class T>
+    void accumulateOne(const PositionBlock<T>& x, const Axis& axis, double speed, PotentialJetBlock<T>& jet) const
+    {
+        const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * speed);
         const T rc = T(mDef.coreRadius);
         const T invL2 = mDef.length > 0 ? T(1) / T(mDef.length * mDef.length) : T(0);
+        // τ = 0 at every point (a fused image shares τ): it would add exact zeros.
+        if (mCut.active && mCut.cutsAway(axis, x)) return;
         if constexpr (Order == JetOrder::First && std::is_same_v<T, float>) {
             // Advection's case: the SIMD kernel, the same function in float (simd_kernels.h).
-            const Vec3d& c = mDef.axis.center;
-            const Vec3d& a = mDef.axis.direction;
+            const Vec3d& c = axis.center;
+            const Vec3d& a = axis.direction;
+            const bool fused = mImage && horizontal() && &axis == &mDef.axis;
             const LineVortexKernel kernel{{float(c.x), float(c.y), float(c.z)},
                                           {float(a.x), float(a.y), float(a.z)},
                                           circulation / float(4 * 3.14159265358979323846),
@@ -59,12 +89,14 @@ public:
                                           invL2,
                                           mCut.active ? 1u : 0u,
                                           float(mCut.offset),
-                                          float(mCut.slope)};
+                                          float(mCut.slope),
+                                          fused ? 1u : 0u,
+                                          fused ? float(2.0 * *mImage - c.z) : 0.0f};
             simdKernels().lineVortexFirst(kernel, firstJetBlock(x, jet));
             return;
         }
         accumulateAxisymmetric<Order, true, false>(
-            x, mDef.axis,
+            x, axis,
             [&](T w, T s, AxialProfile<T>& F, AxialProfile<T>&) {
                 T phi, phiW, phiWW;
                 kaufmannScully(w, circulation, rc, phi, phiW, phiWW);
@@ -81,16 +113,9 @@ public:
             jet);
     }
 
-    const LineVortexDef& def() const { return mDef; }
-    std::string describe() const;
-
-    /// Keeps the part on one side of a plane (axisymmetric_potential.h), for the ground's images.
-    void setCut(const AxialCut& cut) { mCut = cut; }
-    const AxialCut& cut() const { return mCut; }
-
-private:
     LineVortexDef mDef;
     AxialCut mCut;
+    std::optional<double> mImage;  // the ground's height, when the vortex has its image
 };
 
 }  // namespace windfx

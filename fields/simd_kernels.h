@@ -38,6 +38,10 @@ struct LineVortexKernel {
     std::uint32_t cut;  // 1: multiply by τ(s) = smootherstep((cutOffset + cutSlope s + 1) / 2)
     float cutOffset;
     float cutSlope;  // 1/m
+    // 1: a horizontal vortex with its ground image, the same vortex about the axis through
+    // (center.x, center.y, imageCentreZ) turning the other way: F = g (Φ(ρ²) − Φ(ρ'²)) along a.
+    std::uint32_t image;
+    float imageCentreZ;
 };
 
 /// One gauge expansion of obstacle_gauge.h in float: the blend weight w(|y|²), y = x − centre,

@@ -179,19 +179,35 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const vf perp[3] = {y[0] - s * a[0], y[1] - s * a[1], y[2] - s * a[2]};
         const vf w = perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2];
         const vf q = v.coreRadius2 + w;
-        const vf phi = -v.k * logPositive(q);
-        const vf phiW = -v.k / q;
         vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
         vf gs = -2.0f * s * v.invLength2 * g;
         if (v.cut) {
             // g ← g τ, τ = smootherstep(t), t = (offset + slope s + 1)/2 clamped to [0, 1].
             const vf t = clampLanes((v.cutOffset + v.cutSlope * s + 1.0f) * 0.5f, 0.0f, 1.0f);
-            const vf q = t * (1.0f - t);
+            const vf r = t * (1.0f - t);
             const vf tau = t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
-            const vf tauS = (15.0f * v.cutSlope) * (q * q);
+            const vf tauS = (15.0f * v.cutSlope) * (r * r);
             gs = gs * tau + g * tauS;
             g *= tau;
         }
+        if (v.image) {
+            // With the image: Φ − Φ' = −k ln(q / q'), one logarithm; 1/q and 1/q' from one
+            // division. The axis is horizontal, so s and the fade are the image's too, and
+            // perp' = perp + (0, 0, z_c − z_c') (the axis' point moves, its direction does not).
+            const vf perpImage2 = perp[2] + (v.center[2] - v.imageCentreZ);
+            const vf qImage = v.coreRadius2 + (perp[0] * perp[0] + perp[1] * perp[1] + perpImage2 * perpImage2);
+            const vf inv = 1.0f / (q * qImage);
+            const vf both = -v.k * logPositive(q * q * inv);
+            const vf gw = -v.k * g;
+            const vf w0 = gw * (qImage * inv), w1 = gw * (q * inv), Fs = both * gs;
+            store(F + begin, both * g);
+            store(dF[0] + begin, (w0 - w1) * (2.0f * perp[0]) + Fs * a[0]);
+            store(dF[1] + begin, (w0 - w1) * (2.0f * perp[1]) + Fs * a[1]);
+            store(dF[2] + begin, w0 * (2.0f * perp[2]) - w1 * (2.0f * perpImage2) + Fs * a[2]);
+            continue;
+        }
+        const vf phi = -v.k * logPositive(q);
+        const vf phiW = -v.k / q;
         const vf Fw = phiW * g, Fs = phi * gs;
         store(F + begin, phi * g);
         for (int j = 0; j < 3; ++j) store(dF[j] + begin, Fw * (2.0f * perp[j]) + Fs * a[j]);

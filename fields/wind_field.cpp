@@ -35,7 +35,8 @@ double obstacleSize(const Vec3d& half)
     return e[1];
 }
 
-// A term's image in the ground plane z = h (wind_field.h): ψ'(x) = −M ψ(M x).
+// A term's image in the ground plane z = h (wind_field.h): ψ'(x) = −M ψ(M x). (A line vortex
+// carries its own, LineVortex::setGroundImage.)
 WindTerm mirroredTerm(const WindTerm& term, double h)
 {
     WindTerm image = term;
@@ -47,15 +48,7 @@ WindTerm mirroredTerm(const WindTerm& term, double h)
     std::visit(
         [&](const auto& p) {
             using P = std::decay_t<decltype(p)>;
-            if constexpr (std::is_same_v<P, LineVortex>) {
-                // −M (a F) = −(M a) F: the mirrored axis, turning the other way.
-                LineVortexDef def = p.def();
-                def.axis = mirroredAxis(def.axis, h);
-                def.speed = -def.speed;
-                LineVortex v(def);
-                v.setCut(p.cut());  // τ is a function of s, and s(M x) about the mirrored axis is s(x)
-                image.primitive = v;
-            } else if constexpr (std::is_same_v<P, VortexRing>) {
+            if constexpr (std::is_same_v<P, VortexRing>) {
                 // −M ((a × y) G) = (M a × M y) G: the mirrored ring, the same way round.
                 VortexRingDef def = p.def();
                 def.axis = mirroredAxis(def.axis, h);
@@ -224,6 +217,11 @@ void WindField::prepare()
             } else if (auto* devil = std::get_if<DustDevil>(&term.primitive)) {
                 devil->setCut(groundCut(devil->def().axis, h, devil->def().coreRadius, 1.0));
             }
+        }
+        if (auto* vortex = std::get_if<LineVortex>(&term.primitive); vortex && mGround) {
+            vortex->setGroundImage(h);  // it carries its own image (one pass for a horizontal one)
+            mWalled.push_back(term);
+            continue;
         }
         mWalled.push_back(term);
         if (mGround) mWalled.push_back(mirroredTerm(term, h));

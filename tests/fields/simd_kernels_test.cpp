@@ -224,6 +224,8 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
                                                        length > 0 ? float(1.0 / (length * length)) : 0.0f,
                                                        0u,
                                                        0.0f,
+                                                       0.0f,
+                                                       0u,
                                                        0.0f},
                                       jet.block(x, y, z, 0, n));
             double worstPsi = 0.0, worstGrad = 0.0;
@@ -239,6 +241,65 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
             EXPECT_LT(worstPsi, 1e-6);
             EXPECT_LT(worstGrad, 1e-6);
             EXPECT_GT(worstPsi + worstGrad, 0.0);
+        }
+    }
+}
+
+// A vortex over the ground with its image and its cut (wind_field.h): the float kernel, which
+// takes a horizontal vortex and its image in one pass (one logarithm of the ratio), against the
+// double path's two passes; tilted and upright vortices take two passes in float too. (The
+// process's own path: ctest runs this program once per path, WINDFX_SIMD.)
+TEST(SimdKernels, AVortexWithItsGroundImageMatchesTheDoubleReference)
+{
+    for (const Vec3d& axis : {Vec3d{1.0, 0.0, 0.0}, Vec3d{0.6, 0.8, 0.0}, Vec3d{0.6, 0.0, 0.8}}) {
+        for (const double height : {0.3, 2.0}) {
+            LineVortexDef def;
+            def.axis = {{0.5, -0.5, height}, axis};
+            def.speed = 1.3;
+            def.coreRadius = 0.7;
+            def.length = 3.0;
+            LineVortex vortex(def);
+            vortex.setCut(groundCut(def.axis, 0.0, def.coreRadius, 1.0));
+            vortex.setGroundImage(0.0);
+            CounterRng rng(17, 0, 0);
+            const std::size_t n = 100;
+            std::vector<float> x(n), y(n), z(n);
+            std::vector<double> xd(n), yd(n), zd(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                x[i] = float(rng.uniform(-4, 4)), y[i] = float(rng.uniform(-4, 4)), z[i] = float(rng.uniform(0, 4));
+                xd[i] = x[i], yd[i] = y[i], zd[i] = z[i];
+            }
+            PotentialJetBlock<double> want;
+            want.clear(n, JetOrder::First);
+            vortex.accumulate<JetOrder::First>(PositionBlock<double>{xd.data(), yd.data(), zd.data(), n}, 0.0, want);
+            // The image matters: the vortex alone differs.
+            PotentialJetBlock<double> alone;
+            alone.clear(n, JetOrder::First);
+            LineVortex bare(def);
+            bare.setCut(vortex.cut());
+            bare.accumulate<JetOrder::First>(PositionBlock<double>{xd.data(), yd.data(), zd.data(), n}, 0.0, alone);
+            double imageSize = 0.0;
+            for (std::size_t i = 0; i < n; ++i)
+                for (int c = 0; c < 3; ++c)
+                    for (int j = 0; j < 3; ++j)
+                        imageSize = std::max(imageSize, std::abs(want.grad[c][j][i] - alone.grad[c][j][i]));
+            EXPECT_GT(imageSize, 0.05 * def.speed);
+            {
+                SCOPED_TRACE(std::string(simdKernels().name) + " axis z " + std::to_string(axis.z) + " height " +
+                             std::to_string(height));
+                PotentialJetBlock<float> got;
+                got.clear(n, JetOrder::First);
+                vortex.accumulate<JetOrder::First>(PositionBlock<float>{x.data(), y.data(), z.data(), n}, 0.0, got);
+                double worst = 0.0;
+                for (std::size_t i = 0; i < n; ++i)
+                    for (int c = 0; c < 3; ++c) {
+                        worst = std::max(worst, std::abs(got.psi[c][i] - want.psi[c][i]) /
+                                                    (def.speed * def.coreRadius * (1.0 + std::abs(want.psi[c][i]))));
+                        for (int j = 0; j < 3; ++j)
+                            worst = std::max(worst, std::abs(got.grad[c][j][i] - want.grad[c][j][i]) / def.speed);
+                    }
+                EXPECT_LT(worst, 2e-6);
+            }
         }
     }
 }

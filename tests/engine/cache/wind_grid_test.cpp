@@ -79,6 +79,55 @@ TEST(WindGrid, SamplesTheWindAtVoxelCentres)
     fs::remove(path);
 }
 
+// A wind grid carries no wind inside solids and does not make any: the smoke preset's frame,
+// written over its whole domain, is zero at every voxel inside the building and below the
+// ground, and no faster anywhere than 2.5 times the same primitives without obstacles.
+TEST(WindGrid, HoldsStillAirInsideSolidsAndNoJets)
+{
+    openvdb::initialize();
+    const SceneDef scene = loadScene("smoke");
+    const fs::path path =
+        fs::temp_directory_path() / ("windfx_wind_grid_solids_" + std::to_string(::getpid()) + ".vdb");
+    WindGridOptions o = windFrameOptions(scene, 0.5);
+    o.voxelSize = 0.2;
+    o.min.z = -0.6;  // a few voxels below the ground
+    writeWindGrid(path, scene.simulation.wind, o, FrameMetadata{});
+    const auto grid = [&] {
+        openvdb::io::File file(path.string());
+        file.open(false);
+        auto g = openvdb::gridPtrCast<openvdb::Vec3SGrid>(file.readGrid("vel"));
+        file.close();
+        return g;
+    }();
+    fs::remove(path);
+    const WindField free(scene.simulation.wind.terms(), {});
+    int inside = 0, air = 0;
+    double fastest = 0.0, freeFastest = 0.0;
+    // Every voxel of the lattice, active or not (still air is the zero background).
+    const auto acc = grid->getConstAccessor();
+    const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+    for (auto it = box.begin(); it != box.end(); ++it) {
+        const openvdb::Vec3d w = grid->indexToWorld(*it);
+        const Vec3d x{w.x(), w.y(), w.z()};
+        const openvdb::Vec3s value = acc.getValue(*it);
+        double d = 1e9;
+        for (const Obstacle& obstacle : scene.simulation.wind.obstacles())
+            d = std::min(d, obstacle.distanceAt(x).distance);
+        freeFastest = std::max(freeFastest, free.sampleAt(x, 0.5).velocity.norm());
+        if (d < 0.0) {
+            ++inside;
+            ASSERT_EQ(value, openvdb::Vec3s(0.0f, 0.0f, 0.0f)) << "inside a solid at " << x;
+        } else {
+            ++air;
+            fastest = std::max(fastest, double(value.length()));
+        }
+    }
+    EXPECT_GT(inside, 1000);
+    EXPECT_GT(air, 10000);
+    EXPECT_LE(fastest, 2.5 * freeFastest);
+    EXPECT_GT(fastest, 0.5 * freeFastest);
+}
+
 openvdb::Vec3SGrid::Ptr readVel(const fs::path& path, openvdb::MetaMap::Ptr* meta = nullptr)
 {
     openvdb::io::File file(path.string());
