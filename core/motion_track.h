@@ -55,8 +55,9 @@ public:
         double degrees;
     };
 
+    MotionTrack() = default;
     /// Still, at `restCentre`.
-    explicit MotionTrack(const Vec3d& restCentre = {0.0, 0.0, 0.0}) : mRestCentre(restCentre) {}
+    explicit MotionTrack(const Vec3d& restCentre) : mRestCentre(restCentre) {}
     /// Keys in strictly increasing time; either list may be empty (no motion of that kind).
     MotionTrack(const Vec3d& restCentre, std::vector<CentreKey> centres, std::vector<RotationKey> rotations);
 
@@ -73,7 +74,7 @@ private:
     struct Quaternion {
         double w, x, y, z;
     };
-    Vec3d mRestCentre;
+    Vec3d mRestCentre{0.0, 0.0, 0.0};
     std::vector<CentreKey> mCentres;
     std::vector<RotationKey> mRotations;
     std::vector<Quaternion> mQuaternions;  // one per rotation key, each in the previous one's hemisphere

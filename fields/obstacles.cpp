@@ -1,5 +1,6 @@
 #include "fields/obstacles.h"
 
+#include <cmath>
 #include <filesystem>
 #include <sstream>
 
@@ -18,11 +19,13 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
         s.center = table.vec3("center", s.center, Range::between(-1e6, 1e6));
         s.radius = table.number("radius", s.radius, Range{0.0, 1e6, true});
         obstacle.shape = s;
+        obstacle.motion = parseMotionTrack(table, s.center);
     } else if (shape == "box") {
         BoxObstacle b;
         b.center = table.vec3("center", b.center, Range::between(-1e6, 1e6));
         b.halfSize = table.vec3("half_size", b.halfSize, Range{0.0, 1e6, true});
         obstacle.shape = b;
+        obstacle.motion = parseMotionTrack(table, b.center);
     } else if (shape == "ground") {
         GroundObstacle g;
         g.height = table.number("height", g.height, Range::between(-1e6, 1e6));
@@ -41,21 +44,51 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
             // The loader names the .vdb file; say where in the preset it was asked for.
             table.fail(grid.empty() ? "file" : "grid", e.what());
         }
+        Vec3d lo, hi;
+        std::get<LevelSetObstacle>(obstacle.shape).surfaceBounds(lo, hi);
+        obstacle.motion = parseMotionTrack(table, 0.5 * (lo + hi));
     }
     table.finish();
     return obstacle;
 }
 
+Obstacle Obstacle::posedAt(double time) const
+{
+    Obstacle posed = *this;
+    if (!moves()) return posed;
+    const RigidState state = motion.at(time);
+    bool turned = false;
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) turned = turned || state.R[a][b] != (a == b ? 1.0 : 0.0);
+    posed.pose = ObstaclePose{state, motion.restCentre(), turned};
+    return posed;
+}
+
+Vec3d Obstacle::velocityAt(const Vec3d& x) const { return pose ? pose->state.velocityAt(x) : Vec3d{0.0, 0.0, 0.0}; }
+
+namespace {
+
+// A rest-pose point where the pose puts it.
+Vec3d placed(const Obstacle& o, const Vec3d& rest)
+{
+    return o.pose ? o.pose->state.place(rest, o.pose->restCentre) : rest;
+}
+
+}  // namespace
+
 std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o)
 {
     ObstacleKernel k{ObstacleKernel::Shape::Ground, {0, 0, 0}, {0, 0, 0}, 1.0f / float(o.rampDistance())};
     if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
+        const Vec3d c = placed(o, s->center);
         k.shape = ObstacleKernel::Shape::Sphere;
-        k.center[0] = float(s->center.x), k.center[1] = float(s->center.y), k.center[2] = float(s->center.z);
+        k.center[0] = float(c.x), k.center[1] = float(c.y), k.center[2] = float(c.z);
         k.size[0] = float(s->radius);
     } else if (const auto* b = std::get_if<BoxObstacle>(&o.shape)) {
+        if (o.pose && o.pose->turned) return std::nullopt;  // the kernel's boxes are axis-aligned
+        const Vec3d c = placed(o, b->center);
         k.shape = ObstacleKernel::Shape::Box;
-        k.center[0] = float(b->center.x), k.center[1] = float(b->center.y), k.center[2] = float(b->center.z);
+        k.center[0] = float(c.x), k.center[1] = float(c.y), k.center[2] = float(c.z);
         k.size[0] = float(b->halfSize.x), k.size[1] = float(b->halfSize.y), k.size[2] = float(b->halfSize.z);
     } else if (const auto* g = std::get_if<GroundObstacle>(&o.shape)) {
         k.center[2] = float(g->height);
@@ -70,31 +103,34 @@ bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize)
     if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
         centre = s->center;
         halfSize = s->radius * Vec3d{1.0, 1.0, 1.0};
-        return true;
-    }
-    if (const auto* b = std::get_if<BoxObstacle>(&o.shape)) {
+    } else if (const auto* b = std::get_if<BoxObstacle>(&o.shape)) {
         centre = b->center;
         halfSize = b->halfSize;
-        return true;
-    }
-    if (const auto* l = std::get_if<LevelSetObstacle>(&o.shape)) {
+    } else if (const auto* l = std::get_if<LevelSetObstacle>(&o.shape)) {
         Vec3d lo, hi;
         l->surfaceBounds(lo, hi);
         centre = 0.5 * (lo + hi);
         halfSize = 0.5 * (hi - lo);
-        return true;
+    } else {
+        return false;
     }
-    return false;
+    if (!o.pose) return true;
+    // The turned box's own bounding box: half extents Σ_b |R_ab| h_b.
+    const Vec3d rest = halfSize;
+    centre = placed(o, centre);
+    if (o.pose->turned && !std::holds_alternative<SphereObstacle>(o.shape)) {
+        for (int a = 0; a < 3; ++a) {
+            halfSize[a] = 0.0;
+            for (int b = 0; b < 3; ++b) halfSize[a] += std::abs(o.pose->state.R[a][b]) * rest[b];
+        }
+    }
+    return true;
 }
 
 DistanceSample Obstacle::distanceAt(const Vec3d& x) const
 {
     ScalarJetBlock<double> d;
-    std::visit(
-        [&](const auto& s) {
-            s.signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
-        },
-        shape);
+    signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
     return {d.value[0], {d.grad[0][0], d.grad[1][0], d.grad[2][0]}};
 }
 
@@ -116,6 +152,7 @@ std::string Obstacle::describe() const
         },
         shape);
     os << " influence=" << influence << " m";
+    if (moves()) os << (motion.turns() ? ", moving and turning" : ", moving");
     if (rampDistance() > influence) os << " (ramp " << rampDistance() << " m, for its size)";
     return os.str();
 }

@@ -29,6 +29,12 @@
 // | height    | number | m    | 0.0       |                                | ground plane height (z); one ground per wind |
 // | file      | string | —    | —         | a .vdb path                    | level set file (relative to the preset) |
 // | grid      | string | —    | first float grid |                         | level set grid name             |
+// | center_keys   | array of [t, [x, y, z]]       | s, m    | none | times increasing | the sphere's, box's or level set's path (core/motion_track.h) |
+// | rotation_keys | array of [t, [ax, ay, az], a] | s, —, ° | none | times increasing | its orientation about its centre |
+//
+// A moving obstacle (center_keys or rotation_keys; not the ground) keeps its shape in its rest
+// pose, and the wind and the collisions take points there (Obstacle::posedAt). A level set's
+// centre is the centre of its solid's bounding box in the file.
 //
 //   [[wind.obstacle]]
 //   shape = "sphere"
@@ -40,6 +46,7 @@
 #include <variant>
 #include <vector>
 
+#include "core/motion_track.h"
 #include "core/vec3.h"
 #include "fields/scalar_jet.h"
 #include "fields/smooth_step.h"
@@ -127,16 +134,35 @@ inline constexpr double kRampPerSize = 0.65;
 /// more, and `windfx verify` reports the speed-up that leaves.
 inline constexpr double kLevelSetRampVoxels = 64.0;
 
+/// Where a moving obstacle is at one time: a world point x is at x₀ = Rᵀ(x − c) + c₀ in the
+/// rest pose, where the shape is defined.
+struct ObstaclePose {
+    RigidState state;  // c, R, V, ω at that time
+    Vec3d restCentre;  // c₀
+    bool turned;       // R is not the identity (a rotation key)
+};
+
 struct Obstacle {
-    ObstacleShape shape;
-    double influence = 1.0;   // m, the least ramp distance (the preset's `influence`)
-    double rampLength = 0.0;  // m, the ramp distance d0 in use, ≥ influence; 0 until the wind sets it
+    ObstacleShape shape;                 // in its rest pose
+    double influence = 1.0;              // m, the least ramp distance (the preset's `influence`)
+    double rampLength = 0.0;             // m, the ramp distance d0 in use, ≥ influence; 0 until the wind sets it
+    MotionTrack motion{};                // still unless the preset keys it
+    std::optional<ObstaclePose> pose{};  // set on the copies posedAt returns, for moving obstacles
 
     /// d0: rampLength once the wind has set it, else the influence.
     double rampDistance() const { return rampLength > 0.0 ? rampLength : influence; }
+    bool moves() const { return motion.moves(); }
+    /// The obstacle where it is at `time`: a copy carrying its pose (itself when it is still).
+    Obstacle posedAt(double time) const;
+    /// The velocity of the obstacle's material at world point x (zero when it is still or unposed).
+    Vec3d velocityAt(const Vec3d& x) const;
 
     /// d and ∇d at one point, in double: for verification, pictures and tests, not hot loops.
     DistanceSample distanceAt(const Vec3d& x) const;
+
+    /// d, ∇d and ∇²d at the block's points, in its pose.
+    template <class T>
+    void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
 
     /// A = ramp(d/d0) and its derivatives at the block's points.
     template <class T>
@@ -144,10 +170,12 @@ struct Obstacle {
     std::string describe() const;
 };
 
-/// The obstacle as the SIMD kernel takes it (simd_kernels.h); none for a level set.
+/// The obstacle as the SIMD kernel takes it (simd_kernels.h), in its pose; none for a level set
+/// or a turned box.
 std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o);
 
-/// The solid's axis-aligned bounding box (centre and half extents); false for the ground.
+/// The solid's axis-aligned bounding box in its pose (centre and half extents); false for the
+/// ground.
 bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize);
 
 /// `presetDirectory` resolves relative level-set paths.
@@ -248,10 +276,49 @@ void GroundObstacle::signedDistance(const PositionBlock<T>& x, JetOrder, ScalarJ
 }
 
 template <class T>
+void Obstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const
+{
+    if (!pose) {
+        std::visit([&](const auto& s) { s.signedDistance(x, order, d); }, shape);
+        return;
+    }
+    // Into the rest pose, x₀ = Rᵀ(x − c) + c₀; then ∇d = R ∇₀d and ∇²d = R ∇₀²d Rᵀ.
+    const RigidState& s = pose->state;
+    T rest[3][kJetBlock];
+    for (std::size_t p = 0; p < x.count; ++p) {
+        const double y[3] = {double(x.x[p]) - s.centre.x, double(x.y[p]) - s.centre.y, double(x.z[p]) - s.centre.z};
+        for (int a = 0; a < 3; ++a)
+            rest[a][p] = T(s.R[0][a] * y[0] + s.R[1][a] * y[1] + s.R[2][a] * y[2] + pose->restCentre[a]);
+    }
+    std::visit(
+        [&](const auto& shapeAtRest) {
+            shapeAtRest.signedDistance(PositionBlock<T>{rest[0], rest[1], rest[2], x.count}, order, d);
+        },
+        shape);
+    if (!pose->turned) return;
+    T R[3][3];
+    for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) R[a][b] = T(s.R[a][b]);
+    for (std::size_t p = 0; p < x.count; ++p) {
+        const T g[3] = {d.grad[0][p], d.grad[1][p], d.grad[2][p]};
+        for (int a = 0; a < 3; ++a) d.grad[a][p] = R[a][0] * g[0] + R[a][1] * g[1] + R[a][2] * g[2];
+        if (order != JetOrder::Second) continue;
+        T H[3][3], RH[3][3];
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) H[a][b] = d.hess[hessianIndex(a, b)][p];
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) RH[a][b] = R[a][0] * H[0][b] + R[a][1] * H[1][b] + R[a][2] * H[2][b];
+        for (int a = 0; a < 3; ++a)
+            for (int b = a; b < 3; ++b)
+                d.hess[hessianIndex(a, b)][p] = RH[a][0] * R[b][0] + RH[a][1] * R[b][1] + RH[a][2] * R[b][2];
+    }
+}
+
+template <class T>
 void Obstacle::ramp(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& a) const
 {
     ScalarJetBlock<T> d;
-    std::visit([&](const auto& s) { s.signedDistance(x, order, d); }, shape);
+    signedDistance(x, order, d);
     // A = ramp(d/d0):  ∇A = ramp'/d0 ∇d,  ∇²A = ramp''/d0² ∇d ∇dᵀ + ramp'/d0 ∇²d
     const T inv = T(1) / T(rampDistance());
     for (std::size_t p = 0; p < x.count; ++p) {

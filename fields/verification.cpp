@@ -36,8 +36,11 @@ double finiteDifferenceDivergence(const VelocitySampler& sampler, const Vec3d& x
 
 // Points on an obstacle's surface inside the box: analytic placements for spheres, boxes and
 // the ground; for a level set, lattice points near it projected onto its zero set by Newton.
-std::vector<Vec3d> surfacePoints(const Obstacle& o, const VerifyOptions& options, int n)
+std::vector<Vec3d> surfacePoints(const Obstacle& posed, const VerifyOptions& options, int n)
 {
+    // Found in the rest pose, then placed where the obstacle is.
+    Obstacle o = posed;
+    o.pose.reset();
     std::vector<Vec3d> points;
     std::visit(
         [&](const auto& s) {
@@ -94,6 +97,8 @@ std::vector<Vec3d> surfacePoints(const Obstacle& o, const VerifyOptions& options
             }
         },
         o.shape);
+    if (posed.pose)
+        for (Vec3d& p : points) p = posed.pose->state.place(p, posed.pose->restCentre);
     return points;
 }
 
@@ -194,7 +199,10 @@ VerifyReport verifyWind(const VelocitySampler& sampler, const std::vector<Obstac
             Eigen::Vector3d normal(g.x, g.y, g.z);
             if (normal.norm() == 0) continue;
             normal.normalize();
-            const double flow = std::abs(sampler(x).velocity.dot(normal)) / std::max(report.meanSpeed, 1e-300);
+            // Relative to the surface: a moving one carries the air with it (u·n = V·n).
+            const Vec3d own = o.velocityAt(x);
+            const Eigen::Vector3d relative = sampler(x).velocity - Eigen::Vector3d(own.x, own.y, own.z);
+            const double flow = std::abs(relative.dot(normal)) / std::max(report.meanSpeed, 1e-300);
             report.normalFlowMax = std::max(report.normalFlowMax, flow);
             ++report.surfaceSamples;
         }
@@ -236,17 +244,36 @@ ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions&
             for (int k = 0; k < n; ++k)
                 lattice.push_back({options.min.x + extent.x * i / (n - 1), options.min.y + extent.y * j / (n - 1),
                                    options.min.z + extent.z * k / (n - 1)});
+    // Inside a solid the wind is the solid's own velocity; how far from it is measured there.
+    const std::vector<Obstacle> obstacles = wind.posedObstacles(options.time);
     struct PointResult {
         double with, without, distance;
     };
     std::vector<PointResult> results(lattice.size());
     forEachChunk(lattice.size(), 256, [&](std::size_t begin, std::size_t end) {
         for (std::size_t p = begin; p != end; ++p) {
-            results[p] = {wind.sampleAt(lattice[p], options.time).velocity.norm(),
-                          free.sampleAt(lattice[p], options.time).velocity.norm(),
-                          minimumDistance(wind.obstacles(), lattice[p])};
+            const Eigen::Vector3d u = wind.sampleAt(lattice[p], options.time).velocity;
+            double distance = std::numeric_limits<double>::infinity();
+            Eigen::Vector3d own = Eigen::Vector3d::Zero();
+            for (const Obstacle& o : obstacles) {
+                const double d = o.distanceAt(lattice[p]).distance;
+                if (d < distance) {
+                    distance = d;
+                    const Vec3d v = o.velocityAt(lattice[p]);
+                    own = {v.x, v.y, v.z};
+                }
+            }
+            results[p] = {(distance < 0.0 ? u - own : u).norm(),
+                          free.sampleAt(lattice[p], options.time).velocity.norm(), distance};
         }
     });
+    // A moving solid stirs still air: the speed to compare with is its own as well as the free wind's.
+    for (const Obstacle& o : obstacles) {
+        Vec3d centre, half;
+        if (!o.pose || !obstacleBox(o, centre, half)) continue;
+        const double speed = length(o.pose->state.velocity) + length(o.pose->state.spin) * length(half);
+        e.freeFastest = std::max(e.freeFastest, speed);
+    }
     for (std::size_t p = 0; p < lattice.size(); ++p) {
         const PointResult& r = results[p];
         e.freeFastest = std::max(e.freeFastest, r.without);
@@ -262,8 +289,8 @@ ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions&
 
 VerifyReport verifyWind(const WindField& wind, const VerifyOptions& options)
 {
-    VerifyReport report = verifyWind([&](const Vec3d& x) { return wind.sampleAt(x, options.time); }, wind.obstacles(),
-                                     options, wind.smallestFeature());
+    VerifyReport report = verifyWind([&](const Vec3d& x) { return wind.sampleAt(x, options.time); },
+                                     wind.posedObstacles(options.time), options, wind.smallestFeature());
     if (wind.obstacles().empty()) return report;
     const ObstacleEffect e = measureObstacleEffect(wind, options);
     report.fastest = e.fastest, report.fastestAt = e.fastestAt, report.freeFastest = e.freeFastest;

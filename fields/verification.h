@@ -40,7 +40,7 @@ struct VerifyTolerances {
     double minimumLocalOrder = 0.5;
     double normalFlow = 1e-6;                // max |u·n| / mean |u| on obstacle surfaces
     double maximumSpeedUp = 2.5;             // fastest |u| with the obstacles / fastest without
-    double interiorWind = 1e-6;              // max |u| inside a solid / fastest |u| without obstacles
+    double interiorWind = 1e-6;              // max |u − the solid's own| inside a solid / fastest without obstacles
     static constexpr int kWorstPoints = 16;  // where the local finite-difference order is checked
 };
 
@@ -66,7 +66,7 @@ struct VerifyReport {
     Vec3d fastestAt{0.0, 0.0, 0.0};  // m
     double freeFastest = 0.0;        // m/s, without them, over the whole lattice
     int interiorSamples = 0;         // lattice points inside solids
-    double interiorMax = 0.0;        // m/s, the largest wind there
+    double interiorMax = 0.0;        // m/s, the largest wind there relative to the solid's own
     Vec3d interiorAt{0.0, 0.0, 0.0};
     VerifyTolerances tolerances;
     std::vector<std::string> failures;  // one line per failed check; empty = passed

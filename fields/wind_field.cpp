@@ -97,17 +97,46 @@ void WindField::prepare()
         std::vector<Vec3d> surface;  // where the residual is measured
     };
     std::vector<Solid> solids;
+    mMoving.clear();
+    // d0 from the potential the fit about `c` leaves on the surface points.
+    auto setRamp = [&](Obstacle& o, const GaugeCentre& c, const std::vector<Vec3d>& surface) {
+        double ramp = breezeResidual(c, surface) / kRampPerSize;
+        // A level set's band must hold true distances across the whole ramp, and a band is
+        // voxels: a terrain 100 m wide would ask for tens of metres of band. Past
+        // kLevelSetRampVoxels the ramp stays thinner (fields/obstacles.h).
+        if (const auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape))
+            ramp = std::min(ramp, kLevelSetRampVoxels * levelSet->voxelSize());
+        o.rampLength = std::max(o.influence, ramp);
+    };
     for (std::size_t i = 0; i < mObstacles.size(); ++i) {
         Obstacle& o = mObstacles[i];
+        // A moving obstacle's ramp is set where its motion begins.
+        const Obstacle start = o.posedAt(o.moves() ? o.motion.firstKey() : 0.0);
         Vec3d centre, half;
-        if (!obstacleBox(o, centre, half)) {
+        if (!obstacleBox(start, centre, half)) {
             o.rampLength = o.influence;
             continue;
         }
         mSolids.push_back(i);
         const auto* sphere = std::get_if<SphereObstacle>(&o.shape);
-        solids.push_back({i, centre, half, sphere ? sphere->radius : length(half), residualSamples(o)});
-        o.rampLength = std::max(o.influence, kRampPerSize * obstacleSize(half));
+        Vec3d restCentre, restHalf;
+        obstacleBox(o, restCentre, restHalf);
+        const double radius = sphere ? sphere->radius : length(restHalf);
+        o.rampLength = std::max(o.influence, kRampPerSize * obstacleSize(restHalf));
+        if (!o.moves()) {
+            solids.push_back({i, centre, half, radius, residualSamples(o)});
+            continue;
+        }
+        // Its own lattice, never a cluster's: its neighbours change as it moves.
+        const MovingGauge gauge{mSolids.size() - 1, o.motion.turns() ? radius * Vec3d{1.0, 1.0, 1.0} : restHalf,
+                                radius};
+        mMoving.push_back(gauge);
+        const std::vector<Vec3d> surface = residualSamples(start);
+        for (int pass = 0; pass < 2; ++pass)
+            setRamp(o,
+                    gaugeCentre(centre, gauge.latticeHalf, radius, o.rampLength, mGround.has_value(), groundHeight,
+                                groundRamp),
+                    surface);
     }
     std::vector<std::vector<std::size_t>> clusters;  // indices into solids
     for (std::size_t k = 0; k < solids.size(); ++k) clusters.push_back({k});
@@ -133,16 +162,7 @@ void WindField::prepare()
         for (const std::vector<std::size_t>& members : clusters) {
             for (int pass = 0; pass < 2; ++pass) {
                 const GaugeCentre c = clusterCentre(members);
-                for (std::size_t k : members) {
-                    Obstacle& o = mObstacles[solids[k].index];
-                    double ramp = breezeResidual(c, solids[k].surface) / kRampPerSize;
-                    // A level set's band must hold true distances across the whole ramp, and a
-                    // band is voxels: a terrain 100 m wide would ask for tens of metres of band.
-                    // Past kLevelSetRampVoxels the ramp stays thinner (fields/obstacles.h).
-                    if (const auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape))
-                        ramp = std::min(ramp, kLevelSetRampVoxels * levelSet->voxelSize());
-                    o.rampLength = std::max(o.influence, ramp);
-                }
+                for (std::size_t k : members) setRamp(mObstacles[solids[k].index], c, solids[k].surface);
             }
             centres.push_back(clusterCentre(members));
         }
@@ -168,23 +188,14 @@ void WindField::prepare()
         }
         if (!merged) break;
     }
-    for (std::size_t k = 0; k < solids.size(); ++k) {
-        Obstacle& o = mObstacles[solids[k].index];
+    for (std::size_t i : mSolids) {
+        Obstacle& o = mObstacles[i];
         if (auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape)) levelSet->widenBand(o.rampLength);
     }
     // Smallest reach first: the blend gives earlier centres priority (obstacle_gauge.h).
     std::stable_sort(centres.begin(), centres.end(),
                      [](const GaugeCentre& a, const GaugeCentre& b) { return a.inner < b.inner; });
     mGaugeCentres = std::move(centres);
-    mObstacleKernels.clear();
-    mLevelSets.clear();
-    for (std::size_t i : mSolids) {
-        if (const std::optional<ObstacleKernel> k = obstacleKernel(mObstacles[i])) {
-            mObstacleKernels.push_back(*k);
-        } else {
-            mLevelSets.push_back(i);
-        }
-    }
 
     // The terms as they meet the ground (wind_field.h).
     mWalled.clear();
@@ -303,35 +314,61 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
     addScaledJet(jet, part, T(1), order);
 }
 
-std::shared_ptr<const WindField::GaugeFits> WindField::gaugeAt(double time) const
+std::shared_ptr<const WindField::ObstaclesAt> WindField::obstaclesAt(double time) const
 {
-    static const auto none = std::make_shared<const GaugeFits>();
-    if (mGaugeCentres.empty()) return none;
+    static const auto none = std::make_shared<const ObstaclesAt>();
+    if (mSolids.empty()) return none;
     GaugeCache& cache = mGaugeCache;
     {
         std::lock_guard<std::mutex> lock(cache.mutex);
         for (std::size_t i = 0; i < GaugeCache::kEntries; ++i)
             if (cache.fits[i] && cache.times[i] == time) return cache.fits[i];
     }
-    auto fits = std::make_shared<const GaugeFits>(fitGauges(time));
+    auto at = std::make_shared<const ObstaclesAt>(computeObstaclesAt(time));
     std::lock_guard<std::mutex> lock(cache.mutex);
     cache.times[cache.next] = time;
-    cache.fits[cache.next] = fits;
+    cache.fits[cache.next] = at;
     cache.next = (cache.next + 1) % GaugeCache::kEntries;
-    return fits;
+    return at;
 }
 
-WindField::GaugeFits WindField::fitGauges(double time) const
+WindField::ObstaclesAt WindField::computeObstaclesAt(double time) const
 {
-    GaugeFits fits;
-    std::vector<GaugeExpansion>& gauge = fits.expansions;
-    if (mGaugeCentres.empty()) return fits;
-    gauge.reserve(mGaugeCentres.size());
+    ObstaclesAt at;
+    for (std::size_t i : mSolids) at.solids.push_back(mObstacles[i].posedAt(time));
+    for (std::size_t k = 0; k < at.solids.size(); ++k) {
+        if (const std::optional<ObstacleKernel> kernel = obstacleKernel(at.solids[k])) {
+            at.obstacleKernels.push_back(*kernel);
+        } else {
+            at.rampedApart.push_back(k);
+        }
+    }
+    // The moving solids' gauge centres where they are now, among the still ones by reach.
+    std::vector<GaugeCentre> moving;
+    moving.reserve(mMoving.size());
+    const double groundHeight = mGround ? mGround->height : 0.0, groundRamp = mGround ? mGround->ramp : 0.0;
+    for (const MovingGauge& m : mMoving) {
+        const Obstacle& o = at.solids[m.solid];
+        Vec3d centre, half;
+        obstacleBox(o, centre, half);
+        moving.push_back(gaugeCentre(centre, m.latticeHalf, m.radius, o.rampDistance(), mGround.has_value(),
+                                     groundHeight, groundRamp));
+        const RigidState& state = o.pose->state;
+        const Vec3d origin =
+            moving.back().grounded ? Vec3d{state.centre.x, state.centre.y, groundHeight} : state.centre;
+        at.rigid.push_back({m.solid, origin, state.velocity + cross(state.spin, origin - state.centre), state.spin});
+    }
+    std::vector<const GaugeCentre*> centres;
+    for (const GaugeCentre& c : mGaugeCentres) centres.push_back(&c);
+    for (const GaugeCentre& c : moving) centres.push_back(&c);
+    std::stable_sort(centres.begin(), centres.end(),
+                     [](const GaugeCentre* a, const GaugeCentre* b) { return a->inner < b->inner; });
+    if (centres.empty()) return at;
     // Every centre's fit points in one list, evaluated a block at a time.
-    const std::size_t total = mGaugeCentres.size() * kGaugeFitPoints;
+    const std::size_t total = centres.size() * kGaugeFitPoints;
     std::vector<double> x(total), y(total), z(total);
     for (std::size_t i = 0; i < total; ++i) {
-        const Vec3d p = mGaugeCentres[i / kGaugeFitPoints].fitPoint(static_cast<int>(i % kGaugeFitPoints));
+        const Vec3d p = centres[i / kGaugeFitPoints]->fitPoint(static_cast<int>(i % kGaugeFitPoints));
         x[i] = p.x, y[i] = p.y, z[i] = p.z;
     }
     std::vector<Vec3d> psi(total);
@@ -342,29 +379,109 @@ WindField::GaugeFits WindField::fitGauges(double time) const
                         static_cast<PotentialJetBlock<double>*>(nullptr), false);
         for (std::size_t i = 0; i < n; ++i) psi[begin + i] = {jet.psi[0][i], jet.psi[1][i], jet.psi[2][i]};
     }
-    for (std::size_t c = 0; c < mGaugeCentres.size(); ++c)
-        gauge.push_back(fitGauge(mGaugeCentres[c], &psi[c * kGaugeFitPoints]));
-    for (const GaugeExpansion& e : gauge) fits.kernels.push_back(gaugeKernel(e));
-    return fits;
+    at.expansions.reserve(centres.size());
+    for (std::size_t c = 0; c < centres.size(); ++c)
+        at.expansions.push_back(fitGauge(*centres[c], &psi[c * kGaugeFitPoints]));
+    for (const GaugeExpansion& e : at.expansions) at.kernels.push_back(gaugeKernel(e));
+    return at;
+}
+
+std::vector<Obstacle> WindField::posedObstacles(double time) const
+{
+    std::vector<Obstacle> posed;
+    posed.reserve(mObstacles.size());
+    for (const Obstacle& o : mObstacles) posed.push_back(o.posedAt(time));
+    return posed;
 }
 
 template <class T>
-void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,
+bool WindField::addRigidMotion(const ObstaclesAt& at, const PositionBlock<T>& block, JetOrder order,
+                               PotentialJetBlock<T>& jet) const
+{
+    bool any = false;
+    const bool second = order == JetOrder::Second;
+    for (const RigidMotion& m : at.rigid) {
+        ScalarJetBlock<T> a;
+        at.solids[m.solid].ramp(block, order, a);
+        // Only where a < 1 (within the ramp distance) is B ≠ 0: the rest of the block is skipped.
+        std::size_t index[kJetBlock], count = 0;
+        for (std::size_t p = 0; p < block.count; ++p)
+            if (a.value[p] < T(1)) index[count++] = p;
+        if (count == 0) continue;
+        any = true;
+        T near[3][kJetBlock];
+        for (std::size_t q = 0; q < count; ++q)
+            near[0][q] = block.x[index[q]], near[1][q] = block.y[index[q]], near[2][q] = block.z[index[q]];
+        const PositionBlock<T> nearBlock{near[0], near[1], near[2], count};
+        // B = (1 − a_i) Π_{j≠i} a_j: on another solid's surface B = 0, so the rigid motion never
+        // pushes air through a neighbour.
+        ScalarJetBlock<T> B, factor;
+        B.setOne(count);
+        for (std::size_t j = 0; j < at.solids.size(); ++j) {
+            if (j == m.solid) continue;
+            at.solids[j].ramp(nearBlock, order, factor);
+            multiplyScalarJet(B, factor, count, order);
+        }
+        for (std::size_t q = 0; q < count; ++q) {
+            const std::size_t p = index[q];
+            factor.value[q] = T(1) - a.value[p];
+            for (int i = 0; i < 3; ++i) factor.grad[i][q] = -a.grad[i][p];
+            for (int h = 0; h < 6; ++h) factor.hess[h][q] = second ? -a.hess[h][p] : T(0);
+        }
+        multiplyScalarJet(B, factor, count, order);
+        // ψ_r = ½ V' × y − ½ |y|² ω:  ∂_j ψ_r,l = ½ ε_ljm... written out below;  ∂_jk ψ_r,l = −δ_jk ω_l.
+        const T V[3] = {T(m.velocity.x), T(m.velocity.y), T(m.velocity.z)};
+        const T w[3] = {T(m.spin.x), T(m.spin.y), T(m.spin.z)};
+        const T o[3] = {T(m.origin.x), T(m.origin.y), T(m.origin.z)};
+        for (std::size_t q = 0; q < count; ++q) {
+            const std::size_t p = index[q];
+            const T y[3] = {near[0][q] - o[0], near[1][q] - o[1], near[2][q] - o[2]};
+            const T y2 = y[0] * y[0] + y[1] * y[1] + y[2] * y[2];
+            const T psi[3] = {T(0.5) * (V[1] * y[2] - V[2] * y[1]) - T(0.5) * y2 * w[0],
+                              T(0.5) * (V[2] * y[0] - V[0] * y[2]) - T(0.5) * y2 * w[1],
+                              T(0.5) * (V[0] * y[1] - V[1] * y[0]) - T(0.5) * y2 * w[2]};
+            // ½ ∂_j (V' × y)_l: the antisymmetric matrix of ½ V'.
+            const T half[3][3] = {{T(0), -T(0.5) * V[2], T(0.5) * V[1]},
+                                  {T(0.5) * V[2], T(0), -T(0.5) * V[0]},
+                                  {-T(0.5) * V[1], T(0.5) * V[0], T(0)}};
+            T grad[3][3];
+            for (int l = 0; l < 3; ++l)
+                for (int j = 0; j < 3; ++j) grad[l][j] = half[l][j] - y[j] * w[l];
+            const T b = B.value[q], db[3] = {B.grad[0][q], B.grad[1][q], B.grad[2][q]};
+            for (int l = 0; l < 3; ++l) {
+                jet.psi[l][p] += b * psi[l];
+                for (int j = 0; j < 3; ++j) jet.grad[l][j][p] += db[j] * psi[l] + b * grad[l][j];
+                if (!second) continue;
+                for (int j = 0; j < 3; ++j)
+                    for (int k = j; k < 3; ++k) {
+                        const int h = hessianIndex(j, k);
+                        jet.hess[l][h][p] += B.hess[h][q] * psi[l] + db[j] * grad[l][k] + db[k] * grad[l][j] +
+                                             b * (j == k ? -w[l] : T(0));
+                    }
+            }
+        }
+    }
+    return any;
+}
+
+template <class T>
+void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const ObstaclesAt& at,
                             PotentialJetBlock<T>& jet) const
 {
     evaluateFreeJet(time, block, order, jet);
     if (mObstacles.empty()) return;
     const std::size_t n = block.count;
     ScalarJetBlock<T> mask, factor;
-    subtractGauge(jet, block, gauge.expansions, order);
-    if (!mSolids.empty()) {
+    subtractGauge(jet, block, at.expansions, order);
+    if (!at.solids.empty()) {
         mask.setOne(n);
-        for (std::size_t i : mSolids) {
-            mObstacles[i].ramp(block, order, factor);
+        for (const Obstacle& o : at.solids) {
+            o.ramp(block, order, factor);
             multiplyScalarJet(mask, factor, n, order);
         }
         multiplyJet(jet, mask, order);
     }
+    addRigidMotion(at, block, order, jet);
     if (mGround) {
         // Below the ground the images' mirror field would go on: the air there is the solid's.
         const T h = T(mGround->height);
@@ -380,7 +497,7 @@ void WindField::evaluateJet(double time, const PositionBlock<T>& block, JetOrder
     }
 }
 
-void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const
+void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const ObstaclesAt& at) const
 {
     // The unbounded uniform flows summed about the first one's origin o:
     //   Σ ½ w_k U_k × (x − o_k) = H × (x − o) + Σ ½ w_k U_k × (o − o_k).
@@ -428,18 +545,20 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
         {float(offset.x), float(offset.y), float(offset.z)},
         {float(groundWind.x), float(groundWind.y)},
         ground,
-        {gauge.kernels.data(), gauge.kernels.size(), mObstacleKernels.data(), mObstacleKernels.size(), {}}};
+        {at.kernels.data(), at.kernels.size(), at.obstacleKernels.data(), at.obstacleKernels.size(), {}}};
     const SimdKernels& kernels = simdKernels();
     ScalarJetBlock<float> mask, factor;
+    PotentialJetBlock<float> rigid;
+    float rigidWind[3][kJetBlock];
     for (std::size_t begin = 0; begin < x.size; begin += kJetBlock) {
         const std::size_t n = std::min(kJetBlock, x.size - begin);
         const PositionBlock<float> block{x.x + begin, x.y + begin, x.z + begin, n};
         evaluateFreeJet(time, block, JetOrder::First, jet, hasRamped ? &ramped : nullptr, true, false);
-        if (!mLevelSets.empty()) {
-            // The level sets' ramps (fields/level_set_obstacle.cpp), multiplied in by the kernel.
+        if (!at.rampedApart.empty()) {
+            // The level sets' and turned boxes' ramps (obstacles.h), multiplied in by the kernel.
             mask.setOne(n);
-            for (std::size_t i : mLevelSets) {
-                mObstacles[i].ramp(block, JetOrder::First, factor);
+            for (std::size_t k : at.rampedApart) {
+                at.solids[k].ramp(block, JetOrder::First, factor);
                 multiplyScalarJet(mask, factor, n, JetOrder::First);
             }
             finish.obstacles.extraFactor[0] = mask.value;
@@ -447,6 +566,16 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
         }
         float* const velocity[3] = {u.x + begin, u.y + begin, u.z + begin};
         kernels.finishFirst(finish, firstJetBlock(block, jet), velocity);
+        if (at.rigid.empty()) continue;
+        // The moving solids' rigid motion, near them only (addRigidMotion), by its own curl.
+        rigid.clear(n, JetOrder::First);
+        if (!addRigidMotion(at, block, JetOrder::First, rigid)) continue;
+        curlOfJet(rigid, Vec3Span<float>{rigidWind[0], rigidWind[1], rigidWind[2], n},
+                  static_cast<float* const*>(nullptr));
+        for (std::size_t p = 0; p < n; ++p) {
+            if (mGround && block.z[p] < float(mGround->height)) continue;  // the kernel's floor
+            for (int a = 0; a < 3; ++a) velocity[a][p] += rigidWind[a][p];
+        }
     }
 }
 
@@ -454,7 +583,7 @@ template <class T>
 void WindField::sample(double time, Vec3Span<const T> x, Vec3Span<T> u, T* const* jacobian) const
 {
     const JetOrder order = jacobian ? JetOrder::Second : JetOrder::First;
-    const std::shared_ptr<const GaugeFits> gauge = gaugeAt(time);
+    const std::shared_ptr<const ObstaclesAt> gauge = obstaclesAt(time);
     if constexpr (std::is_same_v<T, float>) {
         if (!jacobian) return sampleVelocity(time, x, u, *gauge);
     }
@@ -490,7 +619,7 @@ WindSample WindField::sampleAt(const Vec3d& x, double time) const
 Vec3d WindField::potentialAt(const Vec3d& x, double time) const
 {
     PotentialJetBlock<double> jet;
-    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, *gaugeAt(time), jet);
+    evaluateJet(time, PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, *obstaclesAt(time), jet);
     return {jet.psi[0][0], jet.psi[1][0], jet.psi[2][0]};
 }
 

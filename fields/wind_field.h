@@ -95,7 +95,11 @@ public:
     Vec3d potentialAt(const Vec3d& x, double time) const;
 
     const std::vector<WindTerm>& terms() const { return mTerms; }
+    /// The obstacles in their rest poses (a moving one's shape is where its motion starts from).
     const std::vector<Obstacle>& obstacles() const { return mObstacles; }
+    /// Every obstacle where it is at `time` (obstacles.h: posedAt), in the same order.
+    std::vector<Obstacle> posedObstacles(double time) const;
+    bool hasMovingObstacles() const { return !mMoving.empty(); }
     /// The smallest length over which the wind changes (core radii, noise octaves, ramps), for
     /// step-size limits and verification spacing; +∞ for a uniform wind.
     double smallestFeature() const;
@@ -117,22 +121,44 @@ private:
     template <class T>
     void accumulateTerms(const std::vector<WindTerm>& terms, double time, const PositionBlock<T>& block, JetOrder order,
                          PotentialJetBlock<T>& jet, bool withNoise, bool withUnboundedUniform) const;
-    /// The gauge fits about every centre at one time (obstacle_gauge.h), in double whatever the
-    /// sampling precision, and the same in float for the SIMD kernels.
-    struct GaugeFits {
+    /// A moving obstacle's rigid motion as the wind takes it (Bridson et al. 2007): near it the
+    /// potential blends towards ψ_r = ½ V' × (x − o) − ½ |x − o|² ω, whose curl is the body's own
+    /// velocity V + ω × (x − c). The origin o is the centre c, or its foot on the ground for an
+    /// obstacle whose ramp reaches the ground (then ψ_r of a horizontal V and a vertical ω has no
+    /// part tangent to the ground, and no wind crosses it); V' = V + ω × (o − c).
+    struct RigidMotion {
+        std::size_t solid;  // index into ObstaclesAt::solids
+        Vec3d origin;       // o, m
+        Vec3d velocity;     // V', m/s
+        Vec3d spin;         // ω, rad/s
+    };
+    /// The obstacles at one evaluation time: the gauge fits about every centre (obstacle_gauge.h),
+    /// in double whatever the sampling precision and in float for the SIMD kernels, and every
+    /// solid where it is then.
+    struct ObstaclesAt {
         std::vector<GaugeExpansion> expansions;
         std::vector<GaugeKernel> kernels;
+        std::vector<Obstacle> solids;                 // every obstacle but the ground, posed
+        std::vector<ObstacleKernel> obstacleKernels;  // the solids the SIMD kernel ramps
+        std::vector<std::size_t> rampedApart;         // the others (level sets, turned boxes): into solids
+        std::vector<RigidMotion> rigid;               // the moving solids
     };
-    /// The fits at `time`: computed once per evaluation time and kept for the next call.
-    std::shared_ptr<const GaugeFits> gaugeAt(double time) const;
-    GaugeFits fitGauges(double time) const;
+    /// The obstacles at `time`: computed once per evaluation time and kept for the next call.
+    std::shared_ptr<const ObstaclesAt> obstaclesAt(double time) const;
+    ObstaclesAt computeObstaclesAt(double time) const;
+    /// jet += Σ_i B_i ψ_r,i over the moving solids, B_i = (1 − a_i) Π_{j≠i} a_j: each moving solid's
+    /// rigid potential where its ramp a_i < 1, kept out of the other solids. Returns false when no
+    /// point of the block is that near a moving solid (then the jet is unchanged).
+    template <class T>
+    bool addRigidMotion(const ObstaclesAt& at, const PositionBlock<T>& block, JetOrder order,
+                        PotentialJetBlock<T>& jet) const;
     /// sample<float> without the Jacobian, the advection path: the free jet, then one SIMD
     /// kernel for the uniform flows, the ground, the obstacles and the curl (simd_kernels.h).
-    void sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const GaugeFits& gauge) const;
+    void sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<float> u, const ObstaclesAt& at) const;
     /// The final potential jet of one block: free jet, minus the gauge, times the obstacles' A,
-    /// zero below the ground.
+    /// plus the moving obstacles' rigid motion, zero below the ground.
     template <class T>
-    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const GaugeFits& gauge,
+    void evaluateJet(double time, const PositionBlock<T>& block, JetOrder order, const ObstaclesAt& at,
                      PotentialJetBlock<T>& jet) const;
 
     /// The ground plane, when the wind has one.
@@ -148,14 +174,18 @@ private:
     // with their images (walled), and the uniform flows made horizontal and the curl noise
     // (ramped by the ground). Without a ground every term is walled and none is ramped.
     std::vector<WindTerm> mWalled, mRamped;
-    std::vector<GaugeCentre> mGaugeCentres;  // where obstacles re-centre the potential
-    // The analytic obstacles but the ground as the SIMD kernel takes them; the level sets are
-    // ramped apart.
-    std::vector<ObstacleKernel> mObstacleKernels;
-    std::vector<std::size_t> mLevelSets;  // indices into mObstacles
-    std::vector<std::size_t> mSolids;     // every obstacle but the ground, indices into mObstacles
+    std::vector<GaugeCentre> mGaugeCentres;  // where the still obstacles re-centre the potential
+    std::vector<std::size_t> mSolids;        // every obstacle but the ground, indices into mObstacles
+    // A moving solid re-centres the potential about where it is: a lattice that moves with it
+    // (its own, never a cluster's; a cube of its bounding radius when it turns).
+    struct MovingGauge {
+        std::size_t solid;  // index into mSolids
+        Vec3d latticeHalf;  // m
+        double radius;      // bounding radius, m
+    };
+    std::vector<MovingGauge> mMoving;
 
-    // The fits of the last few evaluation times. They are a function of the time alone, so
+    // The obstacles at the last few evaluation times. They are a function of the time alone, so
     // sharing them between threads and calls changes no result; a copy of the field starts empty.
     // Several: the cohorts (engine/sim/cohort.h) step one after another and side by side, each
     // through its own stage times, and one entry was refitted at nearly every call.
@@ -163,7 +193,7 @@ private:
         static constexpr std::size_t kEntries = 32;
         std::mutex mutex;
         std::array<double, kEntries> times{};
-        std::array<std::shared_ptr<const GaugeFits>, kEntries> fits;
+        std::array<std::shared_ptr<const ObstaclesAt>, kEntries> fits;
         std::size_t next = 0;  // the entry replaced next: the oldest
         GaugeCache() = default;
         GaugeCache(const GaugeCache&) {}

@@ -28,6 +28,7 @@ windfx_test(fields_tests
   fields/time_window_test.cpp
   fields/obstacles_test.cpp
   fields/obstacle_sweep_test.cpp
+  fields/moving_obstacle_test.cpp
   fields/wind_field_test.cpp
   fields/wind_properties_test.cpp
   fields/verification_test.cpp

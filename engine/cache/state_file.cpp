@@ -16,7 +16,7 @@ static_assert(std::endian::native == std::endian::little, "the state file layout
 namespace {
 
 constexpr char kMagic[8] = {'W', 'F', 'X', 'S', 'T', 'A', 'T', 'E'};
-constexpr std::uint32_t kVersion = 2;  // 2: cohorts
+constexpr std::uint32_t kVersion = 3;  // 2: cohorts; 3: hits per obstacle
 
 // Everything written goes through the digest too.
 class StateWriter {
@@ -123,6 +123,8 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
         w.value(state.frame);
         w.value(state.time);
         w.value(state.collisions);
+        w.value(static_cast<std::uint32_t>(state.hitsPerObstacle.size()));
+        w.column(state.hitsPerObstacle);
         const DeathCounts& d = state.deaths;
         for (std::uint64_t c : {d.age, d.outside, d.nonFinite, d.collision, d.dropped}) w.value(c);
         w.value(state.cohorts);
@@ -183,6 +185,10 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
     state.frame = r.value<std::int64_t>();
     state.time = r.value<double>();
     state.collisions = r.value<std::uint64_t>();
+    const auto obstacles = r.value<std::uint32_t>();
+    if (obstacles > 1u << 16) r.fail("bad obstacle count");
+    state.hitsPerObstacle.resize(obstacles);
+    r.column(state.hitsPerObstacle);
     DeathCounts& d = state.deaths;
     for (std::uint64_t* c : {&d.age, &d.outside, &d.nonFinite, &d.collision, &d.dropped}) *c = r.value<std::uint64_t>();
     state.cohorts = r.value<std::uint32_t>();

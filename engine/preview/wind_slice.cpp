@@ -21,9 +21,9 @@ void speedColour(double t, std::uint8_t rgb[3])
     for (int c = 0; c < 3; ++c) rgb[c] = static_cast<std::uint8_t>(stops[i][c] + f * (stops[i + 1][c] - stops[i][c]));
 }
 
-bool insideObstacle(const WindField& wind, const Vec3d& x)
+bool insideObstacle(const std::vector<Obstacle>& obstacles, const Vec3d& x)
 {
-    for (const Obstacle& o : wind.obstacles()) {
+    for (const Obstacle& o : obstacles) {
         if (o.distanceAt(x).distance < 0.0) return true;
     }
     return false;
@@ -67,6 +67,7 @@ WindSlice renderWindSlice(const WindField& wind, const WindSliceOptions& o)
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(0.98 * (n - 1)), sorted.end());
     const double maxSpeed = std::max(1e-9, sorted[static_cast<std::size_t>(0.98 * (n - 1))]);
 
+    const std::vector<Obstacle> obstacles = wind.posedObstacles(o.time);
     WindSlice slice{IndexedImage(width, height), maxSpeed};
     IndexedImage& image = slice.image;
     for (int i = 0; i < 200; ++i) {
@@ -80,7 +81,7 @@ WindSlice renderWindSlice(const WindField& wind, const WindSliceOptions& o)
     for (int y = 0; y < height; ++y)
         for (int x = 0; x < width; ++x) {
             const std::size_t i = static_cast<std::size_t>(y) * width + x;
-            image.at(x, y) = insideObstacle(wind, world(x, y))
+            image.at(x, y) = insideObstacle(obstacles, world(x, y))
                                  ? 200
                                  : static_cast<std::uint8_t>(std::min(199.0, 199.0 * speed[i] / maxSpeed));
         }

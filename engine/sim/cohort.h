@@ -48,16 +48,20 @@ struct DeathCounts {
 };
 
 struct Cohort {
-    std::uint32_t index = 0;              // in [0, [time_step] cohorts)
-    std::vector<Population> populations;  // kind order (smoke, dust, leaves), kinds some emitter uses
-    std::uint64_t maxParticles = 0;       // the cohort's share of [scene] max_particles
-    std::uint64_t collisions = 0;         // since the simulation started or was restored
-    DeathCounts deaths;                   // since the simulation started or was restored
+    std::uint32_t index = 0;                     // in [0, [time_step] cohorts)
+    std::vector<Population> populations;         // kind order (smoke, dust, leaves), kinds some emitter uses
+    std::uint64_t maxParticles = 0;              // the cohort's share of [scene] max_particles
+    std::uint64_t collisions = 0;                // since the simulation started or was restored
+    std::vector<std::uint64_t> hitsPerObstacle;  // the same, per obstacle
+    DeathCounts deaths;                          // since the simulation started or was restored
 
     // Scratch, reused every step.
     Births births;
     std::vector<float> birthDurations;  // each newborn's part of the step, s
     std::vector<std::uint8_t> dead, killed;
+    // Where each particle was when the step began (a newborn: where it was born), for the
+    // collisions' swept test; kept only when the wind has obstacles.
+    std::vector<float> fromX, fromY, fromZ;
 
     std::size_t particleCount() const
     {

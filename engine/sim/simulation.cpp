@@ -166,6 +166,15 @@ std::uint64_t Simulation::collisions() const
     return n;
 }
 
+std::vector<std::uint64_t> Simulation::hitsPerObstacle() const
+{
+    std::vector<std::uint64_t> hits(mDef.wind.obstacles().size(), 0);
+    for (std::size_t k = 0; k < hits.size() && k < mHitsBefore.size(); ++k) hits[k] = mHitsBefore[k];
+    for (const Cohort& c : mCohorts)
+        for (std::size_t k = 0; k < hits.size() && k < c.hitsPerObstacle.size(); ++k) hits[k] += c.hitsPerObstacle[k];
+    return hits;
+}
+
 DeathCounts Simulation::deaths() const
 {
     DeathCounts d = mDeathsBefore;
@@ -177,6 +186,7 @@ SimulationState Simulation::stateWithoutParticles() const
 {
     SimulationState state;
     state.frame = mFrame, state.time = time(), state.collisions = collisions(), state.deaths = deaths();
+    state.hitsPerObstacle = hitsPerObstacle();
     state.cohorts = mDef.timeStep.cohorts, state.shard = mShard;
     for (std::size_t k = 0; k < mKinds.size(); ++k) {
         PopulationState& s = state.populations.emplace_back();
@@ -271,8 +281,9 @@ void Simulation::restoreState(SimulationState state)
         }
         s.particles.scatter(parts, counts);
     }
-    for (Cohort& c : mCohorts) c.collisions = 0, c.deaths = {};
+    for (Cohort& c : mCohorts) c.collisions = 0, c.hitsPerObstacle.clear(), c.deaths = {};
     mFrame = state.frame, mCollisionsBefore = state.collisions, mDeathsBefore = state.deaths;
+    mHitsBefore = state.hitsPerObstacle;
 }
 
 std::vector<const ParticleSet*> SimulationState::particleSets() const
@@ -320,10 +331,15 @@ void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame
     for (bool landed = false; !landed;) {
         const StepLimits limits = p.integrator->beginStep(p.particles, t);
         const Step step = p.controller.next(t, tFrame, limits);
+        if (!mDef.wind.obstacles().empty()) {
+            cohort.fromX.assign(p.particles.px.begin(), p.particles.px.end());
+            cohort.fromY.assign(p.particles.py.begin(), p.particles.py.end());
+            cohort.fromZ.assign(p.particles.pz.begin(), p.particles.pz.end());
+        }
         p.integrator->step(p.particles, step);
         ageParticles(p.particles, step.duration());
         emit(cohort, p, step.t0, step.t1);
-        collide(cohort, p);
+        collide(cohort, p, step.t0, step.t1);
         reap(cohort, p);
         t = step.t1, landed = step.landsOnFrame;
     }
@@ -361,6 +377,12 @@ void Simulation::emit(Cohort& cohort, Population& population, double t0, double 
         particles.id[p] = births.id[i];
         particles.emitter[p] = births.emitter[i];
     }
+    if (!mDef.wind.obstacles().empty()) {
+        // A newborn's path starts where it was born.
+        cohort.fromX.insert(cohort.fromX.end(), births.px.begin(), births.px.begin() + std::ptrdiff_t(n));
+        cohort.fromY.insert(cohort.fromY.end(), births.py.begin(), births.py.begin() + std::ptrdiff_t(n));
+        cohort.fromZ.insert(cohort.fromZ.end(), births.pz.begin(), births.pz.begin() + std::ptrdiff_t(n));
+    }
     if (population.kind != ParticleKind::Smoke) inheritWind(population, first, 0.5 * (t0 + t1));
     // Newborns move for the part of the step they were alive, sampled at mid-step.
     population.integrator->stepNewborns(particles, first, duration.data(), 0.5 * (t0 + t1));
@@ -383,10 +405,19 @@ void Simulation::inheritWind(Population& population, std::size_t first, double t
     }
 }
 
-void Simulation::collide(Cohort& cohort, Population& population)
+void Simulation::collide(Cohort& cohort, Population& population, double t0, double t1)
 {
-    cohort.collisions += resolveCollisions(mDef.wind.obstacles(), population.collision,
-                                           population.kind != ParticleKind::Smoke, population.particles, cohort.killed);
+    const WindField& wind = mDef.wind;
+    if (wind.obstacles().empty()) {
+        cohort.killed.assign(population.particles.size(), 0);
+        return;
+    }
+    const std::vector<Obstacle> start = wind.posedObstacles(t0), end = wind.posedObstacles(t1);
+    const std::size_t n = population.particles.size();
+    const ObstacleStep step{start, end, t0, t1,
+                            Vec3Span<const float>{cohort.fromX.data(), cohort.fromY.data(), cohort.fromZ.data(), n}};
+    cohort.collisions += resolveCollisions(step, population.collision, population.kind != ParticleKind::Smoke,
+                                           population.particles, cohort.killed, cohort.hitsPerObstacle);
 }
 
 void Simulation::reap(Cohort& cohort, Population& population)

@@ -53,6 +53,7 @@ struct SimulationState {
     std::uint32_t cohorts = 1;  // [time_step] cohorts of the run
     Shard shard;                // the share of the cohorts simulated
     std::uint64_t collisions = 0;
+    std::vector<std::uint64_t> hitsPerObstacle;  // in the wind's obstacle order
     DeathCounts deaths;
     std::vector<PopulationState> populations;  // in kind order
 
@@ -108,6 +109,8 @@ public:
     using Deaths = DeathCounts;
     /// Particles that met an obstacle so far (killed, stuck or bounced).
     std::uint64_t collisions() const;
+    /// Hits so far on each obstacle, in the wind's order (a particle meeting one in a step is one hit).
+    std::vector<std::uint64_t> hitsPerObstacle() const;
     Deaths deaths() const;
     std::uint64_t totalDied() const { return deaths().total(); }
 
@@ -117,7 +120,7 @@ private:
     void emit(Cohort& cohort, Population& population, double t0, double t1);
     /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
     void inheritWind(Population& population, std::size_t first, double time) const;
-    void collide(Cohort& cohort, Population& population);
+    void collide(Cohort& cohort, Population& population, double t0, double t1);
     void reap(Cohort& cohort, Population& population);
 
     SimulationDef mDef;
@@ -126,6 +129,7 @@ private:
     std::vector<ParticleKind> mKinds;
     std::vector<Cohort> mCohorts;
     std::uint64_t mCollisionsBefore = 0;  // restored from a saved state; the cohorts count the rest
+    std::vector<std::uint64_t> mHitsBefore;
     Deaths mDeathsBefore;
     std::int64_t mFrame = 0;
 };

@@ -1,8 +1,8 @@
 #include "engine/sim/particles/collisions.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <limits>
 #include <optional>
 
 #include "core/parallel.h"
@@ -17,16 +17,103 @@ constexpr double kSkin = 1e-4;  // m
 // may need another.
 constexpr int kProjections = 3;
 
-// Where a particle inside `box` leaves it: through the nearest face whose exit point is outside
-// every other obstacle. The nearest face alone can be one that another obstacle covers — the
-// floor of a barn standing on the ground — and pushing through it would trade one obstacle for
-// the other forever. Sets `normal` to the chosen face's outward normal.
-Vec3d exitFromBox(const BoxObstacle& box, const Obstacle& self, const std::vector<Obstacle>& obstacles, const Vec3d& x,
+Vec3d toRest(const Obstacle& o, const Vec3d& x) { return o.pose ? o.pose->state.toRest(x, o.pose->restCentre) : x; }
+Vec3d fromRest(const Obstacle& o, const Vec3d& y) { return o.pose ? o.pose->state.place(y, o.pose->restCentre) : y; }
+Vec3d turned(const Obstacle& o, const Vec3d& n) { return o.pose ? o.pose->state.turn(n) : n; }
+
+// Where a path a + s·D (s in [0, 1], in an obstacle's rest frame) first enters the solid, and
+// the outward normal there. None when it starts inside or on the surface: the end check pushes
+// such a particle out.
+struct Entry {
+    double s;
+    Vec3d normal;  // rest frame, unit
+};
+
+std::optional<Entry> enterSphere(const SphereObstacle& sphere, const Vec3d& a, const Vec3d& D)
+{
+    // |y + s D|² = R²: the smaller root, written so that it does not cancel.
+    const Vec3d y = a - sphere.center;
+    const double c = dot(y, y) - sphere.radius * sphere.radius, b = dot(y, D), dd = dot(D, D);
+    if (!(c > 0.0) || !(b < 0.0)) return std::nullopt;  // inside, or not closing in
+    const double disc = b * b - dd * c;
+    if (disc < 0.0) return std::nullopt;
+    const double s = c / (-b + std::sqrt(disc));
+    if (s > 1.0) return std::nullopt;
+    const Vec3d at = y + s * D;
+    const double r = length(at);
+    return Entry{s, r > 0.0 ? (1.0 / r) * at : Vec3d{0.0, 0.0, 1.0}};
+}
+
+std::optional<Entry> enterBox(const BoxObstacle& box, const Vec3d& a, const Vec3d& D)
+{
+    // The slabs: the path is inside the box where it is inside all three.
+    const Vec3d y = a - box.center;
+    double sIn = -std::numeric_limits<double>::infinity(), sOut = std::numeric_limits<double>::infinity();
+    int axisIn = -1;
+    double sideIn = 0.0;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double h = box.halfSize[axis];
+        if (D[axis] == 0.0) {
+            if (!(std::abs(y[axis]) < h)) return std::nullopt;
+            continue;
+        }
+        double s0 = (-h - y[axis]) / D[axis], s1 = (h - y[axis]) / D[axis], side = -1.0;
+        if (s0 > s1) std::swap(s0, s1), side = 1.0;
+        if (s0 > sIn) sIn = s0, axisIn = axis, sideIn = side;
+        sOut = std::min(sOut, s1);
+    }
+    if (axisIn < 0 || !(sIn <= sOut) || !(sIn > 0.0) || sIn > 1.0) return std::nullopt;
+    Vec3d normal{0.0, 0.0, 0.0};
+    normal[axisIn] = sideIn;
+    return Entry{sIn, normal};
+}
+
+std::optional<Entry> enterGround(const GroundObstacle& ground, const Vec3d& a, const Vec3d& D)
+{
+    const double above = a.z - ground.height, below = a.z + D.z - ground.height;
+    if (!(above > 0.0) || !(below < 0.0)) return std::nullopt;
+    return Entry{above / (above - below), Vec3d{0.0, 0.0, 1.0}};
+}
+
+// A level set's distance is near enough a true distance (the B-spline of one) that steps of 0.8
+// of it never step over the surface; where it is small the steps stay at least a twentieth of
+// a voxel, and a crossing is refined by bisection.
+std::optional<Entry> enterLevelSet(const Obstacle& rest, double voxel, const Vec3d& a, const Vec3d& D)
+{
+    const double L = length(D);
+    double d = rest.distanceAt(a).distance;
+    if (!(d > 0.0) || L == 0.0) return std::nullopt;
+    const double least = 0.05 * voxel / L;
+    double s = 0.0;
+    for (int k = 0; k < 1024 && s < 1.0; ++k) {
+        const double before = s;
+        s = std::min(1.0, s + std::max(0.8 * d / L, least));
+        d = rest.distanceAt(a + s * D).distance;
+        if (d < 0.0) {
+            double out = before, in = s;
+            for (int b = 0; b < 40; ++b) {
+                const double mid = 0.5 * (out + in);
+                (rest.distanceAt(a + mid * D).distance < 0.0 ? in : out) = mid;
+            }
+            const Vec3d g = rest.distanceAt(a + out * D).gradient;
+            const double gl = length(g);
+            return Entry{out, gl > 0.0 ? (1.0 / gl) * g : Vec3d{0.0, 0.0, 1.0}};
+        }
+    }
+    return std::nullopt;
+}
+
+// Where a particle inside `o`, a box, leaves it: through the nearest face whose exit point is
+// outside every other obstacle. The nearest face alone can be one that another obstacle covers —
+// the floor of a barn standing on the ground — and pushing through it would trade one obstacle
+// for the other forever. Works in the box's rest frame; sets `normal` (world) to the face's.
+Vec3d exitFromBox(const BoxObstacle& box, const Obstacle& o, const std::vector<Obstacle>& obstacles, const Vec3d& x,
                   Vec3d& normal)
 {
+    const Vec3d rest = toRest(o, x);
     const double c[3] = {box.center.x, box.center.y, box.center.z};
     const double h[3] = {box.halfSize.x, box.halfSize.y, box.halfSize.z};
-    const double p[3] = {x.x, x.y, x.z};
+    const double p[3] = {rest.x, rest.y, rest.z};
     double bestDepth = 0.0;
     Vec3d best = x;
     bool found = false, foundFree = false;
@@ -35,64 +122,171 @@ Vec3d exitFromBox(const BoxObstacle& box, const Obstacle& self, const std::vecto
             const double depth = h[axis] - side * (p[axis] - c[axis]);  // how far inside this face
             double q[3] = {p[0], p[1], p[2]};
             q[axis] = c[axis] + side * (h[axis] + kSkin);
-            const Vec3d exit{q[0], q[1], q[2]};
+            const Vec3d exit = fromRest(o, Vec3d{q[0], q[1], q[2]});
             bool free = true;
-            for (const Obstacle& o : obstacles)
-                if (&o != &self && o.distanceAt(exit).distance < 0.0) free = false;
+            for (const Obstacle& other : obstacles)
+                if (&other != &o && other.distanceAt(exit).distance < 0.0) free = false;
             if (found && (foundFree && !free)) continue;
             if (found && foundFree == free && depth >= bestDepth) continue;
             found = true, foundFree = free, bestDepth = depth, best = exit;
-            normal = Vec3d{axis == 0 ? side : 0.0, axis == 1 ? side : 0.0, axis == 2 ? side : 0.0};
+            normal = turned(o, Vec3d{axis == 0 ? side : 0.0, axis == 1 ? side : 0.0, axis == 2 ? side : 0.0});
         }
     }
     return best;
 }
 
+// A velocity after meeting a surface with outward normal n moving at `surface`: the response
+// acts on the velocity relative to the surface's.
+Vec3d respond(const CollisionDef& def, const Vec3d& v, const Vec3d& n, const Vec3d& surface)
+{
+    if (def.response == CollisionResponse::Stick) return surface;
+    Vec3d relative = v - surface;
+    if (const double vn = dot(relative, n); vn < 0.0) {
+        const Vec3d tangential = relative - vn * n;
+        relative = (1.0 - def.friction) * tangential + (-def.restitution * vn) * n;
+    }
+    return surface + relative;
+}
+
+// The box a path must reach for an obstacle to be met over the step (the obstacle's bounding
+// boxes at both ends, or spheres when it turns, plus a margin above float rounding); the ground's
+// reaches down from its plane.
+struct Reach {
+    float lo[3], hi[3];
+};
+
+Reach reachOf(const Obstacle& start, const Obstacle& end)
+{
+    constexpr float inf = std::numeric_limits<float>::infinity();
+    Reach r{{inf, inf, inf}, {-inf, -inf, -inf}};
+    if (const auto* g = std::get_if<GroundObstacle>(&end.shape)) {
+        const float margin = float(1e-3 + 1e-6 * std::abs(g->height));
+        for (int a = 0; a < 2; ++a) r.lo[a] = -inf, r.hi[a] = inf;
+        r.lo[2] = -inf, r.hi[2] = float(g->height) + margin;
+        return r;
+    }
+    for (const Obstacle* o : {&start, &end}) {
+        Vec3d centre, half;
+        obstacleBox(*o, centre, half);
+        if (o->moves() && o->motion.turns()) {
+            Vec3d restCentre, restHalf;
+            Obstacle rest = *o;
+            rest.pose.reset();
+            obstacleBox(rest, restCentre, restHalf);
+            const double radius = length(restHalf) + length(restCentre - o->motion.restCentre());
+            half = radius * Vec3d{1.0, 1.0, 1.0};
+        }
+        for (int a = 0; a < 3; ++a) {
+            const double margin = 1e-3 + 1e-6 * (std::abs(centre[a]) + half[a]);
+            r.lo[a] = std::min(r.lo[a], float(centre[a] - half[a] - margin));
+            r.hi[a] = std::max(r.hi[a], float(centre[a] + half[a] + margin));
+        }
+    }
+    return r;
+}
+
 }  // namespace
 
-std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const CollisionDef& def, bool hasVelocity,
-                                ParticleSet& p, std::vector<std::uint8_t>& killed)
+std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& def, bool hasVelocity, ParticleSet& p,
+                                std::vector<std::uint8_t>& killed, std::vector<std::uint64_t>& hitsPerObstacle,
+                                std::vector<CollisionHit>* hits)
 {
     const std::size_t n = p.size();
     killed.assign(n, 0);
+    const std::vector<Obstacle>& obstacles = step.end;
+    hitsPerObstacle.resize(obstacles.size(), 0);
     if (obstacles.empty() || def.response == CollisionResponse::None) return 0;
-    // Most particles are far from every obstacle: a float test without square roots (the SIMD
-    // kernels' nearObstacles) clears them, and only the rest take the exact double path. Its
-    // margin covers float rounding at the obstacles' distance from the origin, so a particle it
-    // clears has a positive exact distance and the results are those of the exact path alone.
-    // Level sets have no cheap test: with one, every particle takes the exact path.
-    std::vector<ObstacleKernel> kernels;
-    double reach = 0.0;
-    for (const Obstacle& o : obstacles) {
-        const std::optional<ObstacleKernel> k = obstacleKernel(o);
-        if (!k) {
-            kernels.clear();
-            break;
-        }
-        kernels.push_back(*k);
-        for (int a = 0; a < 3; ++a) reach = std::max(reach, double(std::abs(k->center[a])) + double(k->size[a]));
+    // Most paths are far from every obstacle: a float test of the path's box against each
+    // obstacle's reach clears them, and only the rest take the exact double path.
+    std::vector<Reach> reach;
+    std::vector<Obstacle> rest;  // level sets in their rest pose, for the march
+    std::vector<double> voxel(obstacles.size(), 0.0);
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        reach.push_back(reachOf(step.start[k], obstacles[k]));
+        rest.push_back(obstacles[k]);
+        rest.back().pose.reset();
+        if (const auto* l = std::get_if<LevelSetObstacle>(&obstacles[k].shape)) voxel[k] = l->voxelSize();
     }
-    const float margin = float(1e-3 + 1e-6 * reach);
     constexpr std::size_t kChunk = 1024;
-    std::atomic<std::uint64_t> collisions{0};
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    struct ChunkResult {
+        std::uint64_t collisions = 0;
+        std::vector<std::uint64_t> perObstacle;
+        std::vector<CollisionHit> hits;
+    };
+    std::vector<ChunkResult> results(chunks);
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
-        std::uint8_t near[kChunk];
-        if (!kernels.empty()) {
-            simdKernels().nearObstacles(kernels.data(), kernels.size(), margin, &p.px[begin], &p.py[begin],
-                                        &p.pz[begin], end - begin, near);
-        }
-        std::uint64_t local = 0;
+        ChunkResult& local = results[begin / kChunk];
+        local.perObstacle.assign(obstacles.size(), 0);
         for (std::size_t i = begin; i < end; ++i) {
-            if (!kernels.empty() && !near[i - begin]) continue;
-            Vec3d x{p.px[i], p.py[i], p.pz[i]};
+            const float f[3] = {step.from.x[i], step.from.y[i], step.from.z[i]};
+            const float e[3] = {p.px[i], p.py[i], p.pz[i]};
+            const float lo[3] = {std::min(f[0], e[0]), std::min(f[1], e[1]), std::min(f[2], e[2])};
+            const float hi[3] = {std::max(f[0], e[0]), std::max(f[1], e[1]), std::max(f[2], e[2])};
+            bool near = false;
+            for (const Reach& r : reach)
+                near = near || (lo[0] <= r.hi[0] && hi[0] >= r.lo[0] && lo[1] <= r.hi[1] && hi[1] >= r.lo[1] &&
+                                lo[2] <= r.hi[2] && hi[2] >= r.lo[2]);
+            if (!near) continue;
+            const Vec3d x0{f[0], f[1], f[2]};
+            Vec3d x{e[0], e[1], e[2]};
             Vec3d v{p.vx[i], p.vy[i], p.vz[i]};
+            // The first surface the path meets, over every obstacle, in each one's rest frame.
+            std::optional<Entry> first;
+            std::size_t met = 0;
+            Vec3d restAt{0.0, 0.0, 0.0};
+            for (std::size_t k = 0; k < obstacles.size(); ++k) {
+                const Reach& r = reach[k];
+                if (!(lo[0] <= r.hi[0] && hi[0] >= r.lo[0] && lo[1] <= r.hi[1] && hi[1] >= r.lo[1] &&
+                      lo[2] <= r.hi[2] && hi[2] >= r.lo[2]))
+                    continue;
+                const Vec3d a = toRest(step.start[k], x0), b = toRest(obstacles[k], x), D = b - a;
+                std::optional<Entry> entry;
+                if (const auto* s = std::get_if<SphereObstacle>(&rest[k].shape)) {
+                    entry = enterSphere(*s, a, D);
+                } else if (const auto* box = std::get_if<BoxObstacle>(&rest[k].shape)) {
+                    entry = enterBox(*box, a, D);
+                } else if (const auto* g = std::get_if<GroundObstacle>(&rest[k].shape)) {
+                    entry = enterGround(*g, a, D);
+                } else {
+                    entry = enterLevelSet(rest[k], voxel[k], a, D);
+                }
+                if (entry && (!first || entry->s < first->s)) first = entry, met = k, restAt = a + entry->s * D;
+            }
             bool hit = false;
+            if (first) {
+                hit = true;
+                ++local.perObstacle[met];
+                const double time = step.t0 + first->s * (step.t1 - step.t0);
+                const Obstacle& still = obstacles[met];
+                const Obstacle then = still.moves() ? still.posedAt(time) : still;
+                const Vec3d at = fromRest(then, restAt), normal = turned(then, first->normal);
+                const Vec3d surface = then.velocityAt(at);
+                if (hits) local.hits.push_back({i, met, at, normal, surface, time});
+                if (def.response == CollisionResponse::Kill) {
+                    killed[i] = 1;
+                } else {
+                    // Just outside the point of the surface it met, where that point is now.
+                    x = fromRest(still, restAt + kSkin * first->normal);
+                    if (hasVelocity) v = respond(def, v, normal, surface);
+                }
+            }
+            // Still inside one (born there, or pushed into a neighbour): out the nearest way.
             // Twice over the obstacles: pushing out of one can push into a neighbour.
             for (int pass = 0; pass < 2 && !killed[i]; ++pass) {
-                for (const Obstacle& o : obstacles) {
-                    for (int k = 0; k < kProjections; ++k) {
+                for (std::size_t k = 0; k < obstacles.size() && !killed[i]; ++k) {
+                    const Obstacle& o = obstacles[k];
+                    for (int j = 0; j < kProjections; ++j) {
                         const DistanceSample d = o.distanceAt(x);
                         if (!(d.distance < 0.0)) break;
+                        if (!hit) {
+                            ++local.perObstacle[k];
+                            if (hits) {
+                                const double gl = length(d.gradient);
+                                local.hits.push_back({i, k, x, gl > 0.0 ? (1.0 / gl) * d.gradient : Vec3d{0, 0, 1},
+                                                      o.velocityAt(x), step.t1});
+                            }
+                        }
                         hit = true;
                         if (def.response == CollisionResponse::Kill) {
                             killed[i] = 1;
@@ -105,19 +299,12 @@ std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const Co
                         } else {
                             x = x + (kSkin - d.distance) * normal;
                         }
-                        if (!hasVelocity) continue;
-                        if (def.response == CollisionResponse::Stick) {
-                            v = {};
-                        } else if (const double vn = dot(v, normal); vn < 0.0) {
-                            const Vec3d tangential = v - vn * normal;
-                            v = (1.0 - def.friction) * tangential + (-def.restitution * vn) * normal;
-                        }
+                        if (hasVelocity) v = respond(def, v, normal, o.velocityAt(x));
                     }
-                    if (killed[i]) break;
                 }
             }
             if (!hit) continue;
-            ++local;
+            ++local.collisions;
             if (killed[i]) continue;
             p.px[i] = float(x.x), p.py[i] = float(x.y), p.pz[i] = float(x.z);
             if (hasVelocity) p.vx[i] = float(v.x), p.vy[i] = float(v.y), p.vz[i] = float(v.z);
@@ -127,9 +314,15 @@ std::uint64_t resolveCollisions(const std::vector<Obstacle>& obstacles, const Co
                 p.wx[i] *= keep, p.wy[i] *= keep, p.wz[i] *= keep;
             }
         }
-        collisions += local;
     });
-    return collisions.load();
+    // Chunk by chunk, in order: the totals and the hits' order do not depend on the schedule.
+    std::uint64_t collisions = 0;
+    for (const ChunkResult& r : results) {
+        collisions += r.collisions;
+        for (std::size_t k = 0; k < r.perObstacle.size(); ++k) hitsPerObstacle[k] += r.perObstacle[k];
+        if (hits) hits->insert(hits->end(), r.hits.begin(), r.hits.end());
+    }
+    return collisions;
 }
 
 }  // namespace windfx

@@ -245,6 +245,9 @@ bool typeMatches(const std::string& docType, const std::set<std::string>& codeTy
         if (t == "table" || t == "array of tables") return true;
         if (t == "boolean" && docType.find("bool") != std::string::npos) return true;
         if (t == "array of pairs" && docType.find("array of [") != std::string::npos) return true;
+        // Keyframes ([t, [x, y, z]] or [t, [x, y, z], a]): the doc writes out the key's form.
+        const bool keys = t.starts_with("array of [time, vec3");
+        if (keys && docType.find("array of [t, [") != std::string::npos) return true;
         if (docType.find(t) != std::string::npos) return true;
     }
     return false;
