@@ -60,6 +60,8 @@ EmitterDef parseEmitterDef(const PresetTable& table, const std::string& presetDi
     def.speedSpread = table.number("speed_spread", def.speedSpread, Range::between(0.0, 0.999));
     def.coneAngle = table.number("cone_angle", def.coneAngle, Range::between(0.0, 180.0));
     def.inheritWind = table.number("inherit_wind", def.inheritWind, Range::between(0.0, 1.0));
+    def.motion = parseMotionTrack(table, shapeRestCentre(def.shape));
+    def.inheritVelocity = table.number("inherit_velocity", def.inheritVelocity, Range::between(0.0, 1.0));
     table.finish();
     return def;
 }
@@ -80,16 +82,24 @@ Emitter::Emitter(const EmitterDef& def, std::uint32_t index, std::uint64_t seed,
 void Emitter::emit(double t0, double t1, Births& out)
 {
     const auto total = static_cast<std::uint64_t>(std::floor(mSchedule.expectedCount(t1)));
+    // A still emitter never evaluates the track: its births are the shape's samples as they are.
+    const bool moves = mDef.motion.moves();
     for (std::uint64_t k = nextOwnedBirth(mShard, mIndex, mState.born); k < total;
          k = nextOwnedBirth(mShard, mIndex, k + 1)) {
         CounterRng rng(mSeed, mIndex, k);
+        // E reaches k + 1 at this time; the clamp only absorbs rounding.
+        const double birthTime = std::clamp(mSchedule.timeOfCount(static_cast<double>(k + 1)), t0, t1);
         const ShapeSample sample = sampleShapeWithNormal(mDef.shape, rng);
-        const Vec3d p = sample.position;
+        RigidState motion{};
+        Vec3d p = sample.position;
+        if (moves) {
+            motion = mDef.motion.at(birthTime);
+            p = motion.place(sample.position, mDef.motion.restCentre());
+        }
         out.px.push_back(static_cast<float>(p.x));
         out.py.push_back(static_cast<float>(p.y));
         out.pz.push_back(static_cast<float>(p.z));
-        // E reaches k + 1 at this time; the clamp only absorbs rounding.
-        out.birthTime.push_back(std::clamp(mSchedule.timeOfCount(static_cast<double>(k + 1)), t0, t1));
+        out.birthTime.push_back(birthTime);
         out.life.push_back(
             static_cast<float>(mDef.lifetime * rng.uniform(1.0 - mDef.lifetimeSpread, 1.0 + mDef.lifetimeSpread)));
         out.pscale.push_back(
@@ -97,7 +107,9 @@ void Emitter::emit(double t0, double t1, Births& out)
         const double speed = mDef.speed * rng.uniform(1.0 - mDef.speedSpread, 1.0 + mDef.speedSpread);
         // A degenerate level-set normal (∇φ = 0 at every vertex of a triangle) falls back to `direction`.
         const Vec3d axis = mDef.alongNormal && length(sample.normal) > 0.0 ? sample.normal : mDef.direction;
-        const Vec3d v = speed * directionInCone(axis, mDef.coneAngle * std::numbers::pi / 180.0, rng);
+        // Drawn in the rest pose and turned with the emitter, so the cone turns as a whole.
+        Vec3d v = speed * directionInCone(axis, mDef.coneAngle * std::numbers::pi / 180.0, rng);
+        if (moves) v = motion.turn(v) + mDef.inheritVelocity * motion.velocityAt(p);
         out.vx.push_back(static_cast<float>(v.x));
         out.vy.push_back(static_cast<float>(v.y));
         out.vz.push_back(static_cast<float>(v.z));
@@ -118,6 +130,7 @@ std::string Emitter::describe() const
     os << emitterShapeName(mDef.shape) << " emitter \"" << mDef.name << "\" #" << mIndex
        << " rate=" << mSchedule.rate(mDef.start) << "/s lifetime=" << mDef.lifetime << " s ±" << mDef.lifetimeSpread
        << " pscale=" << mDef.pscale << " m ±" << mDef.pscaleSpread << " born=" << mState.born;
+    if (mDef.motion.moves()) os << " moving " << mDef.motion.firstKey() << "–" << mDef.motion.lastKey() << " s";
     return os.str();
 }
 

@@ -28,6 +28,15 @@
 // | speed_spread    | number | —    | 0         | [0, 1)     | speed uniform in speed·(1 ± s)   |
 // | cone_angle      | number | deg  | 0         | [0, 180]   | directions uniform in this cone about the axis |
 // | inherit_wind    | number | —    | 0         | [0, 1]     | fraction of the wind added at birth (second-order kinds) |
+// | center_keys     | [[t, [x, y, z]], …] | s, m | none | t increasing, finite | the rest centre's path (core/motion_track.h) |
+// | rotation_keys   | [[t, [ax, ay, az], a], …] | s, —, ° | none | t increasing, axis ≠ 0 | the turn about that centre |
+// | inherit_velocity | number | —   | 0         | [0, 1]     | fraction of the emitter's own velocity at the birth point added (second-order kinds) |
+//
+// A moving emitter is its shape in the rest pose carried by a rigid motion (core/motion_track.h)
+// about the shape's rest centre (shapeRestCentre). Each birth is placed where the emitter was at
+// its own birth time, and its initial velocity is turned with it, so a moving emitter leaves an
+// even trail whatever the steps. Smoke ignores inherit_velocity as it does speed: it moves with
+// the wind from birth.
 //
 //   [[emitter]]
 //   shape = "sphere"
@@ -39,6 +48,7 @@
 #include <string>
 #include <vector>
 
+#include "core/motion_track.h"
 #include "core/vec3.h"
 #include "emitters/births.h"
 #include "emitters/emission_schedule.h"
@@ -70,6 +80,8 @@ struct EmitterDef {
     double speedSpread = 0.0;        // fraction of speed
     double coneAngle = 0.0;          // degrees
     double inheritWind = 0.0;        // fraction of the wind at the birth position
+    MotionTrack motion;              // the rigid motion of the shape about its rest centre
+    double inheritVelocity = 0.0;    // fraction of the emitter's own velocity at the birth position
 
     EmissionScheduleDef schedule() const;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <numbers>
+#include <type_traits>
 
 #include "core/preset_table.h"
 
@@ -79,6 +80,22 @@ EmitterShape parseEmitterShape(const PresetTable& table, const std::string& pres
     s.start = table.vec3("start", s.start, coordinate);
     s.end = table.vec3("end", s.end, coordinate);
     return s;
+}
+
+Vec3d shapeRestCentre(const EmitterShape& shape)
+{
+    return std::visit(
+        [](const auto& s) -> Vec3d {
+            using Shape = std::decay_t<decltype(s)>;
+            if constexpr (std::is_same_v<Shape, LineShape>) {
+                return 0.5 * (s.start + s.end);
+            } else if constexpr (std::is_same_v<Shape, LevelSetShape>) {
+                return s.boundsCentre();
+            } else {
+                return s.center;
+            }
+        },
+        shape);
 }
 
 bool shapeHasNormal(const EmitterShape& shape)

@@ -3,6 +3,8 @@
 // disc, a line segment or a level set's isosurface (level_set_shape.h), each sampled uniformly (by
 // volume, area or length) from a particle's own counter-based random numbers. Shapes with a surface
 // normal (sphere: radial; disc: its axis; level_set: ∇φ) also give it, for `direction = "normal"`.
+// The shape as written is the rest pose of a moving emitter (emitter.h): its rest centre is
+// `center`, a line's midpoint, or the centre of a level set's surface bounding box.
 //
 // Preset keys, in the [[emitter]] table, by `shape`:
 // | shape    | key       | type   | unit | default     | range   | meaning                               |
@@ -62,6 +64,10 @@ std::string emitterShapeName(const EmitterShape& shape);
 /// Reads `shape` and the keys of that shape; a relative level-set `file` is resolved against
 /// `presetDirectory` (the preset file's folder; "" = the working directory).
 EmitterShape parseEmitterShape(const PresetTable& table, const std::string& presetDirectory = "");
+
+/// The point of the shape that `center_keys` move and `rotation_keys` turn about: `center`, the
+/// midpoint of a line, the centre of a level set's surface bounding box.
+Vec3d shapeRestCentre(const EmitterShape& shape);
 
 /// True for the shapes whose samples carry an outward normal: sphere, disc, level_set.
 bool shapeHasNormal(const EmitterShape& shape);

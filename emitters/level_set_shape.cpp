@@ -25,6 +25,7 @@ struct LevelSetShape::Mesh {
     std::vector<Vec3d> normals;   // unit ∇φ at each vertex
     std::vector<std::array<std::uint32_t, 3>> triangles;
     std::vector<double> cumulativeArea;  // m², triangles 0…i
+    Vec3d boundsCentre;                  // m, of the vertices' bounding box
 };
 
 namespace {
@@ -150,6 +151,11 @@ LevelSetShape::LevelSetShape(const std::string& file, const std::string& gridNam
                                : "grid",
             file + ": the isosurface phi = " + std::to_string(offset) + " of grid \"" + mesh->gridName + "\" is empty");
     }
+    Vec3d lo = mesh->vertices.front(), hi = lo;
+    for (const Vec3d& v : mesh->vertices) {
+        for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], v[a]), hi[a] = std::max(hi[a], v[a]);
+    }
+    mesh->boundsCentre = 0.5 * (lo + hi);
     mMesh = std::move(mesh);
 }
 
@@ -181,6 +187,7 @@ const std::string& LevelSetShape::gridName() const { return mMesh->gridName; }
 double LevelSetShape::voxelSize() const { return mMesh->voxelSize; }
 std::size_t LevelSetShape::triangleCount() const { return mMesh->triangles.size(); }
 double LevelSetShape::area() const { return mMesh->cumulativeArea.back(); }
+Vec3d LevelSetShape::boundsCentre() const { return mMesh->boundsCentre; }
 
 std::string LevelSetShape::describe() const
 {

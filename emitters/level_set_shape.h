@@ -29,6 +29,7 @@
 #include <string>
 
 #include "core/errors.h"
+#include "core/vec3.h"
 #include "emitters/counter_rng.h"
 #include "emitters/shape_sample.h"
 
@@ -62,6 +63,9 @@ public:
     double voxelSize() const;           // m
     std::size_t triangleCount() const;  // after splitting quads
     double area() const;                // m², of the mesh
+    /// The centre of the mesh's bounding box (m): the point its center_keys move and its
+    /// rotation_keys turn about.
+    Vec3d boundsCentre() const;
     std::string describe() const;
 
     struct Mesh;  // the triangles, their normals and the cumulative area table

@@ -517,6 +517,24 @@ TEST_F(Cli, LevelSetEmitterFileErrorsAreBadInputWithThePresetLine)
                    {"shots", "shots/ls.toml", "shots/rock.vdb"});
 }
 
+TEST_F(Cli, MovingEmitterKeyErrorsAreBadInputWithThePresetLine)
+{
+    writeFile("order.toml", "[[emitter]]\nshape = \"point\"\ncenter_keys = [[1, [0, 0, 0]], [0.5, [1, 0, 0]]]\n");
+    writeFile("nan.toml", "[[emitter]]\nshape = \"disc\"\nrotation_keys = [[0, [0, 0, 1], nan]]\n");
+    writeFile("axis.toml", "[[emitter]]\nshape = \"box\"\nrotation_keys = [[0, [0, 0, 0], 30]]\n");
+    writeFile("inherit.toml", "[[emitter]]\ninherit_velocity = 2\n");
+    const std::vector<std::string> inputs{"order.toml", "nan.toml", "axis.toml", "inherit.toml"};
+    expectBadInput(run("run order.toml"),
+                   "order.toml:3:15: emitter[0].center_keys: element 1: time 0.5 is not after element 0's time 1 "
+                   "(keys must be in time order)",
+                   inputs);
+    expectBadInput(run("run nan.toml"), "nan.toml:3:17: emitter[0].rotation_keys: element 0: the number", inputs);
+    expectBadInput(run("preview axis.toml --out a.png"),
+                   "axis.toml:3:17: emitter[0].rotation_keys: element 0: the axis must not be the zero vector", inputs);
+    expectBadInput(run("run inherit.toml"),
+                   "inherit.toml:2:20: emitter[0].inherit_velocity: expected a number in [0, 1], got 2", inputs);
+}
+
 }  // namespace
 
 namespace {

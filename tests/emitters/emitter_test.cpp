@@ -6,6 +6,8 @@
 #include <map>
 #include <numbers>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "core/errors.h"
 #include "core/preset_table.h"
@@ -334,6 +336,193 @@ TEST(Emitter, DirectionNormalIsRadialOnASphereAndTheAxisOfADisc)
         ASSERT_NEAR(dot(v, radial) / length(radial), 1.0, 1e-5) << i;
         ASSERT_NEAR(b.vy[i], 1.0f, 1e-6f) << i;
     }
+}
+
+// Moving emitters (emitter.h): births where the emitter was at their birth times.
+
+std::string emitterError(const std::string& text)
+{
+    try {
+        PresetDocument doc(text, "e.toml");
+        parseEmitterDef(doc.root());
+    } catch (const InputError& e) {
+        return std::string(e.what());
+    }
+    return std::string("(no error)");
+}
+
+// Every birth of `def` from 0 to `end` in steps of `dt`.
+Births birthsInSteps(const EmitterDef& def, double end, double dt)
+{
+    Emitter emitter(def, 0, 17);
+    Births births;
+    for (int step = 0; step * dt < end - 1e-12; ++step) emitter.emit(step * dt, std::min(end, (step + 1) * dt), births);
+    return births;
+}
+
+// A point moving along x at V = 3 m/s between its inner keys: Catmull–Rom tangents through evenly
+// spaced keys on a line are V, so the path is exactly x = 3t on [1, 2] (the ends ease in and out).
+constexpr const char* kMovingPoint =
+    "shape = \"point\"\ncenter = [0, 0, 1]\nrate = 24000\n"
+    "center_keys = [[0, [0, 0, 1]], [1, [3, 0, 1]], [2, [6, 0, 1]], [3, [9, 0, 1]]]\n";
+
+TEST(MovingEmitter, BirthsLieOnThePathAtTheirBirthTimes)
+{
+    PresetDocument doc(kMovingPoint, "m.toml");
+    const EmitterDef def = parseEmitterDef(doc.root());
+    ASSERT_TRUE(def.motion.moves());
+    const Births coarse = birthsInSteps(def, 3.0, 1.0 / 24), fine = birthsInSteps(def, 3.0, 1.0 / 240);
+    ASSERT_EQ(coarse.size(), 72000u);
+    ASSERT_EQ(fine.size(), coarse.size());
+    double offPath = 0.0, offFine = 0.0;  // m, the worst of each
+    for (std::size_t i = 0; i < coarse.size(); ++i) {
+        const Vec3d c = def.motion.at(coarse.birthTime[i]).centre;
+        offPath = std::max(offPath, length(Vec3d{coarse.px[i], coarse.py[i], coarse.pz[i]} - c));
+        // The step schedule does not show: the same births from steps ten times finer.
+        offFine = std::max(offFine, double(std::abs(coarse.px[i] - fine.px[i])));
+    }
+    EXPECT_LT(offPath, 1e-5) << "births away from the path at their birth times";
+    EXPECT_LT(offFine, 1e-5) << "births that depend on the steps";
+    // No step pattern along the path: births at steps of 1/24 s, counted in bins of 1/96 s of
+    // path (four per step) over the part where the emitter moves at constant speed. The births
+    // come at even times (every 1/24000 s), so each bin holds its share to within a birth or two;
+    // births bunched at any one time of the step would fill one bin of four and empty the rest.
+    constexpr int kBins = 96;
+    std::vector<int> count(kBins, 0);
+    for (std::size_t i = 0; i < coarse.size(); ++i) {
+        const double along = (coarse.px[i] - 3.0) / 3.0;  // 0 to 1 over the constant-speed part
+        if (along >= 0.0 && along < 1.0) ++count[static_cast<int>(along * kBins)];
+    }
+    const double share = 24000.0 / kBins;
+    double worstBin = 0.0;
+    for (int b = 0; b < kBins; ++b) worstBin = std::max(worstBin, std::abs(count[b] - share));
+    EXPECT_LE(worstBin, 2.0) << "a bin of " << share << " births holds " << worstBin << " more or fewer";
+}
+
+TEST(MovingEmitter, RotationKeysTurnTheShapeAndItsDirections)
+{
+    // A disc facing +z turned to 90° about +x by t = 1 (held after): it faces −y, and so do its
+    // "normal" births; before then each birth goes along the normal turned by R(birth time).
+    PresetDocument doc(
+        "shape = \"disc\"\ncenter = [1, 2, 3]\nradius = 0.5\nrate = 4000\ndirection = \"normal\"\nspeed = 2\n"
+        "rotation_keys = [[0, [1, 0, 0], 0], [1, [1, 0, 0], 90]]\n",
+        "r.toml");
+    const EmitterDef def = parseEmitterDef(doc.root());
+    const Births births = birthsInSteps(def, 2.0, 1.0 / 24);
+    ASSERT_EQ(births.size(), 8000u);
+    std::size_t turned = 0;
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        const Vec3d p{births.px[i], births.py[i], births.pz[i]}, v{births.vx[i], births.vy[i], births.vz[i]};
+        const RigidState s = def.motion.at(births.birthTime[i]);
+        const Vec3d normal = s.turn({0.0, 0.0, 1.0});
+        ASSERT_LT(length(v - 2.0 * normal), 1e-5) << "birth " << i;
+        ASSERT_NEAR(dot(p - Vec3d{1.0, 2.0, 3.0}, normal), 0.0, 1e-5) << "in the turned disc's plane";
+        ASSERT_LE(length(p - Vec3d{1.0, 2.0, 3.0}), 0.5 + 1e-5);
+        if (births.birthTime[i] > 1.0) {
+            ++turned;
+            ASSERT_NEAR(births.vy[i], -2.0f, 1e-5f) << "birth " << i;
+            ASSERT_NEAR(births.py[i], 2.0f, 1e-5f) << "the disc stands in the plane y = 2";
+        }
+    }
+    EXPECT_EQ(turned, 4000u);
+
+    // A fixed direction and its cone turn too: the cone about +x, turned 90° about +z, is about +y.
+    PresetDocument cone(
+        "shape = \"point\"\nrate = 2000\ndirection = [1, 0, 0]\ncone_angle = 15\nspeed = 1\n"
+        "rotation_keys = [[0, [0, 0, 1], 90]]\n",
+        "c.toml");
+    const Births b = birthsInSteps(parseEmitterDef(cone.root()), 1.0, 1.0 / 24);
+    ASSERT_EQ(b.size(), 2000u);
+    for (std::size_t i = 0; i < b.size(); ++i)
+        ASSERT_GE(b.vy[i], std::cos(15.0 * std::numbers::pi / 180.0) - 1e-5) << "birth " << i;
+}
+
+TEST(MovingEmitter, InheritVelocityAddsThatFractionOfTheEmittersVelocity)
+{
+    // Born at 1 m/s up from a point moving at V = (3, 0, 0) (on [1, 2], where the path has
+    // constant speed): with inherit_velocity = 0.4 each is born at (1.2, 0, 1).
+    PresetDocument doc(std::string(kMovingPoint) + "direction = [0, 0, 1]\nspeed = 1\ninherit_velocity = 0.4\n",
+                       "v.toml");
+    const EmitterDef def = parseEmitterDef(doc.root());
+    EXPECT_EQ(def.inheritVelocity, 0.4);
+    const Births births = birthsInSteps(def, 3.0, 1.0 / 24);
+    std::size_t checked = 0;
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        const Vec3d v{births.vx[i], births.vy[i], births.vz[i]};
+        const double t = births.birthTime[i];
+        if (t > 1.0 && t < 2.0) {
+            ++checked;
+            ASSERT_LT(length(v - Vec3d{1.2, 0.0, 1.0}), 1e-5) << "birth " << i << " at t = " << t;
+        }
+        // Everywhere: the speed along the axis plus the fraction of the path's velocity.
+        ASSERT_LT(length(v - Vec3d{0.0, 0.0, 1.0} - 0.4 * def.motion.at(t).velocity), 1e-5) << "birth " << i;
+    }
+    EXPECT_GT(checked, 23000u);
+
+    // A spinning ball: each birth inherits the body velocity where it is born, ω × (x − c) about
+    // the centre (the ball turns a quarter turn a second about +z mid-track).
+    PresetDocument spin(
+        "shape = \"sphere\"\ncenter = [0, 0, 1]\nradius = 1\nsurface = true\nrate = 1000\ninherit_velocity = 1\n"
+        "rotation_keys = [[0, [0, 0, 1], 0], [1, [0, 0, 1], 90], [2, [0, 0, 1], 180], [3, [0, 0, 1], 270]]\n",
+        "s.toml");
+    const EmitterDef ball = parseEmitterDef(spin.root());
+    const Births b = birthsInSteps(ball, 3.0, 1.0 / 24);
+    const double h = 1e-5;
+    for (std::size_t i = 0; i < b.size(); ++i) {
+        const double t = b.birthTime[i];
+        if (!(t > 1.25 && t < 1.75)) continue;
+        // The rest point this birth came from, moved a little either side of its birth time.
+        const Vec3d p{b.px[i], b.py[i], b.pz[i]};
+        const Vec3d rest = ball.motion.at(t).toRest(p, ball.motion.restCentre());
+        const Vec3d moved = (1.0 / (2 * h)) * (ball.motion.at(t + h).place(rest, ball.motion.restCentre()) -
+                                               ball.motion.at(t - h).place(rest, ball.motion.restCentre()));
+        ASSERT_LT(length(Vec3d{b.vx[i], b.vy[i], b.vz[i]} - moved), 1e-4) << "birth " << i;
+        ASSERT_GE(length(moved), 0.5 * std::hypot(p.x, p.y)) << "spinning at about π/2 rad/s";
+    }
+}
+
+TEST(MovingEmitter, TheRestCentreIsTheShapesCentreOrTheLinesMidpoint)
+{
+    // Keys move the rest centre: a line from (0, 0, 0) to (2, 0, 0) keyed to (10, 5, 0) runs
+    // from (9, 5, 0) to (11, 5, 0).
+    PresetDocument doc("shape = \"line\"\nend = [2, 0, 0]\nrate = 1000\ncenter_keys = [[0, [10, 5, 0]]]\n", "l.toml");
+    const EmitterDef def = parseEmitterDef(doc.root());
+    EXPECT_EQ(shapeRestCentre(def.shape), (Vec3d{1.0, 0.0, 0.0}));
+    const Births births = birthsInSteps(def, 1.0, 0.1);
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        ASSERT_GE(births.px[i], 9.0f - 1e-5f);
+        ASSERT_LE(births.px[i], 11.0f + 1e-5f);
+        ASSERT_NEAR(births.py[i], 5.0f, 1e-6f);
+    }
+    EXPECT_EQ(shapeRestCentre(BoxShape{{1.0, 2.0, 3.0}, {1.0, 1.0, 1.0}}), (Vec3d{1.0, 2.0, 3.0}));
+}
+
+TEST(MovingEmitter, AStillEmitterIsUntouchedByTheMotionKeys)
+{
+    // No keys: the track is still and never consulted; the births are the shape's own samples.
+    const EmitterDef def = testDef();
+    EXPECT_FALSE(def.motion.moves());
+    EmitterDef withFraction = def;
+    withFraction.inheritVelocity = 1.0;  // nothing to inherit
+    const Births a = birthsInSteps(def, 1.0, 1.0 / 24), b = birthsInSteps(withFraction, 1.0, 1.0 / 24);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        ASSERT_TRUE(a.px[i] == b.px[i] && a.py[i] == b.py[i] && a.pz[i] == b.pz[i] && a.vx[i] == b.vx[i]) << i;
+    }
+}
+
+TEST(MovingEmitter, BadKeysNameTheFileLineAndKey)
+{
+    EXPECT_EQ(emitterError("rate = 10\ncenter_keys = [[1, [0, 0, 0]], [0.5, [1, 0, 0]]]\n"),
+              "e.toml:2:15: center_keys: element 1: time 0.5 is not after element 0's time 1 (keys must be in time "
+              "order)");
+    EXPECT_NE(emitterError("center_keys = [[0, [0, nan, 0]]]\n").find("e.toml:1:15: center_keys: element 0:"),
+              std::string::npos);
+    EXPECT_NE(emitterError("shape = \"disc\"\nrotation_keys = [[0, [0, 0, 0], 90]]\n")
+                  .find("e.toml:2:17: rotation_keys: element 0: the axis must not be the zero vector"),
+              std::string::npos);
+    EXPECT_EQ(emitterError("inherit_velocity = 1.5\n"),
+              "e.toml:1:20: inherit_velocity: expected a number in [0, 1], got 1.5");
 }
 
 }  // namespace

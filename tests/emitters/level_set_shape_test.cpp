@@ -186,6 +186,33 @@ TEST_F(LevelSetShapeTest, DirectionNormalLaunchesAlongTheOutwardNormal)
     EXPECT_GT(worst, 0.998);
 }
 
+// A moving level set moves and turns about the centre of its surface's bounding box: the ball
+// keyed to (5, 0, 2) and turned keeps its births on the sphere round there, launched outward.
+TEST_F(LevelSetShapeTest, AMovingLevelSetCarriesItsSurfaceAboutItsBoundsCentre)
+{
+    const LevelSetShape shape(sOnly->string(), "", 0.0);
+    EXPECT_LT(length(shape.boundsCentre() - kCenter), 0.5 * kVoxel);
+    PresetDocument doc("shape = \"level_set\"\nfile = \"" + sOnly->filename().string() +
+                           "\"\ndirection = \"normal\"\nspeed = 2\nrate = 3000\ncenter_keys = [[0, [5, 0, 2]]]\n"
+                           "rotation_keys = [[0, [1, 1, 0], 60]]\n",
+                       "m.toml");
+    const EmitterDef def = parseEmitterDef(doc.root(), sOnly->parent_path().string());
+    Emitter emitter(def, 0, 5);
+    Births births;
+    emitter.emit(0.0, 1.0, births);
+    ASSERT_EQ(births.size(), 3000u);
+    EXPECT_EQ(def.motion.restCentre(), shape.boundsCentre());
+    // Where the ball's own centre went: the bounds centre is at (5, 0, 2), the ball's centre a
+    // fraction of a voxel from it, turned.
+    const Vec3d centre = def.motion.at(0.5).place(kCenter, def.motion.restCentre());
+    EXPECT_LT(length(centre - Vec3d{5.0, 0.0, 2.0}), 0.5 * kVoxel);
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        const Vec3d p{births.px[i], births.py[i], births.pz[i]}, v{births.vx[i], births.vy[i], births.vz[i]};
+        ASSERT_NEAR(length(p - centre), kRadius, 0.05 * kVoxel + 1e-5) << i;
+        ASSERT_GT(dot(v, p - centre) / (2.0 * kRadius), 0.998) << i;
+    }
+}
+
 TEST_F(LevelSetShapeTest, BirthsAreIdenticalWhateverTheThreadCount)
 {
     auto birthsWith = [&](int threads) {

@@ -97,6 +97,9 @@ rate_keys = [[0, 10], [1, 20]]
 [[emitter]]
 name = "plate"
 shape = "disc"
+center_keys = [[0, [0, 0, 1]], [1, [2, 0, 1]]]
+rotation_keys = [[0, [1, 0, 0], 0], [1, [1, 0, 0], 90]]
+inherit_velocity = 0.5
 [[emitter]]
 name = "wire"
 shape = "line"
@@ -245,6 +248,12 @@ bool typeMatches(const std::string& docType, const std::set<std::string>& codeTy
         if (t == "table" || t == "array of tables") return true;
         if (t == "boolean" && docType.find("bool") != std::string::npos) return true;
         if (t == "array of pairs" && docType.find("array of [") != std::string::npos) return true;
+        // Keyframes: the document writes each key's shape.
+        if (t == "array of [time, vec3] keys" && docType.find("array of [t, [x, y, z]]") != std::string::npos)
+            return true;
+        if (t == "array of [time, vec3, number] keys" &&
+            docType.find("array of [t, [ax, ay, az], ") != std::string::npos)
+            return true;
         if (docType.find(t) != std::string::npos) return true;
     }
     return false;
