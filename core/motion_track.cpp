@@ -18,31 +18,31 @@ struct Quad {
 };
 
 // The cubic Hermite spline through (times[i], values[i]) with Catmull–Rom tangents inside and
-// zero tangents at both ends, held outside: its value and time derivative at t.
-template <class V, class Times>
-void hermite(const Times& times, const std::vector<V>& values, double t, V& value, V& rate)
+// zero tangents at both ends, held outside: its value and time derivative at t. `times(i)` and
+// `values(i)` read key i of n (no copy of the keys: a moving emitter asks for every birth).
+template <class V, class Times, class Values>
+void hermite(const Times& times, const Values& values, std::size_t n, double t, V& value, V& rate)
 {
-    const std::size_t n = values.size();
-    rate = 0.0 * values[0];
+    rate = 0.0 * values(0);
     if (n == 1 || t <= times(0)) {
-        value = values[0];
+        value = values(0);
         return;
     }
     if (t >= times(n - 1)) {
-        value = values[n - 1];
+        value = values(n - 1);
         return;
     }
     std::size_t i = 0;
     while (t >= times(i + 1)) ++i;
     auto tangent = [&](std::size_t k) {
-        if (k == 0 || k == n - 1) return 0.0 * values[0];
-        return (1.0 / (times(k + 1) - times(k - 1))) * (values[k + 1] - values[k - 1]);
+        if (k == 0 || k == n - 1) return 0.0 * values(0);
+        return (1.0 / (times(k + 1) - times(k - 1))) * (values(k + 1) - values(k - 1));
     };
     const double h = times(i + 1) - times(i), s = (t - times(i)) / h, s2 = s * s, s3 = s2 * s;
     const V m0 = h * tangent(i), m1 = h * tangent(i + 1);
-    value = (2 * s3 - 3 * s2 + 1) * values[i] + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * values[i + 1] +
+    value = (2 * s3 - 3 * s2 + 1) * values(i) + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * values(i + 1) +
             (s3 - s2) * m1;
-    rate = (1.0 / h) * ((6 * s2 - 6 * s) * values[i] + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * values[i + 1] +
+    rate = (1.0 / h) * ((6 * s2 - 6 * s) * values(i) + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * values(i + 1) +
                         (3 * s2 - 2 * s) * m1);
 }
 
@@ -99,17 +99,17 @@ RigidState MotionTrack::at(double time) const
 {
     RigidState s{mRestCentre, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
     if (!mCentres.empty()) {
-        std::vector<Vec3d> values;
-        values.reserve(mCentres.size());
-        for (const CentreKey& k : mCentres) values.push_back(k.centre);
-        hermite([&](std::size_t i) { return mCentres[i].time; }, values, time, s.centre, s.velocity);
+        hermite([&](std::size_t i) { return mCentres[i].time; }, [&](std::size_t i) { return mCentres[i].centre; },
+                mCentres.size(), time, s.centre, s.velocity);
     }
     if (!mQuaternions.empty()) {
-        std::vector<Quad> values;
-        values.reserve(mQuaternions.size());
-        for (const Quaternion& q : mQuaternions) values.push_back({{q.w, q.x, q.y, q.z}});
         Quad h, dh;
-        hermite([&](std::size_t i) { return mRotations[i].time; }, values, time, h, dh);
+        hermite([&](std::size_t i) { return mRotations[i].time; },
+                [&](std::size_t i) {
+                    const Quaternion& q = mQuaternions[i];
+                    return Quad{{q.w, q.x, q.y, q.z}};
+                },
+                mQuaternions.size(), time, h, dh);
         // q = h/|h|, q̇ = (ḣ − q (q·ḣ))/|h|; the spin ω = 2 vec(q̇ q*) = 2 (w v̇ − ẇ v + v × v̇).
         const double norm = std::sqrt(h.dot(h));
         const Quad q = (1.0 / norm) * h;
