@@ -48,6 +48,7 @@
 
 #include "core/motion_track.h"
 #include "core/vec3.h"
+#include "fields/rest_pose.h"
 #include "fields/scalar_jet.h"
 #include "fields/smooth_step.h"
 
@@ -282,36 +283,11 @@ void Obstacle::signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJ
         std::visit([&](const auto& s) { s.signedDistance(x, order, d); }, shape);
         return;
     }
-    // Into the rest pose, x₀ = Rᵀ(x − c) + c₀; then ∇d = R ∇₀d and ∇²d = R ∇₀²d Rᵀ.
-    const RigidState& s = pose->state;
-    T rest[3][kJetBlock];
-    for (std::size_t p = 0; p < x.count; ++p) {
-        const double y[3] = {double(x.x[p]) - s.centre.x, double(x.y[p]) - s.centre.y, double(x.z[p]) - s.centre.z};
-        for (int a = 0; a < 3; ++a)
-            rest[a][p] = T(s.R[0][a] * y[0] + s.R[1][a] * y[1] + s.R[2][a] * y[2] + pose->restCentre[a]);
-    }
-    std::visit(
-        [&](const auto& shapeAtRest) {
-            shapeAtRest.signedDistance(PositionBlock<T>{rest[0], rest[1], rest[2], x.count}, order, d);
-        },
-        shape);
-    if (!pose->turned) return;
-    T R[3][3];
-    for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) R[a][b] = T(s.R[a][b]);
-    for (std::size_t p = 0; p < x.count; ++p) {
-        const T g[3] = {d.grad[0][p], d.grad[1][p], d.grad[2][p]};
-        for (int a = 0; a < 3; ++a) d.grad[a][p] = R[a][0] * g[0] + R[a][1] * g[1] + R[a][2] * g[2];
-        if (order != JetOrder::Second) continue;
-        T H[3][3], RH[3][3];
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) H[a][b] = d.hess[hessianIndex(a, b)][p];
-        for (int a = 0; a < 3; ++a)
-            for (int b = 0; b < 3; ++b) RH[a][b] = R[a][0] * H[0][b] + R[a][1] * H[1][b] + R[a][2] * H[2][b];
-        for (int a = 0; a < 3; ++a)
-            for (int b = a; b < 3; ++b)
-                d.hess[hessianIndex(a, b)][p] = RH[a][0] * R[b][0] + RH[a][1] * R[b][1] + RH[a][2] * R[b][2];
-    }
+    evaluateInRestPose(pose->state, pose->restCentre, pose->turned, x, order, d,
+                       [&](const PositionBlock<T>& rest, JetOrder o, ScalarJetBlock<T>& out) {
+                           std::visit([&](const auto& shapeAtRest) { shapeAtRest.signedDistance(rest, o, out); },
+                                      shape);
+                       });
 }
 
 template <class T>

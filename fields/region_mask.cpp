@@ -6,7 +6,7 @@
 
 namespace windfx {
 
-RegionMaskDef parseRegionMaskDef(const PresetTable& table)
+RegionMask parseRegionMask(const PresetTable& table)
 {
     RegionMaskDef def;
     const std::string shape = table.choice("shape", "sphere", {"sphere", "box"});
@@ -18,9 +18,12 @@ RegionMaskDef parseRegionMaskDef(const PresetTable& table)
         def.halfSize = table.vec3("half_size", def.halfSize, Range::between(0.0, 1e6));
     }
     def.falloff = table.number("falloff", def.falloff, Range{0.0, 1e6, true});
+    MotionTrack motion = parseMotionTrack(table, def.center);
     table.finish();
-    return def;
+    return RegionMask(def, std::move(motion));
 }
+
+RegionMaskDef parseRegionMaskDef(const PresetTable& table) { return parseRegionMask(table).def(); }
 
 std::string RegionMask::describe() const
 {
@@ -31,6 +34,7 @@ std::string RegionMask::describe() const
         os << "bounded by box center=" << mDef.center << " half_size=" << mDef.halfSize;
     }
     os << " falloff=" << mDef.falloff << " m";
+    if (moves()) os << ", moving";
     return os.str();
 }
 

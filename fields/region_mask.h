@@ -14,10 +14,15 @@
 // | radius    | number | m    | 1         | ≥ 0   | sphere radius (full strength inside)     |
 // | half_size | vec3   | m    | [1, 1, 1] | ≥ 0   | box half extents (full strength inside)  |
 // | falloff   | number | m    | 1         | > 0   | width of the fade to zero outside        |
+// | center_keys, rotation_keys | keys | s, m, ° | none |  | the region moves and turns (core/motion_track.h) |
 #include <cmath>
 #include <string>
 
+#include <optional>
+
+#include "core/motion_track.h"
 #include "core/vec3.h"
+#include "fields/rest_pose.h"
 #include "fields/scalar_jet.h"
 #include "fields/smooth_step.h"
 
@@ -33,11 +38,50 @@ struct RegionMaskDef {
     double falloff = 1.0;           // m
 };
 
+class RegionMask;
+/// The region of a `bounds` table, moving when it has keys; throws InputError on a bad key.
+RegionMask parseRegionMask(const PresetTable& table);
 RegionMaskDef parseRegionMaskDef(const PresetTable& table);
 
 class RegionMask {
 public:
-    explicit RegionMask(const RegionMaskDef& def) : mDef(def) {}
+    explicit RegionMask(const RegionMaskDef& def, MotionTrack motion = {}) : mDef(def), mMotion(std::move(motion)) {}
+
+    bool moves() const { return mMotion.moves(); }
+    const MotionTrack& motion() const { return mMotion; }
+    /// The region seen in the ground plane z = h: m'(x) = m(M x), M the mirror (wind_field.h).
+    RegionMask mirroredIn(double h) const
+    {
+        RegionMask image = *this;
+        if (moves()) {
+            image.mMirror = h;  // mirrored where it is at each time
+        } else {
+            image.mDef.center.z = 2.0 * h - image.mDef.center.z;
+        }
+        return image;
+    }
+
+    /// m and its derivatives at time `time`: where a moving region is then, mirrored for an image.
+    template <class T>
+    void evaluateAt(double time, const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& m) const
+    {
+        if (!moves()) return evaluate(x, order, m);
+        const RigidState s = mMotion.at(time);
+        bool turned = false;
+        for (int a = 0; a < 3; ++a)
+            for (int b = 0; b < 3; ++b) turned = turned || s.R[a][b] != (a == b ? 1.0 : 0.0);
+        auto atRest = [&](const PositionBlock<T>& rest, JetOrder o, ScalarJetBlock<T>& out) { evaluate(rest, o, out); };
+        if (!mMirror) return evaluateInRestPose(s, mMotion.restCentre(), turned, x, order, m, atRest);
+        // m(M x): evaluated at the mirrored points, its z derivatives change sign once.
+        T z[kJetBlock];
+        for (std::size_t p = 0; p < x.count; ++p) z[p] = T(2.0 * *mMirror) - x.z[p];
+        evaluateInRestPose(s, mMotion.restCentre(), turned, PositionBlock<T>{x.x, x.y, z, x.count}, order, m, atRest);
+        for (std::size_t p = 0; p < x.count; ++p) {
+            m.grad[2][p] = -m.grad[2][p];
+            m.hess[hessianIndex(0, 2)][p] = -m.hess[hessianIndex(0, 2)][p];
+            m.hess[hessianIndex(1, 2)][p] = -m.hess[hessianIndex(1, 2)][p];
+        }
+    }
 
     /// m, ∇m and (for JetOrder::Second) ∇²m at the block's points.
     template <class T>
@@ -97,6 +141,8 @@ public:
 
 private:
     RegionMaskDef mDef;
+    MotionTrack mMotion;
+    std::optional<double> mMirror;  // an image's ground height, for a moving region
 };
 
 }  // namespace windfx

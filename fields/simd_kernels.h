@@ -125,10 +125,6 @@ struct SimdKernels {
     /// Adds the uniform flows to the block's free ψ and ∇ψ, applies the gauge and the obstacles,
     /// and writes the wind u = ∇×ψ of every point to u[0..2] (the jet's arrays are read only).
     void (*finishFirst)(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3]);
-    /// near[i] = 0 where point i is surely more than `margin` outside every obstacle, else 1: a
-    /// cheap test (no square roots) that lets collision handling skip most particles.
-    void (*nearObstacles)(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* x,
-                          const float* y, const float* z, std::size_t count, std::uint8_t* near);
 };
 
 /// The wind's kernels for the level core/simd_dispatch.h chose for the process.

@@ -500,35 +500,9 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
     }
 }
 
-void nearObstacles(const ObstacleKernel* obstacles, std::size_t obstacleCount, float margin, const float* px,
-                   const float* py, const float* pz, std::size_t count, std::uint8_t* near)
-{
-    for (std::size_t begin = 0; begin < count; begin += kLanes) {
-        const std::size_t n = count - begin < kLanes ? count - begin : kLanes;
-        const vf x[3] = {loadPart(px + begin, n, px[begin]), loadPart(py + begin, n, py[begin]),
-                         loadPart(pz + begin, n, pz[begin])};
-        vi outside = vi{} - 1;  // surely outside every obstacle so far
-        for (std::size_t i = 0; i < obstacleCount; ++i) {
-            const ObstacleKernel& o = obstacles[i];
-            const vf y[3] = {x[0] - o.center[0], x[1] - o.center[1], x[2] - o.center[2]};
-            if (o.shape == ObstacleKernel::Shape::Sphere) {
-                const float reach = o.size[0] + margin;
-                outside &= y[0] * y[0] + y[1] * y[1] + y[2] * y[2] > reach * reach;
-            } else if (o.shape == ObstacleKernel::Shape::Box) {
-                vi beyond = vi{};
-                for (int a = 0; a < 3; ++a) beyond |= (vf)((vi)y[a] & 0x7fffffff) - o.size[a] > margin;
-                outside &= beyond;
-            } else {
-                outside &= y[2] > margin;
-            }
-        }
-        for (std::size_t i = 0; i < n; ++i) near[begin + i] = outside[i] ? 0 : 1;
-    }
-}
-
 }  // namespace
 
 extern const SimdKernels kKernels;
-const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &finishFirst, &nearObstacles};
+const SimdKernels kKernels{WINDFX_SIMD_NAME, &curlNoiseFirst, &lineVortexFirst, &finishFirst};
 
 }  // namespace windfx::WINDFX_SIMD_NAMESPACE

@@ -40,11 +40,7 @@ double obstacleSize(const Vec3d& half)
 WindTerm mirroredTerm(const WindTerm& term, double h)
 {
     WindTerm image = term;
-    if (term.bounds) {
-        RegionMaskDef def = term.bounds->def();
-        def.center.z = 2.0 * h - def.center.z;
-        image.bounds = RegionMask(def);
-    }
+    if (term.bounds) image.bounds = term.bounds->mirroredIn(h);
     std::visit(
         [&](const auto& p) {
             using P = std::decay_t<decltype(p)>;
@@ -65,6 +61,44 @@ WindTerm mirroredTerm(const WindTerm& term, double h)
         },
         term.primitive);
     return image;
+}
+
+// s = ramp(d_j / (d_i + d_j)) (addRigidMotion) and its derivatives from the distances' jets: with
+// S = d_i + d_j and r = d_j / S,  ∇r = (∇d_j − r ∇S) / S,  ∇²r = (∇²d_j − r ∇²S − ∇r ∇Sᵀ − ∇S ∇rᵀ) / S.
+// 0 inside solid j, 1 inside solid i (r ≥ 1 there).
+template <class T>
+void relativeRamp(const ScalarJetBlock<T>& di, const ScalarJetBlock<T>& dj, std::size_t n, JetOrder order,
+                  ScalarJetBlock<T>& s)
+{
+    for (std::size_t p = 0; p < n; ++p) {
+        const T a = di.value[p], b = dj.value[p], S = a + b;
+        for (int k = 0; k < 3; ++k) s.grad[k][p] = T(0);
+        for (int k = 0; k < 6; ++k) s.hess[k][p] = T(0);
+        if (!(b > T(0))) {
+            s.value[p] = T(0);
+            continue;
+        }
+        if (!(a > T(0)) || !(S > T(0))) {
+            s.value[p] = T(1);
+            continue;
+        }
+        const T r = b / S;
+        const Profile<T> f = obstacleRamp(r);
+        s.value[p] = f.f;
+        T gr[3], gS[3];
+        for (int k = 0; k < 3; ++k) {
+            gS[k] = di.grad[k][p] + dj.grad[k][p];
+            gr[k] = (dj.grad[k][p] - r * gS[k]) / S;
+            s.grad[k][p] = f.df * gr[k];
+        }
+        if (order != JetOrder::Second) continue;
+        for (int j = 0; j < 3; ++j)
+            for (int k = j; k < 3; ++k) {
+                const int h = hessianIndex(j, k);
+                const T hr = (dj.hess[h][p] - r * (di.hess[h][p] + dj.hess[h][p]) - gr[j] * gS[k] - gS[j] * gr[k]) / S;
+                s.hess[h][p] = f.ddf * gr[j] * gr[k] + f.df * hr;
+            }
+    }
 }
 
 }  // namespace
@@ -274,7 +308,7 @@ void WindField::accumulateTerms(const std::vector<WindTerm>& terms, double time,
         term.clear(n, order);
         accumulate(t.primitive, term);
         if (t.bounds) {
-            t.bounds->evaluate(block, order, mask);
+            t.bounds->evaluateAt(time, block, order, mask);
             multiplyJet(term, mask, order);
         }
         addScaledJet(jet, term, T(w), order);
@@ -413,13 +447,16 @@ bool WindField::addRigidMotion(const ObstaclesAt& at, const PositionBlock<T>& bl
         for (std::size_t q = 0; q < count; ++q)
             near[0][q] = block.x[index[q]], near[1][q] = block.y[index[q]], near[2][q] = block.z[index[q]];
         const PositionBlock<T> nearBlock{near[0], near[1], near[2], count};
-        // B = (1 − a_i) Π_{j≠i} a_j: on another solid's surface B = 0, so the rigid motion never
-        // pushes air through a neighbour.
-        ScalarJetBlock<T> B, factor;
+        // B = (1 − a_i) Π_{j≠i} s_ij with s_ij = ramp(d_j / (d_i + d_j)): 0 on solid j's surface
+        // and inside it, so the rigid motion never pushes air through a neighbour, and 1 on solid
+        // i's own surface however near j stands (j's own ramp a_j would not be 1 there).
+        ScalarJetBlock<T> B, factor, di, dj;
         B.setOne(count);
+        at.solids[m.solid].signedDistance(nearBlock, order, di);
         for (std::size_t j = 0; j < at.solids.size(); ++j) {
             if (j == m.solid) continue;
-            at.solids[j].ramp(nearBlock, order, factor);
+            at.solids[j].signedDistance(nearBlock, order, dj);
+            relativeRamp(di, dj, count, order, factor);
             multiplyScalarJet(B, factor, count, order);
         }
         for (std::size_t q = 0; q < count; ++q) {
@@ -671,7 +708,7 @@ WindField parseWindField(const PresetTable& wind, const std::string& presetDirec
         for (const PresetTable& t : wind.tableArray(key)) {
             const TimeWindow window = parseTimeWindow(t);
             std::optional<RegionMask> bounds;
-            if (auto b = t.table("bounds")) bounds = RegionMask(parseRegionMaskDef(*b));
+            if (auto b = t.table("bounds")) bounds = parseRegionMask(*b);
             terms.push_back(WindTerm{parsePrimitive(t), window, bounds});
         }
     };

@@ -220,5 +220,47 @@ TEST(MovingObstacles, VerifyComparesTheWindInsideWithTheSolidsOwn)
     EXPECT_LE(*report.speedUp, report.tolerances.maximumSpeedUp);
 }
 
+// A van passing close by a still wall, their ramps overlapping: the van's surface still moves the
+// air with it exactly (a neighbour's ramp must not scale its rigid motion down), no air crosses
+// the wall, the air inside both is their own, and the wind is smooth across the edge of the van's
+// ramp (verify's local finite-difference order would see a jump there as −1).
+TEST(MovingObstacles, AVanPassingAStillWallKeepsBothSurfacesShut)
+{
+    UniformFlowDef breeze;
+    breeze.velocity = {0.5, -2.0, 0.0};
+    Obstacle van{BoxObstacle{{0.0, 0.0, 1.1}, {2.4, 0.95, 1.1}}, 0.6};
+    van.motion = steadyTrack({0.0, 0.0, 1.1}, {-12.0, 0.0, 1.1}, {8.0, 0.0, 0.0});
+    const Obstacle wall{BoxObstacle{{0.0, -2.4, 1.0}, {6.0, 0.3, 1.0}}, 0.4};
+    const WindField wind({always(UniformFlow(breeze))}, {Obstacle{GroundObstacle{0.0}, 0.3}, van, wall});
+    const double t = 1.5;
+    const std::vector<Obstacle> posed = wind.posedObstacles(t);
+    ASSERT_GT(posed[2].rampDistance(), 1.0);  // the wall's ramp reaches the van's side
+    double vanFlux = 0.0, wallFlux = 0.0, fastest = 0.0;
+    for (const auto& [x, n] : surfaceOf(posed[1], 10)) {
+        if (x.z < 0.05) continue;
+        const WindSample s = wind.sampleAt(x, t);
+        vanFlux = std::max(vanFlux, std::abs((s.velocity - Eigen::Vector3d(8.0, 0.0, 0.0)).dot(eigen(n))));
+        fastest = std::max(fastest, s.velocity.norm());
+    }
+    for (const auto& [x, n] : surfaceOf(posed[2], 10)) {
+        if (x.z < 0.05) continue;
+        wallFlux = std::max(wallFlux, std::abs(wind.sampleAt(x, t).velocity.dot(eigen(n))));
+    }
+    EXPECT_LT(vanFlux, 1e-6 * fastest);
+    EXPECT_LT(wallFlux, 1e-6 * fastest);
+    VerifyOptions options;
+    options.min = {-9, -4, 0};
+    options.max = {3, 3, 4};
+    options.resolution = 24;
+    options.time = t;
+    const VerifyReport report = verifyWind(wind, options);
+    EXPECT_LT(report.analyticMax, 1e-9);
+    EXPECT_GT(report.interiorSamples, 10);
+    EXPECT_LT(report.interiorMax, 1e-9 * fastest);
+    EXPECT_LT(report.normalFlowMax, 1e-6);
+    ASSERT_TRUE(report.worstLocalOrder.has_value());
+    EXPECT_GT(*report.worstLocalOrder, 0.5) << report.worstLocalAt;  // −1 at a jump
+}
+
 }  // namespace
 }  // namespace windfx

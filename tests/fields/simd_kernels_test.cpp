@@ -446,49 +446,5 @@ TEST(SimdKernels, TheFinishMatchesTheDoubleReference)
     }
 }
 
-// The collision pre-test: a point it clears is outside every obstacle by the exact distance,
-// every point inside one is kept, and it clears most of those well away.
-TEST(SimdKernels, NearObstaclesNeverClearsAPointInsideOrOnASurface)
-{
-    const SimdKernels* paths[3];
-    const std::size_t pathCount = availableSimdKernels(paths);
-    const std::vector<Obstacle> obstacles = {
-        Obstacle{SphereObstacle{{0.5, -0.5, 1.0}, 0.6}, 0.5},
-        Obstacle{BoxObstacle{{-0.5, 0.5, 0.8}, {0.7, 0.4, 0.9}}, 0.6},
-        Obstacle{GroundObstacle{-0.5}, 0.8},
-    };
-    std::vector<ObstacleKernel> kernels;
-    for (const Obstacle& o : obstacles) kernels.push_back(*obstacleKernel(o));
-    CounterRng rng(5, 5, 5);
-    const std::size_t n = 4001;
-    std::vector<float> x(n), y(n), z(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        x[i] = float(rng.uniform(-2.5, 2.5)), y[i] = float(rng.uniform(-2.5, 2.5)), z[i] = float(rng.uniform(-1, 3));
-        if (i % 10 == 0) {  // on or just off a surface: the box's faces, the sphere, the ground
-            const double s = rng.uniform(-1e-4, 1e-4);
-            if (i % 30 == 0) x[i] = float(-0.5 + 0.7 + s), y[i] = float(rng.uniform(0.1, 0.9)), z[i] = 1.0f;
-            if (i % 30 == 10) z[i] = float(-0.5 + s);
-            if (i % 30 == 20) x[i] = float(0.5 + 0.6 + s), y[i] = -0.5f, z[i] = 1.0f;
-        }
-    }
-    for (std::size_t k = 0; k < pathCount; ++k) {
-        SCOPED_TRACE(std::string(paths[k]->name));
-        std::vector<std::uint8_t> near(n, 7);
-        paths[k]->nearObstacles(kernels.data(), kernels.size(), 1e-3f, x.data(), y.data(), z.data(), n, near.data());
-        std::size_t cleared = 0, farAway = 0;
-        for (std::size_t i = 0; i < n; ++i) {
-            ASSERT_TRUE(near[i] == 0 || near[i] == 1) << i;
-            double closest = 1e9;
-            for (const Obstacle& o : obstacles) closest = std::min(closest, o.distanceAt({x[i], y[i], z[i]}).distance);
-            if (near[i] == 0) {
-                ++cleared;
-                ASSERT_GT(closest, 0.0) << "point " << i << " was cleared but is inside or on an obstacle";
-            }
-            farAway += closest > 0.1;
-        }
-        EXPECT_GT(cleared, farAway * 9 / 10) << "the test must clear most points 10 cm or more away";
-    }
-}
-
 }  // namespace
 }  // namespace windfx

@@ -218,16 +218,30 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
     forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
         ChunkResult& local = results[begin / kChunk];
         local.perObstacle.assign(obstacles.size(), 0);
+        // The broad phase, branch-free so that it vectorises: does the path's box meet a reach?
+        std::uint8_t near[kChunk];
+        const std::size_t count = end - begin;
+        for (std::size_t k = 0; k < count; ++k) near[k] = 0;
+        for (const Reach& r : reach) {
+            const float* fx = step.from.x + begin;
+            const float* fy = step.from.y + begin;
+            const float* fz = step.from.z + begin;
+            const float* ex = p.px.data() + begin;
+            const float* ey = p.py.data() + begin;
+            const float* ez = p.pz.data() + begin;
+            for (std::size_t k = 0; k < count; ++k) {
+                const bool meets = (std::min(fx[k], ex[k]) <= r.hi[0]) & (std::max(fx[k], ex[k]) >= r.lo[0]) &
+                                   (std::min(fy[k], ey[k]) <= r.hi[1]) & (std::max(fy[k], ey[k]) >= r.lo[1]) &
+                                   (std::min(fz[k], ez[k]) <= r.hi[2]) & (std::max(fz[k], ez[k]) >= r.lo[2]);
+                near[k] |= std::uint8_t(meets);
+            }
+        }
         for (std::size_t i = begin; i < end; ++i) {
+            if (!near[i - begin]) continue;
             const float f[3] = {step.from.x[i], step.from.y[i], step.from.z[i]};
             const float e[3] = {p.px[i], p.py[i], p.pz[i]};
             const float lo[3] = {std::min(f[0], e[0]), std::min(f[1], e[1]), std::min(f[2], e[2])};
             const float hi[3] = {std::max(f[0], e[0]), std::max(f[1], e[1]), std::max(f[2], e[2])};
-            bool near = false;
-            for (const Reach& r : reach)
-                near = near || (lo[0] <= r.hi[0] && hi[0] >= r.lo[0] && lo[1] <= r.hi[1] && hi[1] >= r.lo[1] &&
-                                lo[2] <= r.hi[2] && hi[2] >= r.lo[2]);
-            if (!near) continue;
             const Vec3d x0{f[0], f[1], f[2]};
             Vec3d x{e[0], e[1], e[2]};
             Vec3d v{p.vx[i], p.vy[i], p.vz[i]};
