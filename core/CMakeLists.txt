@@ -8,6 +8,7 @@ add_library(windfx_core STATIC
   vdb_file_check.cpp
   preset_table.cpp
   motion_track.cpp
+  frame_pattern.cpp
   simd_dispatch.cpp
   parallel.cpp
 )

@@ -5,11 +5,46 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "core/frame_pattern.h"
 #include "core/preset_table.h"
 
 namespace windfx {
 
-Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory)
+namespace {
+
+const LevelSetObstacle* sequenceOf(const Obstacle& o)
+{
+    const auto* l = std::get_if<LevelSetObstacle>(&o.shape);
+    return l && l->isSequence() ? l : nullptr;
+}
+
+// A `file` whose name holds a run of '#': the frames on disk, every one from the first found to
+// the last present, each shown at (f − frame_offset) / source_fps.
+LevelSetSequenceDef parseSequence(const PresetTable& table, const std::string& pattern, double fps)
+{
+    const std::string name = std::filesystem::path(pattern).filename().string();
+    if (findFrameRun(name).count != 1)
+        table.fail("file", pattern + ": a sequence's file name needs exactly one run of '#' for the frame number");
+    if (std::filesystem::path(pattern).parent_path().string().find('#') != std::string::npos)
+        table.fail("file", pattern + ": the run of '#' must be in the file name, not a folder");
+    LevelSetSequenceDef def;
+    def.pattern = pattern;
+    def.fps = table.number("source_fps", fps, Range{0.0, 1000.0, true});
+    def.offset = table.number("frame_offset", 0.0, Range::between(-1e9, 1e9));
+    const std::vector<std::int64_t> frames = framesOnDisk(pattern);
+    if (frames.empty()) table.fail("file", "no file matches " + pattern + " (the run of '#' is the frame number)");
+    def.first = frames.front(), def.last = frames.back();
+    for (std::size_t i = 1; i < frames.size(); ++i) {
+        if (frames[i] == frames[i - 1] + 1) continue;
+        table.fail("file", frameFile(pattern, frames[i - 1] + 1) + ": no such file, a gap in the sequence " +
+                               frameFile(pattern, def.first) + " … " + frameFile(pattern, def.last));
+    }
+    return def;
+}
+
+}  // namespace
+
+Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory, double fps)
 {
     Obstacle obstacle;
     const std::string shape = table.choice("shape", "sphere", {"sphere", "box", "ground", "level_set"});
@@ -36,10 +71,15 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
         std::filesystem::path path(file);
         if (path.is_relative() && !presetDirectory.empty()) path = std::filesystem::path(presetDirectory) / path;
         std::error_code ec;
-        if (!std::filesystem::is_regular_file(path, ec)) table.fail("file", "no such file: " + path.string());
+        const bool sequence = isFramePattern(path.string());
+        if (!sequence && !std::filesystem::is_regular_file(path, ec))
+            table.fail("file", "no such file: " + path.string());
+        const std::optional<LevelSetSequenceDef> def =
+            sequence ? std::optional(parseSequence(table, path.string(), fps)) : std::nullopt;
         const std::string grid = table.string("grid", "");
         try {
-            obstacle.shape = LevelSetObstacle(path.string(), grid, obstacle.influence);
+            obstacle.shape = def ? LevelSetObstacle(*def, grid, obstacle.influence)
+                                 : LevelSetObstacle(path.string(), grid, obstacle.influence);
         } catch (const InputError& e) {
             // The loader names the .vdb file; say where in the preset it was asked for.
             table.fail(grid.empty() ? "file" : "grid", e.what());
@@ -52,10 +92,21 @@ Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirect
     return obstacle;
 }
 
+bool Obstacle::moves() const { return motion.moves() || sequenceOf(*this); }
+
+double Obstacle::startTime() const
+{
+    if (motion.moves()) return motion.firstKey();
+    if (const LevelSetObstacle* l = sequenceOf(*this))
+        return (double(l->sequence()->first) - l->sequence()->offset) / l->sequence()->fps;
+    return 0.0;
+}
+
 Obstacle Obstacle::posedAt(double time) const
 {
     Obstacle posed = *this;
     if (!moves()) return posed;
+    if (const LevelSetObstacle* l = sequenceOf(*this)) posed.shape = l->at(time);
     const RigidState state = motion.at(time);
     bool turned = false;
     for (int a = 0; a < 3; ++a)
@@ -64,7 +115,35 @@ Obstacle Obstacle::posedAt(double time) const
     return posed;
 }
 
-Vec3d Obstacle::velocityAt(const Vec3d& x) const { return pose ? pose->state.velocityAt(x) : Vec3d{0.0, 0.0, 0.0}; }
+Vec3d Obstacle::velocityAt(const Vec3d& x) const
+{
+    if (!pose) return {0.0, 0.0, 0.0};
+    const RigidState& s = pose->state;
+    const LevelSetObstacle* l = sequenceOf(*this);
+    if (!l) return s.velocityAt(x);
+    // The surface's own motion in the frame the keys move, carried by them.
+    return s.velocityAt(x) + s.turn(l->surfaceVelocity(s.toRest(x, pose->restCentre)));
+}
+
+RigidState Obstacle::carriedMotion() const
+{
+    if (!pose) return RigidState{{0.0, 0.0, 0.0}, {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}}, {0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};
+    const RigidState& s = pose->state;
+    const LevelSetObstacle* l = sequenceOf(*this);
+    if (!l) return s;
+    // The fit V_f + ω_f × (x₀ − c_f) in the rest frame is, in the world, R V_f + R ω_f × (x − place(c_f)),
+    // added to the keyed V + ω × (x − c); written about the solid's box centre o.
+    const LevelSetObstacle::RigidFit fit = l->fitRigidMotion();
+    Vec3d lo, hi;
+    l->surfaceBounds(lo, hi);
+    RigidState carried = s;
+    carried.centre = s.place(0.5 * (lo + hi), pose->restCentre);
+    const Vec3d spin = s.turn(fit.spin);
+    carried.velocity = s.velocityAt(carried.centre) + s.turn(fit.velocity) +
+                       cross(spin, carried.centre - s.place(fit.centre, pose->restCentre));
+    carried.spin = s.spin + spin;
+    return carried;
+}
 
 namespace {
 
@@ -98,7 +177,9 @@ std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o)
     return k;
 }
 
-bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize)
+namespace {
+
+bool boxOf(const Obstacle& o, Vec3d& centre, Vec3d& halfSize, bool swept)
 {
     if (const auto* s = std::get_if<SphereObstacle>(&o.shape)) {
         centre = s->center;
@@ -108,7 +189,7 @@ bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize)
         halfSize = b->halfSize;
     } else if (const auto* l = std::get_if<LevelSetObstacle>(&o.shape)) {
         Vec3d lo, hi;
-        l->surfaceBounds(lo, hi);
+        swept ? l->sweptSurfaceBounds(lo, hi) : l->surfaceBounds(lo, hi);
         centre = 0.5 * (lo + hi);
         halfSize = 0.5 * (hi - lo);
     } else {
@@ -126,6 +207,12 @@ bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize)
     }
     return true;
 }
+
+}  // namespace
+
+bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize) { return boxOf(o, centre, halfSize, false); }
+
+bool obstacleSweptBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize) { return boxOf(o, centre, halfSize, true); }
 
 DistanceSample Obstacle::distanceAt(const Vec3d& x) const
 {
@@ -146,13 +233,16 @@ std::string Obstacle::describe() const
                 os << "box obstacle center=" << s.center << " half_size=" << s.halfSize << " m";
             } else if constexpr (std::is_same_v<S, GroundObstacle>) {
                 os << "ground plane z=" << s.height << " m";
+            } else if (const LevelSetSequenceDef* q = s.sequence()) {
+                os << "level-set sequence " << s.file() << " frames " << q->first << "–" << q->last << " at " << q->fps
+                   << " fps (frame " << q->offset << " at t = 0; voxel " << s.voxelSize() << " m)";
             } else {
                 os << "level-set obstacle " << s.file() << " (voxel " << s.voxelSize() << " m)";
             }
         },
         shape);
     os << " influence=" << influence << " m";
-    if (moves()) os << (motion.turns() ? ", moving and turning" : ", moving");
+    if (motion.moves()) os << (motion.turns() ? ", moving and turning" : ", moving");
     if (rampDistance() > influence) os << " (ramp " << rampDistance() << " m, for its size)";
     return os.str();
 }

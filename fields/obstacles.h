@@ -27,7 +27,9 @@
 // | radius    | number | m    | 1.0       | > 0                            | sphere radius                   |
 // | half_size | vec3   | m    | [1, 1, 1] | > 0                            | box half extents (axis-aligned; edges rounded by the smooth distance) |
 // | height    | number | m    | 0.0       |                                | ground plane height (z); one ground per wind |
-// | file      | string | —    | —         | a .vdb path                    | level set file (relative to the preset) |
+// | file      | string | —    | —         | a .vdb path or pattern         | level set file (relative to the preset); a run of '#' in its name makes it a file sequence |
+// | source_fps   | number | 1/s    | the scene's fps | (0, 1000]      | a sequence's frames per second  |
+// | frame_offset | number | frames | 0         | [−1e9, 1e9]                 | the sequence's frame at t = 0: frame f is at (f − frame_offset)/source_fps |
 // | grid      | string | —    | first float grid |                         | level set grid name             |
 // | center_keys   | array of [t, [x, y, z]]       | s, m    | none | times increasing | the sphere's, box's or level set's path (core/motion_track.h) |
 // | rotation_keys | array of [t, [ax, ay, az], a] | s, —, ° | none | times increasing | its orientation about its centre |
@@ -36,10 +38,18 @@
 // pose, and the wind and the collisions take points there (Obstacle::posedAt). A level set's
 // centre is the centre of its solid's bounding box in the file.
 //
+// A level-set sequence ("walker.####.vdb": every frame from the first on disk to the last, no gap)
+// moves too: its shape is the two frames about the time blended (LevelSetObstacle), its surface
+// moves at a frame's `v`/`vel` grid's velocity or at the normal speed of the blend, and the wind
+// carries the rigid motion (V, ω) fitted to that over its surface (Obstacle::carriedMotion), so
+// u·n = V·n + (ω × r)·n of the fit, which is the surface's own to the fit's accuracy. Its ramp
+// distance and gauge lattice are sized from its first frame; keys move it rigidly on top.
+//
 //   [[wind.obstacle]]
 //   shape = "sphere"
 //   center = [2, 0, 1]
 //   radius = 0.8
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
@@ -85,35 +95,82 @@ struct GroundObstacle {
     void signedDistance(const PositionBlock<T>& x, JetOrder order, ScalarJetBlock<T>& d) const;
 };
 
+/// Where the frames of a level-set file sequence are and when each is shown.
+struct LevelSetSequenceDef {
+    std::string pattern;               // a path whose file name's run of '#' is the frame number
+    std::int64_t first = 0, last = 0;  // the frames on disk, every one between present
+    double fps = 24.0;                 // source frames per second
+    double offset = 0.0;               // the source frame shown at t = 0: frame f is at (f − offset)/fps
+};
+
 /// A signed-distance level set from a .vdb file (an OpenVDB FloatGrid), sampled with a cubic
 /// B-spline so that d, ∇d and ∇²d are exact derivatives of one C² interpolant; the band is
 /// widened on load to cover the influence distance. Its surface is the interpolant's zero set.
+///
+/// Or a file sequence: between the times of source frames f and f + 1 the distance is
+/// d = (1 − α) d_f + α d_{f+1}, α linear in time, still C² in space and continuous in time; before
+/// the first frame and after the last the shape is held. Frames are read when first needed and a
+/// few are kept, shared by every copy (the wind samples from many threads); a copy made by at()
+/// holds its two frames. The unposed obstacle holds the first frame (its rest shape).
 class LevelSetObstacle {
 public:
     /// Loads `grid` (or the first float grid) from `file`; throws InputError naming the file.
     LevelSetObstacle(const std::string& file, const std::string& grid, double influence);
+    /// A sequence: checks every frame's file (the level set is there; a `v` or `vel` velocity grid,
+    /// when there is one, is vec3s with the level set's transform) and loads the first; throws
+    /// InputError naming the file and frame.
+    LevelSetObstacle(const LevelSetSequenceDef& sequence, const std::string& grid, double influence);
     ~LevelSetObstacle();
     LevelSetObstacle(const LevelSetObstacle&);
     LevelSetObstacle& operator=(const LevelSetObstacle&);
 
-    struct Grid;  // the loaded grid, shared (read-only) by copies
+    struct Grid;      // the loaded grid, shared (read-only) by copies
+    struct Sequence;  // a sequence's frames on disk and the few in memory, shared by copies
 
     void signedDistance(const PositionBlock<float>& x, JetOrder order, ScalarJetBlock<float>& d) const;
     void signedDistance(const PositionBlock<double>& x, JetOrder order, ScalarJetBlock<double>& d) const;
 
+    /// The file, or a sequence's pattern.
     const std::string& file() const { return mFile; }
     double voxelSize() const;
     /// World-space bounds of the grid's active voxels (the surface and its band).
     void bounds(Vec3d& min, Vec3d& max) const;
-    /// World-space bounds of the solid: the active voxels at or inside the surface.
+    /// World-space bounds of the solid: the active voxels at or inside the surface (between two
+    /// frames of a sequence, their bounds blended as the distance is: continuous in time).
     void surfaceBounds(Vec3d& min, Vec3d& max) const;
     /// Rebuilds the narrow band, if it is narrower, so that it holds true distances out to
-    /// `distance` (the ramp distance) plus the B-spline's reach.
+    /// `distance` (the ramp distance) plus the B-spline's reach; a sequence's frames read later too.
     void widenBand(double distance);
+
+    // ---- sequences ----
+    bool isSequence() const { return mSequence != nullptr; }
+    const LevelSetSequenceDef* sequence() const;
+    /// The shape at `time`: a copy holding the two frames about it (itself when not a sequence).
+    LevelSetObstacle at(double time) const;
+    /// The times of the source frames strictly between t0 and t1 (none when not a sequence).
+    std::vector<double> frameTimesBetween(double t0, double t1) const;
+    /// Both frames' solid bounds together: the blended solid lies inside them.
+    void sweptSurfaceBounds(Vec3d& min, Vec3d& max) const;
+    /// The velocity of the surface at x (this shape's own frame), zero when it is held or not a
+    /// sequence: from the frames' `v` or `vel` grids (trilinear, blended as the distance) when both
+    /// have one, else the normal speed of the moving zero set, −(∂d/∂t) ∇d/|∇d|².
+    Vec3d surfaceVelocity(const Vec3d& x) const;
+    /// The rigid motion that best fits the surface's velocity (least squares over points on the
+    /// blended surface: the whole velocity from velocity grids, its normal part otherwise, a
+    /// rotation the surface cannot show damped), about `centre`, in this shape's own frame.
+    struct RigidFit {
+        Vec3d centre{0.0, 0.0, 0.0}, velocity{0.0, 0.0, 0.0}, spin{0.0, 0.0, 0.0};
+    };
+    RigidFit fitRigidMotion() const;
 
 private:
     std::string mFile;
-    std::shared_ptr<const Grid> mGrid;
+    std::shared_ptr<const Grid> mGrid;          // the frame (or the file)
+    std::shared_ptr<const Grid> mNext;          // a sequence's next frame, blended by mAlpha
+    double mAlpha = 0.0;                        // 0 ≤ α < 1
+    double mRate = 0.0;                         // dα/dt: the source fps between frames, 0 when held
+    double mTime = 0.0;                         // the time at() placed it at
+    std::shared_ptr<const Sequence> mSequence;  // none for a single file
 };
 
 using ObstacleShape = std::variant<SphereObstacle, BoxObstacle, GroundObstacle, LevelSetObstacle>;
@@ -151,11 +208,19 @@ struct Obstacle {
 
     /// d0: rampLength once the wind has set it, else the influence.
     double rampDistance() const { return rampLength > 0.0 ? rampLength : influence; }
-    bool moves() const { return motion.moves(); }
+    /// Keyed, or a level-set file sequence (whose shape changes in time).
+    bool moves() const;
+    /// When a moving obstacle's motion begins: its first key, or a still sequence's first frame.
+    double startTime() const;
     /// The obstacle where it is at `time`: a copy carrying its pose (itself when it is still).
     Obstacle posedAt(double time) const;
-    /// The velocity of the obstacle's material at world point x (zero when it is still or unposed).
+    /// The velocity of the obstacle's material at world point x (zero when it is still or unposed);
+    /// a sequence's surface velocity (LevelSetObstacle::surfaceVelocity) on top of its keyed motion.
     Vec3d velocityAt(const Vec3d& x) const;
+    /// The rigid motion the wind gives a posed moving obstacle: its keyed motion, and for a level-set
+    /// sequence the fit to its surface's velocity on top, about the centre of its solid's box then
+    /// (for a keyed one, its keyed centre: the pose's state itself).
+    RigidState carriedMotion() const;
 
     /// d and ∇d at one point, in double: for verification, pictures and tests, not hot loops.
     DistanceSample distanceAt(const Vec3d& x) const;
@@ -177,9 +242,13 @@ std::optional<ObstacleKernel> obstacleKernel(const Obstacle& o);
 /// The solid's axis-aligned bounding box in its pose (centre and half extents); false for the
 /// ground.
 bool obstacleBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize);
+/// The same, but for a level-set sequence between two frames the box of both frames' solids
+/// (which holds the blended solid), for tests that must not miss it.
+bool obstacleSweptBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize);
 
-/// `presetDirectory` resolves relative level-set paths.
-Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory);
+/// `presetDirectory` resolves relative level-set paths; `fps` (the scene's) is a sequence's
+/// default `source_fps`.
+Obstacle parseObstacle(const PresetTable& table, const std::string& presetDirectory, double fps = 24.0);
 
 /// a ← a · b, by the product rule.
 template <class T>

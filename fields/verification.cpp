@@ -246,6 +246,9 @@ ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions&
                                    options.min.z + extent.z * k / (n - 1)});
     // Inside a solid the wind is the solid's own velocity; how far from it is measured there.
     const std::vector<Obstacle> obstacles = wind.posedObstacles(options.time);
+    // The air inside moves as the wind carries it: a sequence's fitted rigid motion.
+    std::vector<RigidState> carried;
+    for (const Obstacle& o : obstacles) carried.push_back(o.carriedMotion());
     struct PointResult {
         double with, without, distance;
     };
@@ -255,11 +258,12 @@ ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions&
             const Eigen::Vector3d u = wind.sampleAt(lattice[p], options.time).velocity;
             double distance = std::numeric_limits<double>::infinity();
             Eigen::Vector3d own = Eigen::Vector3d::Zero();
-            for (const Obstacle& o : obstacles) {
+            for (std::size_t k = 0; k < obstacles.size(); ++k) {
+                const Obstacle& o = obstacles[k];
                 const double d = o.distanceAt(lattice[p]).distance;
                 if (d < distance) {
                     distance = d;
-                    const Vec3d v = o.velocityAt(lattice[p]);
+                    const Vec3d v = o.pose ? carried[k].velocityAt(lattice[p]) : o.velocityAt(lattice[p]);
                     own = {v.x, v.y, v.z};
                 }
             }
@@ -268,10 +272,11 @@ ObstacleEffect measureObstacleEffect(const WindField& wind, const VerifyOptions&
         }
     });
     // A moving solid stirs still air: the speed to compare with is its own as well as the free wind's.
-    for (const Obstacle& o : obstacles) {
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        const Obstacle& o = obstacles[k];
         Vec3d centre, half;
         if (!o.pose || !obstacleBox(o, centre, half)) continue;
-        const double speed = length(o.pose->state.velocity) + length(o.pose->state.spin) * length(half);
+        const double speed = length(carried[k].velocity) + length(carried[k].spin) * length(half);
         e.freeFastest = std::max(e.freeFastest, speed);
     }
     for (std::size_t p = 0; p < lattice.size(); ++p) {

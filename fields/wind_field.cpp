@@ -110,8 +110,9 @@ void WindField::prepare()
     };
     for (std::size_t i = 0; i < mObstacles.size(); ++i) {
         Obstacle& o = mObstacles[i];
-        // A moving obstacle's ramp is set where its motion begins.
-        const Obstacle start = o.posedAt(o.moves() ? o.motion.firstKey() : 0.0);
+        // A moving obstacle's ramp is set where its motion begins (a sequence's: its first frame,
+        // whose rest shape also sizes its gauge lattice).
+        const Obstacle start = o.posedAt(o.startTime());
         Vec3d centre, half;
         if (!obstacleBox(start, centre, half)) {
             o.rampLength = o.influence;
@@ -353,7 +354,8 @@ WindField::ObstaclesAt WindField::computeObstaclesAt(double time) const
         obstacleBox(o, centre, half);
         moving.push_back(gaugeCentre(centre, m.latticeHalf, m.radius, o.rampDistance(), mGround.has_value(),
                                      groundHeight, groundRamp));
-        const RigidState& state = o.pose->state;
+        // A sequence's own motion is fitted to its surface's (LevelSetObstacle::fitRigidMotion).
+        const RigidState state = o.carriedMotion();
         const Vec3d origin =
             moving.back().grounded ? Vec3d{state.centre.x, state.centre.y, groundHeight} : state.centre;
         at.rigid.push_back({m.solid, origin, state.velocity + cross(state.spin, origin - state.centre), state.spin});
@@ -664,7 +666,7 @@ std::string WindField::describe() const
     return os.str();
 }
 
-WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory)
+WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory, double fps)
 {
     std::vector<WindTerm> terms;
     auto add = [&](std::string_view key, auto parsePrimitive) {
@@ -683,7 +685,7 @@ WindField parseWindField(const PresetTable& wind, const std::string& presetDirec
     std::vector<Obstacle> obstacles;
     bool ground = false;
     for (const PresetTable& t : wind.tableArray("obstacle")) {
-        obstacles.push_back(parseObstacle(t, presetDirectory));
+        obstacles.push_back(parseObstacle(t, presetDirectory, fps));
         if (std::holds_alternative<GroundObstacle>(obstacles.back().shape)) {
             if (ground) t.fail("shape", "a wind has at most one ground plane");
             ground = true;

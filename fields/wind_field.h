@@ -203,7 +203,8 @@ private:
 };
 
 /// Builds the wind from a preset's [wind] table; throws InputError on a bad key or value.
-/// `presetDirectory` resolves relative file paths (level sets).
-WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory = "");
+/// `presetDirectory` resolves relative file paths (level sets); `fps`, the scene's, is a level-set
+/// sequence's default `source_fps`.
+WindField parseWindField(const PresetTable& wind, const std::string& presetDirectory = "", double fps = 24.0);
 
 }  // namespace windfx

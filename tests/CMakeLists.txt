@@ -29,6 +29,7 @@ windfx_test(fields_tests
   fields/obstacles_test.cpp
   fields/obstacle_sweep_test.cpp
   fields/moving_obstacle_test.cpp
+  fields/level_set_sequence_test.cpp
   fields/wind_field_test.cpp
   fields/wind_properties_test.cpp
   fields/verification_test.cpp
@@ -64,8 +65,10 @@ windfx_test(particles_tests
   engine/sim/particles/collisions_test.cpp
   engine/sim/particles/forces_test.cpp
   engine/sim/particles/particle_set_test.cpp
+  fields/field_test_support.cpp
 )
-target_link_libraries(particles_tests PRIVATE windfx_particles windfx_scene)
+# The field tests' level-set writer makes the sequences the collisions are tested against.
+target_link_libraries(particles_tests PRIVATE windfx_particles windfx_scene OpenVDB::openvdb)
 windfx_test(kinds_tests
   engine/sim/kinds/brownian_kernels_test.cpp
   engine/sim/kinds/dust_kind_test.cpp

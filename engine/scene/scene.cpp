@@ -128,7 +128,7 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
     if (auto t = root.table("dust")) scene.simulation.dust = parseDustDef(*t);
     if (auto t = root.table("leaves")) scene.simulation.leaves = parseLeafDef(*t);
     if (auto t = root.table("time_step")) scene.simulation.timeStep = parseTimeStepSettings(*t);
-    if (auto t = root.table("wind")) scene.simulation.wind = parseWindField(*t, presetDirectory);
+    if (auto t = root.table("wind")) scene.simulation.wind = parseWindField(*t, presetDirectory, scene.simulation.fps);
     for (const PresetTable& t : root.tableArray("emitter")) {
         scene.simulation.emitters.push_back(parseEmitter(t, scene.simulation.emitters.size(), presetDirectory));
         for (std::size_t e = 0; e + 1 < scene.simulation.emitters.size(); ++e) {

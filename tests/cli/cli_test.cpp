@@ -1,6 +1,8 @@
 // End-to-end tests of the windfx executable: exit codes, one-line messages, and that bad
 // input writes nothing.
 #include <gtest/gtest.h>
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/LevelSetSphere.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -125,6 +127,45 @@ TEST_F(Cli, BadOptionValuesAreBadInput)
     expectBadInput(run("run smoke --out /proc/windfx_cli_test/s.####.vdb"), "/proc/windfx_cli_test");
     writeFile("file", "x");
     expectBadInput(run("run smoke --out file/smoke.####.vdb"), "file", {"file"});
+}
+
+// A level-set obstacle sequence with a frame missing, or whose velocity grid has another
+// transform, or whose pattern names no file: one line naming the preset's line and key and the
+// file (and frame), exit 2, nothing written, from run and from field.
+TEST_F(Cli, ABadLevelSetSequenceIsBadInput)
+{
+    openvdb::initialize();
+    auto write = [&](const std::string& name, bool badVelocity) {
+        auto sphere = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(0.6f, openvdb::Vec3f(0, 0, 1), 0.1f);
+        openvdb::GridCPtrVec grids{sphere};
+        if (badVelocity) {
+            auto v = openvdb::Vec3SGrid::create();
+            v->setName("v");
+            v->setTransform(openvdb::math::Transform::createLinearTransform(0.2));
+            v->tree().setValue(openvdb::Coord(0, 0, 5), openvdb::Vec3s(1, 0, 0));
+            grids.push_back(v);
+        }
+        openvdb::io::File((mDir / "work" / name).string()).write(grids);
+    };
+    write("gap.0001.vdb", false), write("gap.0002.vdb", false), write("gap.0004.vdb", false);
+    write("vel.0001.vdb", false), write("vel.0002.vdb", true);
+    const std::string obstacle = "[[wind.obstacle]]\nshape = \"level_set\"\nfile = ";
+    writeFile("gap.toml", obstacle + "\"gap.####.vdb\"\n");
+    writeFile("vel.toml", obstacle + "\"vel.####.vdb\"\n");
+    writeFile("none.toml", obstacle + "\"none.####.vdb\"\n");
+    const std::vector<std::string> inputs{"gap.0001.vdb", "gap.0002.vdb", "gap.0004.vdb", "vel.0001.vdb",
+                                          "vel.0002.vdb", "gap.toml",     "vel.toml",     "none.toml"};
+    for (const char* command : {"run", "field"}) {
+        const std::string rest = std::string(command) == "run" ? " --out o/s.####.vdb" : " --out w.vdb";
+        expectBadInput(run(std::string(command) + " gap.toml" + rest),
+                       "gap.toml:3:8: wind.obstacle[0].file: gap.0003.vdb: no such file", inputs);
+        expectBadInput(run(std::string(command) + " vel.toml" + rest),
+                       "vel.toml:3:8: wind.obstacle[0].file: "
+                       "vel.0002.vdb (frame 2): the velocity grid \"v\" has another transform",
+                       inputs);
+        expectBadInput(run(std::string(command) + " none.toml" + rest),
+                       "none.toml:3:8: wind.obstacle[0].file: no file matches none.####.vdb", inputs);
+    }
 }
 
 // Every class of bad input, for every command: one line naming what and where, exit code 2,

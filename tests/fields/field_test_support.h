@@ -46,4 +46,10 @@ inline Eigen::Vector3d finiteDifferenceCurl(const WindField& wind, const Vec3d& 
 /// Writes an OpenVDB sphere level set (radius, centre, voxel size) and returns its path.
 std::filesystem::path writeSphereLevelSet(const std::string& name, double radius, Vec3d center, double voxel);
 
+/// Writes a sphere level set (grid "surface") to `path`; with `velocity`, also a vec3s grid "v" of
+/// that constant velocity over the level set's voxels (as Houdini writes one), on voxels of
+/// `velocityVoxel` (0: the level set's own, the same transform).
+void writeSphereLevelSetFile(const std::filesystem::path& path, double radius, Vec3d center, double voxel,
+                             const Vec3d* velocity = nullptr, double velocityVoxel = 0.0);
+
 }  // namespace windfx::test

@@ -103,6 +103,83 @@ std::optional<Entry> enterLevelSet(const Obstacle& rest, double voxel, const Vec
     return std::nullopt;
 }
 
+// A level-set sequence's shape over a step (in its own frame): its copies at the step's ends and
+// at every source frame between them, at parameters s in [0, 1]. Between two of them the distance
+// is their blend, linear in s, exactly (fields/obstacles.h: linear in time within each frame pair).
+struct SequenceKnot {
+    double s;
+    Obstacle shape;  // unposed
+};
+
+std::vector<SequenceKnot> sequenceKnots(const Obstacle& o, double t0, double t1)
+{
+    auto shapeAt = [&](double t) {
+        Obstacle shape = o.posedAt(t);
+        shape.pose.reset();
+        return shape;
+    };
+    std::vector<SequenceKnot> knots{{0.0, shapeAt(t0)}};
+    const double span = t1 - t0;
+    for (const double t : std::get<LevelSetObstacle>(o.shape).frameTimesBetween(t0, t1))
+        knots.push_back({span > 0.0 ? (t - t0) / span : 0.0, shapeAt(t)});
+    knots.push_back({1.0, shapeAt(t1)});
+    return knots;
+}
+
+// The distance at a + s·D when the path is there: d and how fast the surface's distance changes
+// with s at that point (the part not from moving along the path).
+struct SweptDistance {
+    DistanceSample d;
+    double rate;
+};
+
+SweptDistance sweptDistance(const std::vector<SequenceKnot>& knots, const Vec3d& x, double s)
+{
+    std::size_t i = 0;
+    while (i + 2 < knots.size() && s > knots[i + 1].s) ++i;
+    const SequenceKnot &a = knots[i], &b = knots[i + 1];
+    const double width = b.s - a.s, beta = width > 0.0 ? std::clamp((s - a.s) / width, 0.0, 1.0) : 1.0;
+    const DistanceSample da = a.shape.distanceAt(x), db = b.shape.distanceAt(x);
+    return {{(1.0 - beta) * da.distance + beta * db.distance, (1.0 - beta) * da.gradient + beta * db.gradient},
+            width > 0.0 ? (db.distance - da.distance) / width : 0.0};
+}
+
+// enterLevelSet for a shape that changes over the step: the march goes along the path in space
+// and time together, each step 0.8 of the distance over how fast the distance can close there
+// (the path's own speed and the surface's), so a surface sweeping over a slow particle is met too.
+std::optional<Entry> enterLevelSetSequence(const std::vector<SequenceKnot>& knots, double voxel, const Vec3d& a,
+                                           const Vec3d& D)
+{
+    const double L = length(D);
+    SweptDistance d = sweptDistance(knots, a, 0.0);
+    if (!(d.d.distance > 0.0)) return std::nullopt;
+    double s = 0.0;
+    for (int k = 0; k < 4096 && s < 1.0; ++k) {
+        // Never past the next knot in one step: the surface's rate changes there.
+        double next = 1.0;
+        for (const SequenceKnot& knot : knots)
+            if (knot.s > s) {
+                next = knot.s;
+                break;
+            }
+        const double closing = L + 2.0 * std::abs(d.rate);
+        const double before = s;
+        s = closing > 0.0 ? std::min(next, s + std::max(0.8 * d.d.distance, 0.05 * voxel) / closing) : next;
+        d = sweptDistance(knots, a + s * D, s);
+        if (d.d.distance < 0.0) {
+            double out = before, in = s;
+            for (int b = 0; b < 40; ++b) {
+                const double mid = 0.5 * (out + in);
+                (sweptDistance(knots, a + mid * D, mid).d.distance < 0.0 ? in : out) = mid;
+            }
+            const Vec3d g = sweptDistance(knots, a + out * D, out).d.gradient;
+            const double gl = length(g);
+            return Entry{out, gl > 0.0 ? (1.0 / gl) * g : Vec3d{0.0, 0.0, 1.0}};
+        }
+    }
+    return std::nullopt;
+}
+
 // Where a particle inside `o`, a box, leaves it: through the nearest face whose exit point is
 // outside every other obstacle. The nearest face alone can be one that another obstacle covers —
 // the floor of a barn standing on the ground — and pushing through it would trade one obstacle
@@ -155,8 +232,9 @@ struct Reach {
     float lo[3], hi[3];
 };
 
-Reach reachOf(const Obstacle& start, const Obstacle& end)
+Reach reachOf(const std::vector<const Obstacle*>& poses)
 {
+    const Obstacle& end = *poses.back();
     constexpr float inf = std::numeric_limits<float>::infinity();
     Reach r{{inf, inf, inf}, {-inf, -inf, -inf}};
     if (const auto* g = std::get_if<GroundObstacle>(&end.shape)) {
@@ -165,19 +243,23 @@ Reach reachOf(const Obstacle& start, const Obstacle& end)
         r.lo[2] = -inf, r.hi[2] = float(g->height) + margin;
         return r;
     }
-    for (const Obstacle* o : {&start, &end}) {
+    // A level set's solid box is of its voxels at or inside the surface: the surface itself may be
+    // up to a voxel beyond.
+    const auto* levelSet = std::get_if<LevelSetObstacle>(&end.shape);
+    const double voxel = levelSet ? levelSet->voxelSize() : 0.0;
+    for (const Obstacle* o : poses) {
         Vec3d centre, half;
-        obstacleBox(*o, centre, half);
+        obstacleSweptBox(*o, centre, half);
         if (o->moves() && o->motion.turns()) {
             Vec3d restCentre, restHalf;
             Obstacle rest = *o;
             rest.pose.reset();
-            obstacleBox(rest, restCentre, restHalf);
+            obstacleSweptBox(rest, restCentre, restHalf);
             const double radius = length(restHalf) + length(restCentre - o->motion.restCentre());
             half = radius * Vec3d{1.0, 1.0, 1.0};
         }
         for (int a = 0; a < 3; ++a) {
-            const double margin = 1e-3 + 1e-6 * (std::abs(centre[a]) + half[a]);
+            const double margin = 1e-3 + voxel + 1e-6 * (std::abs(centre[a]) + half[a]);
             r.lo[a] = std::min(r.lo[a], float(centre[a] - half[a] - margin));
             r.hi[a] = std::max(r.hi[a], float(centre[a] + half[a] + margin));
         }
@@ -201,11 +283,24 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
     std::vector<Reach> reach;
     std::vector<Obstacle> rest;  // level sets in their rest pose, for the march
     std::vector<double> voxel(obstacles.size(), 0.0);
+    std::vector<std::vector<SequenceKnot>> knots(obstacles.size());  // level-set sequences' shapes over the step
     for (std::size_t k = 0; k < obstacles.size(); ++k) {
-        reach.push_back(reachOf(step.start[k], obstacles[k]));
         rest.push_back(obstacles[k]);
         rest.back().pose.reset();
-        if (const auto* l = std::get_if<LevelSetObstacle>(&obstacles[k].shape)) voxel[k] = l->voxelSize();
+        const auto* l = std::get_if<LevelSetObstacle>(&obstacles[k].shape);
+        if (l) voxel[k] = l->voxelSize();
+        std::vector<const Obstacle*> poses{&step.start[k]};
+        std::vector<Obstacle> between;
+        if (l && l->isSequence()) {
+            knots[k] = sequenceKnots(obstacles[k], step.t0, step.t1);
+            // Its reach over every source frame the step passes, where the keys have it then.
+            const double span = step.t1 - step.t0;
+            for (std::size_t i = 1; i + 1 < knots[k].size(); ++i)
+                between.push_back(obstacles[k].posedAt(step.t0 + knots[k][i].s * span));
+        }
+        for (const Obstacle& o : between) poses.push_back(&o);
+        poses.push_back(&obstacles[k]);
+        reach.push_back(reachOf(poses));
     }
     constexpr std::size_t kChunk = 1024;
     const std::size_t chunks = (n + kChunk - 1) / kChunk;
@@ -248,6 +343,8 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                     entry = enterBox(*box, a, D);
                 } else if (const auto* g = std::get_if<GroundObstacle>(&rest[k].shape)) {
                     entry = enterGround(*g, a, D);
+                } else if (!knots[k].empty()) {
+                    entry = enterLevelSetSequence(knots[k], voxel[k], a, D);
                 } else {
                     entry = enterLevelSet(rest[k], voxel[k], a, D);
                 }

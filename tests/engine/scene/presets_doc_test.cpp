@@ -80,6 +80,11 @@ shape = "ground"
 [[wind.obstacle]]
 shape = "level_set"
 file = "ball.vdb"
+[[wind.obstacle]]
+shape = "level_set"
+file = "ball.####.vdb"
+source_fps = 30
+frame_offset = 1
 
 [[emitter]]
 name = "points"
@@ -137,6 +142,8 @@ std::vector<PresetKeyLog::Read> codeReads(const fs::path& dir)
     openvdb::initialize();
     const auto ball = openvdb::tools::createLevelSetSphere<openvdb::FloatGrid>(1.0f, openvdb::Vec3f(0.0f), 0.1f);
     openvdb::io::File((dir / "ball.vdb").string()).write({ball});
+    for (const char* frame : {"ball.0001.vdb", "ball.0002.vdb"})
+        openvdb::io::File((dir / frame).string()).write({ball});
     PresetKeyLog log;
     for (const BuiltinPreset& preset : builtinPresets()) loadScene(std::string(preset.name));
     parseScene(kEverything, "everything.toml", "everything", dir.string());

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include "../../../fields/field_test_support.h"
+#include "core/frame_pattern.h"
 #include "emitters/counter_rng.h"
 #include "engine/scene/scene.h"
 #include "engine/sim/simulation.h"
@@ -253,6 +257,78 @@ TEST(Collisions, AMovingWallPushesTheParticlesItSweepsOver)
         EXPECT_NEAR(p.vx[i], speed, 1e-4) << i;
     }
     EXPECT_EQ(perObstacle[0], 50u);
+}
+
+// A level-set sequence (a sphere of 0.8 m written frame by frame, 5 cm further along x each frame
+// at 24 fps: 1.2 m/s) stops fast particles shot through it over a step that spans a source frame,
+// and pushes the particles at rest that it sweeps over ahead of it at its own speed.
+TEST(Collisions, ALevelSetSequenceStopsFastParticlesAndPushesThoseItSweepsOver)
+{
+    namespace fs = std::filesystem;
+    const double fps = 24.0, radius = 0.8;
+    auto centre = [](double frame) { return Vec3d{0.05 * frame, 0.0, 1.5}; };
+    const fs::path dir = fs::temp_directory_path() / ("windfx_collision_sequence_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string pattern = (dir / "ball.####.vdb").string();
+    for (int f = 0; f <= 6; ++f) test::writeSphereLevelSetFile(frameFile(pattern, f), radius, centre(f), 0.05);
+    const Obstacle ball{LevelSetObstacle(LevelSetSequenceDef{pattern, 0, 6, fps, 0.0}, "", 0.3), 0.3};
+    const double t0 = 2.2 / fps, t1 = 3.6 / fps, dt = t1 - t0;
+    const std::vector<Obstacle> start{ball.posedAt(t0)}, end{ball.posedAt(t1)};
+    CounterRng rng(11, 0, 0);
+    ParticleSet p;
+    std::vector<float> fx, fy, fz;
+    std::vector<int> resting;
+    for (int i = 0; i < 600; ++i) {
+        Vec3d from, to, v;
+        if (i % 3 == 0) {
+            // At rest just ahead of the surface, within the 7 cm it moves over the step.
+            from = to = centre(2.2) + Vec3d{radius + rng.uniform(0.005, 0.05), rng.uniform(-0.05, 0.05), 0.0};
+            v = {0.0, 0.0, 0.0};
+        } else {
+            const double speed = rng.uniform(5.0, 400.0);
+            Vec3d dir{1.0, rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5)};
+            dir = (1.0 / length(dir)) * dir;
+            const Vec3d aim = centre(2.9) + Vec3d{0.0, rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2)};
+            from = aim - (0.5 * speed * dt) * dir, to = aim + (0.5 * speed * dt) * dir;
+            v = speed * dir;
+            if (start[0].distanceAt(from).distance < 0.01) continue;
+        }
+        p.resize(p.size() + 1);
+        const std::size_t k = p.size() - 1;
+        p.px[k] = float(to.x), p.py[k] = float(to.y), p.pz[k] = float(to.z);
+        p.vx[k] = float(v.x), p.vy[k] = float(v.y), p.vz[k] = float(v.z);
+        fx.push_back(float(from.x)), fy.push_back(float(from.y)), fz.push_back(float(from.z));
+        resting.push_back(i % 3 == 0);
+    }
+    const ObstacleStep step{start, end, t0, t1, Vec3Span<const float>{fx.data(), fy.data(), fz.data(), fx.size()}};
+    std::vector<std::uint8_t> killed;
+    std::vector<std::uint64_t> perObstacle;
+    std::vector<CollisionHit> hits;
+    const std::uint64_t met =
+        resolveCollisions(step, {CollisionResponse::Bounce, 0.0, 0.0}, true, p, killed, perObstacle, &hits);
+    std::size_t inside = 0, through = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+        const Vec3d x{p.px[i], p.py[i], p.pz[i]}, from{fx[i], fy[i], fz[i]};
+        inside += end[0].distanceAt(x).distance < 0.0;
+        if (resting[i]) {
+            // Ahead of the sphere, moving with it along the normal (restitution 0).
+            const Vec3d n = (1.0 / length(x - centre(3.6))) * (x - centre(3.6));
+            EXPECT_NEAR(dot(Vec3d{p.vx[i], p.vy[i], p.vz[i]}, n), 1.2 * n.x, 0.06) << i;
+        } else {
+            through += dot(x - centre(3.6), from - centre(2.2)) < 0.0;
+        }
+    }
+    EXPECT_EQ(inside, 0u);
+    EXPECT_EQ(through, 0u);
+    EXPECT_EQ(met, p.size());
+    EXPECT_GT(p.size(), 500u);
+    for (const CollisionHit& h : hits) {
+        EXPECT_GE(h.time, t0);
+        EXPECT_LE(h.time, t1);
+        EXPECT_NEAR(ball.posedAt(h.time).distanceAt(h.position).distance, 0.0, 1e-4);
+        EXPECT_NEAR(dot(h.surfaceVelocity, h.normal), 1.2 * h.normal.x, 0.06);
+    }
+    fs::remove_all(dir);
 }
 
 }  // namespace
