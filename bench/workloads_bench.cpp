@@ -198,7 +198,7 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
     }
     // Each particle goes to the cohort its birth index belongs to, cohort after cohort.
     const auto cohorts = static_cast<std::uint32_t>(population.cohorts.size());
-    std::vector<ParticleSet> parts(cohorts, ParticleSet(p.tracksDrift(), p.tracksRotation()));
+    std::vector<ParticleSet> parts(cohorts, ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits()));
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint64_t k = born - n + i;
         for (std::uint32_t c = 0; c < cohorts; ++c) {
@@ -206,11 +206,11 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
             ParticleSet& part = parts[c];
             const std::size_t j = part.size();
             part.resize(j + 1);
-            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(),
+            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), p.tracksHits(),
                                              [&](auto member) { (part.*member)[j] = (p.*member)[i]; });
         }
     }
-    p = ParticleSet(p.tracksDrift(), p.tracksRotation());
+    p = ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits());
     for (std::uint32_t c = 0; c < cohorts; ++c) {
         population.cohorts[c].count = parts[c].size();
         p.append(parts[c]);

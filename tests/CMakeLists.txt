@@ -131,6 +131,7 @@ windfx_test(cli_tests
   cli/shard_test.cpp
   cli/golden_outputs_test.cpp
   cli/damaged_files_test.cpp
+  cli/hit_attributes_test.cpp
 )
 target_link_libraries(cli_tests PRIVATE windfx_run windfx_preview PNG::PNG OpenVDB::openvdb)
 if(WINDFX_WITH_MPI)

@@ -33,6 +33,8 @@ constexpr std::array<const char*, 7> kPointMetadata = {"frame",  "time",    "fps
 constexpr std::array<const char*, 3> kVolumeMetadata = {"frame", "time", "fps"};
 constexpr std::array<const char*, 5> kAgreeingMetadata = {"fps", "seed", "preset", "up_axis", "windfx_version"};
 constexpr std::array<const char*, 7> kRequiredAttributes = {"P", "v", "id", "age", "life", "pscale", "Cd"};
+// Optional ([cache] hit_attributes), but all four or none.
+constexpr std::array<const char*, 4> kHitAttributes = {"hitpos", "hitnml", "hitv", "hittime"};
 constexpr std::uint64_t kBirthIndexMask = (std::uint64_t(1) << 40) - 1;  // particleId's low bits
 
 std::string number(double v)
@@ -163,11 +165,17 @@ struct PointFrame {
 
 using Report = std::function<void(const std::string& check, const std::string& message)>;
 
-PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
+// The span of time whose hits a frame holds, (time − 1/fps, time], widened by float rounding.
+struct FrameSpan {
+    double from, to;  // s
+};
+
+PointFrame scanPoints(const vdbp::PointDataGrid& grid, std::optional<FrameSpan> span, const Report& report)
 {
     PointFrame frame;
     std::map<std::string, Tally> nonFinite;
-    Tally ageRange;
+    Tally ageRange, hitTime;
+    std::vector<double> hitTimes;
     std::vector<std::int64_t> ids;
     std::vector<double> ages, lives;
     bool first = true;
@@ -187,6 +195,10 @@ PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
                 if (d.find(name) == vdbp::AttributeSet::INVALID_POS)
                     missing += std::string(missing.empty() ? "" : ", ") + name;
             if (!missing.empty()) report("attributes", "missing attributes: " + missing);
+            std::string hits, noHits;
+            for (const char* name : kHitAttributes)
+                (d.find(name) == vdbp::AttributeSet::INVALID_POS ? noHits : hits) += std::string(" ") + name;
+            if (!hits.empty() && !noHits.empty()) report("attributes", "hit attributes" + hits + " without" + noHits);
             if (idPos != vdbp::AttributeSet::INVALID_POS && !hasIds)
                 report("attributes", "id is " + typeOf(idPos) + ", not an integer");
             frame.hasIds = hasIds, frame.hasAges = hasAges;
@@ -206,6 +218,14 @@ PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
                         if (!finite(h.get(i, m))) nonFinite[name].add([&] { return idAt(i); });
             });
         }
+        if (const std::size_t hitPos = d.find("hittime");
+            span && hitPos != vdbp::AttributeSet::INVALID_POS && readScalars(*leaf, hitPos, typeOf(hitPos), hitTimes)) {
+            for (std::size_t i = 0; i < n; ++i) {
+                const double t = hitTimes[i];
+                if (t != -1.0 && !(t >= span->from && t <= span->to))
+                    hitTime.add([&] { return idAt(i) + ", hittime " + number(t) + " s"; });
+            }
+        }
         if (hasAges && hasLives) {
             for (std::size_t i = 0; i < n; ++i) {
                 if (ages[i] < 0.0 || ages[i] > lives[i])
@@ -220,6 +240,9 @@ PointFrame scanPoints(const vdbp::PointDataGrid& grid, const Report& report)
     }
     for (const auto& [name, tally] : nonFinite) report("non_finite", tally.message("non-finite value", " in " + name));
     if (ageRange.count) report("age_range", ageRange.message("point", " with age outside [0, life]"));
+    if (hitTime.count)
+        report("hit_time", hitTime.message("point", " with hittime neither -1 nor in the frame's span [" +
+                                                        number(span->from) + ", " + number(span->to) + "] s"));
 
     std::sort(frame.points.begin(), frame.points.end(),
               [](const TrackedPoint& a, const TrackedPoint& b) { return a.id < b.id; });
@@ -381,7 +404,14 @@ void SequenceChecker::check(const SequenceFrame& frame)
         if (!named) mWithoutPoints.emplace_back(file, frame.frame);
         return;
     }
-    PointFrame scanned = scanPoints(*points, report);
+    std::optional<FrameSpan> span;
+    const std::optional<double> time = numberMetadata(*meta, "time"), fps = numberMetadata(*meta, "fps");
+    if (time && fps && std::isfinite(*time) && std::isfinite(*fps) && *fps > 0) {
+        // hittime is a float: its rounding at the frame's time, and the step's end at most.
+        const double rounding = 1e-6 * std::max(1.0, std::abs(*time));
+        span = FrameSpan{*time - 1.0 / *fps - rounding, *time + rounding};
+    }
+    PointFrame scanned = scanPoints(*points, span, report);
     mSummary.minPoints = mSummary.points ? std::min(mSummary.minPoints, scanned.count) : scanned.count;
     mSummary.maxPoints = mSummary.points ? std::max(mSummary.maxPoints, scanned.count) : scanned.count;
     mSummary.points = true;

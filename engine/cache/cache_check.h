@@ -14,7 +14,9 @@
 //                      seed, preset, up_axis or windfx_version unlike the sequence's first frame;
 //                      `frame` unlike the number in the file name; time ≠ frame / fps
 //   attributes         P, v, id, age, life, pscale or Cd missing; id not an integer; the grid's
-//                      point_count metadata unlike its points
+//                      point_count metadata unlike its points; some of the hit attributes (hitpos,
+//                      hitnml, hitv, hittime) without the others
+//   hit_time           a hittime neither −1 (no hit) nor in the frame's span [time − 1/fps, time]
 //   non_finite         a NaN or infinity in any floating-point attribute (P, v, age, life, pscale,
 //                      Cd, orient, w, …) or in a float or vector grid (`density`, `vel`)
 //   negative_density   a value < 0 in a grid named `density` or of the fog-volume class

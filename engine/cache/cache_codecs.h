@@ -6,11 +6,12 @@
 // | enum          | preset key       | names                              | attributes          |
 // |---------------|------------------|------------------------------------|---------------------|
 // | PositionCodec | position_codec   | fixed16 (fxpt16), fixed8, float    | P                   |
-// | VectorCodec   | velocity_codec   | float (null), half (trnc)          | v, w                |
+// | VectorCodec   | velocity_codec   | float (null), half (trnc)          | v, w, hitnml, hitv  |
 // | ColorCodec    | color_codec      | float, half, unit8/unit16 (ufxpt)  | Cd                  |
 // | ScalarCodec   | scalar_codec     | float, half                        | age, life, pscale   |
 //
-// `orient` has no choice: OpenVDB 10 registers no codec for `quats` but the null one.
+// `orient` has no choice: OpenVDB 10 registers no codec for `quats` but the null one; `hitpos`
+// and `hittime` are always float (a half's 11 bits would lose centimetres and whole frames).
 #include <optional>
 #include <string>
 #include <string_view>

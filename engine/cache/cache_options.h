@@ -11,9 +11,12 @@ struct CacheOptions {
     double pointsPerVoxel = 8.0;                           // target for the automatic voxel size
     UpAxis upAxis = UpAxis::Z;                             // the frame everything is written in (up_axis.h)
     PositionCodec positionCodec = PositionCodec::Fixed16;  // P
-    VectorCodec velocityCodec = VectorCodec::Float;        // v and w
+    VectorCodec velocityCodec = VectorCodec::Float;        // v, w, hitnml and hitv
     ColorCodec colorCodec = ColorCodec::Float;             // Cd
     ScalarCodec scalarCodec = ScalarCodec::Float;          // age, life, pscale
+    // hitpos, hitnml, hitv and hittime in every frame (frame_writer.h). The simulation keeps them
+    // (SimulationDef::recordHits) and the writer writes them for sets that keep them.
+    bool hitAttributes = false;
     // A voxel size rounded to a power of two, for the float position codec: P then reads back bit
     // for bit (a sharded run's part files). Not a preset key.
     bool exactPositions = false;

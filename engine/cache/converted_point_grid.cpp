@@ -96,7 +96,7 @@ vdbp::PointDataGrid::Ptr convertedPointGrid(const FrameNumbering& parts, const C
         vdbp::populateAttribute(grid->tree(), index->tree(), name, values);
         if (columns) announce.through(*columns);
     });
-    announce.through(FrameColumns::Rotations);
+    announce.through(FrameColumns::Hits);
     const std::string groupNames = groups ? addGroups(*grid, *index, parts, *groups) : std::string();
     describePointGrid(*grid, positions.size(), groups ? &groupNames : nullptr);
     announce.through(FrameColumns::Emitters);

@@ -284,6 +284,32 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
                         [](const ParticleSet& s, std::size_t i) { touch(s.wx, i), touch(s.wy, i), touch(s.wz, i); }),
                     FrameColumns::Rotations);
     }
+    if (std::any_of(parts.begin(), parts.end(), [](const FramePart& p) { return p.set->tracksHits(); })) {
+        // Houdini's hit attributes, in the written frame like P and v; a point that met nothing in
+        // the frame (or of a set that keeps no hits) has hittime −1 and zeros. hitpos and hittime
+        // are always float: half a float's bits would lose centimetres and frames.
+        auto hitVector = [&](std::vector<float> ParticleSet::*x, std::vector<float> ParticleSet::*y,
+                             std::vector<float> ParticleSet::*z) {
+            return setsAttribute<VdbVec3f>(
+                parts,
+                [axis, x, y, z](const ParticleSet& s, std::size_t i) {
+                    return s.tracksHits() ? vdbVec(toUpAxis(axis, Vec3f{(s.*x)[i], (s.*y)[i], (s.*z)[i]}))
+                                          : VdbVec3f(0.0f);
+                },
+                [x, y, z](const ParticleSet& s, std::size_t i) { touch(s.*x, i), touch(s.*y, i), touch(s.*z, i); });
+        };
+        using S = ParticleSet;
+        add("hitpos", static_cast<vdbp::TypedAttributeArray<VdbVec3f, vdbp::NullCodec>*>(nullptr),
+            hitVector(&S::hitpx, &S::hitpy, &S::hitpz), Read());
+        floatOrHalf("hitnml", halfVectors, hitVector(&S::hitnx, &S::hitny, &S::hitnz), Read());
+        floatOrHalf("hitv", halfVectors, hitVector(&S::hitvx, &S::hitvy, &S::hitvz), Read());
+        add("hittime", static_cast<vdbp::TypedAttributeArray<float, vdbp::NullCodec>*>(nullptr),
+            setsAttribute<float>(
+                parts,
+                [](const ParticleSet& s, std::size_t i) { return s.tracksHits() ? s.hittime[i] : ParticleSet::kNoHit; },
+                [](const ParticleSet& s, std::size_t i) { touch(s.hittime, i); }),
+            Read(FrameColumns::Hits));
+    }
 }
 
 }  // namespace windfx

@@ -44,6 +44,7 @@ enum class FrameColumns {
     Scalars,     // age life pscale
     Colours,     // cr cg cb
     Rotations,   // qw qx qy qz wx wy wz
+    Hits,        // hitpx … hittime
     Emitters,    // emitter (read last, by the groups)
 };
 using ColumnsWritten = std::function<void(FrameColumns)>;

@@ -127,6 +127,9 @@ void releaseFrameColumns(ParticleSet& p, FrameColumns written)
         case FrameColumns::Rotations:
             release(p.qw, p.qx, p.qy, p.qz, p.wx, p.wy, p.wz);
             return;
+        case FrameColumns::Hits:
+            release(p.hitpx, p.hitpy, p.hitpz, p.hitnx, p.hitny, p.hitnz, p.hitvx, p.hitvy, p.hitvz, p.hittime);
+            return;
         case FrameColumns::Emitters:
             release(p.emitter);
             return;

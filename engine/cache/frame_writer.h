@@ -4,12 +4,15 @@
 // id (int64), age, life (float, s), pscale (float, m), Cd (vec3s, linear RGB), when a kind turns
 // (leaves) orient (quats: the rotation of the body frame, x y z w; always the null codec, the only
 // one OpenVDB 10 has for quats) and w (vec3s, angular velocity, rad/s; the engine's identity and
-// zero for the points of kinds that do not turn), and file metadata frame, time, fps, seed,
+// zero for the points of kinds that do not turn), with [cache] hit_attributes Houdini's hitpos
+// (vec3s, m, null codec), hitnml (vec3s, unit, outward), hitv (vec3s, m/s: the obstacle surface's
+// velocity there) and hittime (float, s, null codec) of each point's last hit in the frame
+// (hittime −1 and zeros for a point that met nothing), and file metadata frame, time, fps, seed,
 // preset, up_axis, windfx_version and substeps (the steps each particle kind took in the frame).
 //
 // CacheOptions (cache_options.h) chooses each attribute's codec (cache_codecs.h: fixed-point positions
 // and unit colours are rounded to the nearest level, half a step at most; half floats round to
-// nearest) and the up axis: a y-up frame has P, v, w and orient turned by up_axis.h and
+// nearest) and the up axis: a y-up frame has P, v, w, orient, hitpos, hitnml and hitv turned by up_axis.h and
 // up_axis = "y". docs/CACHE.md has every codec's measured error and size.
 //
 // A frame is written to a hidden temporary name in the destination folder, flushed to disk and

@@ -121,6 +121,11 @@ Part readPart(const std::filesystem::path& path)
     const bool turns = frame.attribute("orient") != nullptr;
     const FrameAttribute* orient = turns ? &column("orient", "quats") : nullptr;
     const FrameAttribute* w = turns ? &column("w", "vec3s") : nullptr;
+    const bool hits = frame.attribute("hittime") != nullptr;
+    const FrameAttribute* hitpos = hits ? &column("hitpos", "vec3s") : nullptr;
+    const FrameAttribute* hitnml = hits ? &column("hitnml", "vec3s") : nullptr;
+    const FrameAttribute* hitv = hits ? &column("hitv", "vec3s") : nullptr;
+    const FrameAttribute* hittime = hits ? &column("hittime", "float") : nullptr;
     // Each point's kind from its group: the last of the kinds' groups it is in.
     std::vector<std::pair<ParticleKind, const FrameGroup*>> groups;
     for (ParticleKind k : kKinds)
@@ -136,7 +141,7 @@ Part readPart(const std::filesystem::path& path)
         ++counts[*kind];
     }
     for (const auto& [k, n] : counts) {
-        ParticleSet& s = part.sets.try_emplace(k, false, k == ParticleKind::Leaves).first->second;
+        ParticleSet& s = part.sets.try_emplace(k, false, k == ParticleKind::Leaves, hits).first->second;
         if (s.tracksRotation() && !turns) throw InputError(file + ": leaves without orient and w");
         s.resize(n);
     }
@@ -154,6 +159,13 @@ Part readPart(const std::filesystem::path& path)
             const float* q = &orient->values[4 * n];  // x y z w
             s.qw[i] = q[3], s.qx[i] = q[0], s.qy[i] = q[1], s.qz[i] = q[2];
             s.wx[i] = w->values[3 * n], s.wy[i] = w->values[3 * n + 1], s.wz[i] = w->values[3 * n + 2];
+        }
+        if (hits) {
+            const float *at = &hitpos->values[3 * n], *nml = &hitnml->values[3 * n], *hv = &hitv->values[3 * n];
+            s.hitpx[i] = at[0], s.hitpy[i] = at[1], s.hitpz[i] = at[2];
+            s.hitnx[i] = nml[0], s.hitny[i] = nml[1], s.hitnz[i] = nml[2];
+            s.hitvx[i] = hv[0], s.hitvy[i] = hv[1], s.hitvz[i] = hv[2];
+            s.hittime[i] = hittime->values[n];
         }
     }
     return part;
@@ -284,15 +296,22 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
             if (auto it = p.sets.find(k); it != p.sets.end()) of.push_back(&it->second);
         const bool named = steps.find(std::string(particleKindName(k)) + ":") != std::string::npos;
         if (of.empty() && !named) continue;
-        ParticleSet all(false, k == ParticleKind::Leaves);
-        for (const ParticleSet* s : of) all.append(*s);
+        // A part with no points has no attributes to say whether the run kept hits; the others do.
+        const bool hits = std::any_of(of.begin(), of.end(), [](const ParticleSet* s) { return s->tracksHits(); });
+        ParticleSet all(false, k == ParticleKind::Leaves, hits);
+        for (const ParticleSet* s : of) {
+            if (s->tracksHits() != hits)
+                throw InputError(whole +
+                                 ": some of its parts have hit attributes and some do not (parts of two runs?)");
+            all.append(*s);
+        }
         std::vector<std::size_t> order(all.size());
         std::iota(order.begin(), order.end(), std::size_t(0));
         // Ids are unique, so the order is the same whatever the threads.
         parallelSort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
-        ParticleSet sorted(false, k == ParticleKind::Leaves);
+        ParticleSet sorted(false, k == ParticleKind::Leaves, hits);
         sorted.resize(all.size());
-        ParticleSet::forEachColumnMember(false, k == ParticleKind::Leaves, [&](auto member) {
+        ParticleSet::forEachColumnMember(false, k == ParticleKind::Leaves, hits, [&](auto member) {
             for (std::size_t i = 0; i < order.size(); ++i) (sorted.*member)[i] = (all.*member)[order[i]];
         });
         for (std::size_t i = 1; i < sorted.size(); ++i) {

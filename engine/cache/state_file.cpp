@@ -147,7 +147,9 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
                 w.column(c.integrator);
             }
             w.value(static_cast<std::uint64_t>(p.particles.size()));
-            p.particles.forEachColumn([&](const auto& column) { w.column(column); });
+            // Not the hit columns: they are the frame's, cleared before the next (Simulation::advance).
+            ParticleSet::forEachColumnMember(p.particles.tracksDrift(), p.particles.tracksRotation(), false,
+                                             [&](auto member) { w.column(p.particles.*member); });
         }
         w.finish();
     });

@@ -14,7 +14,9 @@
 // cohort its index u32, particle count u64, emitter count u64 and births u64 each, previous step
 // f64, integrator word count u64 and the words; then the population's particle count u64 and
 // each column's raw values in ParticleSet::forEachColumn order (the cohorts' particles one after
-// the other); last a Digest (core/digest.h) of all bytes before it.
+// the other) but the hit columns, which hold only the frame's hits and are cleared before the next
+// (a restored state has none: Simulation::restoreState); last a Digest (core/digest.h) of all
+// bytes before it.
 #include <cstdint>
 #include <filesystem>
 #include <memory>

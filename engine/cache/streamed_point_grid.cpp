@@ -98,7 +98,7 @@ vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts,
     std::vector<ParticleSet> probes;
     probes.reserve(parts.size());
     for (const FramePart& part : parts)
-        probes.emplace_back(part.set->tracksDrift(), part.set->tracksRotation()).resize(1);
+        probes.emplace_back(part.set->tracksDrift(), part.set->tracksRotation(), part.set->tracksHits()).resize(1);
     FrameNumbering probeParts;
     for (std::size_t s = 0; s < probes.size(); ++s) probeParts.push_back({&probes[s], s + 1});
     if (probeParts.empty()) {

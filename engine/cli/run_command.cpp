@@ -90,6 +90,17 @@ void printRunSummary(const RunResult& r, const std::string& preset, Shard shard)
     j.key("age").value(d.age).key("outside").value(d.outside).key("collision").value(d.collision);
     j.key("non_finite").value(d.nonFinite).key("dropped_at_cap").value(d.dropped);
     j.endObject().endObject();
+    // This process's own (a shard's share in a sharded or MPI run, as the particles are).
+    j.key("collisions").value(r.collisions);
+    j.key("obstacles").beginArray();
+    for (std::size_t k = 0; k < r.obstacles.size(); ++k) {
+        const RunResult::ObstacleHits& o = r.obstacles[k];
+        j.beginObject();
+        j.key("index").value(static_cast<std::int64_t>(k)).key("shape").value(o.shape);
+        j.key("moving").value(o.moving).key("hits").value(o.hits);
+        j.endObject();
+    }
+    j.endArray();
     j.key("steps").beginObject();
     j.key("total").value(r.steps);
     for (std::size_t k = 0; k < r.kinds.size(); ++k)

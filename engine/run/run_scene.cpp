@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <type_traits>
 #include <utility>
+#include <variant>
 
 #include "core/atomic_file.h"
 #include "core/errors.h"
@@ -186,6 +188,21 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     result.live = simulation.particleCount();
     result.born = simulation.totalBorn();
     result.deaths = simulation.deaths();
+    result.collisions = simulation.collisions();
+    const std::vector<std::uint64_t> hits = simulation.hitsPerObstacle();
+    const std::vector<Obstacle>& obstacles = scene.simulation.wind.obstacles();
+    for (std::size_t k = 0; k < obstacles.size(); ++k) {
+        const char* shape = std::visit(
+            [](const auto& s) {
+                using S = std::decay_t<decltype(s)>;
+                return std::is_same_v<S, SphereObstacle>   ? "sphere"
+                       : std::is_same_v<S, BoxObstacle>    ? "box"
+                       : std::is_same_v<S, GroundObstacle> ? "ground"
+                                                           : "level_set";
+            },
+            obstacles[k].shape);
+        result.obstacles.push_back({shape, obstacles[k].moves(), k < hits.size() ? hits[k] : 0});
+    }
     result.kinds = simulation.kinds();
     result.lastFrameStats = simulation.lastFrameStats();
     return result;

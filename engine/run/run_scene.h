@@ -63,6 +63,13 @@ struct RunResult {
     std::size_t live = 0;
     std::uint64_t born = 0;
     DeathCounts deaths;
+    std::uint64_t collisions = 0;  // particles that met an obstacle (a particle once per step)
+    struct ObstacleHits {
+        std::string shape;  // "sphere", "box", "ground", "level_set"
+        bool moving = false;
+        std::uint64_t hits = 0;  // Simulation::hitsPerObstacle: they add up to collisions
+    };
+    std::vector<ObstacleHits> obstacles;  // in the wind's obstacle order
     std::vector<ParticleKind> kinds;
     FrameStats lastFrameStats;
 };

@@ -104,6 +104,8 @@ SceneDef parseScene(std::string_view toml, const std::string& file, const std::s
         c.densityDustWeight = t.number("density_dust_weight", c.densityDustWeight, Range::between(0.0, 1e3));
         c.densityRadiusScale = t.number("density_radius_scale", c.densityRadiusScale, Range::between(0.5, 100.0));
         c.windVoxelSize = t.number("wind_voxel_size", c.windVoxelSize, Range::between(0.0, 1e4));
+        c.hitAttributes = t.boolean("hit_attributes", c.hitAttributes);
+        scene.simulation.recordHits = c.hitAttributes;
         t.finish();
     }
     if (auto t = root.table("domain")) {

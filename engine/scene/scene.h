@@ -42,7 +42,7 @@
 // | points_per_voxel | number | —    | 8         | > 0                        | target density for the automatic size |
 // | up_axis          | string | —    | "z"       | z, y                       | frame written; y: (x,y,z) → (x,z,−y) |
 // | position_codec   | string | —    | "fixed16" | fixed16, fixed8, float     | how P is stored                  |
-// | velocity_codec   | string | —    | "float"   | float, half                | how v and w are stored           |
+// | velocity_codec   | string | —    | "float"   | float, half                | how v, w, hitnml, hitv are stored |
 // | color_codec      | string | —    | "float"   | float, half, unit8, unit16 | how Cd is stored; unit* clamp to [0, 1] |
 // | scalar_codec     | string | —    | "float"   | float, half                | how age, life, pscale are stored |
 // | density_voxel_size | number | m  | 0       | [0, 10⁴] | density grid voxel size; 0 = automatic (density_grid.h) |
@@ -50,6 +50,7 @@
 // | density_dust_weight | number | — | 1       | [0, 10³] | dust's density relative to smoke's; 0 = none |
 // | density_radius_scale | number | — | 2      | [0.5, 100] | splat radius in pscales (≥ 2 voxels)  |
 // | wind_voxel_size  | number | m    | 0       | [0, 10⁴] | wind grid voxel size; 0 = longest [domain] side / 64; ≤ 512³ voxels |
+// | hit_attributes   | bool   | —    | false   |          | frames carry hitpos, hitnml, hitv, hittime (−1: no hit) |
 // The codecs and their errors: engine/cache/cache_codecs.h and docs/CACHE.md.
 //
 // [[attractor]] and [[spring]] are described in engine/sim/particles/forces.h.

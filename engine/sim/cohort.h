@@ -62,6 +62,7 @@ struct Cohort {
     // Where each particle was when the step began (a newborn: where it was born), for the
     // collisions' swept test; kept only when the wind has obstacles.
     std::vector<float> fromX, fromY, fromZ;
+    std::vector<CollisionHit> hits;  // the step's, when the particles keep hits
 
     std::size_t particleCount() const
     {

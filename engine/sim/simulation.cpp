@@ -94,7 +94,7 @@ Simulation::Simulation(SimulationDef def, Shard shard)
             }
             std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mDef);
             StepController controller(mDef.timeStep, integrator->schemeLimits(), maxStep, mDef.wind.smallestFeature());
-            ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation());
+            ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation(), mDef.recordHits);
             cohort.populations.push_back(Population{kind, std::move(particles), std::move(emitters),
                                                     std::move(integrator), controller, collisionOf(kind, mDef), 0});
         }
@@ -108,7 +108,7 @@ ParticleSet Simulation::particles(ParticleKind kind) const
         for (const Population& p : c.populations)
             if (p.kind == kind) parts.push_back(&p.particles);
     if (parts.empty()) return ParticleSet();
-    ParticleSet all(parts[0]->tracksDrift(), parts[0]->tracksRotation());
+    ParticleSet all(parts[0]->tracksDrift(), parts[0]->tracksRotation(), parts[0]->tracksHits());
     std::size_t n = 0;
     for (const ParticleSet* s : parts) n += s->size();
     all.reserve(n);
@@ -266,6 +266,8 @@ void Simulation::restoreState(SimulationState state)
     }
     for (std::size_t k = 0; k < mKinds.size(); ++k) {
         PopulationState& s = state.populations[k];
+        // A saved state keeps no hits (state_file.h): they are the frame's, cleared before the next.
+        s.particles.setTracksHits(mDef.recordHits);
         std::vector<ParticleSet*> parts;
         std::vector<std::size_t> counts;
         for (std::size_t i = 0; i < mCohorts.size(); ++i) {
@@ -327,6 +329,7 @@ void Simulation::advanceFrame()
 
 void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame)
 {
+    p.particles.clearHits();  // a frame's hits are its own
     double t = t0;
     for (bool landed = false; !landed;) {
         const StepLimits limits = p.integrator->beginStep(p.particles, t);
@@ -416,8 +419,21 @@ void Simulation::collide(Cohort& cohort, Population& population, double t0, doub
     const std::size_t n = population.particles.size();
     const ObstacleStep step{start, end, t0, t1,
                             Vec3Span<const float>{cohort.fromX.data(), cohort.fromY.data(), cohort.fromZ.data(), n}};
-    cohort.collisions += resolveCollisions(step, population.collision, population.kind != ParticleKind::Smoke,
-                                           population.particles, cohort.killed, cohort.hitsPerObstacle);
+    ParticleSet& p = population.particles;
+    std::vector<CollisionHit>* hits = p.tracksHits() ? &cohort.hits : nullptr;
+    if (hits) hits->clear();
+    cohort.collisions += resolveCollisions(step, population.collision, population.kind != ParticleKind::Smoke, p,
+                                           cohort.killed, cohort.hitsPerObstacle, hits);
+    if (!hits) return;
+    // Before reap, so each hit's index is still its particle's; a later step's hit overwrites.
+    for (const CollisionHit& h : *hits) {
+        const std::size_t i = h.particle;
+        p.hitpx[i] = float(h.position.x), p.hitpy[i] = float(h.position.y), p.hitpz[i] = float(h.position.z);
+        p.hitnx[i] = float(h.normal.x), p.hitny[i] = float(h.normal.y), p.hitnz[i] = float(h.normal.z);
+        p.hitvx[i] = float(h.surfaceVelocity.x), p.hitvy[i] = float(h.surfaceVelocity.y);
+        p.hitvz[i] = float(h.surfaceVelocity.z);
+        p.hittime[i] = float(h.time);
+    }
 }
 
 void Simulation::reap(Cohort& cohort, Population& population)

@@ -40,6 +40,8 @@ struct SimulationDef {
     Vec3d domainMin{-10.0, -10.0, 0.0};  // m
     Vec3d domainMax{10.0, 10.0, 10.0};   // m
     bool killOutsideDomain = true;
+    // [cache] hit_attributes: the particles keep each frame's last hit (ParticleSet::tracksHits).
+    bool recordHits = false;
 
     std::string describe() const;
 };

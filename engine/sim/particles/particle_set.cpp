@@ -12,7 +12,33 @@ namespace windfx {
 
 void ParticleSet::resize(std::size_t n)
 {
+    const std::size_t before = size();
     forEachColumn([n](auto& column) { column.resize(n); });
+    // The new particles' other hit columns are the zeros of no hit already.
+    if (mTracksHits)
+        std::fill(hittime.begin() + static_cast<std::ptrdiff_t>(std::min(n, before)), hittime.end(), kNoHit);
+}
+
+void ParticleSet::setTracksHits(bool tracksHits)
+{
+    if (tracksHits == mTracksHits) return;
+    const std::size_t n = size();
+    mTracksHits = tracksHits;
+    forEachHitColumnMember([&](auto member) {
+        auto& column = this->*member;
+        std::remove_reference_t<decltype(column)>().swap(column);
+        if (tracksHits) column.resize(n);
+    });
+    clearHits();
+}
+
+void ParticleSet::clearHits()
+{
+    if (!mTracksHits) return;
+    forEachHitColumnMember([&](auto member) {
+        auto& column = this->*member;
+        std::fill(column.begin(), column.end(), member == &ParticleSet::hittime ? kNoHit : 0.0f);
+    });
 }
 
 void ParticleSet::reserve(std::size_t n)
@@ -51,7 +77,7 @@ std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
 
 void ParticleSet::append(const ParticleSet& other)
 {
-    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
         auto& column = this->*member;
         const auto& from = other.*member;
         column.insert(column.end(), from.begin(), from.end());
@@ -61,10 +87,10 @@ void ParticleSet::append(const ParticleSet& other)
 ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
 {
     if (parts.empty()) return ParticleSet();
-    ParticleSet all(parts.front()->tracksDrift(), parts.front()->tracksRotation());
+    ParticleSet all(parts.front()->tracksDrift(), parts.front()->tracksRotation(), parts.front()->tracksHits());
     std::size_t n = 0;
     for (const ParticleSet* part : parts) n += part->size();
-    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, [&](auto member) {
+    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, all.mTracksHits, [&](auto member) {
         auto& column = all.*member;
         column.reserve(n);
         for (ParticleSet* part : parts) {
@@ -82,7 +108,7 @@ void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vec
     for (std::size_t c : counts) n += c;
     if (parts.size() != counts.size() || n != size())
         throw std::logic_error("ParticleSet::scatter: counts do not add up");
-    forEachColumnMember(mTracksDrift, mTracksRotation, [&](auto member) {
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
         auto& column = this->*member;
         std::size_t at = 0;
         for (std::size_t i = 0; i < parts.size(); ++i) {

@@ -4,7 +4,8 @@
 // the staggered drift, orientations and spins); the cold columns (life, pscale, colour) only
 // emission, reaping and the cache. `id` is read by the integrators where randomness is a
 // function of identity (the dust's Brownian kicks, a newborn leaf's orientation and spin) and by partner forces,
-// which pair births 2k and 2k + 1.
+// which pair births 2k and 2k + 1. The hit columns, kept only for `[cache] hit_attributes`, are
+// written by the collisions and read only by the cache.
 #include <cstddef>
 #include <cstdint>
 #include <string>
@@ -28,6 +29,13 @@ public:
     // `w` (rad/s, world frame).
     std::vector<float> qw, qx, qy, qz;
     std::vector<float> wx, wy, wz;
+    // Hits only (see tracksHits): where, on what surface and when the particle last met an
+    // obstacle in the current frame (Houdini's hitpos, hitnml, hitv, hittime; CollisionHit).
+    // hittime = kNoHit and zeros for one that met none; reset at the start of every frame.
+    std::vector<float> hitpx, hitpy, hitpz;  // m, hitpos
+    std::vector<float> hitnx, hitny, hitnz;  // unit outward normal, hitnml
+    std::vector<float> hitvx, hitvy, hitvz;  // m/s, the surface's velocity there and then, hitv
+    std::vector<float> hittime;              // s
     // Cold: read and written once per step or per frame.
     std::vector<float> age;         // s since birth
     std::vector<float> life;        // s, dies when age >= life
@@ -36,17 +44,26 @@ public:
     std::vector<std::int64_t> id;   // unique, stable for a particle's life
     std::vector<std::uint16_t> emitter;
 
-    /// Keeps the `drift` column, which only staggered schemes need, and the orientation columns,
-    /// which only kinds that turn need.
-    explicit ParticleSet(bool tracksDrift = false, bool tracksRotation = false)
-        : mTracksDrift(tracksDrift), mTracksRotation(tracksRotation)
+    /// hittime of a particle that met no obstacle in the frame.
+    static constexpr float kNoHit = -1.0f;
+
+    /// Keeps the `drift` column, which only staggered schemes need, the orientation columns,
+    /// which only kinds that turn need, and the hit columns, which only caches that write hits need.
+    explicit ParticleSet(bool tracksDrift = false, bool tracksRotation = false, bool tracksHits = false)
+        : mTracksDrift(tracksDrift), mTracksRotation(tracksRotation), mTracksHits(tracksHits)
     {
     }
     bool tracksDrift() const { return mTracksDrift; }
     bool tracksRotation() const { return mTracksRotation; }
+    bool tracksHits() const { return mTracksHits; }
+    /// Starts or stops keeping the hit columns: started, every particle has no hit.
+    void setTracksHits(bool tracksHits);
+    /// Every particle back to no hit (the start of a frame); nothing when hits are not kept.
+    void clearHits();
 
     std::size_t size() const { return id.size(); }
     bool empty() const { return id.empty(); }
+    /// New particles have no hit.
     void resize(std::size_t n);
     void reserve(std::size_t n);
 
@@ -80,6 +97,7 @@ public:
         f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(cr), f(cg), f(cb), f(id), f(emitter);
         if (mTracksDrift) f(drift);
         if (mTracksRotation) f(qw), f(qx), f(qy), f(qz), f(wx), f(wy), f(wz);
+        if (mTracksHits) forEachHitColumnMember([&](auto member) { f(this->*member); });
     }
     template <class F>
     void forEachColumn(F&& f) const
@@ -90,18 +108,28 @@ public:
     /// Calls f(&ParticleSet::column) for every column a set with these flags keeps, in
     /// forEachColumn's order: for operations on the same column of several sets.
     template <class F>
-    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, F&& f)
+    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, bool tracksHits, F&& f)
     {
         using S = ParticleSet;
         f(&S::px), f(&S::py), f(&S::pz), f(&S::vx), f(&S::vy), f(&S::vz), f(&S::age), f(&S::life), f(&S::pscale);
         f(&S::cr), f(&S::cg), f(&S::cb), f(&S::id), f(&S::emitter);
         if (tracksDrift) f(&S::drift);
         if (tracksRotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
+        if (tracksHits) forEachHitColumnMember(f);
+    }
+    /// The same for the hit columns alone, hittime last.
+    template <class F>
+    static void forEachHitColumnMember(F&& f)
+    {
+        using S = ParticleSet;
+        f(&S::hitpx), f(&S::hitpy), f(&S::hitpz), f(&S::hitnx), f(&S::hitny), f(&S::hitnz);
+        f(&S::hitvx), f(&S::hitvy), f(&S::hitvz), f(&S::hittime);
     }
 
 private:
     bool mTracksDrift = false;
     bool mTracksRotation = false;
+    bool mTracksHits = false;
 };
 
 }  // namespace windfx

@@ -691,7 +691,7 @@ TEST_F(VdbCache, FreeingColumnsAsTheyAreWrittenGivesTheSameFrame)
         for (ParticleSet& p : copies) releaseFrameColumns(p, c);
     });
     EXPECT_TRUE(copies[0].px.empty() && copies[1].qw.empty() && copies[1].emitter.empty()) << "really freed";
-    EXPECT_EQ(announced.size(), 7u) << "every group of columns, once";
+    EXPECT_EQ(announced.size(), 8u) << "every group of columns, once";
     EXPECT_EQ(announced.back(), FrameColumns::Emitters);
     const ReadFrame a = readFrame(whole), b = readFrame(freed);
     ASSERT_EQ(a.points.size(), 5000u);

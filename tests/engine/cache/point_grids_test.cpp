@@ -124,6 +124,30 @@ TEST_F(PointGrids, StreamedFilesAreOpenVdbsOwnForEveryCodec)
     }
 }
 
+// The hit attributes: a set that keeps hits (half of them hitters) beside one that does not,
+// whose points get hittime −1 and zeros; every vector codec and both up axes.
+TEST_F(PointGrids, StreamedFilesMatchWithHitAttributes)
+{
+    ParticleSet dust = someParticles(3000, false, 4), smoke = someParticles(2000, false, 5);
+    dust.setTracksHits(true);
+    for (std::size_t i = 0; i < dust.size(); i += 2) {
+        CounterRng rng(/*seed=*/29, 4, i);
+        dust.hitpx[i] = float(rng.uniform(-10.0, 10.0)), dust.hitpy[i] = float(rng.uniform(-10.0, 10.0));
+        dust.hitpz[i] = float(rng.uniform(0.0, 10.0));
+        const Quatf q = uniformOrientation(rng.uniform(), rng.uniform(), rng.uniform());
+        dust.hitnx[i] = q.x, dust.hitny[i] = q.y, dust.hitnz[i] = q.z;
+        dust.hitvx[i] = float(rng.uniform(-8.0, 8.0)), dust.hitvy[i] = 0.0f, dust.hitvz[i] = float(rng.uniform());
+        dust.hittime[i] = float(rng.uniform(0.0, 4.0));
+    }
+    const FrameGroups groups{{"dust", "smoke"}, {"e0", "e1", "e2", "e3", "e4", "e5"}};
+    for (const CacheOptions& o :
+         {options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float),
+          options(PositionCodec::Fixed8, VectorCodec::Half, ColorCodec::Half, ScalarCodec::Half, UpAxis::Y)}) {
+        const auto [streamed, converted] = writeBothWays({&dust, &smoke}, o, &groups);
+        EXPECT_TRUE(streamed == converted) << "vector codec " << int(o.velocityCodec);
+    }
+}
+
 // More than eight groups take a second group array; no groups, none.
 TEST_F(PointGrids, StreamedFilesMatchWithManyGroupsAndWithNone)
 {
