@@ -46,8 +46,10 @@
 // of a breeze, vortices and three octaves of noise, plus what Blender's scene lacks (obstacles in
 // the wind, Brownian jitter, collisions, emission and reaping).
 //
-//   workloads_bench [PARTICLES] [FRAMES] [REPEATS] [THREADS] [WHICH]
-//   defaults:        1000000     24       3         1,2       all
+//   workloads_bench [PARTICLES] [FRAMES] [REPEATS] [THREADS] [WHICH] [SCENE]
+//   defaults:        1000000     24       3         1,2       all     still
+// SCENE: still, or moving — the smoke preset's building driven along its keys (kMovingBuilding),
+// the same scene with one moving obstacle (issue 22: within 15 % of the still one).
 // WHICH: all; main (without the OpenVDB orders 1 and 4); or one of field, w1, openvdb, w2 (a
 // profile of one workload).
 // Each repetition runs every workload at every thread count, interleaved; medians are printed.
@@ -219,9 +221,14 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
 }
 
 // W2's scene: the smoke preset, its chimney emitting dust configured as dust.toml's [dust].
+// The building backing off upwind at 0.5 m/s through the shot, for SCENE = moving.
+const char* const kMovingBuilding =
+    "wind.obstacle[0].center_keys=[[0, [4.5, 0, 2.25]], [2, [3.5, 0, 2.25]], [4, [2.5, 0, 2.25]], [6, [1.5, 0, 2.25]]]";
+std::vector<std::string> gSceneOverrides;  // SCENE's --set overrides for every loadScene here
+
 SceneDef dustScene()
 {
-    SceneDef scene = loadScene("smoke");
+    SceneDef scene = loadScene("smoke", gSceneOverrides);
     scene.name = "smoke-dust";
     for (EmitterEntry& entry : scene.simulation.emitters) {
         entry.kind = ParticleKind::Dust;
@@ -478,14 +485,17 @@ int main(int argc, char** argv)
     const int repeats = argc > 3 ? std::atoi(argv[3]) : 3;
     const std::vector<int> threadCounts = parseThreads(argc > 4 ? argv[4] : "1,2");
     const std::string which = argc > 5 ? argv[5] : "all";
+    const std::string sceneKind = argc > 6 ? argv[6] : "still";
     const bool known =
         which == "all" || which == "main" || which == "field" || which == "w1" || which == "openvdb" || which == "w2";
-    if (n == 0 || frames <= 0 || repeats <= 0 || threadCounts.empty() || !known) {
+    if (n == 0 || frames <= 0 || repeats <= 0 || threadCounts.empty() || !known ||
+        (sceneKind != "still" && sceneKind != "moving")) {
         std::fprintf(stderr,
                      "usage: workloads_bench [PARTICLES] [FRAMES] [REPEATS] [THREADS e.g. 1,2] "
-                     "[all|main|field|w1|openvdb|w2]\n");
+                     "[all|main|field|w1|openvdb|w2] [still|moving]\n");
         return 2;
     }
+    if (sceneKind == "moving") gSceneOverrides.push_back(kMovingBuilding);
     const bool several = which == "all" || which == "main";
     const bool runField = several || which == "field", runW1 = several || which == "w1";
     const bool runOpenVdb = several || which == "openvdb", runW2 = several || which == "w2";
@@ -493,7 +503,7 @@ int main(int argc, char** argv)
 
     // --- setup, untimed
     const double setup0 = wallSeconds();
-    SceneDef smoke = loadScene("smoke");
+    SceneDef smoke = loadScene("smoke", gSceneOverrides);
     const bench::PlumePoints<float> points = plumePointsInDomain(smoke, n);
     scaleForSteadyState(smoke, n);
     SceneDef dust = dustScene();

@@ -66,8 +66,13 @@ static std::vector<double> gaugeFitSolve(const GaugeCentre& c)
 
 }  // namespace detail
 
+std::shared_ptr<const std::vector<double>> gaugeFitSolve(const GaugeCentre& c)
+{
+    return std::make_shared<const std::vector<double>>(detail::gaugeFitSolve(c));
+}
+
 GaugeCentre gaugeCentre(Vec3d centre, const Vec3d& halfSize, double radius, double d0, bool hasGround,
-                        double groundHeight, double groundRamp)
+                        double groundHeight, double groundRamp, bool solve)
 {
     double reach = radius + d0;
     double outer = reach + std::max(d0, 0.5 * radius);
@@ -91,7 +96,7 @@ GaugeCentre gaugeCentre(Vec3d centre, const Vec3d& halfSize, double radius, doub
         centre.z = groundHeight;
     }
     GaugeCentre c{centre, reach, outer, fitHalf, grounded, {}};
-    c.fit = detail::gaugeFitSolve(c);
+    if (solve) c.fit = gaugeFitSolve(c);
     return c;
 }
 
@@ -158,7 +163,7 @@ GaugeExpansion fitGauge(const GaugeCentre& where, const Vec3d* psi)
 {
     double c[kGaugeCoefficients];
     for (int i = 0; i < kGaugeCoefficients; ++i) {
-        const double* row = &where.fit[i * 3 * kGaugeFitPoints];
+        const double* row = &(*where.fit)[i * 3 * kGaugeFitPoints];
         c[i] = 0.0;
         for (int k = 0; k < kGaugeFitPoints; ++k)
             c[i] += row[3 * k] * psi[k].x + row[3 * k + 1] * psi[k].y + row[3 * k + 2] * psi[k].z;

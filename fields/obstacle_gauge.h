@@ -39,6 +39,7 @@
 // The fits are computed once per evaluation time (WindField::sample evaluates the free
 // potential at every lattice point, in double, before its blocks), so float and double
 // sampling use the same coefficients and the wind stays a function of position and time alone.
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -53,7 +54,9 @@ struct GaugeCentre {
     double outer;             // w = 0 for r ≥ outer, m
     Vec3d fitHalf;            // half extents of the fit lattice about g_i, m
     bool grounded = false;    // on the ground: the lattice above it, P odd in z − h
-    std::vector<double> fit;  // kGaugeCoefficients × 3·kGaugeFitPoints least-squares solve, row-major
+    // The kGaugeCoefficients × 3·kGaugeFitPoints least-squares solve, row-major: it depends on the
+    // lattice's shape alone (fitHalf, grounded), so a moving obstacle's copies share one.
+    std::shared_ptr<const std::vector<double>> fit;
 
     /// Fit point k (k < kGaugeFitPoints): the 5 × 5 × 5 lattice g_i + fitHalf ⊙ {−1, −½, 0, ½, 1}³,
     /// or {0, ¼, ½, ¾, 1} in z when grounded.
@@ -65,8 +68,11 @@ inline constexpr int kGaugeCoefficients = 19;  // K (3), S (6), T (10)
 
 /// The gauge centre of a box-shaped region (an obstacle, or a cluster of them) with bounding
 /// radius `radius` and ramp distance d0.
+/// With `solve` false the fit is left empty, for a caller that has the solve of the same shape.
 GaugeCentre gaugeCentre(Vec3d centre, const Vec3d& halfSize, double radius, double d0, bool hasGround,
-                        double groundHeight, double groundRamp);
+                        double groundHeight, double groundRamp, bool solve = true);
+/// The least-squares solve of a centre's lattice (its fitHalf and grounded).
+std::shared_ptr<const std::vector<double>> gaugeFitSolve(const GaugeCentre& c);
 
 /// The gauge centre of one obstacle; none for the ground. Its ramp distance must be set.
 std::optional<GaugeCentre> gaugeCentre(const Obstacle& o, bool hasGround, double groundHeight, double groundRamp);

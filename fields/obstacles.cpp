@@ -216,6 +216,46 @@ bool obstacleSweptBox(const Obstacle& o, Vec3d& centre, Vec3d& halfSize) { retur
 
 DistanceSample Obstacle::distanceAt(const Vec3d& x) const
 {
+    // Spheres, boxes and the ground directly (collisions ask this for every particle near one);
+    // level sets through the block code.
+    const Vec3d y = pose ? pose->state.toRest(x, pose->restCentre) : x;
+    auto world = [&](double distance, const Vec3d& gradient) {
+        return DistanceSample{distance, pose && pose->turned ? pose->state.turn(gradient) : gradient};
+    };
+    if (const auto* s = std::get_if<SphereObstacle>(&shape)) {
+        // As SphereObstacle::signedDistance rounds it.
+        const double r[3] = {y.x - s->center.x, y.y - s->center.y, y.z - s->center.z};
+        const double l = std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        const double safe = l > 0.0 ? l : 1.0;
+        return world(l - s->radius, {r[0] / safe, r[1] / safe, r[2] / safe});
+    }
+    if (const auto* g = std::get_if<GroundObstacle>(&shape)) return {x.z - g->height, {0.0, 0.0, 1.0}};
+    if (const auto* b = std::get_if<BoxObstacle>(&shape)) {
+        double d;
+        Vec3d n;
+        double q[3], sign[3];
+        for (int a = 0; a < 3; ++a) {
+            const double c = y[a] - b->center[a];
+            sign[a] = c < 0.0 ? -1.0 : 1.0;
+            q[a] = std::abs(c) - b->halfSize[a];
+        }
+        if (q[0] > 0.0 || q[1] > 0.0 || q[2] > 0.0) {
+            // The C² outside distance (obstacles.h), rounded as BoxObstacle::signedDistance does.
+            double qp[3], q4 = 0.0;
+            for (int a = 0; a < 3; ++a) qp[a] = q[a] > 0.0 ? q[a] : 0.0;
+            for (int a = 0; a < 3; ++a) q4 += qp[a] * qp[a] * qp[a] * qp[a];
+            d = std::sqrt(std::sqrt(q4));
+            const double inv = 1.0 / d, inv3 = inv * inv * inv;
+            for (int a = 0; a < 3; ++a) n[a] = sign[a] * qp[a] * qp[a] * qp[a] * inv3;
+        } else {
+            int m = 0;
+            for (int a = 1; a < 3; ++a)
+                if (q[a] > q[m]) m = a;
+            d = q[m];
+            for (int a = 0; a < 3; ++a) n[a] = a == m ? sign[a] : 0.0;
+        }
+        return world(d, n);
+    }
     ScalarJetBlock<double> d;
     signedDistance(PositionBlock<double>{&x.x, &x.y, &x.z, 1}, JetOrder::First, d);
     return {d.value[0], {d.grad[0][0], d.grad[1][0], d.grad[2][0]}};

@@ -64,16 +64,32 @@ struct ObstacleKernel {
     float invInfluence;  // 1 / d0, 1/m
 };
 
+/// A moving solid's rigid motion (wind_field.h, addRigidMotion): where its ramp a < 1 the wind
+/// gains ∇×(B ψ_r) = B (V' + ω × y) + ∇B × ψ_r, y = x − o, ψ_r = ½ V' × y − ½ |y|² ω,
+/// B = (1 − a) Π_{j≠i} ramp(d_j / (d_i + d_j)) over the stage's other obstacles.
+struct RigidKernel {
+    std::uint32_t obstacle;  // index into ObstacleStage::obstacles
+    float origin[3];         // o, m
+    float velocity[3];       // V', m/s
+    float spin[3];           // ω, rad/s
+};
+
+/// The most obstacles a stage with rigid motions takes (their distances are kept per register).
+inline constexpr std::size_t kRigidStageObstacles = 16;
+
 /// What the obstacles do to a block's free potential jet, in order: subtract the gauge
 /// (obstacle_gauge.h), then multiply by A = Π ramps of the analytic obstacles times, when
 /// `extraFactor` is non-null, a factor computed elsewhere (the level sets' ramps: value and
-/// three derivatives per point).
+/// three derivatives per point); then add the moving solids' rigid motions (none with an extra
+/// factor, and at most kRigidStageObstacles obstacles).
 struct ObstacleStage {
     const GaugeKernel* gauge;
     std::size_t gaugeCount;
     const ObstacleKernel* obstacles;
     std::size_t obstacleCount;
     const float* extraFactor[4];  // value, ∂x, ∂y, ∂z; all null for none
+    const RigidKernel* rigid = nullptr;
+    std::size_t rigidCount = 0;
 };
 
 /// The ground plane as the finish takes it (wind_field.h): the ramped part of the potential is

@@ -411,6 +411,52 @@ inline void signedDistance(const ObstacleKernel& o, const vf x[3], vf& d, vf n[3
     n[0] = vf{}, n[1] = vf{}, n[2] = one;
 }
 
+/// u += ∇×(B ψ_r) for one moving solid (RigidKernel), from the obstacles' distances and normals.
+inline void addRigidMotion(const ObstacleStage& stage, const RigidKernel& m, const vf* distance, const vf (*normals)[3],
+                           const vf x[3], vf u[3])
+{
+    const std::uint32_t i = m.obstacle;
+    const float inv = stage.obstacles[i].invInfluence;
+    const vf di = distance[i], unclamped = di * inv;
+    if (allLanes(unclamped >= 1.0f)) return;  // beyond its ramp B = 0
+    const vf* ni = normals[i];
+    // B = 1 − a, ∇B = −a' n.
+    const vf r = clampLanes(unclamped, 0.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
+    const vf slope = unclamped >= 0.0f ? 1.875f * (q * q) * inv : vf{};
+    vf B = 1.0f - r * (15.0f - r2 * (10.0f - 3.0f * r2)) * 0.125f;
+    vf dB[3] = {-slope * ni[0], -slope * ni[1], -slope * ni[2]};
+    for (std::size_t j = 0; j < stage.obstacleCount; ++j) {
+        if (j == i) continue;
+        // s = ramp(ρ), ρ = d_j / S, S = d_i + d_j: ∇ρ = (n_j − ρ (n_i + n_j)) / S; 0 inside solid j,
+        // 1 inside solid i.
+        const vf dj = distance[j], S = di + dj;
+        const vi inJ = dj <= 0.0f, inI = (di <= 0.0f) | (S <= 0.0f);
+        const vf invS = 1.0f / (inJ | inI ? vf{} + 1.0f : S);
+        const vf rho = clampLanes(dj * invS, 0.0f, 1.0f), rho2 = rho * rho, p = 1.0f - rho2;
+        vf s = rho * (15.0f - rho2 * (10.0f - 3.0f * rho2)) * 0.125f;
+        vf ds = 1.875f * (p * p) * invS;
+        s = inJ ? vf{} : (inI ? vf{} + 1.0f : s);
+        ds = inJ | inI ? vf{} : ds;
+        for (int a = 0; a < 3; ++a) {
+            const vf gradS = ds * (normals[j][a] - rho * (ni[a] + normals[j][a]));
+            dB[a] = dB[a] * s + B * gradS;
+        }
+        B *= s;
+    }
+    const vf y[3] = {x[0] - m.origin[0], x[1] - m.origin[1], x[2] - m.origin[2]};
+    const float* V = m.velocity;
+    const float* w = m.spin;
+    const vf y2 = y[0] * y[0] + y[1] * y[1] + y[2] * y[2];
+    const vf psi[3] = {0.5f * (V[1] * y[2] - V[2] * y[1]) - 0.5f * y2 * w[0],
+                       0.5f * (V[2] * y[0] - V[0] * y[2]) - 0.5f * y2 * w[1],
+                       0.5f * (V[0] * y[1] - V[1] * y[0]) - 0.5f * y2 * w[2]};
+    const vf own[3] = {V[0] + (w[1] * y[2] - w[2] * y[1]), V[1] + (w[2] * y[0] - w[0] * y[2]),
+                       V[2] + (w[0] * y[1] - w[1] * y[0])};
+    u[0] += B * own[0] + (dB[1] * psi[2] - dB[2] * psi[1]);
+    u[1] += B * own[1] + (dB[2] * psi[0] - dB[0] * psi[2]);
+    u[2] += B * own[2] + (dB[0] * psi[1] - dB[1] * psi[0]);
+}
+
 void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float* const u[3])
 {
     const ObstacleStage& stage = finish.obstacles;
@@ -418,6 +464,7 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
     const bool obstacles = stage.gaugeCount + stage.obstacleCount > 0 || stage.extraFactor[0];
     const float* H = finish.halfWind;
     const float* source[3] = {block.x, block.y, block.z};
+    vf distance[kRigidStageObstacles], normals[kRigidStageObstacles][3];  // kept for the rigid motions
     for (std::size_t begin = 0; begin < block.count; begin += kLanes) {
         const std::size_t n = block.count - begin < kLanes ? block.count - begin : kLanes;
         vf x[3], psi[3], grad[3][3];
@@ -474,6 +521,10 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
                 const ObstacleKernel& o = stage.obstacles[i];
                 vf d, normal[3];
                 signedDistance(o, x, d, normal);
+                if (stage.rigidCount) {
+                    distance[i] = d;
+                    for (int a = 0; a < 3; ++a) normals[i][a] = normal[a];
+                }
                 const vf unclamped = d * o.invInfluence;
                 if (allLanes(unclamped >= 1.0f)) continue;  // A × 1, ∇A × 1 + A × 0: unchanged
                 const vf r = clampLanes(unclamped, 0.0f, 1.0f), r2 = r * r, q = 1.0f - r2;
@@ -492,6 +543,7 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
                 for (int j = 0; j < 3; ++j) grad[l][j] = A * grad[l][j] + dA[j] * psi[l];
         }
         vf w[3] = {grad[2][1] - grad[1][2], grad[0][2] - grad[2][0], grad[1][0] - grad[0][1]};
+        for (std::size_t k = 0; k < stage.rigidCount; ++k) addRigidMotion(stage, stage.rigid[k], distance, normals, x, w);
         if (ground.present) {
             const vi below = x[2] < ground.height;  // the solid ground holds still air
             for (vf& c : w) c = below ? vf{} : c;

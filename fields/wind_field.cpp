@@ -386,8 +386,21 @@ WindField::ObstaclesAt WindField::computeObstaclesAt(double time) const
         const Obstacle& o = at.solids[m.solid];
         Vec3d centre, half;
         obstacleBox(o, centre, half);
-        moving.push_back(gaugeCentre(centre, m.latticeHalf, m.radius, o.rampDistance(), mGround.has_value(),
-                                     groundHeight, groundRamp));
+        GaugeCentre c = gaugeCentre(centre, m.latticeHalf, m.radius, o.rampDistance(), mGround.has_value(),
+                                    groundHeight, groundRamp, false);
+        {
+            // The solve depends on the lattice's shape alone: one per shape, not one per time.
+            std::lock_guard<std::mutex> lock(m.solves->mutex);
+            for (const GaugeCentre& known : m.solves->shapes)
+                if (known.grounded == c.grounded && known.fitHalf.x == c.fitHalf.x && known.fitHalf.y == c.fitHalf.y &&
+                    known.fitHalf.z == c.fitHalf.z)
+                    c.fit = known.fit;
+            if (!c.fit) {
+                c.fit = gaugeFitSolve(c);
+                if (m.solves->shapes.size() < 8) m.solves->shapes.push_back(c);
+            }
+        }
+        moving.push_back(std::move(c));
         // A sequence's own motion is fitted to its surface's (LevelSetObstacle::fitRigidMotion).
         const RigidState state = o.carriedMotion();
         const Vec3d origin =
@@ -585,6 +598,21 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
         {float(groundWind.x), float(groundWind.y)},
         ground,
         {at.kernels.data(), at.kernels.size(), at.obstacleKernels.data(), at.obstacleKernels.size(), {}}};
+    // The rigid motions in the kernel when every solid is one of its analytic obstacles (then
+    // obstacleKernels[k] is solids[k]); else by the scalar code after it.
+    std::vector<RigidKernel> rigidKernels;
+    const bool rigidInKernel = !at.rigid.empty() && at.rampedApart.empty() &&
+                               at.obstacleKernels.size() <= kRigidStageObstacles;
+    if (rigidInKernel) {
+        for (const RigidMotion& m : at.rigid) {
+            rigidKernels.push_back({static_cast<std::uint32_t>(m.solid),
+                                    {float(m.origin.x), float(m.origin.y), float(m.origin.z)},
+                                    {float(m.velocity.x), float(m.velocity.y), float(m.velocity.z)},
+                                    {float(m.spin.x), float(m.spin.y), float(m.spin.z)}});
+        }
+        finish.obstacles.rigid = rigidKernels.data();
+        finish.obstacles.rigidCount = rigidKernels.size();
+    }
     const SimdKernels& kernels = simdKernels();
     ScalarJetBlock<float> mask, factor;
     PotentialJetBlock<float> rigid;
@@ -605,7 +633,7 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
         }
         float* const velocity[3] = {u.x + begin, u.y + begin, u.z + begin};
         kernels.finishFirst(finish, firstJetBlock(block, jet), velocity);
-        if (at.rigid.empty()) continue;
+        if (at.rigid.empty() || rigidInKernel) continue;
         // The moving solids' rigid motion, near them only (addRigidMotion), by its own curl.
         rigid.clear(n, JetOrder::First);
         if (!addRigidMotion(at, block, JetOrder::First, rigid)) continue;

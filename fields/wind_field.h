@@ -182,6 +182,13 @@ private:
         std::size_t solid;  // index into mSolids
         Vec3d latticeHalf;  // m
         double radius;      // bounding radius, m
+        // The lattice solves it has needed, by lattice shape (usually one: its lattice moves
+        // but keeps its shape), shared by the field's copies.
+        struct Solves {
+            std::mutex mutex;
+            std::vector<GaugeCentre> shapes;  // centre ignored; fit set
+        };
+        std::shared_ptr<Solves> solves = std::make_shared<Solves>();
     };
     std::vector<MovingGauge> mMoving;
 

@@ -260,6 +260,21 @@ TEST(MovingObstacles, AVanPassingAStillWallKeepsBothSurfacesShut)
     EXPECT_LT(report.normalFlowMax, 1e-6);
     ASSERT_TRUE(report.worstLocalOrder.has_value());
     EXPECT_GT(*report.worstLocalOrder, 0.5) << report.worstLocalAt;  // −1 at a jump
+    // The SIMD finish takes the rigid motion and its relative ramps itself: the same wind in float.
+    const std::vector<Vec3d> points = test::randomPoints(3000, {-9, -4, 0.01}, {3, 3, 4}, 12);
+    std::vector<float> x(points.size()), y(points.size()), z(points.size()), u(points.size()), v(points.size()),
+        w(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i)
+        x[i] = float(points[i].x), y[i] = float(points[i].y), z[i] = float(points[i].z);
+    wind.sample<float>(t, Vec3Span<const float>{x.data(), y.data(), z.data(), x.size()},
+                       Vec3Span<float>{u.data(), v.data(), w.data(), x.size()});
+    double worstFloat = 0.0, fastestAnywhere = 0.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const Eigen::Vector3d exact = wind.sampleAt(points[i], t).velocity;
+        fastestAnywhere = std::max(fastestAnywhere, exact.norm());
+        worstFloat = std::max(worstFloat, (Eigen::Vector3d(u[i], v[i], w[i]) - exact).norm());
+    }
+    EXPECT_LT(worstFloat, 2e-3 * fastestAnywhere);
 }
 
 }  // namespace
