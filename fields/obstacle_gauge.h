@@ -49,11 +49,11 @@ namespace windfx {
 
 /// Where an obstacle re-centres the potential, fixed at construction.
 struct GaugeCentre {
-    Vec3d centre;             // g_i, m
-    double inner;             // w = 1 for r ≤ inner, m
-    double outer;             // w = 0 for r ≥ outer, m
-    Vec3d fitHalf;            // half extents of the fit lattice about g_i, m
-    bool grounded = false;    // on the ground: the lattice above it, P odd in z − h
+    Vec3d centre;           // g_i, m
+    double inner;           // w = 1 for r ≤ inner, m
+    double outer;           // w = 0 for r ≥ outer, m
+    Vec3d fitHalf;          // half extents of the fit lattice about g_i, m
+    bool grounded = false;  // on the ground: the lattice above it, P odd in z − h
     // The kGaugeCoefficients × 3·kGaugeFitPoints least-squares solve, row-major: it depends on the
     // lattice's shape alone (fitHalf, grounded), so a moving obstacle's copies share one.
     std::shared_ptr<const std::vector<double>> fit;

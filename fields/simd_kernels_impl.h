@@ -543,7 +543,8 @@ void finishFirst(const FirstFinish& finish, const FirstJetBlockRef& block, float
                 for (int j = 0; j < 3; ++j) grad[l][j] = A * grad[l][j] + dA[j] * psi[l];
         }
         vf w[3] = {grad[2][1] - grad[1][2], grad[0][2] - grad[2][0], grad[1][0] - grad[0][1]};
-        for (std::size_t k = 0; k < stage.rigidCount; ++k) addRigidMotion(stage, stage.rigid[k], distance, normals, x, w);
+        for (std::size_t k = 0; k < stage.rigidCount; ++k)
+            addRigidMotion(stage, stage.rigid[k], distance, normals, x, w);
         if (ground.present) {
             const vi below = x[2] < ground.height;  // the solid ground holds still air
             for (vf& c : w) c = below ? vf{} : c;

@@ -601,8 +601,8 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
     // The rigid motions in the kernel when every solid is one of its analytic obstacles (then
     // obstacleKernels[k] is solids[k]); else by the scalar code after it.
     std::vector<RigidKernel> rigidKernels;
-    const bool rigidInKernel = !at.rigid.empty() && at.rampedApart.empty() &&
-                               at.obstacleKernels.size() <= kRigidStageObstacles;
+    const bool rigidInKernel =
+        !at.rigid.empty() && at.rampedApart.empty() && at.obstacleKernels.size() <= kRigidStageObstacles;
     if (rigidInKernel) {
         for (const RigidMotion& m : at.rigid) {
             rigidKernels.push_back({static_cast<std::uint32_t>(m.solid),
