@@ -49,9 +49,9 @@ public:
         accumulateOne<Order>(x, mDef.axis, mDef.speed, jet);
         // The ground's image (wind_field.h): −M ψ(M x), the vortex about the mirrored axis
         // turning the other way, with the same cut τ(s) (s(M x) about the axis is s(x) about its
-        // mirror). A horizontal vortex's image shares s and the fade, and the float kernel takes
-        // both in one pass (accumulateOne); any other is a second pass.
-        if (mImage && !(Order == JetOrder::First && std::is_same_v<T, float> && horizontal()))
+        // mirror). A horizontal vortex's image shares s and the fade, a vertical one's ρ and Φ,
+        // and the float kernel takes both in one pass (accumulateOne); any other is a second pass.
+        if (mImage && !(Order == JetOrder::First && std::is_same_v<T, float> && (horizontal() || vertical())))
             accumulateOne<Order>(x, mirroredAxis(mDef.axis, *mImage), -mDef.speed, jet);
         (void)time;
     }
@@ -68,6 +68,7 @@ public:
 
 private:
     bool horizontal() const { return mDef.axis.direction.z == 0.0; }
+    bool vertical() const { return mDef.axis.direction.x == 0.0 && mDef.axis.direction.y == 0.0; }
 
     template <JetOrder Order, class T>
     void accumulateOne(const PositionBlock<T>& x, const Axis& axis, double speed, PotentialJetBlock<T>& jet) const
@@ -75,13 +76,20 @@ private:
         const T circulation = T(4 * 3.14159265358979323846 * mDef.coreRadius * speed);
         const T rc = T(mDef.coreRadius);
         const T invL2 = mDef.length > 0 ? T(1) / T(mDef.length * mDef.length) : T(0);
-        // τ = 0 at every point (a fused image shares τ): it would add exact zeros.
-        if (mCut.active && mCut.cutsAway(axis, x)) return;
-        if constexpr (Order == JetOrder::First && std::is_same_v<T, float>) {
+        constexpr bool kernelPath = Order == JetOrder::First && std::is_same_v<T, float>;
+        const bool fusedVertical = kernelPath && mImage && vertical();
+        // τ = 0 at every point (a horizontal fused image shares τ; a vertical one's is the
+        // kernel's to skip): it would add exact zeros.
+        if (mCut.active && !fusedVertical && mCut.cutsAway(axis, x)) return;
+        if constexpr (kernelPath) {
             // Advection's case: the SIMD kernel, the same function in float (simd_kernels.h).
             const Vec3d& c = axis.center;
             const Vec3d& a = axis.direction;
-            const bool fused = mImage && horizontal() && &axis == &mDef.axis;
+            using Image = LineVortexKernel::Image;
+            const Image image = !mImage        ? Image::None
+                                : horizontal() ? Image::Horizontal
+                                : vertical()   ? Image::Vertical
+                                               : Image::None;
             const LineVortexKernel kernel{{float(c.x), float(c.y), float(c.z)},
                                           {float(a.x), float(a.y), float(a.z)},
                                           circulation / float(4 * 3.14159265358979323846),
@@ -90,8 +98,9 @@ private:
                                           mCut.active ? 1u : 0u,
                                           float(mCut.offset),
                                           float(mCut.slope),
-                                          fused ? 1u : 0u,
-                                          fused ? float(2.0 * *mImage - c.z) : 0.0f};
+                                          image,
+                                          image == Image::Horizontal ? float(2.0 * *mImage - c.z) : 0.0f,
+                                          image == Image::Vertical ? float(2.0 * (c.z - *mImage) * a.z) : 0.0f};
             simdKernels().lineVortexFirst(kernel, firstJetBlock(x, jet));
             return;
         }

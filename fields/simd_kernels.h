@@ -38,10 +38,14 @@ struct LineVortexKernel {
     std::uint32_t cut;  // 1: multiply by τ(s) = smootherstep((cutOffset + cutSlope s + 1) / 2)
     float cutOffset;
     float cutSlope;  // 1/m
-    // 1: a horizontal vortex with its ground image, the same vortex about the axis through
-    // (center.x, center.y, imageCentreZ) turning the other way: F = g (Φ(ρ²) − Φ(ρ'²)) along a.
-    std::uint32_t image;
-    float imageCentreZ;
+    // The ground image, the same vortex mirrored in the ground and turning the other way, in
+    // the same pass. Horizontal: about the axis through (center.x, center.y, imageCentreZ), with
+    // the same s and fade, F = g (Φ(ρ²) − Φ(ρ'²)). Vertical: about the same line with s' = −s −
+    // imageShift, F = Φ(ρ²) (g(s) + g(s')).
+    enum class Image : std::uint32_t { None, Horizontal, Vertical };
+    Image image;
+    float imageCentreZ;  // Horizontal
+    float imageShift;    // Vertical: 2 (center.z − ground) axis.z, m
 };
 
 /// One gauge expansion of obstacle_gauge.h in float: the blend weight w(|y|²), y = x − centre,

@@ -160,6 +160,28 @@ inline void noiseOctave(vf px, vf py, vf pz, std::uint32_t seed, const GradientA
     }
 }
 
+/// The argument t = (offset + slope s + 1)/2 of the vortex's ground cut τ = smootherstep(t).
+inline vf cutArgument(const LineVortexKernel& v, vf s) { return (v.cutOffset + v.cutSlope * s + 1.0f) * 0.5f; }
+
+/// The axial fade g(s) = exp(−s²/L²) and dg/ds.
+inline void axialFade(const LineVortexKernel& v, vf s, vf& g, vf& gs)
+{
+    g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
+    gs = -2.0f * s * v.invLength2 * g;
+}
+
+/// g ← g τ(s) and its derivative, τ = smootherstep(t) with t clamped to [0, 1]; none without a cut.
+inline void applyCut(const LineVortexKernel& v, vf s, vf& g, vf& gs)
+{
+    if (!v.cut) return;
+    const vf t = clampLanes(cutArgument(v, s), 0.0f, 1.0f);
+    const vf r = t * (1.0f - t);
+    const vf tau = t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
+    const vf tauS = (15.0f * v.cutSlope) * (r * r);
+    gs = gs * tau + g * tauS;
+    g *= tau;
+}
+
 /// The line vortex's ψ = a Φ g and ∇ψ = a ∇(Φ g) (axisymmetric_potential.h with w = ρ²). The
 /// scalar F = Φ g and its gradient are found for the whole block first, kept here, and only then
 /// added along the axis a into the jet's twelve arrays: the arithmetic of one vector of points
@@ -179,18 +201,21 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         const vf perp[3] = {y[0] - s * a[0], y[1] - s * a[1], y[2] - s * a[2]};
         const vf w = perp[0] * perp[0] + perp[1] * perp[1] + perp[2] * perp[2];
         const vf q = v.coreRadius2 + w;
-        vf g = v.invLength2 == 0.0f ? vf{} + 1.0f : expNegative(-(s * s) * v.invLength2);
-        vf gs = -2.0f * s * v.invLength2 * g;
-        if (v.cut) {
-            // g ← g τ, τ = smootherstep(t), t = (offset + slope s + 1)/2 clamped to [0, 1].
-            const vf t = clampLanes((v.cutOffset + v.cutSlope * s + 1.0f) * 0.5f, 0.0f, 1.0f);
-            const vf r = t * (1.0f - t);
-            const vf tau = t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f);
-            const vf tauS = (15.0f * v.cutSlope) * (r * r);
-            gs = gs * tau + g * tauS;
-            g *= tau;
+        vf fade, fadeS;
+        axialFade(v, s, fade, fadeS);
+        vf g = fade, gs = fadeS;
+        applyCut(v, s, g, gs);
+        if (v.image == LineVortexKernel::Image::Vertical) {
+            // The image about the same line: ρ and Φ are shared, and ds'/ds = −1.
+            const vf sImage = -s - v.imageShift;
+            if (!v.cut || anyLane(cutArgument(v, sImage) > 0.0f)) {  // else τ(s') = 0 in every lane
+                vf gImage = fade, gsImage = -fadeS;                  // a vortex centred on the ground: s' = −s
+                if (v.imageShift != 0.0f) axialFade(v, sImage, gImage, gsImage);
+                applyCut(v, sImage, gImage, gsImage);
+                g += gImage, gs -= gsImage;
+            }
         }
-        if (v.image) {
+        if (v.image == LineVortexKernel::Image::Horizontal) {
             // With the image: Φ − Φ' = −k ln(q / q'), one logarithm; 1/q and 1/q' from one
             // division. The axis is horizontal, so s and the fade are the image's too, and
             // perp' = perp + (0, 0, z_c − z_c') (the axis' point moves, its direction does not).
@@ -213,6 +238,7 @@ void lineVortexFirst(const LineVortexKernel& v, const FirstJetBlockRef& block)
         for (int j = 0; j < 3; ++j) store(dF[j] + begin, Fw * (2.0f * perp[j]) + Fs * a[j]);
     }
     for (int l = 0; l < 3; ++l) {
+        if (a[l] == 0.0f) continue;  // an axis along x, y or z adds to one component only
         float* psi = block.psi[l];
         for (std::size_t p = 0; p < count; ++p) psi[p] += a[l] * F[p];
         for (int j = 0; j < 3; ++j) {

@@ -225,7 +225,8 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
                                                        0u,
                                                        0.0f,
                                                        0.0f,
-                                                       0u,
+                                                       LineVortexKernel::Image::None,
+                                                       0.0f,
                                                        0.0f},
                                       jet.block(x, y, z, 0, n));
             double worstPsi = 0.0, worstGrad = 0.0;
@@ -246,13 +247,15 @@ TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)
 }
 
 // A vortex over the ground with its image and its cut (wind_field.h): the float kernel, which
-// takes a horizontal vortex and its image in one pass (one logarithm of the ratio), against the
-// double path's two passes; tilted and upright vortices take two passes in float too. (The
-// process's own path: ctest runs this program once per path, WINDFX_SIMD.)
+// takes a horizontal vortex and its image in one pass (one logarithm of the ratio) and an upright
+// one with its image in one pass (one Φ, two axial profiles), against the double path's two
+// passes; tilted vortices take two passes in float too. (The process's own path: ctest runs
+// this program once per path, WINDFX_SIMD.)
 TEST(SimdKernels, AVortexWithItsGroundImageMatchesTheDoubleReference)
 {
-    for (const Vec3d& axis : {Vec3d{1.0, 0.0, 0.0}, Vec3d{0.6, 0.8, 0.0}, Vec3d{0.6, 0.0, 0.8}}) {
-        for (const double height : {0.3, 2.0}) {
+    for (const Vec3d& axis : {Vec3d{1.0, 0.0, 0.0}, Vec3d{0.6, 0.8, 0.0}, Vec3d{0.6, 0.0, 0.8}, Vec3d{0.0, 0.0, 1.0},
+                              Vec3d{0.0, 0.0, -1.0}}) {
+        for (const double height : {0.0, 0.3, 2.0}) {
             LineVortexDef def;
             def.axis = {{0.5, -0.5, height}, axis};
             def.speed = 1.3;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -267,6 +268,33 @@ Reach reachOf(const std::vector<const Obstacle*>& poses)
     return r;
 }
 
+bool within(const Reach& r, const Vec3d& x)
+{
+    return x.x >= r.lo[0] && x.x <= r.hi[0] && x.y >= r.lo[1] && x.y <= r.hi[1] && x.z >= r.lo[2] && x.z <= r.hi[2];
+}
+
+// The surface point a path met in obstacle o's rest frame (restAt, restNormal), as it was at
+// `time`: where, its outward normal and its velocity. A keyed obstacle needs only its pose then
+// (no copy of the obstacle for every hit); a sequence also its shape then, for its surface's motion.
+void surfaceAt(const Obstacle& o, double time, const Vec3d& restAt, const Vec3d& restNormal, Vec3d& at, Vec3d& normal,
+               Vec3d& velocity)
+{
+    if (!o.moves()) {
+        at = restAt, normal = restNormal, velocity = {0.0, 0.0, 0.0};
+        return;
+    }
+    const auto* levelSet = std::get_if<LevelSetObstacle>(&o.shape);
+    if (levelSet && levelSet->isSequence()) {
+        const Obstacle then = o.posedAt(time);
+        at = fromRest(then, restAt), normal = turned(then, restNormal), velocity = then.velocityAt(at);
+        return;
+    }
+    const RigidState state = o.motion.at(time);
+    at = state.place(restAt, o.motion.restCentre());
+    normal = state.turn(restNormal);
+    velocity = state.velocityAt(at);
+}
+
 }  // namespace
 
 std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& def, bool hasVelocity, ParticleSet& p,
@@ -314,29 +342,39 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
         ChunkResult& local = results[begin / kChunk];
         local.perObstacle.assign(obstacles.size(), 0);
         // The broad phase, branch-free so that it vectorises: does the path's box meet a reach?
-        std::uint8_t near[kChunk];
         const std::size_t count = end - begin;
-        for (std::size_t k = 0; k < count; ++k) near[k] = 0;
-        for (const Reach& r : reach) {
-            const float* fx = step.from.x + begin;
-            const float* fy = step.from.y + begin;
-            const float* fz = step.from.z + begin;
-            const float* ex = p.px.data() + begin;
-            const float* ey = p.py.data() + begin;
-            const float* ez = p.pz.data() + begin;
+        alignas(64) float pathLo[3][kChunk], pathHi[3][kChunk];
+        const float* from[3] = {step.from.x + begin, step.from.y + begin, step.from.z + begin};
+        const float* to[3] = {p.px.data() + begin, p.py.data() + begin, p.pz.data() + begin};
+        for (int a = 0; a < 3; ++a)
             for (std::size_t k = 0; k < count; ++k) {
-                const bool meets = (std::min(fx[k], ex[k]) <= r.hi[0]) & (std::max(fx[k], ex[k]) >= r.lo[0]) &
-                                   (std::min(fy[k], ey[k]) <= r.hi[1]) & (std::max(fy[k], ey[k]) >= r.lo[1]) &
-                                   (std::min(fz[k], ez[k]) <= r.hi[2]) & (std::max(fz[k], ez[k]) >= r.lo[2]);
+                pathLo[a][k] = std::min(from[a][k], to[a][k]);
+                pathHi[a][k] = std::max(from[a][k], to[a][k]);
+            }
+        alignas(8) std::uint8_t near[kChunk + 8] = {};  // zero-padded to whole words
+        for (const Reach& r : reach) {
+            for (std::size_t k = 0; k < count; ++k) {
+                const bool meets = (pathLo[0][k] <= r.hi[0]) & (pathHi[0][k] >= r.lo[0]) & (pathLo[1][k] <= r.hi[1]) &
+                                   (pathHi[1][k] >= r.lo[1]) & (pathLo[2][k] <= r.hi[2]) & (pathHi[2][k] >= r.lo[2]);
                 near[k] |= std::uint8_t(meets);
             }
         }
         for (std::size_t i = begin; i < end; ++i) {
+            if ((i - begin) % 8 == 0) {
+                // Most paths are near nothing: skip them eight at a time.
+                std::uint64_t word;
+                std::memcpy(&word, near + (i - begin), sizeof word);
+                if (word == 0) {
+                    i += 7;
+                    continue;
+                }
+            }
             if (!near[i - begin]) continue;
             const float f[3] = {step.from.x[i], step.from.y[i], step.from.z[i]};
             const float e[3] = {p.px[i], p.py[i], p.pz[i]};
-            const float lo[3] = {std::min(f[0], e[0]), std::min(f[1], e[1]), std::min(f[2], e[2])};
-            const float hi[3] = {std::max(f[0], e[0]), std::max(f[1], e[1]), std::max(f[2], e[2])};
+            const std::size_t c = i - begin;
+            const float lo[3] = {pathLo[0][c], pathLo[1][c], pathLo[2][c]};
+            const float hi[3] = {pathHi[0][c], pathHi[1][c], pathHi[2][c]};
             const Vec3d x0{f[0], f[1], f[2]};
             Vec3d x{e[0], e[1], e[2]};
             Vec3d v{p.vx[i], p.vy[i], p.vz[i]};
@@ -370,9 +408,8 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                 ++local.perObstacle[met];
                 const double time = step.t0 + first->s * (step.t1 - step.t0);
                 const Obstacle& still = obstacles[met];
-                const Obstacle then = still.moves() ? still.posedAt(time) : still;
-                const Vec3d at = fromRest(then, restAt), normal = turned(then, first->normal);
-                const Vec3d surface = then.velocityAt(at);
+                Vec3d at, normal, surface;
+                surfaceAt(still, time, restAt, first->normal, at, normal, surface);
                 if (hits) local.hits.push_back({i, met, at, normal, surface, time});
                 if (def.response == CollisionResponse::Kill) {
                     killed[i] = 1;
@@ -383,10 +420,14 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                 }
             }
             // Still inside one (born there, or pushed into a neighbour): out the nearest way.
-            // Twice over the obstacles: pushing out of one can push into a neighbour.
-            for (int pass = 0; pass < 2 && !killed[i]; ++pass) {
+            // Twice over the obstacles: pushing out of one can push into a neighbour (a pass that
+            // moved nothing leaves nothing for the next).
+            bool moved = true;
+            for (int pass = 0; pass < 2 && moved && !killed[i]; ++pass) {
+                moved = false;
                 for (std::size_t k = 0; k < obstacles.size() && !killed[i]; ++k) {
                     const Obstacle& o = obstacles[k];
+                    if (!within(reach[k], x)) continue;  // beyond its reach it is surely outside
                     for (int j = 0; j < kProjections; ++j) {
                         const DistanceSample d = o.distanceAt(x);
                         if (!(d.distance < 0.0)) break;
@@ -398,7 +439,7 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                                                       o.velocityAt(x), step.t1});
                             }
                         }
-                        hit = true;
+                        hit = true, moved = true;
                         if (def.response == CollisionResponse::Kill) {
                             killed[i] = 1;
                             break;
