@@ -48,8 +48,10 @@
 //
 //   workloads_bench [PARTICLES] [FRAMES] [REPEATS] [THREADS] [WHICH] [SCENE]
 //   defaults:        1000000     24       3         1,2       all     still
-// SCENE: still, or moving — the smoke preset's building driven along its keys (kMovingBuilding),
-// the same scene with one moving obstacle (issue 22: within 15 % of the still one).
+// SCENE: still; moving — the smoke preset's building driven along its keys (kMovingBuilding),
+// the same scene with one moving obstacle (issue 22: within 15 % of the still one); or parked —
+// the building held still where the moving one is halfway through the measured second (t = 4.5 s),
+// the control for `moving`: the same geometry, nothing moving.
 // WHICH: all; main (without the OpenVDB orders 1 and 4); or one of field, w1, openvdb, w2 (a
 // profile of one workload).
 // Each repetition runs every workload at every thread count, interleaved; medians are printed.
@@ -224,6 +226,7 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
 // The building backing off upwind at 0.5 m/s through the shot, for SCENE = moving.
 const char* const kMovingBuilding =
     "wind.obstacle[0].center_keys=[[0, [4.5, 0, 2.25]], [2, [3.5, 0, 2.25]], [4, [2.5, 0, 2.25]], [6, [1.5, 0, 2.25]]]";
+const char* const kParkedBuilding = "wind.obstacle[0].center=[2.25, 0, 2.25]";  // kMovingBuilding at t = 4.5 s
 std::vector<std::string> gSceneOverrides;  // SCENE's --set overrides for every loadScene here
 
 SceneDef dustScene()
@@ -489,13 +492,14 @@ int main(int argc, char** argv)
     const bool known =
         which == "all" || which == "main" || which == "field" || which == "w1" || which == "openvdb" || which == "w2";
     if (n == 0 || frames <= 0 || repeats <= 0 || threadCounts.empty() || !known ||
-        (sceneKind != "still" && sceneKind != "moving")) {
+        (sceneKind != "still" && sceneKind != "moving" && sceneKind != "parked")) {
         std::fprintf(stderr,
                      "usage: workloads_bench [PARTICLES] [FRAMES] [REPEATS] [THREADS e.g. 1,2] "
-                     "[all|main|field|w1|openvdb|w2] [still|moving]\n");
+                     "[all|main|field|w1|openvdb|w2] [still|moving|parked]\n");
         return 2;
     }
     if (sceneKind == "moving") gSceneOverrides.push_back(kMovingBuilding);
+    if (sceneKind == "parked") gSceneOverrides.push_back(kParkedBuilding);
     const bool several = which == "all" || which == "main";
     const bool runField = several || which == "field", runW1 = several || which == "w1";
     const bool runOpenVdb = several || which == "openvdb", runW2 = several || which == "w2";

@@ -48,24 +48,6 @@ void hermite(const Times& times, const Values& values, std::size_t n, double t, 
 
 }  // namespace
 
-Vec3d RigidState::turn(const Vec3d& v) const
-{
-    return {R[0][0] * v.x + R[0][1] * v.y + R[0][2] * v.z, R[1][0] * v.x + R[1][1] * v.y + R[1][2] * v.z,
-            R[2][0] * v.x + R[2][1] * v.y + R[2][2] * v.z};
-}
-
-Vec3d RigidState::turnBack(const Vec3d& v) const
-{
-    return {R[0][0] * v.x + R[1][0] * v.y + R[2][0] * v.z, R[0][1] * v.x + R[1][1] * v.y + R[2][1] * v.z,
-            R[0][2] * v.x + R[1][2] * v.y + R[2][2] * v.z};
-}
-
-Vec3d RigidState::place(const Vec3d& rest, const Vec3d& restCentre) const { return centre + turn(rest - restCentre); }
-
-Vec3d RigidState::toRest(const Vec3d& x, const Vec3d& restCentre) const { return restCentre + turnBack(x - centre); }
-
-Vec3d RigidState::velocityAt(const Vec3d& x) const { return velocity + cross(spin, x - centre); }
-
 MotionTrack::MotionTrack(const Vec3d& restCentre, std::vector<CentreKey> centres, std::vector<RotationKey> rotations)
     : mRestCentre(restCentre), mCentres(std::move(centres)), mRotations(std::move(rotations))
 {

@@ -32,15 +32,24 @@ struct RigidState {
     Vec3d velocity;  // V = ċ(t), m/s
     Vec3d spin;      // ω(t), rad/s, world axes: a body point moves at V + ω × (x − c)
 
-    /// The world position of a rest-pose point x₀ of a body whose rest centre is c₀.
-    Vec3d place(const Vec3d& rest, const Vec3d& restCentre) const;
-    /// A world point back in the rest pose: Rᵀ(x − c) + c₀.
-    Vec3d toRest(const Vec3d& x, const Vec3d& restCentre) const;
+    // Inline: collisions ask these for every particle near a moving obstacle.
     /// Rest-pose direction to world, and back.
-    Vec3d turn(const Vec3d& v) const;
-    Vec3d turnBack(const Vec3d& v) const;
+    Vec3d turn(const Vec3d& v) const
+    {
+        return {R[0][0] * v.x + R[0][1] * v.y + R[0][2] * v.z, R[1][0] * v.x + R[1][1] * v.y + R[1][2] * v.z,
+                R[2][0] * v.x + R[2][1] * v.y + R[2][2] * v.z};
+    }
+    Vec3d turnBack(const Vec3d& v) const
+    {
+        return {R[0][0] * v.x + R[1][0] * v.y + R[2][0] * v.z, R[0][1] * v.x + R[1][1] * v.y + R[2][1] * v.z,
+                R[0][2] * v.x + R[1][2] * v.y + R[2][2] * v.z};
+    }
+    /// The world position of a rest-pose point x₀ of a body whose rest centre is c₀.
+    Vec3d place(const Vec3d& rest, const Vec3d& restCentre) const { return centre + turn(rest - restCentre); }
+    /// A world point back in the rest pose: Rᵀ(x − c) + c₀.
+    Vec3d toRest(const Vec3d& x, const Vec3d& restCentre) const { return restCentre + turnBack(x - centre); }
     /// The velocity of the body at world point x: V + ω × (x − c).
-    Vec3d velocityAt(const Vec3d& x) const;
+    Vec3d velocityAt(const Vec3d& x) const { return velocity + cross(spin, x - centre); }
 };
 
 class MotionTrack {

@@ -428,6 +428,8 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                 for (std::size_t k = 0; k < obstacles.size() && !killed[i]; ++k) {
                     const Obstacle& o = obstacles[k];
                     if (!within(reach[k], x)) continue;  // beyond its reach it is surely outside
+                    // Put a skin outside an analytic surface it met: outside that one by construction.
+                    if (pass == 0 && first && k == met && !std::holds_alternative<LevelSetObstacle>(o.shape)) continue;
                     for (int j = 0; j < kProjections; ++j) {
                         const DistanceSample d = o.distanceAt(x);
                         if (!(d.distance < 0.0)) break;
