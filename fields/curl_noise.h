@@ -71,8 +71,16 @@ public:
     /// The mean wind added to the drift when advect_with_wind is set (WindField sets it).
     void setMeanWind(const Vec3d& wind) { mMeanWind = wind; }
 
+    /// As accumulate<JetOrder::First, float>, but sets ψ and ∇ψ of the block's points rather than
+    /// adding to them: the first term of a jet needs no zeroed jet.
+    void setFirst(const PositionBlock<float>& x, double time, PotentialJetBlock<float>& jet) const
+    {
+        jet.count = x.count;
+        accumulate<JetOrder::First>(x, time, jet, true);
+    }
+
     template <JetOrder Order, class T>
-    void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet) const
+    void accumulate(const PositionBlock<T>& x, double time, PotentialJetBlock<T>& jet, bool overwrite = false) const
     {
         const Vec3d drift = mDef.advectWithWind ? mDef.drift + mMeanWind : mDef.drift;
         const T offset[3] = {T(drift.x * time), T(drift.y * time), T(drift.z * time)};
@@ -92,9 +100,12 @@ public:
                                         layerSeed(octave.seed, layers[l].slot)};
                 }
             }
-            simdKernels().curlNoiseFirst(octaves, count, offset, firstJetBlock(x, jet));
+            FirstJetBlockRef block = firstJetBlock(x, jet);
+            block.overwrite = overwrite;
+            simdKernels().curlNoiseFirst(octaves, count, offset, block);
             return;
         }
+        if (overwrite) jet.clear(x.count, Order);  // not the kernel's case: zero, then add
         for (int l = 0; l < layerCount; ++l) {
             for (const Octave& octave : mOctaves) {
                 const std::uint32_t seed = layerSeed(octave.seed, layers[l].slot);

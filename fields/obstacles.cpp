@@ -261,6 +261,23 @@ DistanceSample Obstacle::distanceAt(const Vec3d& x) const
     return {d.value[0], {d.grad[0][0], d.grad[1][0], d.grad[2][0]}};
 }
 
+bool Obstacle::contains(const Vec3d& x) const
+{
+    const Vec3d y = pose ? pose->state.toRest(x, pose->restCentre) : x;
+    if (const auto* s = std::get_if<SphereObstacle>(&shape)) {
+        const double r[3] = {y.x - s->center.x, y.y - s->center.y, y.z - s->center.z};
+        return std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]) - s->radius < 0.0;
+    }
+    if (const auto* g = std::get_if<GroundObstacle>(&shape)) return x.z - g->height < 0.0;
+    if (const auto* b = std::get_if<BoxObstacle>(&shape)) {
+        // distanceAt's inside branch (every q ≤ 0) gives max q; its outside one a positive or zero distance.
+        bool inside = true;
+        for (int a = 0; a < 3; ++a) inside = inside && std::abs(y[a] - b->center[a]) - b->halfSize[a] < 0.0;
+        return inside;
+    }
+    return distanceAt(x).distance < 0.0;
+}
+
 std::string Obstacle::describe() const
 {
     std::ostringstream os;

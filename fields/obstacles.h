@@ -225,6 +225,9 @@ struct Obstacle {
 
     /// d and ∇d at one point, in double: for verification, pictures and tests, not hot loops.
     DistanceSample distanceAt(const Vec3d& x) const;
+    /// Whether world point x is inside, exactly as distanceAt(x).distance < 0 says, without the
+    /// distance and normal (the collisions' test of every point near an obstacle).
+    bool contains(const Vec3d& x) const;
 
     /// d, ∇d and ∇²d at the block's points, in its pose.
     template <class T>

@@ -133,11 +133,15 @@ struct FirstJetBlockRef {
     std::size_t count;
     float* psi[3];
     float* grad[3][3];
+    // The curl noise only: set the arrays rather than add to them (the jet's first term, so the
+    // jet need not be zeroed first).
+    bool overwrite = false;
 };
 
 struct SimdKernels {
     std::string_view name;  // "avx512", "avx2" or "portable"
-    /// Adds the octaves' ψ and ∇ψ at every point of the block; all octaves share `offset`.
+    /// Adds the octaves' ψ and ∇ψ at every point of the block (sets them with block.overwrite);
+    /// all octaves share `offset`.
     void (*curlNoiseFirst)(const NoiseOctaveKernel* octaves, int octaveCount, const float offset[3],
                            const FirstJetBlockRef& block);
     /// Adds the vortex's ψ and ∇ψ at every point of the block.

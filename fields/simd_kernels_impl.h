@@ -255,7 +255,15 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
     // here until the end: the inner loop has no tail and no scattered accumulators.
     constexpr std::size_t kMax = kKernelBlock;
     const std::size_t count = block.count;
-    if (octaveCount == 0) return;
+    if (octaveCount == 0) {
+        if (!block.overwrite) return;
+        for (int c = 0; c < 3; ++c) {
+            for (std::size_t p = 0; p < count; ++p) block.psi[c][p] = 0.0f;
+            for (int j = 0; j < 3; ++j)
+                for (std::size_t p = 0; p < count; ++p) block.grad[c][j][p] = 0.0f;
+        }
+        return;
+    }
     const std::size_t padded = (count + kLanes - 1) / kLanes * kLanes;
     alignas(64) float position[3][kMax];
     alignas(64) float sums[12][kMax];  // set by the first octave
@@ -284,6 +292,11 @@ void curlNoiseFirst(const NoiseOctaveKernel* octaves, int octaveCount, const flo
         }
     }
     for (int c = 0; c < 3; ++c) {
+        if (block.overwrite) {
+            std::memcpy(block.psi[c], sums[c], count * sizeof(float));
+            for (int j = 0; j < 3; ++j) std::memcpy(block.grad[c][j], sums[3 + 3 * c + j], count * sizeof(float));
+            continue;
+        }
         for (std::size_t p = 0; p < count; ++p) block.psi[c][p] += sums[c][p];
         for (int j = 0; j < 3; ++j)
             for (std::size_t p = 0; p < count; ++p) block.grad[c][j][p] += sums[3 + 3 * c + j][p];

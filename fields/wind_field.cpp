@@ -279,6 +279,17 @@ void WindField::prepare()
     }
 }
 
+namespace {
+
+// Whether a term of weight w adds to the jet accumulateTerms builds.
+bool contributes(const WindTerm& t, double w, bool withNoise, bool withUnboundedUniform)
+{
+    if (w == 0.0 || (!withNoise && std::holds_alternative<CurlNoise>(t.primitive))) return false;
+    return withUnboundedUniform || t.bounds || !std::holds_alternative<UniformFlow>(t.primitive);
+}
+
+}  // namespace
+
 template <class T>
 void WindField::accumulateTerms(const std::vector<WindTerm>& terms, double time, const PositionBlock<T>& block,
                                 JetOrder order, PotentialJetBlock<T>& jet, bool withNoise,
@@ -300,8 +311,7 @@ void WindField::accumulateTerms(const std::vector<WindTerm>& terms, double time,
     };
     for (const WindTerm& t : terms) {
         const double w = t.window.weight(time);
-        if (w == 0.0 || (!withNoise && std::holds_alternative<CurlNoise>(t.primitive))) continue;
-        if (!withUnboundedUniform && !t.bounds && std::holds_alternative<UniformFlow>(t.primitive)) continue;
+        if (!contributes(t, w, withNoise, withUnboundedUniform)) continue;
         if (w == 1.0 && !t.bounds) {
             accumulate(t.primitive, jet);
             continue;
@@ -328,6 +338,19 @@ void WindField::evaluateFreeJet(double time, const PositionBlock<T>& block, JetO
         return;
     }
     if (ramped) {
+        if constexpr (std::is_same_v<T, float>) {
+            // Most scenes' ramped part is their curl noise alone (the unbounded breezes are the
+            // finish's): it sets the jet rather than adding to a zeroed one.
+            const WindTerm* only = nullptr;
+            int count = 0;
+            for (const WindTerm& t : mRamped)
+                if (contributes(t, t.window.weight(time), withNoise, withUnboundedUniform)) only = &t, ++count;
+            const CurlNoise* noise = count == 1 ? std::get_if<CurlNoise>(&only->primitive) : nullptr;
+            if (order == JetOrder::First && noise && !only->bounds && only->window.weight(time) == 1.0) {
+                noise->setFirst(block, time, *ramped);
+                return;
+            }
+        }
         ramped->clear(n, order);
         accumulateTerms(mRamped, time, block, order, *ramped, withNoise, withUnboundedUniform);
         return;

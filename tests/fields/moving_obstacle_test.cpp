@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "emitters/counter_rng.h"
 #include "field_test_support.h"
 #include "fields/verification.h"
 
@@ -275,6 +276,38 @@ TEST(MovingObstacles, AVanPassingAStillWallKeepsBothSurfacesShut)
         worstFloat = std::max(worstFloat, (Eigen::Vector3d(u[i], v[i], w[i]) - exact).norm());
     }
     EXPECT_LT(worstFloat, 2e-3 * fastestAnywhere);
+}
+
+// Obstacle::contains, the collisions' fast inside test, answers exactly as distanceAt's sign for
+// spheres, boxes (still, moving and turned) and the ground, at random points and at points on
+// and a rounding away from their surfaces and edges.
+TEST(MovingObstacles, ContainsAgreesWithTheSignedDistanceEverywhere)
+{
+    std::vector<Obstacle> shapes{Obstacle{SphereObstacle{{0.3, -0.2, 1.1}, 0.9}, 0.5},
+                                 Obstacle{BoxObstacle{{0.0, 0.5, 1.0}, {1.2, 0.5, 0.7}}, 0.4},
+                                 Obstacle{GroundObstacle{0.25}, 1.0}};
+    for (const double t : {0.0, 1.7, 3.1}) {
+        shapes.push_back(movingSphere({-1.0, 0.0, 1.0}, {0.8, 0.3, 0.0}).posedAt(t));
+        shapes.push_back(turningBox(40.0).posedAt(t));
+    }
+    CounterRng rng(31, 0, 0);
+    std::size_t inside = 0, checked = 0;
+    for (const Obstacle& o : shapes) {
+        for (int i = 0; i < 4000; ++i) {
+            Vec3d x{rng.uniform(-3.0, 3.0), rng.uniform(-3.0, 3.0), rng.uniform(-1.0, 3.0)};
+            if (i % 2) {
+                // Onto the surface along the distance's gradient, then a few ulps either way.
+                const DistanceSample d = o.distanceAt(x);
+                x = x - d.distance * d.gradient;
+                x.x = std::nextafter(x.x, (i % 4 == 1) ? 1e9 : -1e9);
+            }
+            const bool want = o.distanceAt(x).distance < 0.0;
+            ASSERT_EQ(o.contains(x), want) << o.describe() << " at " << x.x << " " << x.y << " " << x.z;
+            inside += want, ++checked;
+        }
+    }
+    EXPECT_GT(inside, checked / 10);  // both answers are tested
+    EXPECT_LT(inside, checked * 9 / 10);
 }
 
 }  // namespace

@@ -187,6 +187,39 @@ TEST(SimdKernels, AddsIntoTheJetWithoutTouchingPastTheBlock)
     }
 }
 
+// With overwrite (a jet's first term) the noise sets the block's arrays to exactly what it adds
+// to zeros, whatever they held, and leaves the points past the block alone; with no octaves it
+// sets zeros.
+TEST(SimdKernels, TheNoiseSetsTheJetWhenItIsItsFirstTerm)
+{
+    const SimdKernels* paths[3];
+    const std::size_t pathCount = availableSimdKernels(paths);
+    const Octaves o = someOctaves(5);
+    CounterRng rng(23, 0, 0);
+    const std::size_t n = 40;
+    std::vector<float> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i)
+        x[i] = float(rng.uniform(-5, 5)), y[i] = float(rng.uniform(-5, 5)), z[i] = float(rng.uniform(-5, 5));
+    for (std::size_t k = 0; k < pathCount; ++k) {
+        SCOPED_TRACE(std::string(paths[k]->name));
+        for (const int octaves : {3, 0}) {
+            Jet added(n), set(n);
+            paths[k]->curlNoiseFirst(o.octaves.data(), octaves, o.offset, added.block(x, y, z, 0, 37));
+            for (auto& v : set.values) std::fill(v.begin(), v.end(), 7.5f);
+            FirstJetBlockRef block = set.block(x, y, z, 0, 37);
+            block.overwrite = true;
+            paths[k]->curlNoiseFirst(o.octaves.data(), octaves, o.offset, block);
+            for (int e = 0; e < 12; ++e) {
+                EXPECT_EQ(std::memcmp(added.values[e].data(), set.values[e].data(), 37 * sizeof(float)), 0) << e;
+                EXPECT_EQ(set.values[e][37], 7.5f) << e << ": past the block";
+                if (octaves == 0) {
+                    EXPECT_EQ(set.values[e][3], 0.0f) << e;
+                }
+            }
+        }
+    }
+}
+
 // The line vortex against LineVortex's double path, with and without the axial fade: near the
 // axis, in the core, far out (where ln and the fade's exp matter most).
 TEST(SimdKernels, TheLineVortexMatchesTheDoubleReference)

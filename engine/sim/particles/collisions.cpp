@@ -60,6 +60,7 @@ std::optional<Entry> enterBox(const BoxObstacle& box, const Vec3d& a, const Vec3
         }
         double s0 = (-h - y[axis]) / D[axis], s1 = (h - y[axis]) / D[axis], side = -1.0;
         if (s0 > s1) std::swap(s0, s1), side = 1.0;
+        if (s0 > 1.0 || !(s1 > 0.0)) return std::nullopt;  // met after the step, or left before it
         if (s0 > sIn) sIn = s0, axisIn = axis, sideIn = side;
         sOut = std::min(sOut, s1);
     }
@@ -203,7 +204,7 @@ Vec3d exitFromBox(const BoxObstacle& box, const Obstacle& o, const std::vector<O
             const Vec3d exit = fromRest(o, Vec3d{q[0], q[1], q[2]});
             bool free = true;
             for (const Obstacle& other : obstacles)
-                if (&other != &o && other.distanceAt(exit).distance < 0.0) free = false;
+                if (&other != &o && other.contains(exit)) free = false;
             if (found && (foundFree && !free)) continue;
             if (found && foundFree == free && depth >= bestDepth) continue;
             found = true, foundFree = free, bestDepth = depth, best = exit;
@@ -431,6 +432,7 @@ std::uint64_t resolveCollisions(const ObstacleStep& step, const CollisionDef& de
                     // Put a skin outside an analytic surface it met: outside that one by construction.
                     if (pass == 0 && first && k == met && !std::holds_alternative<LevelSetObstacle>(o.shape)) continue;
                     for (int j = 0; j < kProjections; ++j) {
+                        if (!o.contains(x)) break;  // the usual answer, without the distance
                         const DistanceSample d = o.distanceAt(x);
                         if (!(d.distance < 0.0)) break;
                         if (!hit) {
