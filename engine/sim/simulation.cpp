@@ -335,11 +335,13 @@ void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame
         const StepLimits limits = p.integrator->beginStep(p.particles, t);
         const Step step = p.controller.next(t, tFrame, limits);
         if (!mDef.wind.obstacles().empty()) {
-            cohort.fromX.assign(p.particles.px.begin(), p.particles.px.end());
-            cohort.fromY.assign(p.particles.py.begin(), p.particles.py.end());
-            cohort.fromZ.assign(p.particles.pz.begin(), p.particles.pz.end());
+            const std::size_t n = p.particles.size();
+            cohort.fromX.resize(n), cohort.fromY.resize(n), cohort.fromZ.resize(n);
+            p.integrator->stepRecordingStart(
+                p.particles, step, Vec3Span<float>{cohort.fromX.data(), cohort.fromY.data(), cohort.fromZ.data(), n});
+        } else {
+            p.integrator->step(p.particles, step);
         }
-        p.integrator->step(p.particles, step);
         ageParticles(p.particles, step.duration());
         emit(cohort, p, step.t0, step.t1);
         collide(cohort, p, step.t0, step.t1);

@@ -3,10 +3,12 @@
 // motion. Per step the loop asks beginStep() for the particles' limits, lets its StepController
 // choose Δt, then calls step(); newborns finish the step they were born in through
 // stepNewborns(); at each frame time finishFrame() brings v in step with x for output.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "core/parallel.h"
@@ -33,6 +35,16 @@ public:
     /// The limits of the particles as they are at time t, before the step is chosen.
     virtual StepLimits beginStep(ParticleSet& particles, double t) = 0;
     virtual void step(ParticleSet& particles, const Step& step) = 0;
+    /// The step, with every particle's position before it written to `start` (the collisions'
+    /// swept test). A kind that can write them as it reads them overrides this copy.
+    virtual void stepRecordingStart(ParticleSet& particles, const Step& step, Vec3Span<float> start)
+    {
+        const Vec3Span<const float> p = std::as_const(particles).positions();
+        std::copy(p.x, p.x + p.size, start.x);
+        std::copy(p.y, p.y + p.size, start.y);
+        std::copy(p.z, p.z + p.size, start.z);
+        this->step(particles, step);
+    }
     /// Particles [first, size) were born inside the step ending at t1: particle first+i moves for
     /// durations[i], with the wind sampled at `time` (mid-step).
     virtual void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) = 0;

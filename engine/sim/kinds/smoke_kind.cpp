@@ -1,5 +1,7 @@
 #include "engine/sim/kinds/smoke_kind.h"
 
+#include <algorithm>
+
 #include <bit>
 
 #include "core/largest_length.h"
@@ -37,8 +39,14 @@ constexpr const auto& tableau()
 // at time stageTime(c_s). When `first` is given it is stage 0, u(p, t₀), already sampled.
 template <FirstOrderScheme S, class Duration, class StageTime>
 void stepChunk(const WindField& wind, Vec3f buoyancy, Vec3Span<float> p, Duration h, StageTime stageTime,
-               Vec3Span<const float> first = {})
+               Vec3Span<const float> first = {}, Vec3Span<float> start = {})
 {
+    if (start.x) {
+        // The chunk's positions before the step, copied while they are in cache.
+        std::copy(p.x, p.x + p.size, start.x);
+        std::copy(p.y, p.y + p.size, start.y);
+        std::copy(p.z, p.z + p.size, start.z);
+    }
     constexpr auto& tab = tableau<S>();
     constexpr int stages = tab.kStages;
     const std::size_t n = p.size;
@@ -91,7 +99,7 @@ void dispatch(FirstOrderScheme scheme, const Body& body)
 }  // namespace
 
 void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
-                  Vec3Span<const float> windAtStart, Vec3f buoyancy)
+                  Vec3Span<const float> windAtStart, Vec3f buoyancy, Vec3Span<float> start)
 {
     const float h = static_cast<float>(dt);
     dispatch(scheme, [&]<FirstOrderScheme S>() {
@@ -99,7 +107,8 @@ void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float
             stepChunk<S>(
                 wind, buoyancy, positions.subspan(begin, end - begin), [h](std::size_t) { return h; },
                 [t0, dt](double c) { return t0 + c * dt; },
-                windAtStart.x ? windAtStart.subspan(begin, end - begin) : Vec3Span<const float>{});
+                windAtStart.x ? windAtStart.subspan(begin, end - begin) : Vec3Span<const float>{},
+                start.x ? start.subspan(begin, end - begin) : Vec3Span<float>{});
         });
     });
 }
@@ -136,6 +145,13 @@ StepLimits SmokeIntegrator::beginStep(ParticleSet& particles, double t)
 void SmokeIntegrator::step(ParticleSet& particles, const Step& step)
 {
     advanceSmoke(mScheme, mWind, particles.positions(), step.t0, step.duration(), particles.velocities(), mBuoyancy);
+    mVelocityCurrent = false;
+}
+
+void SmokeIntegrator::stepRecordingStart(ParticleSet& particles, const Step& step, Vec3Span<float> start)
+{
+    advanceSmoke(mScheme, mWind, particles.positions(), step.t0, step.duration(), particles.velocities(), mBuoyancy,
+                 start);
     mVelocityCurrent = false;
 }
 

@@ -25,9 +25,10 @@ struct SmokeDef {
 };
 
 /// Advances every position by one step [t0, t0 + dt] of dx/dt = u(x, t) + buoyancy. `windAtStart`,
-/// when given, holds u(x, t0) + buoyancy already (the scheme's first stage) and is not sampled again.
+/// when given, holds u(x, t0) + buoyancy already (the scheme's first stage) and is not sampled again;
+/// `start`, when given, receives every position as it was before the step.
 void advanceSmoke(FirstOrderScheme scheme, const WindField& wind, Vec3Span<float> positions, double t0, double dt,
-                  Vec3Span<const float> windAtStart = {}, Vec3f buoyancy = {});
+                  Vec3Span<const float> windAtStart = {}, Vec3f buoyancy = {}, Vec3Span<float> start = {});
 
 /// Advances position i by its own duration duration[i] (a newborn's partial step). The wind is
 /// sampled at the single time `time`: the durations are at most one step, so this costs a
@@ -52,6 +53,7 @@ public:
     SchemeLimits schemeLimits() const override { return {}; }
     StepLimits beginStep(ParticleSet& particles, double t) override;
     void step(ParticleSet& particles, const Step& step) override;
+    void stepRecordingStart(ParticleSet& particles, const Step& step, Vec3Span<float> start) override;
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
     void finishFrame(ParticleSet& particles, double t) override;
 

@@ -137,6 +137,33 @@ TEST(SmokeKind, PartialStepOfAFullStepEqualsAFullStepInASteadyWind)
     EXPECT_EQ(still.x, start.x);
 }
 
+// The step the collisions' swept test takes (stepRecordingStart) moves the particles exactly as
+// step() does, and hands back every position as it was before the step, over several chunks.
+TEST(SmokeKind, ARecordedStepGivesThePositionsBeforeIt)
+{
+    const WindField wind = turbulence();
+    const std::size_t n = 3000;
+    const Positions before(n, 9);
+    ParticleSet plain, recorded;
+    for (ParticleSet* set : {&plain, &recorded}) {
+        set->resize(n);
+        for (std::size_t i = 0; i < n; ++i) set->px[i] = before.x[i], set->py[i] = before.y[i], set->pz[i] = before.z[i];
+    }
+    SmokeIntegrator a(FirstOrderScheme::RK2, wind), b(FirstOrderScheme::RK2, wind);
+    const Step step{0.5, 0.55, false};
+    a.beginStep(plain, step.t0);
+    b.beginStep(recorded, step.t0);
+    a.step(plain, step);
+    std::vector<float> sx(n, -1.0f), sy(n, -1.0f), sz(n, -1.0f);
+    b.stepRecordingStart(recorded, step, Vec3Span<float>{sx.data(), sy.data(), sz.data(), n});
+    EXPECT_EQ(sx, before.x);
+    EXPECT_EQ(sy, before.y);
+    EXPECT_EQ(sz, before.z);
+    EXPECT_EQ(recorded.px, plain.px);
+    EXPECT_EQ(recorded.pz, plain.pz);
+    EXPECT_NE(plain.px, before.x);  // it moved
+}
+
 TEST(SmokeKind, SampleWindMatchesTheField)
 {
     const WindField wind = turbulence();
