@@ -141,6 +141,17 @@ void DustIntegrator::step(ParticleSet& particles, const Step& step)
     jitter(particles, step.duration());
 }
 
+void DustIntegrator::stepRecordingStart(ParticleSet& particles, const Step& step, Vec3Span<float> start)
+{
+    // Each chunk's positions copied just before it moves, while they are in cache.
+    stepAll(particles, step, [&](const MotionChunk<float>& chunk, float) {
+        std::copy(chunk.x.x, chunk.x.x + chunk.size(), start.x + chunk.first);
+        std::copy(chunk.x.y, chunk.x.y + chunk.size(), start.y + chunk.first);
+        std::copy(chunk.x.z, chunk.x.z + chunk.size(), start.z + chunk.first);
+    });
+    jitter(particles, step.duration());
+}
+
 void DustIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time)
 {
     if (particles.tracksDrift()) {

@@ -93,6 +93,7 @@ public:
     SchemeLimits schemeLimits() const override { return mLimits; }
     StepLimits beginStep(ParticleSet& particles, double t) override;
     void step(ParticleSet& particles, const Step& step) override;
+    void stepRecordingStart(ParticleSet& particles, const Step& step, Vec3Span<float> start) override;
     void stepNewborns(ParticleSet& particles, std::size_t first, const float* durations, double time) override;
 
 protected:

@@ -83,6 +83,31 @@ TEST(DustKind, FallsAtTheSettlingSpeedInStillAir)
     }
 }
 
+// The step the collisions' swept test takes moves the dust exactly as step() does (the same
+// random kicks) and hands back every position as it was before the step.
+TEST(DustKind, ARecordedStepGivesThePositionsBeforeIt)
+{
+    const WindField still;
+    DustDef def = dust(S::StaggeredImplicitExplicit, 20.0);
+    def.brownian = 0.3;
+    DustIntegrator a(def, still, 5), b(def, still, 5);
+    ParticleSet plain = particlesAt(3000, a.tracksDrift()), recorded = particlesAt(3000, b.tracksDrift());
+    for (std::size_t i = 0; i < plain.size(); ++i) plain.vx[i] = recorded.vx[i] = 0.5f + 0.001f * float(i);
+    const std::vector<float> x0 = plain.px, z0 = plain.pz;
+    const Step step{0.0, 0.04, false};
+    a.beginStep(plain, step.t0);
+    b.beginStep(recorded, step.t0);
+    a.step(plain, step);
+    const std::size_t n = recorded.size();
+    std::vector<float> sx(n, -1.0f), sy(n, -1.0f), sz(n, -1.0f);
+    b.stepRecordingStart(recorded, step, Vec3Span<float>{sx.data(), sy.data(), sz.data(), n});
+    EXPECT_EQ(sx, x0);
+    EXPECT_EQ(sz, z0);
+    EXPECT_EQ(recorded.px, plain.px);
+    EXPECT_EQ(recorded.vz, plain.vz);
+    EXPECT_NE(plain.px, x0);  // it moved
+}
+
 TEST(DustKind, FreeFallIsExactUnderTheStaggeredSchemes)
 {
     const WindField still;

@@ -147,7 +147,8 @@ TEST(SmokeKind, ARecordedStepGivesThePositionsBeforeIt)
     ParticleSet plain, recorded;
     for (ParticleSet* set : {&plain, &recorded}) {
         set->resize(n);
-        for (std::size_t i = 0; i < n; ++i) set->px[i] = before.x[i], set->py[i] = before.y[i], set->pz[i] = before.z[i];
+        for (std::size_t i = 0; i < n; ++i)
+            set->px[i] = before.x[i], set->py[i] = before.y[i], set->pz[i] = before.z[i];
     }
     SmokeIntegrator a(FirstOrderScheme::RK2, wind), b(FirstOrderScheme::RK2, wind);
     const Step step{0.5, 0.55, false};
