@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -25,6 +26,16 @@ namespace {
 // scales (|n| ≤ 1.5 and |∇n| ≤ 4 for one octave): float rounding of the fade, the weights and
 // an 8-corner sum, with or without FMA contraction.
 constexpr double kRelativeTolerance = 1e-6;
+
+// n points uniform in the cube [−5, 5]³, from counter stream `seed`.
+std::array<std::vector<float>, 3> pointsInCube(std::size_t n, std::uint64_t seed)
+{
+    CounterRng rng(seed, 0, 0);
+    std::array<std::vector<float>, 3> p{std::vector<float>(n), std::vector<float>(n), std::vector<float>(n)};
+    for (std::size_t i = 0; i < n; ++i)
+        p[0][i] = float(rng.uniform(-5, 5)), p[1][i] = float(rng.uniform(-5, 5)), p[2][i] = float(rng.uniform(-5, 5));
+    return p;
+}
 
 struct Jet {
     std::vector<float> values[12];  // ψ_0..2, then ∂_j ψ_c at 3 + 3c + j
@@ -149,11 +160,8 @@ TEST(SimdKernels, APointsResultNeverDependsOnItsBlockOrNeighbours)
     const SimdKernels* paths[3];
     const std::size_t pathCount = availableSimdKernels(paths);
     const Octaves o = someOctaves(9);
-    CounterRng rng(7, 0, 0);
     const std::size_t n = 64;
-    std::vector<float> x(n), y(n), z(n);
-    for (std::size_t i = 0; i < n; ++i)
-        x[i] = float(rng.uniform(-5, 5)), y[i] = float(rng.uniform(-5, 5)), z[i] = float(rng.uniform(-5, 5));
+    const auto [x, y, z] = pointsInCube(n, 7);
     for (std::size_t k = 0; k < pathCount; ++k) {
         SCOPED_TRACE(std::string(paths[k]->name));
         Jet whole(n), pieces(n);
@@ -195,11 +203,8 @@ TEST(SimdKernels, TheNoiseSetsTheJetWhenItIsItsFirstTerm)
     const SimdKernels* paths[3];
     const std::size_t pathCount = availableSimdKernels(paths);
     const Octaves o = someOctaves(5);
-    CounterRng rng(23, 0, 0);
     const std::size_t n = 40;
-    std::vector<float> x(n), y(n), z(n);
-    for (std::size_t i = 0; i < n; ++i)
-        x[i] = float(rng.uniform(-5, 5)), y[i] = float(rng.uniform(-5, 5)), z[i] = float(rng.uniform(-5, 5));
+    const auto [x, y, z] = pointsInCube(n, 23);
     for (std::size_t k = 0; k < pathCount; ++k) {
         SCOPED_TRACE(std::string(paths[k]->name));
         for (const int octaves : {3, 0}) {
