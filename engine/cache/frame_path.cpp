@@ -5,38 +5,13 @@
 #include <filesystem>
 
 #include "core/errors.h"
+#include "core/frame_pattern.h"
 
 namespace windfx {
 
-namespace {
-
-struct HashRun {
-    std::size_t begin = std::string::npos, length = 0;
-    int count = 0;
-};
-
-HashRun findHashRuns(const std::string& pattern)
-{
-    HashRun run;
-    for (std::size_t i = 0; i < pattern.size();) {
-        if (pattern[i] != '#') {
-            ++i;
-            continue;
-        }
-        std::size_t j = i;
-        while (j < pattern.size() && pattern[j] == '#') ++j;
-        if (run.count == 0) run.begin = i, run.length = j - i;
-        ++run.count;
-        i = j;
-    }
-    return run;
-}
-
-}  // namespace
-
 void checkFramePattern(const std::string& pattern)
 {
-    const HashRun run = findHashRuns(pattern);
+    const FrameRun run = findFrameRun(pattern);
     if (run.count != 1) {
         throw InputError("--out " + pattern + ": the pattern needs exactly one run of '#' for the frame number, e.g. " +
                          "cache/smoke.####.vdb");
@@ -48,7 +23,7 @@ void checkFramePattern(const std::string& pattern)
 
 std::string expandFramePattern(const std::string& pattern, std::int64_t frame)
 {
-    const HashRun run = findHashRuns(pattern);
+    const FrameRun run = findFrameRun(pattern);
     char digits[32];
     std::snprintf(digits, sizeof digits, "%0*lld", static_cast<int>(run.length), static_cast<long long>(frame));
     return pattern.substr(0, run.begin) + digits + pattern.substr(run.begin + run.length);
@@ -57,7 +32,7 @@ std::string expandFramePattern(const std::string& pattern, std::int64_t frame)
 bool matchesFramePattern(const std::string& pattern, std::string_view name)
 {
     const std::string file = std::filesystem::path(pattern).filename().string();
-    const HashRun run = findHashRuns(file);
+    const FrameRun run = findFrameRun(file);
     if (run.count == 0) return name == file;  // the frame number names a folder: shot/####/smoke.vdb
     if (run.count != 1) return false;
     const std::string_view prefix = std::string_view(file).substr(0, run.begin);
@@ -71,7 +46,7 @@ bool matchesFramePattern(const std::string& pattern, std::string_view name)
 
 std::string derivedFramePattern(const std::string& pattern, std::string_view suffix)
 {
-    const HashRun run = findHashRuns(pattern);
+    const FrameRun run = findFrameRun(pattern);
     if (run.count != 1) {
         throw InputError(pattern + ": a frame pattern needs exactly one run of '#' for the frame number");
     }
