@@ -40,6 +40,13 @@ protected:
         return traits_type::not_eof(c);
     }
     int sync() override { return flushBuffer() ? 0 : -1; }
+    // A block at least as large as the buffer goes to the file as it is, not copied through it.
+    std::streamsize xsputn(const char* data, std::streamsize n) override
+    {
+        if (n < std::streamsize(mBuffer.size())) return std::streambuf::xsputn(data, n);
+        if (!flushBuffer() || !writeAll(data, std::size_t(n))) return 0;
+        return n;
+    }
     // OpenVDB's seekable archives go back to fill in each grid's offsets.
     pos_type seekoff(off_type offset, std::ios_base::seekdir dir, std::ios_base::openmode) override
     {
@@ -56,8 +63,12 @@ protected:
 private:
     bool flushBuffer()
     {
-        const char* data = pbase();
-        std::size_t left = static_cast<std::size_t>(pptr() - pbase());
+        const bool written = writeAll(pbase(), static_cast<std::size_t>(pptr() - pbase()));
+        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
+        return written;
+    }
+    bool writeAll(const char* data, std::size_t left)
+    {
         while (left > 0 && mError == 0) {
             const ssize_t n = ::write(mFd, data, left);
             if (n < 0 && errno == EINTR) continue;
@@ -66,10 +77,27 @@ private:
                 break;
             }
             data += n, left -= static_cast<std::size_t>(n);
+            startWriteBack(static_cast<std::size_t>(n));
         }
-        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
         return mError == 0;
     }
+    // Asks the kernel to start writing every few MiB out as they are written, so the fsync at the
+    // end waits for the last few rather than the whole file (Linux; elsewhere, nothing).
+    void startWriteBack(std::size_t bytes)
+    {
+#ifdef SYNC_FILE_RANGE_WRITE
+        mUnsynced += bytes;
+        if (mUnsynced < kWriteBackBytes) return;
+        const off_t end = ::lseek(mFd, 0, SEEK_CUR);
+        if (end > 0) ::sync_file_range(mFd, 0, end, SYNC_FILE_RANGE_WRITE);
+        mUnsynced = 0;
+#else
+        (void)bytes;
+#endif
+    }
+
+    static constexpr std::size_t kWriteBackBytes = std::size_t(8) << 20;
+    std::size_t mUnsynced = 0;
 
     int mFd;
     std::vector<char> mBuffer;

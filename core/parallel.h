@@ -2,7 +2,7 @@
 // The one parallel-loop idiom of windfx: a range of fixed-size chunks handed to a lambda,
 // run by TBB or, with the same lambda, serially (forEachChunk; forEachIndex for a few large
 // items, parallelSort for sorts, both with the same serial switch). Nothing else calls TBB's
-// loops directly. Chunks always start at multiples of the
+// loops directly (TaskAhead wraps its task groups). Chunks always start at multiples of the
 // chunk size from 0, so which particles share a chunk never depends on the thread count;
 // together with per-particle arithmetic that reads only its own particle, results are
 // identical whatever the schedule.
@@ -12,6 +12,9 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <exception>
+#include <functional>
+#include <memory>
 
 namespace windfx {
 
@@ -73,5 +76,26 @@ void parallelSort(Iterator begin, Iterator end, const Less& less)
         std::sort(begin, end, less);
     }
 }
+
+/// One job run on TBB's threads while its owner goes on (the next batch of a pipeline), or on
+/// the owner's thread at once when a SerialScope is alive. One job at a time.
+class TaskAhead {
+public:
+    TaskAhead();
+    /// Waits for the job, dropping its exception.
+    ~TaskAhead();
+    TaskAhead(const TaskAhead&) = delete;
+    TaskAhead& operator=(const TaskAhead&) = delete;
+
+    /// Starts `job`; the previous one must have been waited for.
+    void run(std::function<void()> job);
+    /// Returns once the job is done (helping with it) and throws what it threw.
+    void wait();
+
+private:
+    struct Group;
+    std::unique_ptr<Group> mGroup;
+    std::exception_ptr mError;
+};
 
 }  // namespace windfx

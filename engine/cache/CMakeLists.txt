@@ -11,6 +11,7 @@ add_library(windfx_cache STATIC
   frame_path.cpp
   frame_reader.cpp
   frame_writer.cpp
+  attribute_pages.cpp
   point_layout.cpp
   shard_parts.cpp
   state_file.cpp
@@ -22,4 +23,6 @@ add_library(windfx_cache STATIC
 # bodies take a non-const range and so fail oneTBB's C++20 parallel_reduce constraints; switch
 # the constraint checks (not the code TBB runs) off in the one file that includes it.
 set_source_files_properties(density_grid.cpp PROPERTIES COMPILE_DEFINITIONS __TBB_USE_CONSTRAINTS=0)
-target_link_libraries(windfx_cache PUBLIC windfx_sim TBB::tbb PRIVATE OpenVDB::openvdb)
+# Blosc compresses the point attributes' pages on every thread (attribute_pages.cpp).
+target_include_directories(windfx_cache PRIVATE ${WINDFX_BLOSC_INCLUDE})
+target_link_libraries(windfx_cache PUBLIC windfx_sim TBB::tbb PRIVATE OpenVDB::openvdb ${WINDFX_BLOSC_LIBRARY})

@@ -12,6 +12,9 @@
 #include <openvdb/openvdb.h>
 #include <openvdb/points/PointDataGrid.h>
 
+#include <memory>
+
+#include "engine/cache/attribute_pages.h"
 #include "engine/cache/cache_options.h"
 #include "engine/cache/frame_attributes.h"
 #include "engine/cache/frame_contract.h"
@@ -24,10 +27,13 @@ openvdb::points::PointDataGrid::Ptr convertedPointGrid(const FrameNumbering& par
                                                        const FrameGroups* groups,
                                                        const openvdb::math::Transform& transform,
                                                        const ColumnsWritten& read);
+/// The streamed grid's Blosc pages leave their headers in `pageHeaders`, to be filled in once
+/// the grid is written (writeVdbFileAtomically's afterGrids: PageHeaders::fill).
 openvdb::points::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const CacheOptions& options,
                                                       const FrameGroups* groups,
                                                       const openvdb::math::Transform& transform,
-                                                      const ColumnsWritten& read);
+                                                      const ColumnsWritten& read,
+                                                      std::shared_ptr<PageHeaders> pageHeaders);
 
 /// The grid metadata both carry for `vdb_print -l`: point_attributes (all but the groups' arrays),
 /// point_count and, when `groupNames` is given, point_groups.

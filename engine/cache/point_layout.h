@@ -25,10 +25,16 @@ struct PointLayout {
     std::vector<std::uint32_t> voxelEnds;
 };
 
-/// Sorts `count` points into leaves and voxels. `voxelOf(i, ijk)` gives point i's voxel
-/// (cell-centred, as PointPartitioner assigns it) or false for a point OpenVDB would drop (a
-/// non-finite position); it is called from several threads. Deterministic whatever the threads.
-/// Throws RuntimeError for more than 2³² − 1 points or 2²³ leaves.
-PointLayout layoutPoints(std::size_t count, const std::function<bool(std::size_t, openvdb::Coord&)>& voxelOf);
+/// Gives the voxels of points [begin, end): voxels[i − begin] (cell-centred, as PointPartitioner
+/// assigns it) and kept[i − begin] = 1, or kept 0 for a point OpenVDB would drop (a non-finite
+/// position). Called from several threads at once, for different ranges.
+using VoxelsOf =
+    std::function<void(std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept)>;
+
+/// Sorts `count` points into leaves and voxels, on every thread: a counting sort by leaf over
+/// groups of points, then one by voxel within each leaf, both stable. Deterministic whatever the
+/// threads. Throws RuntimeError for more than 2³² − 1 points or 2²³ leaves. `groupCounts` bounds
+/// the per-group leaf counts held at once (4 bytes each): the more leaves, the fewer groups.
+PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, std::size_t groupCounts = std::size_t(1) << 22);
 
 }  // namespace windfx

@@ -18,19 +18,34 @@
 #include <vector>
 
 #include "core/parallel.h"
+#include "engine/cache/attribute_pages.h"
 
 namespace windfx {
 
+/// The size of one component of a stored value: what Blosc's shuffle groups the bytes by (the
+/// 2-byte levels of a fixed-point Vec3, the 8 bytes of an id).
+template <class Storage>
+constexpr std::size_t storedElementBytes()
+{
+    if constexpr (requires { typename Storage::ValueType; })
+        return sizeof(typename Storage::ValueType);
+    else
+        return sizeof(Storage);
+}
+
 /// One attribute of a frame, shared by the arrays of every leaf: it encodes points given by
 /// their frame index, hands the writer one leaf's values at a time and hears when every leaf's
-/// values have gone into the file. The writer asks for the leaves in the tree's order, so the
-/// column encodes them ahead in batches, in parallel: the writer's own thread only compresses.
+/// values have gone into the file. The writer asks for the leaves in the tree's order. Written
+/// with Blosc, the column's pages (attribute_pages.h) are encoded and compressed on every thread
+/// ahead of the writer; written without, the column encodes the leaves ahead in batches, in
+/// parallel.
 template <class Storage>
 struct StreamedColumn {
     struct Leaf {
         const std::uint32_t* order = nullptr;  // the leaf's points are the frame's order[0, size)
         std::uint32_t size = 0;
         bool uniform = false;  // stored as one value: nothing to encode ahead
+        Storage uniformValue{};
     };
     /// Writes the stored values of the frame's points order[0, count) to out[0, count); called
     /// from several threads at once.
@@ -39,6 +54,33 @@ struct StreamedColumn {
     std::function<void()> written;
     std::vector<Leaf> leaves;  // in the order the writer visits them
     std::size_t leavesLeft = 0;
+    std::shared_ptr<PageHeaders> pageHeaders;  // the frame's, filled in once the grid is written
+
+    /// The column's pages, made on the first call (every leaf's uniformity is settled by then).
+    AttributePages& pages()
+    {
+        if (!mPages) {
+            std::vector<std::size_t> bytes(leaves.size());
+            for (std::size_t s = 0; s < leaves.size(); ++s)
+                bytes[s] = (leaves[s].uniform ? 1 : std::size_t(leaves[s].size)) * sizeof(Storage);
+            mPages = std::make_unique<AttributePages>(
+                bytes, storedElementBytes<Storage>(),
+                [this](std::size_t first, std::size_t end, char* out) {
+                    auto* values = reinterpret_cast<Storage*>(out);
+                    for (std::size_t s = first; s < end; ++s) {
+                        const Leaf& leaf = leaves[s];
+                        if (leaf.uniform) {
+                            *values++ = leaf.uniformValue;
+                        } else {
+                            encode(leaf.order, leaf.size, values);
+                            values += leaf.size;
+                        }
+                    }
+                },
+                pageHeaders);
+        }
+        return *mPages;
+    }
 
     /// The values of leaf `sequence`, valid until the next call.
     const Storage* values(std::size_t sequence)
@@ -51,6 +93,7 @@ struct StreamedColumn {
     {
         if (leavesLeft > 0 && --leavesLeft == 0) {
             mBatch = {}, mOffsets = {}, mBatchBegin = mBatchEnd = 0;
+            mPages.reset();
             if (written) written();
         }
     }
@@ -76,6 +119,7 @@ private:
     std::vector<Storage> mBatch;
     std::vector<std::size_t> mOffsets;
     std::size_t mBatchBegin = 0, mBatchEnd = 0;
+    std::unique_ptr<AttributePages> mPages;
 };
 
 template <class Value, class Codec>
@@ -118,6 +162,7 @@ public:
         Codec::encode(first, mUniformValue);
         mIsUniform = true;
         mColumn->leaves[mSequence].uniform = true;
+        mColumn->leaves[mSequence].uniformValue = mUniformValue;
     }
 
     const openvdb::NamePair& type() const override { return Typed::attributeType(); }
@@ -194,11 +239,14 @@ public:
     {
         if (!outputTransient && isTransient()) return;
         const bool sizing = os.sizeOnly();
-        if (!(openvdb::io::getDataCompression(os.getOutputStream()) & openvdb::io::COMPRESS_BLOSC)) {
-            if (!sizing) writeBuffers(os.getOutputStream(), outputTransient);
+        std::ostream& out = os.getOutputStream();
+        if (!(openvdb::io::getDataCompression(out) & openvdb::io::COMPRESS_BLOSC)) {
+            if (!sizing) writeBuffers(out, outputTransient);
+        } else if (sizing) {
+            // Past OpenVDB's own paged stream, which is left empty: its flush writes nothing.
+            if (mSequence == 0) mColumn->pages().writeHeaders(out);
         } else {
-            const char* values = reinterpret_cast<const char*>(mIsUniform ? &mUniformValue : encoded());
-            os.write(values, static_cast<std::streamsize>(storedBytes()));
+            mColumn->pages().writeBodiesAt(mSequence, out);
         }
         if (!sizing) mColumn->leafWritten();
     }

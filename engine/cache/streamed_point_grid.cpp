@@ -30,7 +30,8 @@ using LeafPoints = std::vector<std::pair<const std::uint32_t*, std::uint32_t>>;
 // and setGroup leave them (createPointDataGrid never compacts P).
 template <class Array>
 MakeArray streamedArrays(const LeafPoints& leaves, std::shared_ptr<const PointLayout> layout,
-                         std::shared_ptr<ColumnsAnnouncer> announce, std::optional<FrameColumns> read, bool compact,
+                         std::shared_ptr<ColumnsAnnouncer> announce, std::shared_ptr<PageHeaders> pageHeaders,
+                         std::optional<FrameColumns> read, bool compact,
                          std::function<void(const std::uint32_t*, std::size_t, typename Array::StorageType*)> encode)
 {
     using Streamed = StreamedAttributeArray<typename Array::ValueType, typename Array::Codec>;
@@ -42,6 +43,7 @@ MakeArray streamedArrays(const LeafPoints& leaves, std::shared_ptr<const PointLa
     };
     for (const auto& [order, size] : leaves) column->leaves.push_back({order, size, false});
     column->leavesLeft = leaves.size();
+    column->pageHeaders = std::move(pageHeaders);
     if (read) column->written = [announce, columns = *read] { announce->through(columns); };
     return [column, compact](std::size_t sequence) {
         auto array = std::make_shared<Streamed>(column, sequence);
@@ -90,6 +92,24 @@ openvdb::Coord roundToVoxel(const openvdb::Vec3d& index)
     return openvdb::Coord(round(index.x()), round(index.y()), round(index.z()));
 }
 
+// Calls f(i, p) for the frame's points [begin, end) with p the position positionsOf gives point
+// i, reading the sets' columns in order rather than point by point.
+template <class F>
+void forWrittenPositions(const FrameNumbering& parts, UpAxis axis, std::size_t begin, std::size_t end, F&& f)
+{
+    std::size_t first = 0;
+    for (const FramePart& part : parts) {
+        const std::size_t lo = std::max(begin, first), hi = std::min(end, part.end);
+        const float *x = part.set->px.data(), *y = part.set->py.data(), *z = part.set->pz.data();
+        if (axis == UpAxis::Y) {
+            for (std::size_t i = lo; i < hi; ++i) f(i, openvdb::Vec3f(x[i - first], z[i - first], -y[i - first]));
+        } else {
+            for (std::size_t i = lo; i < hi; ++i) f(i, openvdb::Vec3f(x[i - first], y[i - first], z[i - first]));
+        }
+        first = part.end;
+    }
+}
+
 // The descriptor OpenVDB's converters give this frame: the attributes, codecs and groups
 // appended by the same calls to a grid of one point per set.
 vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts, const CacheOptions& options,
@@ -114,7 +134,7 @@ vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts,
 
 vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const CacheOptions& options,
                                            const FrameGroups* groups, const openvdb::math::Transform& transform,
-                                           const ColumnsWritten& read)
+                                           const ColumnsWritten& read, std::shared_ptr<PageHeaders> pageHeaders)
 {
     auto announce = std::make_shared<ColumnsAnnouncer>(read);
     const std::size_t count = pointCount(parts);
@@ -127,12 +147,14 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
         return openvdb::Vec3d(p) + shift;
     };
     const WorldToIndex toIndex(transform);
-    auto layout = std::make_shared<PointLayout>(layoutPoints(count, [&](std::size_t i, openvdb::Coord& ijk) {
-        const openvdb::Vec3d p = shifted(i);
-        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) return false;
-        ijk = roundToVoxel(toIndex(p));  // Transform::worldToIndexCellCentered
-        return true;
-    }));
+    auto layout = std::make_shared<PointLayout>(
+        layoutPoints(count, [&](std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept) {
+            forWrittenPositions(parts, options.upAxis, begin, end, [&](std::size_t i, const openvdb::Vec3f& written) {
+                const openvdb::Vec3d p = openvdb::Vec3d(written) + shift;  // as `shifted` gives it
+                kept[i - begin] = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+                if (kept[i - begin]) voxels[i - begin] = roundToVoxel(toIndex(p));  // worldToIndexCellCentered
+            });
+        }));
 
     const vdbp::AttributeSet::Descriptor::Ptr descriptor = frameDescriptor(parts, options, groups);
 
@@ -169,7 +191,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
         const std::size_t position = descriptor->find("P");
         // createPointDataGrid's offset of each point from its voxel's centre, in index space.
         arrays.at(position) = streamedArrays<Array>(
-            leafPoints, layout, announce, readAt(position, FrameColumns::Positions), /*compact=*/false,
+            leafPoints, layout, announce, pageHeaders, readAt(position, FrameColumns::Positions), /*compact=*/false,
             [positions, shifted, toIndex](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
                 for (std::size_t j = 0; j < n; ++j) {
                     if (j + kPrefetchAhead < n) positions.prefetch(order[j + kPrefetchAhead]);
@@ -183,7 +205,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
         using Array = std::remove_pointer_t<decltype(typed)>;
         const std::size_t position = descriptor->find(name);
         arrays.at(position) = streamedArrays<Array>(
-            leafPoints, layout, announce, readAt(position, columns), /*compact=*/true,
+            leafPoints, layout, announce, pageHeaders, readAt(position, columns), /*compact=*/true,
             [values](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
                 for (std::size_t j = 0; j < n; ++j) {
                     if (j + kPrefetchAhead < n) values.prefetch(order[j + kPrefetchAhead]);
@@ -223,7 +245,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
                 },
                 [](const ParticleSet& s, std::size_t i) { touch(s.emitter, i); });
             arrays.at(position) = streamedArrays<vdbp::GroupAttributeArray>(
-                leafPoints, layout, announce, readAt(position, std::nullopt), /*compact=*/true,
+                leafPoints, layout, announce, pageHeaders, readAt(position, std::nullopt), /*compact=*/true,
                 [membership](const std::uint32_t* order, std::size_t n, vdbp::GroupType* out) {
                     for (std::size_t j = 0; j < n; ++j) {
                         if (j + kPrefetchAhead < n) membership.prefetch(order[j + kPrefetchAhead]);

@@ -33,7 +33,7 @@ public:
 }  // namespace
 
 void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,
-                            const openvdb::MetaMap& metadata)
+                            const openvdb::MetaMap& metadata, const std::function<void(std::ostream&)>& afterGrids)
 {
     initializeOpenVdb();
     writeFileAtomically(path, [&](std::ostream& os) {
@@ -41,6 +41,7 @@ void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::Gr
         archive.setCompression(openvdb::io::COMPRESS_BLOSC);
         try {
             archive.writeTo(os, grids, metadata);
+            if (afterGrids) afterGrids(os);
         } catch (const openvdb::Exception& e) {
             throw RuntimeError(path.string() + ": cannot write: " + e.what());
         }

@@ -5,6 +5,8 @@
 // to the engine (it exposes OpenVDB types).
 #include <openvdb/openvdb.h>
 #include <filesystem>
+#include <functional>
+#include <ostream>
 
 #include "engine/cache/frame_contract.h"
 #include "engine/cache/up_axis.h"
@@ -15,8 +17,11 @@ namespace windfx {
 void initializeOpenVdb();
 
 /// Throws RuntimeError naming the file on any I/O failure; the temporary is then removed.
+/// `afterGrids`, when given, is called with the stream once the grids are written, before the
+/// file is flushed (a streamed point grid fills in its page headers: attribute_pages.h).
 void writeVdbFileAtomically(const std::filesystem::path& path, const openvdb::GridCPtrVec& grids,
-                            const openvdb::MetaMap& metadata);
+                            const openvdb::MetaMap& metadata,
+                            const std::function<void(std::ostream&)>& afterGrids = {});
 
 /// The metadata every frame file carries, whatever its grids: frame, time, fps, seed, preset,
 /// up_axis (the axis the file's contents are written in), windfx_version and, when given,

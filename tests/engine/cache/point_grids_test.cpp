@@ -1,11 +1,16 @@
-// The streamed point grid against the one OpenVDB's converters build: the files must be the same
-// bytes (but for the random UUID every OpenVDB file carries), for every codec, with groups,
-// turning sets, y-up, leaves of one point, uniform values and points OpenVDB drops.
+// The streamed point grid against the one OpenVDB's converters build: OpenVDB must read the same
+// grid back from both files (the same leaves, voxel offsets, descriptors, arrays bit for bit,
+// uniform where the converter's are, and the same metadata), for every codec, with groups,
+// turning sets, y-up, leaves of one point, uniform values, points OpenVDB drops, attributes of
+// many pages and leaves larger than a page. The streamed file's pages are its own (compressed on
+// every thread, shuffled by each attribute's element size), so its bytes differ from the
+// converter's; both must pass the file check every reader of a cache runs first.
 #include "engine/cache/point_grids.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +18,8 @@
 #include <limits>
 #include <string>
 
+#include "core/parallel.h"
+#include "core/vdb_file_check.h"
 #include "emitters/counter_rng.h"
 #include "engine/cache/point_layout.h"
 #include "engine/cache/vdb_file.h"
@@ -35,34 +42,80 @@ protected:
     }
     void TearDown() override { fs::remove_all(mDir); }
 
-    // Writes the frame both ways and returns the two files' bytes, the UUID's 36 characters
-    // (after the 21-byte header start: magic, file and library versions, grid-offsets flag)
-    // blanked once checked to be one.
-    std::pair<std::string, std::string> writeBothWays(const std::vector<const ParticleSet*>& sets,
-                                                      const CacheOptions& options, const FrameGroups* groups)
+    // Writes the frame both ways, checks both files, and returns how the grids OpenVDB reads
+    // back from them differ ("" when they do not) and the streamed file's size.
+    std::pair<std::string, std::uintmax_t> writeBothWays(const std::vector<const ParticleSet*>& sets,
+                                                         const CacheOptions& options, const FrameGroups* groups)
     {
         const FrameNumbering parts = numberingOf(sets);
         const auto transform = openvdb::math::Transform::createLinearTransform(options.voxelSize);
         const FrameMetadata metadata{3, 0.125, 24.0, 5, "test", "smoke:4", {}};
         const fs::path streamed = mDir / "streamed.vdb", converted = mDir / "converted.vdb";
-        writeVdbFileAtomically(streamed, {streamedPointGrid(parts, options, groups, *transform, {})},
-                               frameFileMetadata(metadata, options.upAxis));
+        const auto headers = std::make_shared<PageHeaders>();
+        writeVdbFileAtomically(streamed, {streamedPointGrid(parts, options, groups, *transform, {}, headers)},
+                               frameFileMetadata(metadata, options.upAxis),
+                               [&](std::ostream& os) { headers->fill(os); });
         writeVdbFileAtomically(converted, {convertedPointGrid(parts, options, groups, *transform, {})},
                                frameFileMetadata(metadata, options.upAxis));
-        return {withoutUuid(streamed), withoutUuid(converted)};
+        for (const fs::path& p : {streamed, converted}) {
+            const auto problem = vdbFileProblem(p, {"points"});
+            EXPECT_FALSE(problem) << p << ": " << problem.value_or("");
+        }
+        return {differences(streamed, converted), fs::file_size(streamed)};
     }
 
-    static std::string withoutUuid(const fs::path& path)
+    static openvdb::points::PointDataGrid::Ptr readPoints(const fs::path& path, openvdb::MetaMap::Ptr& fileMetadata)
     {
-        std::ifstream in(path, std::ios::binary);
-        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        constexpr std::size_t kAt = 21, kLength = 36;
-        EXPECT_GT(bytes.size(), kAt + kLength);
-        if (bytes.size() <= kAt + kLength) return bytes;
-        for (std::size_t dash : {8u, 13u, 18u, 23u})
-            EXPECT_EQ(bytes[kAt + dash], '-') << path << ": no UUID where expected";
-        bytes.replace(kAt, kLength, kLength, '?');
-        return bytes;
+        openvdb::io::File file(path.string());
+        file.open(false);
+        fileMetadata = file.getMetadata();
+        const auto grids = file.getGrids();
+        file.close();
+        if (grids->size() != 1) return nullptr;
+        return openvdb::gridPtrCast<openvdb::points::PointDataGrid>((*grids)[0]);
+    }
+
+    static std::string metadataText(const openvdb::MetaMap& meta)
+    {
+        std::string text;
+        for (auto it = meta.beginMeta(); it != meta.endMeta(); ++it)
+            text += it->first + "=" + it->second->typeName() + ":" + it->second->str() + ";";
+        return text;
+    }
+
+    // Everything a reader of the file gets, compared: "" when all is the same.
+    static std::string differences(const fs::path& aPath, const fs::path& bPath)
+    {
+        openvdb::MetaMap::Ptr aMeta, bMeta;
+        const auto a = readPoints(aPath, aMeta), b = readPoints(bPath, bMeta);
+        if (!a || !b) return "a file without exactly one grid";
+        if (metadataText(*aMeta) != metadataText(*bMeta)) return "file metadata";
+        if (a->getName() != b->getName()) return "grid names";
+        if (metadataText(*a) != metadataText(*b))
+            return "grid metadata " + metadataText(*a) + " vs " + metadataText(*b);
+        if (a->transform() != b->transform()) return "transforms";
+        if (a->tree().leafCount() != b->tree().leafCount()) return "leaf counts";
+        auto bLeaf = b->tree().cbeginLeaf();
+        std::size_t l = 0;
+        for (auto aLeaf = a->tree().cbeginLeaf(); aLeaf; ++aLeaf, ++bLeaf, ++l) {
+            const std::string leaf = "leaf " + std::to_string(l) + ": ";
+            if (aLeaf->origin() != bLeaf->origin()) return leaf + "origins";
+            if (aLeaf->getValueMask() != bLeaf->getValueMask()) return leaf + "value masks";
+            for (openvdb::Index v = 0; v < aLeaf->SIZE; ++v)
+                if (aLeaf->getValue(v) != bLeaf->getValue(v)) return leaf + "voxel offsets";
+            const auto& aSet = aLeaf->attributeSet();
+            const auto& bSet = bLeaf->attributeSet();
+            if (aSet.descriptor() != bSet.descriptor()) return leaf + "descriptors";
+            for (std::size_t k = 0; k < aSet.size(); ++k) {
+                const auto& x = *aSet.getConst(k);
+                const auto& y = *bSet.getConst(k);
+                const std::string array = leaf + "attribute " + std::to_string(k) + ": ";
+                if (x.type() != y.type() || x.flags() != y.flags()) return array + "types or flags";
+                if (x.isUniform() != y.isUniform()) return array + "uniform in one file only";
+                if (!(x == y)) return array + "values";
+            }
+        }
+        return "";
     }
 
     fs::path mDir;
@@ -116,11 +169,9 @@ TEST_F(PointGrids, StreamedFilesAreOpenVdbsOwnForEveryCodec)
           options(PositionCodec::Fixed8, VectorCodec::Half, ColorCodec::Half, ScalarCodec::Half),
           options(PositionCodec::Float, VectorCodec::Float, ColorCodec::Unit8, ScalarCodec::Half, UpAxis::Y),
           options(PositionCodec::Fixed16, VectorCodec::Half, ColorCodec::Unit16, ScalarCodec::Float)}) {
-        const auto [streamed, converted] = writeBothWays({&leaves, &smoke}, o, &groups);
-        EXPECT_GT(streamed.size(), 9000u * 20);
-        EXPECT_TRUE(streamed == converted)
-            << "position codec " << int(o.positionCodec) << ", colours " << int(o.colorCodec) << ": " << streamed.size()
-            << " vs " << converted.size() << " bytes";
+        const auto [difference, bytes] = writeBothWays({&leaves, &smoke}, o, &groups);
+        EXPECT_GT(bytes, 9000u * 20);
+        EXPECT_EQ(difference, "") << "position codec " << int(o.positionCodec) << ", colours " << int(o.colorCodec);
     }
 }
 
@@ -143,8 +194,7 @@ TEST_F(PointGrids, StreamedFilesMatchWithHitAttributes)
     for (const CacheOptions& o :
          {options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float),
           options(PositionCodec::Fixed8, VectorCodec::Half, ColorCodec::Half, ScalarCodec::Half, UpAxis::Y)}) {
-        const auto [streamed, converted] = writeBothWays({&dust, &smoke}, o, &groups);
-        EXPECT_TRUE(streamed == converted) << "vector codec " << int(o.velocityCodec);
+        EXPECT_EQ(writeBothWays({&dust, &smoke}, o, &groups).first, "") << "vector codec " << int(o.velocityCodec);
     }
 }
 
@@ -157,8 +207,7 @@ TEST_F(PointGrids, StreamedFilesMatchWithManyGroupsAndWithNone)
     const CacheOptions o = options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float);
     for (const FrameGroups* groups :
          {static_cast<const FrameGroups*>(&many), static_cast<const FrameGroups*>(nullptr)}) {
-        const auto [streamed, converted] = writeBothWays({&smoke}, o, groups);
-        EXPECT_TRUE(streamed == converted) << (groups ? "12 groups" : "no groups");
+        EXPECT_EQ(writeBothWays({&smoke}, o, groups).first, "") << (groups ? "12 groups" : "no groups");
     }
 }
 
@@ -172,8 +221,7 @@ TEST_F(PointGrids, StreamedFilesMatchOnUniformLeavesAndDroppedPoints)
     lone.pz[2] = std::numeric_limits<float>::infinity();
     const FrameGroups groups{{"clumps", "lone"}, {"e4", "e5", "e6"}};
     const CacheOptions o = options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Unit8, ScalarCodec::Float);
-    const auto [streamed, converted] = writeBothWays({&clumps, &lone}, o, &groups);
-    EXPECT_TRUE(streamed == converted) << streamed.size() << " vs " << converted.size() << " bytes";
+    EXPECT_EQ(writeBothWays({&clumps, &lone}, o, &groups).first, "");
 
     openvdb::io::File file((mDir / "streamed.vdb").string());
     file.open(false);
@@ -193,8 +241,27 @@ TEST_F(PointGrids, StreamedFilesMatchOnAnEmptyFrame)
     const ParticleSet none;
     const FrameGroups groups{{"smoke"}, {"e0"}};
     const CacheOptions o = options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float);
-    const auto [streamed, converted] = writeBothWays({&none}, o, &groups);
-    EXPECT_TRUE(streamed == converted);
+    EXPECT_EQ(writeBothWays({&none}, o, &groups).first, "");
+}
+
+// A frame of many pages per attribute (more than a batch compressed ahead), with one leaf larger
+// than a page (a page of its own) among small ones, on every position codec.
+TEST_F(PointGrids, StreamedFilesMatchOverManyPagesAndALeafLargerThanAPage)
+{
+    ParticleSet spread = someParticles(400000, /*turns=*/true, 6);
+    ParticleSet packed = someParticles(120000, false, 7);
+    for (std::size_t i = 0; i < packed.size(); ++i) {  // all in one leaf of 0.8 m
+        packed.px[i] = 0.05f + 0.7f * float(i % 97) / 97.0f, packed.py[i] = 0.05f + 0.7f * float(i % 89) / 89.0f;
+        packed.pz[i] = 0.05f + 0.7f * float(i % 83) / 83.0f;
+    }
+    const FrameGroups groups{{"leaves", "smoke"}, {"e0", "e1", "e2", "e3", "e4", "e5", "e6", "e7", "e8"}};
+    for (const CacheOptions& o :
+         {options(PositionCodec::Fixed16, VectorCodec::Float, ColorCodec::Float, ScalarCodec::Float),
+          options(PositionCodec::Float, VectorCodec::Half, ColorCodec::Unit8, ScalarCodec::Half, UpAxis::Y)}) {
+        const auto [difference, bytes] = writeBothWays({&spread, &packed}, o, &groups);
+        EXPECT_EQ(difference, "") << "position codec " << int(o.positionCodec);
+        EXPECT_GT(bytes, 520000u * 20);
+    }
 }
 
 // The layout's order is OpenVDB's: leaves by origin, voxels in x-major order, points of a voxel by
@@ -203,11 +270,13 @@ TEST(PointLayout, OrdersPointsByLeafThenVoxelThenIndex)
 {
     const std::vector<openvdb::Coord> voxels = {{9, 0, 0}, {0, 0, 1}, {8, 1, 0}, {0, 0, 1}, {-1, 0, 0},
                                                 {0, 1, 0}, {0, 0, 0}, {9, 0, 0}, {1, 0, 0}};
-    const PointLayout layout = layoutPoints(voxels.size() + 1, [&](std::size_t i, openvdb::Coord& ijk) {
-        if (i == voxels.size()) return false;  // dropped
-        ijk = voxels[i];
-        return true;
-    });
+    const PointLayout layout = layoutPoints(
+        voxels.size() + 1, [&](std::size_t begin, std::size_t end, openvdb::Coord* out, std::uint8_t* kept) {
+            for (std::size_t i = begin; i < end; ++i) {
+                kept[i - begin] = i < voxels.size();  // the last is dropped
+                if (kept[i - begin]) out[i - begin] = voxels[i];
+            }
+        });
     ASSERT_EQ(layout.leaves.size(), 3u);
     EXPECT_EQ(layout.leaves[0].origin, openvdb::Coord(-8, 0, 0));
     EXPECT_EQ(layout.leaves[1].origin, openvdb::Coord(0, 0, 0));
@@ -225,6 +294,67 @@ TEST(PointLayout, OrdersPointsByLeafThenVoxelThenIndex)
     EXPECT_EQ(ends[8], 4u);
     EXPECT_EQ(ends[64], 5u);
     EXPECT_EQ(ends[511], 5u);
+}
+
+// Many chunks of points, some dropped, over leaves of many sizes: the parallel sort gives the
+// order of a plain stable sort by (leaf, voxel), with groups of one chunk and of several (few
+// group counts allowed), whatever the threads.
+TEST(PointLayout, MatchesAStableSortOverManyChunksAndGroups)
+{
+    const std::size_t n = 700000;
+    std::vector<openvdb::Coord> voxels(n);
+    std::vector<std::uint8_t> kept(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        CounterRng rng(/*seed=*/31, 0, i);
+        const int spread = rng.uniform() < 0.3 ? 120 : 24;  // a dense core and a sparse halo
+        voxels[i] = openvdb::Coord(int(rng.uniform(-spread, spread)), int(rng.uniform(-spread, spread)),
+                                   int(rng.uniform(0, spread)));
+        kept[i] = rng.uniform() > 0.01;
+    }
+    // Leaves over a small box are numbered from a dense table, over a wide one through hashing.
+    for (const bool wide : {false, true}) {
+        if (wide) {
+            voxels[5] = openvdb::Coord(200000000, -3, 7), voxels[n - 2] = openvdb::Coord(-5, -300000000, 1);
+            kept[5] = kept[n - 2] = 1;
+        }
+        auto voxelsOf = [&](std::size_t begin, std::size_t end, openvdb::Coord* out, std::uint8_t* keep) {
+            for (std::size_t i = begin; i < end; ++i) out[i - begin] = voxels[i], keep[i - begin] = kept[i];
+        };
+        auto key = [&](std::uint32_t i) {
+            const openvdb::Coord& c = voxels[i];
+            return std::make_pair(c & ~7, ((c.x() & 7) << 6) | ((c.y() & 7) << 3) | (c.z() & 7));
+        };
+        std::vector<std::uint32_t> expected;
+        for (std::uint32_t i = 0; i < n; ++i)
+            if (kept[i]) expected.push_back(i);
+        std::stable_sort(expected.begin(), expected.end(),
+                         [&](std::uint32_t a, std::uint32_t b) { return key(a) < key(b); });
+
+        const std::size_t leaves = layoutPoints(n, voxelsOf).leaves.size();
+        ASSERT_GT(leaves, 5000u);
+        // One chunk per group (11 groups), three per group (4 groups), all in one group.
+        for (std::size_t groupCounts : {std::size_t(1) << 22, 4 * leaves, std::size_t(1000)}) {
+            const PointLayout layout = layoutPoints(n, voxelsOf, groupCounts);
+            ASSERT_EQ(layout.order.size(), expected.size());
+            EXPECT_TRUE(layout.order == expected) << "group counts " << groupCounts << (wide ? ", wide" : "");
+            for (std::size_t l = 0; l < layout.leaves.size(); ++l) {
+                const PointLayout::Leaf& leaf = layout.leaves[l];
+                ASSERT_LT(leaf.begin, leaf.end);
+                for (std::uint32_t j = leaf.begin; j < leaf.end; ++j)
+                    ASSERT_EQ(key(layout.order[j]).first, leaf.origin);
+                const std::uint32_t* ends = layout.voxelEnds.data() + l * PointLayout::kVoxelsPerLeaf;
+                ASSERT_EQ(ends[511], leaf.end - leaf.begin);
+                for (std::uint32_t j = leaf.begin; j < leaf.end; ++j) {
+                    const int v = key(layout.order[j]).second;
+                    ASSERT_LT(j - leaf.begin, ends[v]);
+                    ASSERT_GE(j - leaf.begin, v == 0 ? 0u : ends[v - 1]);
+                }
+            }
+            SerialScope serial;
+            const PointLayout one = layoutPoints(n, voxelsOf, groupCounts);
+            EXPECT_TRUE(one.order == layout.order && one.voxelEnds == layout.voxelEnds) << "serial differs";
+        }
+    }
 }
 
 }  // namespace

@@ -1,0 +1,171 @@
+#include "engine/cache/attribute_pages.h"
+
+#include <blosc.h>
+
+#include <algorithm>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "core/errors.h"
+#include "core/parallel.h"
+
+namespace windfx {
+
+namespace {
+
+// points/StreamCompression.h: PageSize. OpenVDB's reader takes any cut at leaf boundaries; this
+// one keeps OpenVDB's, which vdb_file_check.cpp also holds a file to.
+constexpr std::size_t kPageBytes = 1 << 20;
+// Below this OpenVDB pads a page with zeros before compressing it; such a page is stored as it is.
+constexpr std::size_t kSmallestCompressed = 128;
+// Pages compressed ahead of the writer per batch: enough for every thread, at most ~8 MiB held.
+constexpr std::size_t kBatchPages = 8;
+// OpenVDB's own choice (bloscCompress): LZ4 at its best ratio, one block per page.
+constexpr int kCompressionLevel = 9;
+
+// Page buffers the writing thread passes from written pages to the next batch, from attribute to
+// attribute and frame to frame, so compressing never waits on fresh memory's page faults. At most
+// two batches of page-sized buffers are kept (~16 MiB per writing thread).
+struct SpareBuffer {
+    std::unique_ptr<char[]> data;
+    std::size_t capacity = 0;
+};
+thread_local std::vector<SpareBuffer> tSpare;
+constexpr std::size_t kSpareBytes = kPageBytes + BLOSC_MAX_OVERHEAD;
+
+}  // namespace
+
+std::size_t PageHeaders::reserve(std::ostream& os, std::vector<std::int32_t> words)
+{
+    Run run;
+    run.at = os.tellp();
+    if (run.at < 0) throw RuntimeError("a frame's page headers need a stream that can seek");
+    os.write(reinterpret_cast<const char*>(words.data()), std::streamsize(words.size() * sizeof(std::int32_t)));
+    run.words = std::move(words);
+    mRuns.push_back(std::move(run));
+    return mRuns.size() - 1;
+}
+
+void PageHeaders::fill(std::ostream& os) const
+{
+    for (const Run& run : mRuns) {
+        os.seekp(run.at);
+        os.write(reinterpret_cast<const char*>(run.words.data()),
+                 std::streamsize(run.words.size() * sizeof(std::int32_t)));
+    }
+    os.seekp(0, std::ios_base::end);
+}
+
+struct AttributePages::Ahead {
+    TaskAhead task;
+};
+
+AttributePages::AttributePages(const std::vector<std::size_t>& leafBytes, std::size_t elementBytes, Encode encode,
+                               std::shared_ptr<PageHeaders> headers)
+    : mElementBytes(std::clamp<std::size_t>(elementBytes, 1, 255)),
+      mEncode(std::move(encode)),
+      mHeaders(std::move(headers)),
+      mAhead(std::make_unique<Ahead>())
+{
+    // PagedOutputStream's cut: a leaf that does not fit the page closes it; a leaf larger than a
+    // page is a page of its own.
+    Page page;
+    auto close = [&](std::size_t end) {
+        if (page.bytes == 0) return;
+        page.endLeaf = end;
+        page.compressed = page.bytes >= kSmallestCompressed;
+        if (page.bytes > std::size_t(std::numeric_limits<std::int32_t>::max()) - BLOSC_MAX_OVERHEAD)
+            throw RuntimeError("a point leaf of " + std::to_string(page.bytes) + " bytes is too large to write");
+        mPages.push_back(page);
+        page = Page{end, end, 0, false, 0};
+    };
+    for (std::size_t l = 0; l < leafBytes.size(); ++l) {
+        if (page.bytes > 0 && page.bytes + leafBytes[l] > kPageBytes) close(l);
+        page.bytes += leafBytes[l];
+        if (page.bytes > kPageBytes) close(l + 1);
+    }
+    close(leafBytes.size());
+    mBodies.resize(mPages.size());
+}
+
+AttributePages::~AttributePages() = default;  // Ahead's task is waited for before the bodies go
+
+void AttributePages::writeHeaders(std::ostream& os)
+{
+    std::vector<std::int32_t> words;
+    for (Page& page : mPages) {
+        page.headerWord = words.size();
+        if (page.compressed) {
+            words.push_back(0);  // the compressed size, once known
+            words.push_back(std::int32_t(page.bytes));
+        } else {
+            words.push_back(-std::int32_t(page.bytes));
+        }
+    }
+    mRun = mHeaders->reserve(os, std::move(words));
+}
+
+void AttributePages::compress(std::size_t first, std::size_t end)
+{
+    forEachIndex(first, end, [&](std::size_t p) {
+        const Page& page = mPages[p];
+        Body& body = mBodies[p];
+        const std::size_t needed = page.bytes + (page.compressed ? BLOSC_MAX_OVERHEAD : 0);
+        if (body.capacity < needed) body.data.reset(new char[body.capacity = std::max(needed, kSpareBytes)]);
+        if (!page.compressed) {
+            mEncode(page.firstLeaf, page.endLeaf, body.data.get());
+            body.size = page.bytes;
+            return;
+        }
+        thread_local std::unique_ptr<char[]> values;
+        thread_local std::size_t valuesCapacity = 0;
+        if (valuesCapacity < page.bytes) values.reset(new char[valuesCapacity = std::max(page.bytes, kPageBytes)]);
+        mEncode(page.firstLeaf, page.endLeaf, values.get());
+        const int bytes = blosc_compress_ctx(kCompressionLevel, BLOSC_SHUFFLE, mElementBytes, page.bytes, values.get(),
+                                             body.data.get(), body.capacity, BLOSC_LZ4_COMPNAME, page.bytes,
+                                             /*numinternalthreads=*/1);
+        if (valuesCapacity > kPageBytes) values.reset(), valuesCapacity = 0;  // one leaf's page: not kept
+        if (bytes <= 0)
+            throw RuntimeError("blosc could not compress a page of " + std::to_string(page.bytes) + " bytes");
+        body.size = std::size_t(bytes);
+    });
+}
+
+void AttributePages::startAhead()
+{
+    const std::size_t first = mAheadEnd, end = std::min(mPages.size(), first + kBatchPages);
+    if (first == end) return;
+    for (std::size_t p = first; p < end && !tSpare.empty(); ++p) {
+        mBodies[p].data = std::move(tSpare.back().data);
+        mBodies[p].capacity = tSpare.back().capacity;
+        tSpare.pop_back();
+    }
+    mAheadEnd = end;
+    mAhead->task.run([this, first, end] { compress(first, end); });
+}
+
+void AttributePages::waitAhead()
+{
+    mAhead->task.wait();
+    mReadyEnd = mAheadEnd;
+}
+
+void AttributePages::writeBodiesAt(std::size_t leaf, std::ostream& os)
+{
+    if (mNextPage >= mPages.size() || mPages[mNextPage].firstLeaf != leaf) return;
+    if (mNextPage >= mReadyEnd) {
+        if (mAheadEnd == mReadyEnd) startAhead();
+        waitAhead();
+        startAhead();  // the next batch compresses while this one is written
+    }
+    const std::size_t p = mNextPage++;
+    Body& body = mBodies[p];
+    os.write(body.data.get(), std::streamsize(body.size));
+    if (mPages[p].compressed) mHeaders->word(mRun, mPages[p].headerWord) = std::int32_t(body.size);
+    if (body.capacity == kSpareBytes && tSpare.size() < 2 * kBatchPages)
+        tSpare.push_back({std::move(body.data), body.capacity});
+    body = Body{};
+}
+
+}  // namespace windfx
