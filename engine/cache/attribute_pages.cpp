@@ -8,7 +8,6 @@
 #include <utility>
 
 #include "core/errors.h"
-#include "core/parallel.h"
 
 namespace windfx {
 
@@ -19,7 +18,7 @@ namespace {
 constexpr std::size_t kPageBytes = 1 << 20;
 // Below this OpenVDB pads a page with zeros before compressing it; such a page is stored as it is.
 constexpr std::size_t kSmallestCompressed = 128;
-// Pages compressed ahead of the writer per batch: enough for every thread, at most ~8 MiB held.
+// Pages compressed ahead of the writer per batch: a few for every thread, ~8 MiB held.
 constexpr std::size_t kBatchPages = 8;
 // OpenVDB's own choice (bloscCompress): LZ4 at its best ratio, one block per page.
 constexpr int kCompressionLevel = 9;
@@ -36,37 +35,9 @@ constexpr std::size_t kSpareBytes = kPageBytes + BLOSC_MAX_OVERHEAD;
 
 }  // namespace
 
-std::size_t PageHeaders::reserve(std::ostream& os, std::vector<std::int32_t> words)
-{
-    Run run;
-    run.at = os.tellp();
-    if (run.at < 0) throw RuntimeError("a frame's page headers need a stream that can seek");
-    os.write(reinterpret_cast<const char*>(words.data()), std::streamsize(words.size() * sizeof(std::int32_t)));
-    run.words = std::move(words);
-    mRuns.push_back(std::move(run));
-    return mRuns.size() - 1;
-}
-
-void PageHeaders::fill(std::ostream& os) const
-{
-    for (const Run& run : mRuns) {
-        os.seekp(run.at);
-        os.write(reinterpret_cast<const char*>(run.words.data()),
-                 std::streamsize(run.words.size() * sizeof(std::int32_t)));
-    }
-    os.seekp(0, std::ios_base::end);
-}
-
-struct AttributePages::Ahead {
-    TaskAhead task;
-};
-
 AttributePages::AttributePages(const std::vector<std::size_t>& leafBytes, std::size_t elementBytes, Encode encode,
-                               std::shared_ptr<PageHeaders> headers)
-    : mElementBytes(std::clamp<std::size_t>(elementBytes, 1, 255)),
-      mEncode(std::move(encode)),
-      mHeaders(std::move(headers)),
-      mAhead(std::make_unique<Ahead>())
+                               std::shared_ptr<FramePages> frame)
+    : mElementBytes(std::clamp<std::size_t>(elementBytes, 1, 255)), mEncode(std::move(encode)), mFrame(std::move(frame))
 {
     // PagedOutputStream's cut: a leaf that does not fit the page closes it; a leaf larger than a
     // page is a page of its own.
@@ -89,7 +60,7 @@ AttributePages::AttributePages(const std::vector<std::size_t>& leafBytes, std::s
     mBodies.resize(mPages.size());
 }
 
-AttributePages::~AttributePages() = default;  // Ahead's task is waited for before the bodies go
+AttributePages::~AttributePages() { mFrame->forget(*this); }
 
 void AttributePages::writeHeaders(std::ostream& os)
 {
@@ -103,69 +74,128 @@ void AttributePages::writeHeaders(std::ostream& os)
             words.push_back(-std::int32_t(page.bytes));
         }
     }
-    mRun = mHeaders->reserve(os, std::move(words));
+    mRun = mFrame->reserve(os, std::move(words));
+    mFrame->add(*this);
 }
 
-void AttributePages::compress(std::size_t first, std::size_t end)
+void AttributePages::compress(std::size_t p)
 {
-    forEachIndex(first, end, [&](std::size_t p) {
-        const Page& page = mPages[p];
-        Body& body = mBodies[p];
-        const std::size_t needed = page.bytes + (page.compressed ? BLOSC_MAX_OVERHEAD : 0);
-        if (body.capacity < needed) body.data.reset(new char[body.capacity = std::max(needed, kSpareBytes)]);
-        if (!page.compressed) {
-            mEncode(page.firstLeaf, page.endLeaf, body.data.get());
-            body.size = page.bytes;
-            return;
-        }
-        thread_local std::unique_ptr<char[]> values;
-        thread_local std::size_t valuesCapacity = 0;
-        if (valuesCapacity < page.bytes) values.reset(new char[valuesCapacity = std::max(page.bytes, kPageBytes)]);
-        mEncode(page.firstLeaf, page.endLeaf, values.get());
-        const int bytes = blosc_compress_ctx(kCompressionLevel, BLOSC_SHUFFLE, mElementBytes, page.bytes, values.get(),
-                                             body.data.get(), body.capacity, BLOSC_LZ4_COMPNAME, page.bytes,
-                                             /*numinternalthreads=*/1);
-        if (valuesCapacity > kPageBytes) values.reset(), valuesCapacity = 0;  // one leaf's page: not kept
-        if (bytes <= 0)
-            throw RuntimeError("blosc could not compress a page of " + std::to_string(page.bytes) + " bytes");
-        body.size = std::size_t(bytes);
-    });
-}
-
-void AttributePages::startAhead()
-{
-    const std::size_t first = mAheadEnd, end = std::min(mPages.size(), first + kBatchPages);
-    if (first == end) return;
-    for (std::size_t p = first; p < end && !tSpare.empty(); ++p) {
-        mBodies[p].data = std::move(tSpare.back().data);
-        mBodies[p].capacity = tSpare.back().capacity;
-        tSpare.pop_back();
+    const Page& page = mPages[p];
+    Body& body = mBodies[p];
+    const std::size_t needed = page.bytes + (page.compressed ? BLOSC_MAX_OVERHEAD : 0);
+    if (body.capacity < needed) body.data.reset(new char[body.capacity = std::max(needed, kSpareBytes)]);
+    if (!page.compressed) {
+        mEncode(page.firstLeaf, page.endLeaf, body.data.get());
+        body.size = page.bytes;
+        return;
     }
-    mAheadEnd = end;
-    mAhead->task.run([this, first, end] { compress(first, end); });
-}
-
-void AttributePages::waitAhead()
-{
-    mAhead->task.wait();
-    mReadyEnd = mAheadEnd;
+    thread_local std::unique_ptr<char[]> values;
+    thread_local std::size_t valuesCapacity = 0;
+    if (valuesCapacity < page.bytes) values.reset(new char[valuesCapacity = std::max(page.bytes, kPageBytes)]);
+    mEncode(page.firstLeaf, page.endLeaf, values.get());
+    const int bytes = blosc_compress_ctx(kCompressionLevel, BLOSC_SHUFFLE, mElementBytes, page.bytes, values.get(),
+                                         body.data.get(), body.capacity, BLOSC_LZ4_COMPNAME, page.bytes,
+                                         /*numinternalthreads=*/1);
+    if (valuesCapacity > kPageBytes) values.reset(), valuesCapacity = 0;  // one leaf's page: not kept
+    if (bytes <= 0) throw RuntimeError("blosc could not compress a page of " + std::to_string(page.bytes) + " bytes");
+    body.size = std::size_t(bytes);
 }
 
 void AttributePages::writeBodiesAt(std::size_t leaf, std::ostream& os)
 {
     if (mNextPage >= mPages.size() || mPages[mNextPage].firstLeaf != leaf) return;
-    if (mNextPage >= mReadyEnd) {
+    mFrame->write(*this, mNextPage++, os);
+}
+
+std::size_t FramePages::reserve(std::ostream& os, std::vector<std::int32_t> words)
+{
+    Run run;
+    run.at = os.tellp();
+    if (run.at < 0) throw RuntimeError("a frame's page headers need a stream that can seek");
+    os.write(reinterpret_cast<const char*>(words.data()), std::streamsize(words.size() * sizeof(std::int32_t)));
+    run.words = std::move(words);
+    mRuns.push_back(std::move(run));
+    return mRuns.size() - 1;
+}
+
+void FramePages::fill(std::ostream& os) const
+{
+    for (const Run& run : mRuns) {
+        os.seekp(run.at);
+        os.write(reinterpret_cast<const char*>(run.words.data()),
+                 std::streamsize(run.words.size() * sizeof(std::int32_t)));
+    }
+    os.seekp(0, std::ios_base::end);
+}
+
+void FramePages::add(AttributePages& attribute)
+{
+    for (std::size_t p = 0; p < attribute.mPages.size(); ++p) mItems.push_back({&attribute, p});
+    // Compression starts with the first attribute's pages, while the writer sizes the others.
+    if (mAheadEnd == 0) startAhead();
+}
+
+void FramePages::startAhead()
+{
+    const std::size_t first = mAheadEnd, end = std::min(mItems.size(), first + kBatchPages);
+    if (first == end) return;
+    for (std::size_t k = first; k < end && !tSpare.empty(); ++k) {
+        AttributePages::Body& body = mItems[k].attribute->mBodies[mItems[k].page];
+        body.data = std::move(tSpare.back().data);
+        body.capacity = tSpare.back().capacity;
+        tSpare.pop_back();
+    }
+    mAheadEnd = end;
+    // The batch's items by value: the writer appends to mItems while the batch compresses.
+    mAhead.run(
+        [batch = std::vector<Item>(mItems.begin() + std::ptrdiff_t(first), mItems.begin() + std::ptrdiff_t(end))] {
+            forEachIndex(0, batch.size(), [&](std::size_t k) { batch[k].attribute->compress(batch[k].page); });
+        });
+}
+
+void FramePages::waitAhead()
+{
+    mAhead.wait();
+    mReadyEnd = mAheadEnd;
+}
+
+void FramePages::forget(const AttributePages& attribute) noexcept
+{
+    // Written whole, an attribute has nothing in flight or ahead. A write that failed part way
+    // stops its pipeline at the attribute's first page not written.
+    bool inFlight = false;
+    for (std::size_t k = mReadyEnd; k < mAheadEnd; ++k) inFlight = inFlight || mItems[k].attribute == &attribute;
+    if (inFlight) {
+        try {
+            waitAhead();
+        } catch (...) {  // the write is already failing
+        }
+    }
+    for (std::size_t k = mNext; k < mItems.size(); ++k) {
+        if (mItems[k].attribute != &attribute) continue;
+        mItems.resize(k);
+        mReadyEnd = std::min(mReadyEnd, k), mAheadEnd = std::min(mAheadEnd, k);
+        break;
+    }
+}
+
+void FramePages::write(AttributePages& attribute, std::size_t page, std::ostream& os)
+{
+    if (mNext >= mItems.size() || mItems[mNext].attribute != &attribute || mItems[mNext].page != page)
+        throw RuntimeError("a frame's pages were asked for out of order");
+    if (mNext >= mReadyEnd) {
         if (mAheadEnd == mReadyEnd) startAhead();
         waitAhead();
-        startAhead();  // the next batch compresses while this one is written
     }
-    const std::size_t p = mNextPage++;
-    Body& body = mBodies[p];
+    if (mAheadEnd == mReadyEnd) startAhead();  // the next batch compresses while this one is written
+    ++mNext;
+    AttributePages::Body& body = attribute.mBodies[page];
     os.write(body.data.get(), std::streamsize(body.size));
-    if (mPages[p].compressed) mHeaders->word(mRun, mPages[p].headerWord) = std::int32_t(body.size);
+    const AttributePages::Page& p = attribute.mPages[page];
+    if (p.compressed) mRuns[attribute.mRun].words[p.headerWord] = std::int32_t(body.size);
     if (body.capacity == kSpareBytes && tSpare.size() < 2 * kBatchPages)
         tSpare.push_back({std::move(body.data), body.capacity});
-    body = Body{};
+    body = AttributePages::Body{};
 }
 
 }  // namespace windfx

@@ -92,7 +92,7 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     const double voxelSize = voxelSizeFor(parts, options);
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     // The grid holds no values: it encodes them from the sets as the file is written.
-    const auto pageHeaders = std::make_shared<PageHeaders>();
+    const auto pageHeaders = std::make_shared<FramePages>();
     const auto grid = streamedPointGrid(parts, options, groups, *transform, written, pageHeaders);
     writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis),
                            [&](std::ostream& os) { pageHeaders->fill(os); });

@@ -28,12 +28,12 @@ openvdb::points::PointDataGrid::Ptr convertedPointGrid(const FrameNumbering& par
                                                        const openvdb::math::Transform& transform,
                                                        const ColumnsWritten& read);
 /// The streamed grid's Blosc pages leave their headers in `pageHeaders`, to be filled in once
-/// the grid is written (writeVdbFileAtomically's afterGrids: PageHeaders::fill).
+/// the grid is written (writeVdbFileAtomically's afterGrids: FramePages::fill).
 openvdb::points::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const CacheOptions& options,
                                                       const FrameGroups* groups,
                                                       const openvdb::math::Transform& transform,
                                                       const ColumnsWritten& read,
-                                                      std::shared_ptr<PageHeaders> pageHeaders);
+                                                      std::shared_ptr<FramePages> pageHeaders);
 
 /// The grid metadata both carry for `vdb_print -l`: point_attributes (all but the groups' arrays),
 /// point_count and, when `groupNames` is given, point_groups.

@@ -54,7 +54,7 @@ struct StreamedColumn {
     std::function<void()> written;
     std::vector<Leaf> leaves;  // in the order the writer visits them
     std::size_t leavesLeft = 0;
-    std::shared_ptr<PageHeaders> pageHeaders;  // the frame's, filled in once the grid is written
+    std::shared_ptr<FramePages> pageHeaders;  // the frame's, filled in once the grid is written
 
     /// The column's pages, made on the first call (every leaf's uniformity is settled by then).
     AttributePages& pages()

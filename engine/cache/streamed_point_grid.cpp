@@ -30,7 +30,7 @@ using LeafPoints = std::vector<std::pair<const std::uint32_t*, std::uint32_t>>;
 // and setGroup leave them (createPointDataGrid never compacts P).
 template <class Array>
 MakeArray streamedArrays(const LeafPoints& leaves, std::shared_ptr<const PointLayout> layout,
-                         std::shared_ptr<ColumnsAnnouncer> announce, std::shared_ptr<PageHeaders> pageHeaders,
+                         std::shared_ptr<ColumnsAnnouncer> announce, std::shared_ptr<FramePages> pageHeaders,
                          std::optional<FrameColumns> read, bool compact,
                          std::function<void(const std::uint32_t*, std::size_t, typename Array::StorageType*)> encode)
 {
@@ -134,7 +134,7 @@ vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts,
 
 vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const CacheOptions& options,
                                            const FrameGroups* groups, const openvdb::math::Transform& transform,
-                                           const ColumnsWritten& read, std::shared_ptr<PageHeaders> pageHeaders)
+                                           const ColumnsWritten& read, std::shared_ptr<FramePages> pageHeaders)
 {
     auto announce = std::make_shared<ColumnsAnnouncer>(read);
     const std::size_t count = pointCount(parts);

@@ -51,7 +51,7 @@ protected:
         const auto transform = openvdb::math::Transform::createLinearTransform(options.voxelSize);
         const FrameMetadata metadata{3, 0.125, 24.0, 5, "test", "smoke:4", {}};
         const fs::path streamed = mDir / "streamed.vdb", converted = mDir / "converted.vdb";
-        const auto headers = std::make_shared<PageHeaders>();
+        const auto headers = std::make_shared<FramePages>();
         writeVdbFileAtomically(streamed, {streamedPointGrid(parts, options, groups, *transform, {}, headers)},
                                frameFileMetadata(metadata, options.upAxis),
                                [&](std::ostream& os) { headers->fill(os); });
