@@ -2,7 +2,7 @@
 // and attributes that `windfx run` writes for a smoke frame, built and written the most direct way
 // OpenVDB 10 offers, next to windfx's writeFrame of the same particles, interleaved in one run.
 // A plain program (not Google Benchmark) so that every round times every configuration once, in
-// a shuffled order, and the ratio windfx / floor is taken within a round.
+// a shuffled order, and each ratio is taken within a round.
 //
 // The frame: n smoke particles over the `smoke` preset's plume at t = 1 s (bench/plume_particles.h):
 // P (16-bit fixed point, the voxel size windfx's automatic choice gives these points), v, id
@@ -21,6 +21,8 @@
 //                  (engine/cache/point_grids.h: the values encoded from the SoA columns as the file is
 //                  written), the groups, the checked stream, fsync, rename, fsync of the folder.
 //   windfx-fixed   the same with [cache] voxel_size set to that voxel size: windfx less the choice.
+//   disk           the disk itself, now: the bytes windfx wrote for this frame in one write(), fsync
+//                  of the file and of its folder (issue 23: windfx at ≥ 75 % of this speed).
 //
 // Each configuration × 10⁵ and 10⁶ points × TBB at 1 and 2 threads (tbb::global_control). Files go
 // to a ScratchFolder under $TMPDIR or /tmp (bench/scratch_folder.h).
@@ -44,8 +46,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -182,6 +187,7 @@ struct Frame {
     CacheOptions runOptions, fixedOptions;
     FrameGroups groups{{"smoke"}, {"chimney"}};
     FrameMetadata metadata;
+    std::string windfxBytes;  // the windfx file's bytes, for the disk variant
 };
 
 Frame makeFrame(const SceneDef& scene, std::size_t n)
@@ -198,21 +204,67 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
     return f;
 }
 
-enum class Variant { Floor, FloorFsync, Windfx, WindfxFixed };
-constexpr const char* kVariantNames[] = {"floor", "floor+fsync", "windfx", "windfx-fixed"};
+enum class Variant { Floor, FloorFsync, Windfx, WindfxFixed, Disk };
+constexpr const char* kVariantNames[] = {"floor", "floor+fsync", "windfx", "windfx-fixed", "disk"};
+constexpr int kVariants = 5;
+
+// The disk's own speed at this size, now: the windfx file's bytes in one write(), then fsync of the
+// file and its folder, as windfx's atomic write ends.
+void diskWrite(const std::string& bytes, const fs::path& path)
+{
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) throw std::runtime_error("cannot open " + path.string());
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n <= 0) throw std::runtime_error("cannot write " + path.string());
+        done += std::size_t(n);
+    }
+    ::fsync(fd);
+    ::close(fd);
+    syncPath(path.parent_path(), true);
+}
+
+fs::path targetOf(Variant variant, const fs::path& folder)
+{
+    switch (variant) {
+        case Variant::Floor:
+        case Variant::FloorFsync:
+            return folder / "floor.vdb";
+        case Variant::Disk:
+            return folder / "disk.bin";
+        case Variant::Windfx:
+            return folder / "smoke.0024.vdb";
+        case Variant::WindfxFixed:
+            return folder / "fixed.0024.vdb";
+    }
+    return {};
+}
+
+void removeTarget(Variant variant, const fs::path& folder)
+{
+    std::error_code ec;
+    fs::remove(targetOf(variant, folder), ec);
+    syncPath(folder, true);
+}
 
 fs::path write(const Frame& f, Variant variant, const fs::path& folder)
 {
     switch (variant) {
         case Variant::Floor:
         case Variant::FloorFsync: {
-            const fs::path path = folder / "floor.vdb";
+            const fs::path path = targetOf(variant, folder);
             floorWrite(f.floor, path, variant == Variant::FloorFsync);
+            return path;
+        }
+        case Variant::Disk: {
+            const fs::path path = targetOf(variant, folder);
+            diskWrite(f.windfxBytes, path);
             return path;
         }
         case Variant::Windfx:
         case Variant::WindfxFixed: {
-            const fs::path path = folder / (variant == Variant::Windfx ? "smoke.0024.vdb" : "fixed.0024.vdb");
+            const fs::path path = targetOf(variant, folder);
             writeFrame(path, std::vector<const ParticleSet*>{&f.particles}, f.metadata,
                        variant == Variant::Windfx ? f.runOptions : f.fixedOptions, &f.groups);
             return path;
@@ -241,10 +293,15 @@ int table(int rounds)
     std::vector<Config> configs;
     for (std::size_t n : sizes)
         for (int t : {1, 2})
-            for (Variant v : {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed})
+            for (Variant v :
+                 {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed, Variant::Disk})
                 configs.push_back({n, t, v});
     const bench::ScratchFolder folder("write-floor");
-    // First touch of every file, untimed.
+    // First touch of every file, untimed; the disk variant writes what windfx wrote.
+    for (std::size_t n : sizes) {
+        std::ifstream in(write(frames.at(n), Variant::Windfx, folder.path()), std::ios::binary);
+        frames.at(n).windfxBytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
     for (const Config& c : configs) write(frames.at(c.n), c.variant, folder.path());
 
     std::map<std::tuple<std::size_t, int, int>, Samples> samples;
@@ -255,12 +312,19 @@ int table(int rounds)
             const tbb::global_control limit(tbb::global_control::max_allowed_parallelism,
                                             static_cast<std::size_t>(c.threads));
             const int reps = c.n <= 100'000 ? 5 : 1;  // each sample ≥ 0.1 s
-            const double w0 = wallNow(), c0 = cpuNow();
+            double wall = 0.0, cpu = 0.0;
             fs::path path;
-            for (int k = 0; k < reps; ++k) path = write(frames.at(c.n), c.variant, folder.path());
+            for (int k = 0; k < reps; ++k) {
+                // Each write makes a new file, as a run's frames do: freeing the last one's blocks
+                // (a discard on this disk) is not timed.
+                removeTarget(c.variant, folder.path());
+                const double w0 = wallNow(), c0 = cpuNow();
+                path = write(frames.at(c.n), c.variant, folder.path());
+                wall += wallNow() - w0, cpu += cpuNow() - c0;
+            }
             Samples& s = samples[{c.n, c.threads, static_cast<int>(c.variant)}];
-            s.wall.push_back((wallNow() - w0) / reps);
-            s.cpu.push_back((cpuNow() - c0) / reps);
+            s.wall.push_back(wall / reps);
+            s.cpu.push_back(cpu / reps);
             s.bytes = static_cast<double>(fs::file_size(path));
         }
         std::fprintf(stderr, "round %d/%d\n", r + 1, rounds);
@@ -273,7 +337,7 @@ int table(int rounds)
     std::printf("|---|---|---|---|---|---|---|---|---|\n");
     for (std::size_t n : sizes)
         for (int t : {1, 2})
-            for (int v = 0; v < 4; ++v) {
+            for (int v = 0; v < kVariants; ++v) {
                 const Samples& s = samples.at({n, t, v});
                 const double wall = median(s.wall), cpu = median(s.cpu);
                 std::printf("| %zu | %d | %s | %.1f | %.1f–%.1f | %.1f | %.2f | %.2f | %.2f |\n", n, t,
@@ -288,20 +352,24 @@ int table(int rounds)
         for (std::size_t i = 0; i < sa.wall.size(); ++i) r.push_back(sa.wall[i] / sb.wall[i]);
         return std::pair{median(r), median(sa.wall) / median(sb.wall)};
     };
+    // Speeds against windfx's (time of the other / time of windfx), with the issue 23 targets at 2
+    // threads: windfx ≥ 2.5× OpenVDB's conversion + write + fsync, and ≥ 75 % of the disk's speed.
     std::printf(
-        "\n| points | threads | windfx / floor+fsync | windfx / floor | windfx-fixed / floor+fsync | "
-        "windfx-fixed / floor | floor+fsync / floor |\n|---|---|---|---|---|---|---|\n");
+        "\n| points | threads | floor+fsync / windfx (target ≥ 2.5) | disk / windfx (target ≥ 0.75) | "
+        "floor / windfx | floor+fsync / windfx-fixed | disk MB/s | windfx MB/s |\n|---|---|---|---|---|---|---|---|\n");
     for (std::size_t n : sizes)
         for (int t : {1, 2}) {
             std::printf("| %zu | %d |", n, t);
             for (auto [a, b] :
-                 {std::pair{Variant::Windfx, Variant::FloorFsync}, std::pair{Variant::Windfx, Variant::Floor},
-                  std::pair{Variant::WindfxFixed, Variant::FloorFsync}, std::pair{Variant::WindfxFixed, Variant::Floor},
-                  std::pair{Variant::FloorFsync, Variant::Floor}}) {
+                 {std::pair{Variant::FloorFsync, Variant::Windfx}, std::pair{Variant::Disk, Variant::Windfx},
+                  std::pair{Variant::Floor, Variant::Windfx}, std::pair{Variant::FloorFsync, Variant::WindfxFixed}}) {
                 const auto [perRound, ofMedians] = ratio(n, t, a, b);
-                std::printf(" %.2f× (%.2f×) |", perRound, ofMedians);
+                std::printf(" %.2f (%.2f) |", perRound, ofMedians);
             }
-            std::printf("\n");
+            const Samples& disk = samples.at({n, t, static_cast<int>(Variant::Disk)});
+            const Samples& windfx = samples.at({n, t, static_cast<int>(Variant::Windfx)});
+            std::printf(" %.0f | %.0f |\n", 1e-6 * disk.bytes / median(disk.wall),
+                        1e-6 * windfx.bytes / median(windfx.wall));
         }
     std::printf("(median of the per-round ratios; in brackets the ratio of the medians)\n");
     return 0;
@@ -424,10 +492,19 @@ int loop(const std::string& variantName, std::size_t n, int threads, int count)
     const Frame f = makeFrame(loadScene("smoke"), n);
     const tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(threads));
     const bench::ScratchFolder folder("write-floor");
-    const double w0 = wallNow();
-    for (int k = 0; k < count; ++k) write(f, variant, folder.path());
+    if (variant == Variant::Disk) {
+        std::fprintf(stderr, "the disk variant needs the table's windfx file\n");
+        return 2;
+    }
+    double wall = 0.0;
+    for (int k = 0; k < count; ++k) {
+        removeTarget(variant, folder.path());
+        const double w0 = wallNow();
+        write(f, variant, folder.path());
+        wall += wallNow() - w0;
+    }
     std::printf("%s %zu points, %d thread(s): %.1f ms per write\n", variantName.c_str(), n, threads,
-                1e3 * (wallNow() - w0) / count);
+                1e3 * wall / count);
     return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <openvdb/points/AttributeArray.h>
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <optional>
 #include <utility>
 #include <vector>
@@ -77,6 +78,25 @@ public:
     {
         const auto [set, i] = locate(n);
         mTouch(*set, i);
+    }
+    /// Calls f(j, value of point order[j]) for every j of [0, n) in turn, asking for each value
+    /// `ahead` points before it is read: a gather in the grid's order, with the set found once
+    /// when the frame holds one.
+    template <class F>
+    void gather(const std::uint32_t* order, std::size_t n, F&& f, std::size_t ahead = 16) const
+    {
+        if (mParts.size() == 1) {
+            const ParticleSet& s = *mParts[0].set;
+            for (std::size_t j = 0; j < n; ++j) {
+                if (j + ahead < n) mTouch(s, order[j + ahead]);
+                f(j, mRead(s, order[j]));
+            }
+            return;
+        }
+        for (std::size_t j = 0; j < n; ++j) {
+            if (j + ahead < n) prefetch(order[j + ahead]);
+            f(j, (*this)[order[j]]);
+        }
     }
     void get(Value& value, std::size_t n, openvdb::Index = 0) const { value = (*this)[n]; }
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }

@@ -14,6 +14,7 @@
 #include <type_traits>
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "core/vdb_file_check.h"
 #include "emitters/counter_rng.h"
 #include "engine/cache/frame_attributes.h"
@@ -33,8 +34,8 @@ std::string systemError() { return std::strerror(errno); }
 // a frame's write at 10⁶ points. Points per voxel scale with the density, so a sample of a
 // fraction 1/k of a frame's points (k = n / 2¹⁵) at voxel size v has the frame's count at v / ∛k:
 // the choice from ~32 768 points, scaled, stays within 4 % of the full one on a plume
-// (frame_writer_test). The sample is the points whose id hashes below a threshold, taken in id order,
-// so it depends on which points the frame holds, never on their order or the threads: a frame
+// (frame_writer_test). The sample is the points whose id hashes below a threshold, so it depends on
+// which points the frame holds, never on their order or the threads: a frame
 // merged from a sharded run's parts (`windfx merge`) gets the whole run's voxel size.
 constexpr std::size_t kVoxelSizeSample = 1 << 15;
 
@@ -47,18 +48,26 @@ double voxelSizeFor(const FrameNumbering& parts, const CacheOptions& options)
         const auto perVoxel = static_cast<std::uint32_t>(std::max(1.0, options.pointsPerVoxel));
         const bool all = n <= kVoxelSizeSample;
         const std::uint64_t threshold = all ? ~std::uint64_t(0) : (~std::uint64_t(0) / n) * kVoxelSizeSample;
-        std::vector<std::pair<std::int64_t, openvdb::Vec3f>> chosen;
-        for (const FramePart& part : parts) {
-            const ParticleSet& s = *part.set;
-            for (std::size_t i = 0; i < s.size(); ++i) {
-                if (!all && mix64(static_cast<std::uint64_t>(s.id[i])) > threshold) continue;
-                chosen.emplace_back(s.id[i], vdbVec(toUpAxis(options.upAxis, Vec3f{s.px[i], s.py[i], s.pz[i]})));
+        // computeVoxelSize depends only on the set of points it is given (their bounding box and
+        // the voxels they fill), so the sample is gathered chunk by chunk in parallel.
+        constexpr std::size_t kChunk = 1 << 16;
+        std::vector<std::vector<openvdb::Vec3f>> chunks((n + kChunk - 1) / kChunk);
+        forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
+            std::vector<openvdb::Vec3f>& chosen = chunks[begin / kChunk];
+            std::size_t first = 0;
+            for (const FramePart& part : parts) {
+                const ParticleSet& s = *part.set;
+                for (std::size_t i = std::max(begin, first); i < std::min(end, part.end); ++i) {
+                    const std::size_t k = i - first;
+                    if (!all && mix64(static_cast<std::uint64_t>(s.id[k])) > threshold) continue;
+                    chosen.push_back(vdbVec(toUpAxis(options.upAxis, Vec3f{s.px[k], s.py[k], s.pz[k]})));
+                }
+                first = part.end;
             }
-        }
-        std::sort(chosen.begin(), chosen.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        });
         std::vector<openvdb::Vec3f> sample;
-        sample.reserve(chosen.size());
-        for (const auto& c : chosen) sample.push_back(c.second);
+        for (const std::vector<openvdb::Vec3f>& chosen : chunks)
+            sample.insert(sample.end(), chosen.begin(), chosen.end());
         if (sample.size() >= 2) {
             size = vdbp::computeVoxelSize(vdbp::PointAttributeVector<openvdb::Vec3f>(sample), perVoxel);
             if (!all) size /= std::cbrt(static_cast<double>(n) / static_cast<double>(sample.size()));

@@ -143,7 +143,8 @@ public:
     /// Safe to call for different arrays at once; `scratch` is the caller's.
     void compactLikeTyped(std::vector<Storage>& scratch)
     {
-        scratch.resize(mSize);
+        // Sized as it is needed: most leaves settle after two values.
+        if (scratch.size() < std::min<std::size_t>(mSize, 2)) scratch.resize(2);
         Value first, value;
         const std::uint32_t* order = mColumn->leaves[mSequence].order;
         auto allFirst = [&](Index begin, Index end) {
@@ -158,7 +159,9 @@ public:
         mColumn->encode(order, 1, scratch.data());
         Codec::decode(scratch[0], first);
         const Index head = std::min<Index>(mSize, 2);
-        if (!allFirst(1, head) || !allFirst(head, mSize)) return;
+        if (!allFirst(1, head)) return;
+        if (scratch.size() < mSize) scratch.resize(mSize);
+        if (!allFirst(head, mSize)) return;
         Codec::encode(first, mUniformValue);
         mIsUniform = true;
         mColumn->leaves[mSequence].uniform = true;

@@ -18,9 +18,6 @@ namespace vdbp = openvdb::points;
 
 namespace {
 
-// How many points ahead a gather asks for its values (SetsAttribute::prefetch).
-constexpr std::size_t kPrefetchAhead = 16;
-
 using MakeArray = std::function<vdbp::AttributeArray::Ptr(std::size_t sequence)>;
 // Each leaf's points, in the order the writer visits the leaves (the tree's).
 using LeafPoints = std::vector<std::pair<const std::uint32_t*, std::uint32_t>>;
@@ -140,17 +137,13 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
     const std::size_t count = pointCount(parts);
     const auto positions = positionsOf(parts, options.upAxis);
     const double shift = roundingShift(options.positionCodec, transform.voxelSize()[0]);
-    // The voxel of each point exactly as PointPartitioner assigns it, from the same position.
-    auto shifted = [positions, shift](std::size_t i) {
-        openvdb::Vec3f p;
-        positions.getPos(i, p);
-        return openvdb::Vec3d(p) + shift;
-    };
+    // The voxel of each point exactly as PointPartitioner assigns it, from the same position: the
+    // written one moved by `shift`, in double (ShiftedPositions).
     const WorldToIndex toIndex(transform);
     auto layout = std::make_shared<PointLayout>(
         layoutPoints(count, [&](std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept) {
             forWrittenPositions(parts, options.upAxis, begin, end, [&](std::size_t i, const openvdb::Vec3f& written) {
-                const openvdb::Vec3d p = openvdb::Vec3d(written) + shift;  // as `shifted` gives it
+                const openvdb::Vec3d p = openvdb::Vec3d(written) + shift;
                 kept[i - begin] = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
                 if (kept[i - begin]) voxels[i - begin] = roundToVoxel(toIndex(p));  // worldToIndexCellCentered
             });
@@ -192,13 +185,12 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
         // createPointDataGrid's offset of each point from its voxel's centre, in index space.
         arrays.at(position) = streamedArrays<Array>(
             leafPoints, layout, announce, pageHeaders, readAt(position, FrameColumns::Positions), /*compact=*/false,
-            [positions, shifted, toIndex](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
-                for (std::size_t j = 0; j < n; ++j) {
-                    if (j + kPrefetchAhead < n) positions.prefetch(order[j + kPrefetchAhead]);
-                    const openvdb::Vec3d index = toIndex(shifted(order[j]));
+            [positions, shift, toIndex](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
+                positions.gather(order, n, [&](std::size_t j, const openvdb::Vec3f& p) {
+                    const openvdb::Vec3d index = toIndex(openvdb::Vec3d(p) + shift);
                     const openvdb::Vec3f offset(index - roundToVoxel(index).asVec3d());
                     Array::Codec::encode(offset, out[j]);
-                }
+                });
             });
     });
     forEachFrameAttribute(parts, options, [&](const char* name, auto* typed, const auto& values, auto columns) {
@@ -207,10 +199,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
         arrays.at(position) = streamedArrays<Array>(
             leafPoints, layout, announce, pageHeaders, readAt(position, columns), /*compact=*/true,
             [values](const std::uint32_t* order, std::size_t n, typename Array::StorageType* out) {
-                for (std::size_t j = 0; j < n; ++j) {
-                    if (j + kPrefetchAhead < n) values.prefetch(order[j + kPrefetchAhead]);
-                    Array::Codec::encode(values[order[j]], out[j]);
-                }
+                values.gather(order, n, [&](std::size_t j, const auto& value) { Array::Codec::encode(value, out[j]); });
             });
     });
     std::string groupNames;
@@ -247,10 +236,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             arrays.at(position) = streamedArrays<vdbp::GroupAttributeArray>(
                 leafPoints, layout, announce, pageHeaders, readAt(position, std::nullopt), /*compact=*/true,
                 [membership](const std::uint32_t* order, std::size_t n, vdbp::GroupType* out) {
-                    for (std::size_t j = 0; j < n; ++j) {
-                        if (j + kPrefetchAhead < n) membership.prefetch(order[j + kPrefetchAhead]);
-                        out[j] = membership[order[j]];
-                    }
+                    membership.gather(order, n, [&](std::size_t j, vdbp::GroupType bits) { out[j] = bits; });
                 });
         }
     }
