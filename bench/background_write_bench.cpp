@@ -46,7 +46,8 @@ struct Run {
 
 bool gExtraOutputs = false;  // also the density and wind grids (--density --wind)
 
-// What `windfx run` writes per frame: the points, the extra grids when asked, the resume state.
+// What `windfx run` writes per frame: the points, the extra grids when asked, the resume state
+// (saved here at every frame: the most a frame of a run writes, engine/run/state_schedule.h).
 void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& scene)
 {
     FrameOutputs outputs;
@@ -55,7 +56,8 @@ void writeFiles(const fs::path& folder, SimulationState& state, const SceneDef& 
     if (gExtraOutputs) outputs.wind = (folder / "f_wind.####.vdb").string();
     outputs.state = stateFilePath(outputs.points);
     const FrameMetadata meta{state.frame, state.time, scene.simulation.fps, scene.simulation.seed, scene.name, "", {}};
-    writeFrameOutputs(outputs, std::move(state), meta, scene);
+    StateSchedule schedule;
+    writeFrameOutputs(outputs, std::move(state), meta, scene, &schedule);
 }
 
 Run runOnce(const SceneDef& scene, int frames, Mode mode, const fs::path& folder, int threads)

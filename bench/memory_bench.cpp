@@ -233,6 +233,8 @@ int main(int argc, char** argv)
     outputs.groups.setNames = {"smoke"};
     outputs.groups.emitterNames = {"chimney"};
     BackgroundWriter writer;
+    // Every frame saves the resume state, a run's most memory (engine/run/state_schedule.h).
+    StateSchedule schedule;
     for (int f = 0; f < frames && lowMemory; ++f) {
         // `windfx run --low-memory`: each frame written from the particles themselves, lent by the
         // simulation while it waits.
@@ -243,7 +245,8 @@ int main(int argc, char** argv)
         SimulationState state = simulation.lendState();
         const FrameMetadata meta{simulation.frame(), state.time, s.simulation.fps, s.simulation.seed, s.name,
                                  "smoke:4",          {}};
-        writer.submit([&state, meta, &outputs, &s] { writeFrameOutputs(outputs, state, meta, s); });
+        writer.submit(
+            [&state, meta, &outputs, &s, &schedule] { writeFrameOutputs(outputs, state, meta, s, &schedule); });
         writer.wait();
         simulation.takeBackState(std::move(state));
         if (trim) malloc_trim(0);
@@ -262,7 +265,9 @@ int main(int argc, char** argv)
         endPhase("captureState (the copy for the writer)", simulation.particleCount(), t0);
         const FrameMetadata meta{simulation.frame(), state->time, s.simulation.fps, s.simulation.seed, s.name,
                                  "smoke:4",          {}};
-        writer.submit([state, meta, &outputs, &s] { writeFrameOutputs(outputs, std::move(*state), meta, s); });
+        writer.submit([state, meta, &outputs, &s, &schedule] {
+            writeFrameOutputs(outputs, std::move(*state), meta, s, &schedule);
+        });
     }
     t0 = seconds();
     writer.wait();

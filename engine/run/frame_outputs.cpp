@@ -1,5 +1,6 @@
 #include "engine/run/frame_outputs.h"
 
+#include <chrono>
 #include <memory>
 
 #include "engine/cache/density_grid.h"
@@ -20,14 +21,23 @@ std::vector<std::string> FrameOutputs::framePatterns() const
 namespace {
 
 // `consumed`, when given, is the state itself, whose columns are freed as they are written.
+double secondsSince(std::chrono::steady_clock::time_point start)
+{
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                     const SceneDef& scene, SimulationState* consumed)
+                     const SceneDef& scene, SimulationState* consumed, StateSchedule* schedule)
 {
     // The state's bytes first, while every column is at hand; it is put in place last, so it never
     // names a frame whose files are not all on disk.
     std::unique_ptr<StagedFile> stateFile;
-    if (!outputs.state.empty())
+    double stateSeconds = 0.0;
+    if (!outputs.state.empty() && schedule) {
+        const auto start = std::chrono::steady_clock::now();
         stateFile = stageStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint);
+        stateSeconds += secondsSince(start);
+    }
     if (!outputs.density.empty()) {
         writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
                           scene.cache);
@@ -44,21 +54,33 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
         writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene.simulation.wind,
                        windFrameOptions(scene, metadata.time), metadata);
     }
-    if (stateFile) stateFile->commit();
+    if (stateFile) {
+        const auto start = std::chrono::steady_clock::now();
+        stateFile->commit();
+        schedule->saved(stateSeconds + secondsSince(start));
+    }
 }
 
 }  // namespace
 
 void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
-                       const SceneDef& scene)
+                       const SceneDef& scene, StateSchedule* schedule)
 {
-    writeFrameFiles(outputs, state, metadata, scene, &state);
+    writeFrameFiles(outputs, state, metadata, scene, &state, schedule);
 }
 
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                       const SceneDef& scene)
+                       const SceneDef& scene, StateSchedule* schedule)
 {
-    writeFrameFiles(outputs, state, metadata, scene, nullptr);
+    writeFrameFiles(outputs, state, metadata, scene, nullptr, schedule);
+}
+
+void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule)
+{
+    if (outputs.state.empty()) return;
+    const auto start = std::chrono::steady_clock::now();
+    stageStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint)->commit();
+    schedule.saved(secondsSince(start));
 }
 
 }  // namespace windfx

@@ -1,8 +1,8 @@
 #pragma once
 // Everything a run writes for one frame: the point frame, the density and wind grids when asked
-// for, and the resume state, written first (while the whole copy is at hand) but put in place
-// last, so the state never names a frame whose files are not all on disk. The writer thread calls
-// it with the frame's own copy of the state, which it uses up.
+// for, and, when the run's StateSchedule says so, the resume state, written first (while the whole
+// copy is at hand) but put in place last, so the state never names a frame whose files are not all
+// on disk. The writer thread calls it with the frame's own copy of the state, which it uses up.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "engine/cache/frame_writer.h"
+#include "engine/run/state_schedule.h"
 #include "engine/scene/scene.h"
 #include "engine/sim/simulation.h"
 
@@ -31,13 +32,16 @@ struct FrameOutputs {
 
 /// Writes frame state.frame's files, consuming the state: its particle columns are freed as the
 /// point frame has written them, so a copy made for the writer shrinks as the frame is written.
-/// The resume state is written first (all columns at hand) and put in place after the frame's
-/// files. Throws RuntimeError naming the file on an I/O failure.
+/// With `schedule`, the resume state is written first (all columns at hand), put in place after the
+/// frame's files, and the time it took told to the schedule. Throws RuntimeError naming the file
+/// on an I/O failure.
 void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
-                       const SceneDef& scene);
+                       const SceneDef& scene, StateSchedule* schedule);
 /// The same, leaving the state whole: for the simulation's own particles (Simulation::lendState),
 /// which go back to it afterwards.
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                       const SceneDef& scene);
+                       const SceneDef& scene, StateSchedule* schedule);
+/// The resume state alone, of a frame whose files are already written: a run that stops saves it.
+void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule);
 
 }  // namespace windfx

@@ -133,6 +133,8 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     for (const EmitterEntry& e : scene.simulation.emitters) outputs.groups.emitterNames.push_back(e.def.name);
 
     if (observer.started) observer.started(scene.lastFrame - resumedAt);
+    StateSchedule stateSchedule(settings.stateSaveRatio);
+    bool lastStateSaved = true;  // the state of the last frame written is saved
     BackgroundWriter writer;
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
@@ -151,11 +153,20 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
         const std::int64_t f = simulation.frame();
         const std::string steps = simulation.describeSteps();
         for (int k : simulation.lastFrameStats().steps) result.steps += static_cast<std::uint64_t>(k);
+        // Asked once the last frame's writing is over, so its save has been counted.
+        auto saveStateOf = [&] {
+            StateSchedule* save = stateSchedule.due(f, scene.lastFrame) ? &stateSchedule : nullptr;
+            lastStateSaved = save != nullptr;
+            return save;
+        };
         if (f >= scene.firstFrame && settings.lowMemory) {
+            StateSchedule* saveState = saveStateOf();
             // No copy: the frame is written from the particles themselves, which go back after.
             SimulationState state = simulation.lendState();
             const FrameMetadata meta = frameMetadata(f, state.time, scene, steps, settings.shard, settings.density);
-            writer.submit([&state, meta, &outputs, &scene] { writeFrameOutputs(outputs, state, meta, scene); });
+            writer.submit([&state, meta, &outputs, &scene, saveState] {
+                writeFrameOutputs(outputs, state, meta, scene, saveState);
+            });
             std::exception_ptr failed;
             try {
                 waitForWriter();
@@ -166,10 +177,12 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
             if (failed) std::rethrow_exception(failed);
         } else if (f >= scene.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
+            StateSchedule* saveState = saveStateOf();
             auto state = std::make_shared<SimulationState>(simulation.captureState());
             const FrameMetadata meta = frameMetadata(f, state->time, scene, steps, settings.shard, settings.density);
-            writer.submit(
-                [state, meta, &outputs, &scene] { writeFrameOutputs(outputs, std::move(*state), meta, scene); });
+            writer.submit([state, meta, &outputs, &scene, saveState] {
+                writeFrameOutputs(outputs, std::move(*state), meta, scene, saveState);
+            });
         }
         if (f >= scene.firstFrame) {
             ++result.written;
@@ -180,6 +193,18 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     }
     waitForWriter();
     writer.finish();
+    if (!lastStateSaved) {
+        // Stopped between saves: the state of the last frame written, so a resume starts there.
+        SimulationState state = simulation.lendState();
+        std::exception_ptr failed;
+        try {
+            saveRunState(outputs, state, stateSchedule);
+        } catch (...) {
+            failed = std::current_exception();
+        }
+        simulation.takeBackState(std::move(state));
+        if (failed) std::rethrow_exception(failed);
+    }
 
     result.frame = simulation.frame();
     result.stopped = simulation.frame() < scene.lastFrame;

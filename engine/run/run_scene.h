@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "emitters/shard.h"
+#include "engine/run/state_schedule.h"
 #include "engine/scene/scene.h"
 #include "engine/sim/simulation.h"
 
@@ -29,6 +30,9 @@ struct RunSettings {
     // Under MPI with merged frames: the whole frames of this pattern stand for parts already merged
     // when a resume checks what is on disk.
     std::string mergedPattern;
+    // The resume state is saved once the time since the last save is this many times what it
+    // took (engine/run/state_schedule.h); 0 saves it at every frame.
+    double stateSaveRatio = StateSchedule::kRatio;
 };
 
 /// What the loop reports after each frame.

@@ -9,6 +9,9 @@
 #include <string>
 
 #include "core/errors.h"
+#include "engine/cache/state_file.h"
+#include "engine/run/frame_outputs.h"
+#include "engine/run/resume.h"
 
 namespace windfx {
 namespace {
@@ -115,6 +118,76 @@ TEST_F(RunScene, StopsBetweenFramesAndResumesToTheSameBytes)
     EXPECT_TRUE(third.alreadyComplete);
     EXPECT_EQ(third.written, 0);
     EXPECT_NE(note.find("nothing to resume"), std::string::npos) << note;
+}
+
+// A run whose saves are never due but at the first and last frames (a save costly next to its
+// frames): a stop between saves still saves the state of the last frame written, and a resume
+// from an older state, the frames after it already on disk, writes them again to the same bytes.
+TEST_F(RunScene, TheStateIsSavedAtAStopAndAnOlderStateResumesToTheSameBytes)
+{
+    runScene(settings("whole"));
+    RunSettings rare = settings("rare");
+    rare.stateSaveRatio = 1e9;
+    RunObserver stopAfterFour;
+    int frames = 0;
+    stopAfterFour.frameDone = [&](const FrameDone&) { ++frames; };
+    stopAfterFour.stopRequested = [&] { return frames >= 4; };
+    const RunResult stopped = runScene(rare, stopAfterFour);
+    ASSERT_TRUE(stopped.stopped);
+    const fs::path state = mDir / "rare" / ".smoke.####.vdb.state";
+    const FrameOutputs outputs = [&] {
+        FrameOutputs o;
+        o.points = rare.pattern, o.state = state;
+        return o;
+    }();
+    EXPECT_EQ(readStateFile(state, runFingerprint(rare.scene, outputs)).state.frame, 4)
+        << "a stop saves the state of its last frame";
+
+    // Frames 1-2 saved at frame 2 (a short run's last frame), then frames 3-6 on disk after it.
+    RunSettings shortRun = settings("older");
+    shortRun.scene.lastFrame = 2;
+    runScene(shortRun);
+    const fs::path olderState = mDir / "older" / ".smoke.####.vdb.state";
+    std::string saved;
+    {
+        std::ifstream in(olderState, std::ios::binary);
+        std::ostringstream bytes;
+        bytes << in.rdbuf();
+        saved = bytes.str();
+    }
+    ASSERT_FALSE(saved.empty());
+    runScene(settings("older"));
+    {
+        std::ofstream out(olderState, std::ios::binary | std::ios::trunc);
+        out << saved;
+    }
+    RunSettings resume = settings("older");
+    resume.resume = true;
+    const RunResult resumed = runScene(resume);
+    EXPECT_EQ(resumed.resumedAfter, 2);
+    EXPECT_EQ(resumed.written, 4);
+    for (int f = 1; f <= 6; ++f) {
+        const std::string name = "smoke.000" + std::to_string(f) + ".vdb";
+        EXPECT_EQ(frameBytes(mDir / "older" / name), frameBytes(mDir / "whole" / name)) << name;
+    }
+}
+
+// The schedule: the first and last frames always, then a save once ten times the last one's cost
+// has passed since it ended.
+TEST(StateSchedule, SavesAtTheEndsAndThenAfterTenTimesALastSavesCost)
+{
+    StateSchedule schedule;
+    EXPECT_TRUE(schedule.due(1, 100, 0.0)) << "never saved";
+    schedule.saved(0.5, 10.0);
+    EXPECT_FALSE(schedule.due(2, 100, 10.1));
+    EXPECT_FALSE(schedule.due(3, 100, 14.9));
+    EXPECT_TRUE(schedule.due(4, 100, 15.0));
+    EXPECT_TRUE(schedule.due(100, 100, 10.1)) << "the last frame";
+    schedule.saved(0.01, 20.0);
+    EXPECT_TRUE(schedule.due(5, 100, 20.1));
+    StateSchedule everyFrame(0.0);
+    everyFrame.saved(3.0, 1.0);
+    EXPECT_TRUE(everyFrame.due(2, 100, 1.0));
 }
 
 TEST_F(RunScene, LowMemoryWritesTheSameBytes)
