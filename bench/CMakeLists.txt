@@ -15,7 +15,8 @@
 #                       build + io::File write of the same points, with and without fsync, next
 #                       to writeFrame, interleaved; 10⁵ and 10⁶ points, 1 and 2 threads
 #   memory_bench        (a plain program) peak RSS per live smoke particle at 10⁷ particles as
-#                       `windfx run` holds them: setup, a step, a step with the write in flight
+#                       `windfx run` holds them: setup, a step, a step with the write in flight;
+#                       `memory_bench command …` the peak RSS of `windfx run` itself, from outside
 #   workloads_bench     (a plain program) issue 7's workloads side by side, 1 and 2 threads: W1 smoke
 #                       RK2 through advanceFrame vs the bare field and OpenVDB advectPoints (128³
 #                       resampled wind), W2 dust per CPU-second vs Blender; medians
@@ -53,6 +54,9 @@ add_executable(write_floor_bench write_floor_bench.cpp plume_particles.h plume_p
 target_link_libraries(write_floor_bench PRIVATE windfx_run windfx_preview OpenVDB::openvdb TBB::tbb)
 add_executable(memory_bench memory_bench.cpp plume_particles.h plume_points.h)
 target_link_libraries(memory_bench PRIVATE windfx_run windfx_preview OpenVDB::openvdb TBB::tbb Threads::Threads)
+# `memory_bench command` runs the built CLI as a child process and measures it from outside.
+target_compile_definitions(memory_bench PRIVATE WINDFX_BINARY="$<TARGET_FILE:windfx>")
+add_dependencies(memory_bench windfx)
 # Issue 7: the W1/W2 workloads against the bare field, OpenVDB advectPoints and Blender's figure.
 add_executable(workloads_bench workloads_bench.cpp plume_points.h)
 target_link_libraries(workloads_bench PRIVATE windfx_run windfx_preview TBB::tbb OpenVDB::openvdb)

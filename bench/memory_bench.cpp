@@ -21,6 +21,13 @@
 //
 //   memory_bench [PARTICLES] [FRAMES] [THREADS] [trim] [low-memory]
 //   defaults:     10000000    3        all cores
+//   memory_bench command SCALE LAST_FRAME [low-memory] [WINDFX]
+// `command` measures what a user meets (issue 23): it runs `windfx run smoke --particle-scale
+// SCALE --frames 1-LAST_FRAME` (the built windfx, or WINDFX) as a child process and reports its
+// peak resident memory as the kernel accounts it when the child ends (wait4's ru_maxrss, what
+// `/usr/bin/time -f %M` prints) over the live particles its --json summary gives: no high-water
+// mark reset, no malloc_trim, nothing in the process but the command. The phases above are for
+// finding where the memory goes.
 // `trim` calls malloc_trim(0) after each write, to show how much freed memory glibc's arenas keep
 // resident between writes. `low-memory` runs the loop of `windfx run --low-memory` instead: each
 // frame written from the simulation's own particles (Simulation::lendState), no copy, no overlap.
@@ -33,6 +40,9 @@
 #include <tbb/info.h>
 
 #include <malloc.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -189,8 +199,79 @@ void replicateGridBuild(const ParticleSet& set, double voxelSize)
 
 }  // namespace
 
+// The `command` mode: the peak RSS of `windfx run` itself, measured from outside.
+int command(double scale, int lastFrame, bool lowMemory, const std::string& windfx)
+{
+    const bench::ScratchFolder folder("memory-command");
+    const std::string out = (folder.path() / "smoke.####.vdb").string();
+    std::vector<std::string> args{windfx,
+                                  "run",
+                                  "smoke",
+                                  "--particle-scale",
+                                  std::to_string(scale),
+                                  "--frames",
+                                  "1-" + std::to_string(lastFrame),
+                                  "--out",
+                                  out,
+                                  "--json",
+                                  "--quiet"};
+    if (lowMemory) args.push_back("--low-memory");
+    int pipeFds[2];
+    if (::pipe(pipeFds) != 0) return 1;
+    const double start = seconds();
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+        ::dup2(pipeFds[1], 1);
+        ::close(pipeFds[0]);
+        std::vector<char*> argv;
+        for (std::string& a : args) argv.push_back(a.data());
+        argv.push_back(nullptr);
+        ::execv(argv[0], argv.data());
+        std::_Exit(127);
+    }
+    ::close(pipeFds[1]);
+    std::string json;
+    char buffer[65536];
+    for (ssize_t n; (n = ::read(pipeFds[0], buffer, sizeof buffer)) > 0;) json.append(buffer, std::size_t(n));
+    ::close(pipeFds[0]);
+    int status = 0;
+    struct rusage usage {};
+    ::wait4(pid, &status, 0, &usage);
+    const double wall = seconds() - start;
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+        std::fprintf(stderr, "%s run failed (status %d)\n", windfx.c_str(), status);
+        return 1;
+    }
+    const std::size_t at = json.find("\"live\":");
+    const double live = at == std::string::npos ? 0.0 : std::atof(json.c_str() + at + 7);
+    const double peak = 1024.0 * static_cast<double>(usage.ru_maxrss);
+    const double target = lowMemory ? 60.0 : 80.0;
+    std::printf("| command | live particles | peak RSS (ru_maxrss) | bytes per live particle | target | wall s |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    std::printf(
+        "| `windfx run smoke --particle-scale %g --frames 1-%d%s` | %.0f | %.0f MiB | **%.1f** | ≤ %.0f | %.1f |\n",
+        scale, lastFrame, lowMemory ? " --low-memory" : "", live, peak / 1048576.0, live > 0 ? peak / live : 0.0,
+        target, wall);
+    return 0;
+}
+
 int main(int argc, char** argv)
 {
+    if (argc > 1 && std::string(argv[1]) == "command") {
+        if (argc < 4) {
+            std::fprintf(stderr, "usage: memory_bench command SCALE LAST_FRAME [low-memory] [WINDFX]\n");
+            return 2;
+        }
+        bool low = false;
+        std::string windfx = WINDFX_BINARY;
+        for (int a = 4; a < argc; ++a) {
+            if (std::string(argv[a]) == "low-memory")
+                low = true;
+            else
+                windfx = argv[a];
+        }
+        return command(std::atof(argv[2]), std::atoi(argv[3]), low, windfx);
+    }
     const std::size_t count = argc > 1 ? static_cast<std::size_t>(std::atof(argv[1])) : 10'000'000;
     const int frames = argc > 2 ? std::atoi(argv[2]) : 3;
     const int threads = argc > 3 && std::atoi(argv[3]) > 0 ? std::atoi(argv[3]) : tbb::info::default_concurrency();

@@ -23,9 +23,9 @@ constexpr std::size_t kBatchPages = 8;
 // OpenVDB's own choice (bloscCompress): LZ4 at its best ratio, one block per page.
 constexpr int kCompressionLevel = 9;
 
-// Page buffers the writing thread passes from written pages to the next batch, from attribute to
-// attribute and frame to frame, so compressing never waits on fresh memory's page faults. At most
-// two batches of page-sized buffers are kept (~16 MiB per writing thread).
+// Page buffers the writing thread passes from written pages to the next batch and from attribute
+// to attribute, so compressing seldom waits on fresh memory's page faults. At most two batches of
+// page-sized buffers are kept (~16 MiB), and given back when the frame is written.
 struct SpareBuffer {
     std::unique_ptr<char[]> data;
     std::size_t capacity = 0;
@@ -107,6 +107,15 @@ void AttributePages::writeBodiesAt(std::size_t leaf, std::ostream& os)
     mFrame->write(*this, mNextPage++, os);
 }
 
+FramePages::~FramePages()
+{
+    try {
+        mAhead.wait();
+    } catch (...) {  // the write is already failing
+    }
+    std::vector<SpareBuffer>().swap(tSpare);
+}
+
 std::size_t FramePages::reserve(std::ostream& os, std::vector<std::int32_t> words)
 {
     Run run;
@@ -157,6 +166,16 @@ void FramePages::waitAhead()
 {
     mAhead.wait();
     mReadyEnd = mAheadEnd;
+}
+
+void FramePages::stop() noexcept
+{
+    try {
+        waitAhead();
+    } catch (...) {  // the write is already failing
+    }
+    mItems.resize(std::min(mItems.size(), mNext));
+    mReadyEnd = mAheadEnd = mItems.size();
 }
 
 void FramePages::forget(const AttributePages& attribute) noexcept

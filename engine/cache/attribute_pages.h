@@ -75,11 +75,16 @@ private:
 class FramePages {
 public:
     FramePages() = default;
+    /// Waits for the compression in flight and gives the page buffers kept for reuse back.
+    ~FramePages();
     FramePages(const FramePages&) = delete;
     FramePages& operator=(const FramePages&) = delete;
 
     /// Writes every run of headers again where it was reserved, then goes back to the stream's end.
     void fill(std::ostream& os) const;
+    /// After a failed write, on the writing thread, before the grid goes: waits for the compression
+    /// in flight and starts no more (the grid's arrays may then be freed on any thread).
+    void stop() noexcept;
 
 private:
     friend class AttributePages;

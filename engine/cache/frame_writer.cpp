@@ -103,8 +103,13 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     // The grid holds no values: it encodes them from the sets as the file is written.
     const auto pageHeaders = std::make_shared<FramePages>();
     const auto grid = streamedPointGrid(parts, options, groups, *transform, written, pageHeaders);
-    writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis),
-                           [&](std::ostream& os) { pageHeaders->fill(os); });
+    try {
+        writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis),
+                               [&](std::ostream& os) { pageHeaders->fill(os); });
+    } catch (...) {
+        pageHeaders->stop();
+        throw;
+    }
 }
 
 namespace {

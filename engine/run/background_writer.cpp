@@ -1,6 +1,9 @@
 #include "engine/run/background_writer.h"
 
 #include <pthread.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <chrono>
 #include <csignal>
@@ -83,6 +86,11 @@ void BackgroundWriter::run()
             error = std::current_exception();
         }
         job = nullptr;  // the frame's copy is freed before the next one is taken
+#ifdef __GLIBC__
+        // glibc keeps what a frame freed (the copy, the layout, the pages) as free lists it has
+        // touched, resident until reused: give their pages back before the next frame grows.
+        malloc_trim(0);
+#endif
         {
             std::lock_guard lock(mMutex);
             mBusySeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
