@@ -1,20 +1,90 @@
 #!/usr/bin/env bash
-# Issue 7's comparison in one command: builds the Release benchmarks and prints their tables —
-# the bare field rate, W1 (smoke, RK2) against OpenVDB's points::advectPoints on the same wind,
-# W2 (dust, second order) against Blender's figure, and writeFrame against OpenVDB's own
-# point-grid write (bench/workloads_bench.cpp and bench/write_floor_bench.cpp say what each
-# row is). The figures belong to the machine: docs/PERFORMANCE.md records them with lscpu.
+# The performance table in one command (issues 7 and 23): builds the Release benchmarks and the CLI
+# and prints, measured in this one run, each figure beside its peer and its target:
+#   - the bare field rate, W1 (smoke, RK2) against OpenVDB's points::advectPoints on the same wind,
+#     W2 (dust, second order) against Blender's figure (bench/workloads_bench.cpp);
+#   - the frame writer against OpenVDB's own conversion + write + fsync of the same points, and
+#     against the disk's own write + fsync of the same bytes (bench/write_floor_bench.cpp);
+#   - how long `windfx run smoke --particle-scale 16` waits for its writer (its --json summary);
+#   - the peak resident memory of `windfx run` per live particle, measured from outside
+#     (bench/memory_bench.cpp `command`), default and --low-memory;
+#   - `windfx merge` of a two-shard frame against the run's own writer, per point.
+# The figures belong to the machine: docs/PERFORMANCE.md records them with the CPU and the date.
 #
-#   scripts/bench-table.sh [PARTICLES] [REPETITIONS]      defaults: 1000000 3
+#   scripts/bench-table.sh [PARTICLES] [REPETITIONS] [full]     defaults: 1000000 3
+# `full` adds the rows that take minutes: the 4·10⁶-particle memory runs and the hidden-I/O run
+# at --particle-scale 160.
 set -euo pipefail
 particles=${1:-1000000}
 repetitions=${2:-3}
+full=${3:-}
 cd "$(dirname "$0")/.."
 cmake --preset default >/dev/null
-cmake --build --preset default --target workloads_bench write_floor_bench >/dev/null
-echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) CPU(s), $(date -u '+%Y-%m-%d %H:%M UTC')"
-echo "== field, W1, OpenVDB advectPoints, W2 (1 and 2 threads)"
+cmake --build --preset default --target windfx workloads_bench write_floor_bench memory_bench >/dev/null
+windfx=./build/windfx
+scratch=$(mktemp -d "${TMPDIR:-/tmp}/windfx-bench-table.XXXXXX")
+trap 'rm -rf "$scratch"' EXIT
+
+# A number from windfx's --json summary: json_number FILE KEY (the first "KEY": value).
+json_number() { grep -o "\"$2\":[-0-9.e+]*" "$1" | head -1 | cut -d: -f2; }
+
+echo "== $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) CPU(s), $(date -u '+%Y-%m-%d %H:%M UTC'), code $(git rev-parse --short HEAD 2>/dev/null || echo '?')"
+echo
+echo "== field, W1 against OpenVDB advectPoints, W2 against Blender (1 and 2 threads)"
+echo "   targets (issue 23): field ≥ 60 M evaluations/s per core; W1 ≥ 5× advectPoints; W2 ≥ 30× Blender"
 ./build/bench/workloads_bench "$particles" 24 "$repetitions" 1,2 main | sed -n '/^medians/,$p'
 echo
-echo "== cache writing against OpenVDB's own point-grid write"
-./build/bench/write_floor_bench "$((repetitions * 2 + 1))"
+echo "== the frame writer against OpenVDB's own point-grid write and against the disk"
+echo "   targets (issue 23, 2 threads): ≥ 2.5× OpenVDB's conversion + write + fsync; ≥ 0.75 of the disk"
+./build/bench/write_floor_bench "$((repetitions * 2 + 1))" 2>/dev/null | sed -n '/^| points | threads | floor+fsync/,$p'
+echo
+
+# The run, its writer in the background: how long the simulation waited for it.
+hidden_io() {
+    local scale=$1 frames=$2 out="$scratch/run-$1"
+    rm -rf "$out"
+    "$windfx" run smoke --particle-scale "$scale" --frames "$frames" --out "$out/smoke.####.vdb" --json --quiet \
+        >"$scratch/run.json"
+    local total waited busy live
+    total=$(grep -o '"seconds":{"total":[-0-9.e+]*' "$scratch/run.json" | cut -d: -f3)
+    waited=$(json_number "$scratch/run.json" waited_for_writer)
+    busy=$(json_number "$scratch/run.json" writer_busy)
+    live=$(json_number "$scratch/run.json" live)
+    awk -v s="$scale" -v f="$frames" -v t="$total" -v w="$waited" -v b="$busy" -v l="$live" 'BEGIN {
+        printf "| `windfx run smoke --particle-scale %s --frames %s` | %d | %.2f | %.2f | %.2f | **%.1f %%** | ≤ 10 %% |\n",
+            s, f, l, t, b, w, 100 * w / t }'
+    rm -rf "$out"
+}
+echo "== hidden I/O: the simulation waiting for its writer (2 threads, default settings, every frame fsynced)"
+echo "| command | live particles at the end | total s | writer busy s | waited s | waited / total | target |"
+echo "|---|---|---|---|---|---|---|"
+hidden_io 16 1-72
+if [ "$full" = full ]; then hidden_io 160 1-72; fi
+echo
+
+echo "== memory: peak resident memory of windfx run itself, from outside (ru_maxrss), per live particle"
+if [ "$full" = full ]; then
+    ./build/bench/memory_bench command 160 30
+    ./build/bench/memory_bench command 160 30 low-memory | tail -1
+else
+    ./build/bench/memory_bench command 16 72
+    ./build/bench/memory_bench command 16 72 low-memory | tail -1
+    echo "(targets ≤ 80 and ≤ 60 are for 4·10⁶ and 10⁷ particles: run with 'full')"
+fi
+echo
+
+# Merge: frame 72 of a two-shard run against the unsharded run's writer, per point. The writer's
+# time per point is the write_floor_bench figure above; here both are timed end to end per frame.
+echo "== merge: windfx merge of a frame from two shards against writing the frame (per point)"
+shards="$scratch/shards"
+for r in 0 1; do
+    "$windfx" run smoke --particle-scale 16 --frames 72 --shard "$r/2" --out "$shards/smoke.####.vdb" --quiet
+done
+start=$(date +%s.%N)
+"$windfx" merge "$shards/smoke.####.vdb" --frames 72 --json --quiet >"$scratch/merge.json"
+merge_seconds=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { print e - s }')
+merged_points=$(json_number "$scratch/merge.json" points)
+write_ms=$(./build/bench/write_floor_bench loop windfx "$merged_points" 2 3 | sed -n 's/.*: \([0-9.]*\) ms per write/\1/p')
+awk -v p="$merged_points" -v m="$merge_seconds" -v w="$write_ms" 'BEGIN {
+    printf "| points | merge s | M points/s | writeFrame of as many points, ms | merge / write | target |\n|---|---|---|---|---|---|\n"
+    printf "| %d | %.2f | %.2f | %.1f | **%.2f×** | ≤ 1.5× |\n", p, m, 1e-6 * p / m, w, m / (w / 1000) }'
