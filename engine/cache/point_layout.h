@@ -28,8 +28,7 @@ struct PointLayout {
 /// Gives the voxels of points [begin, end): voxels[i − begin] (cell-centred, as PointPartitioner
 /// assigns it) and kept[i − begin] = 1, or kept 0 for a point OpenVDB would drop (a non-finite
 /// position). Called from several threads at once, for different ranges.
-using VoxelsOf =
-    std::function<void(std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept)>;
+using VoxelsOf = std::function<void(std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept)>;
 
 /// Sorts `count` points into leaves and voxels, on every thread: a counting sort by leaf over
 /// groups of points, then one by voxel within each leaf, both stable. Deterministic whatever the

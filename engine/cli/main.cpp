@@ -79,7 +79,8 @@ int main(int argc, char** argv)
                      "also write the wind of each frame over the [domain] as a Vec3SGrid \"vel\", in "
                      "<name>_wind.####.vdb");
     runCmd->add_flag("--resume", run.resume,
-                     "continue a killed or interrupted run from its last saved frame (saved at a stop, and during a run as often as costs at most a tenth of its time), giving the same frames as "
+                     "continue a killed or interrupted run from its last saved frame (saved at a stop, and during a "
+                     "run as often as costs at most a tenth of its time), giving the same frames as "
                      "an uninterrupted run (starts afresh when there is nothing to resume)");
     runCmd->add_option("--mpi-frames", run.mpiFrames,
                        "under mpirun, where the frames end up: merged (default) - the ranks merge each frame's parts "
