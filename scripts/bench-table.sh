@@ -82,9 +82,10 @@ for r in 0 1; do
 done
 start=$(date +%s.%N)
 "$windfx" merge "$shards/smoke.####.vdb" --frames 72 --json --quiet >"$scratch/merge.json"
-merge_seconds=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { print e - s }')
+command_seconds=$(awk -v s="$start" -v e="$(date +%s.%N)" 'BEGIN { print e - s }')
+merge_seconds=$(json_number "$scratch/merge.json" seconds)  # the frame's merge, without the process's start
 merged_points=$(json_number "$scratch/merge.json" points)
 write_ms=$(./build/bench/write_floor_bench loop windfx "$merged_points" 2 3 | sed -n 's/.*: \([0-9.]*\) ms per write/\1/p')
-awk -v p="$merged_points" -v m="$merge_seconds" -v w="$write_ms" 'BEGIN {
-    printf "| points | merge s | M points/s | writeFrame of as many points, ms | merge / write | target |\n|---|---|---|---|---|---|\n"
-    printf "| %d | %.2f | %.2f | %.1f | **%.2f×** | ≤ 1.5× |\n", p, m, 1e-6 * p / m, w, m / (w / 1000) }'
+awk -v p="$merged_points" -v m="$merge_seconds" -v c="$command_seconds" -v w="$write_ms" 'BEGIN {
+    printf "| points | merge s (whole command) | M points/s | writeFrame of as many points, ms | merge / write | target |\n|---|---|---|---|---|---|\n"
+    printf "| %d | %.3f (%.3f) | %.2f | %.1f | **%.2f×** | ≤ 1.5× |\n", p, m, c, 1e-6 * p / m, w, m / (w / 1000) }'

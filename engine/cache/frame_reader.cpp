@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "core/errors.h"
+#include "core/parallel.h"
 #include "core/vdb_file_check.h"
 #include "engine/cache/up_axis.h"
 #include "engine/cache/vdb_file.h"
@@ -67,10 +68,68 @@ void readIntegers(const Leaf& leaf, std::size_t pos, std::size_t n, FrameAttribu
     for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.integers[n++] = static_cast<std::int64_t>(h.get(*idx));
 }
 
+// An array's values as stored, when they are the values (the null codec, one per point, not
+// uniform) and the leaf's points are all in active voxels, so index order is point order; nullptr
+// otherwise, and the attribute is read through its handle.
+template <class Value>
+const Value* storedValues(const Leaf& leaf, const vdbp::AttributeArray& array)
+{
+    if (array.codecType() != vdbp::NullCodec::name() || array.isUniform() || array.stride() != 1 ||
+        array.valueTypeSize() != sizeof(Value) || leaf.onPointCount() != leaf.pointCount())
+        return nullptr;
+    return reinterpret_cast<const Value*>(array.constDataAsByteArray());
+}
+
 void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis axis, std::size_t n,
                        FrameAttribute& out)
 {
     const bool turn = out.name != "Cd";
+    const vdbp::AttributeArray& array = leaf.constAttributeArray(pos);
+    const std::size_t count = static_cast<std::size_t>(leaf.pointCount());
+    switch (column) {
+        case Column::Float:
+            if (const float* v = storedValues<float>(leaf, array)) {
+                std::copy(v, v + count, out.values.begin() + static_cast<std::ptrdiff_t>(n));
+                return;
+            }
+            break;
+        case Column::Vec3:
+            if (const float* v = reinterpret_cast<const float*>(storedValues<openvdb::Vec3f>(leaf, array))) {
+                float* to = out.values.data() + 3 * n;
+                if (!turn || axis == UpAxis::Z) {
+                    std::copy(v, v + 3 * count, to);
+                    return;
+                }
+                for (std::size_t i = 0; i < count; ++i) {
+                    const Vec3f u = fromUpAxis(axis, Vec3f{v[3 * i], v[3 * i + 1], v[3 * i + 2]});
+                    to[3 * i] = u.x, to[3 * i + 1] = u.y, to[3 * i + 2] = u.z;
+                }
+                return;
+            }
+            break;
+        case Column::Quat:
+            if (const float* v =
+                    reinterpret_cast<const float*>(storedValues<openvdb::math::Quat<float>>(leaf, array))) {
+                float* to = out.values.data() + 4 * n;
+                for (std::size_t i = 0; i < count; ++i) {
+                    const float* s = v + 4 * i;  // x y z w
+                    const Quatf q = fromUpAxis(axis, Quatf{s[3], s[0], s[1], s[2]});
+                    to[4 * i] = q.x, to[4 * i + 1] = q.y, to[4 * i + 2] = q.z, to[4 * i + 3] = q.w;
+                }
+                return;
+            }
+            break;
+        case Column::Integer:
+            if (out.type == "int64") {
+                if (const std::int64_t* v = storedValues<std::int64_t>(leaf, array)) {
+                    std::copy(v, v + count, out.integers.begin() + static_cast<std::ptrdiff_t>(n));
+                    return;
+                }
+            }
+            break;
+        default:
+            break;
+    }
     switch (column) {
         case Column::Float: {
             const vdbp::AttributeHandle<float> h(leaf.constAttributeArray(pos));
@@ -205,32 +264,68 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
     for (const auto& [name, offset] : d.groupMap())
         out.groups.push_back({name, std::vector<std::uint8_t>(out.count, 0)});
 
+    std::vector<vdbp::AttributeSet::Descriptor::GroupIndex> groupIndices;
+    for (const FrameGroup& g : out.groups) groupIndices.push_back(first->attributeSet().groupIndex(g.name));
     const std::size_t P = d.find("P");
     if (P == vdbp::AttributeSet::INVALID_POS || d.type(P).first != "vec3s")
         throw InputError(out.path + ": the points grid has no vec3s attribute P");
     const openvdb::math::Transform& xform = grid.transform();
+    // Each leaf's points go to their own range of the columns, so the leaves are read side by side.
+    std::vector<const Leaf*> leaves;
+    std::vector<std::size_t> firsts;
     std::size_t n = 0;
     for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
         if (&leaf->attributeSet().descriptor() != &d && !(leaf->attributeSet().descriptor() == d))
             throw InputError(out.path + ": the points grid's leaves hold different attributes");
-        const vdbp::AttributeHandle<openvdb::Vec3f> position(leaf->constAttributeArray(P));
-        std::size_t i = n;
-        for (auto idx = leaf->beginIndexOn(); idx; ++idx, ++i) {
-            const openvdb::Vec3d written =
-                xform.indexToWorld(idx.getCoord().asVec3d() + openvdb::Vec3d(position.get(*idx)));
-            const Vec3d world = fromUpAxis(axis, Vec3d{written.x(), written.y(), written.z()});
-            out.x[i] = static_cast<float>(world.x), out.y[i] = static_cast<float>(world.y);
-            out.z[i] = static_cast<float>(world.z);
-        }
-        for (const Read& r : reads) readLeafAttribute(*leaf, r.pos, r.column, axis, n, out.attributes[r.index]);
-        for (FrameGroup& g : out.groups) {
-            const vdbp::GroupHandle handle = leaf->groupHandle(g.name);
-            std::size_t k = n;
-            for (auto idx = leaf->beginIndexOn(); idx; ++idx, ++k) g.members[k] = handle.get(*idx) ? 1 : 0;
-        }
-        n = i;
+        leaves.push_back(&*leaf);
+        firsts.push_back(n);
+        n += static_cast<std::size_t>(leaf->onPointCount());
     }
     if (n != out.count) throw InputError(out.path + ": the points grid's leaves disagree on their point count");
+    forEachChunk(leaves.size(), 16, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t l = begin; l < end; ++l) {
+            const Leaf& leaf = *leaves[l];
+            auto put = [&](std::size_t i, const openvdb::Coord& voxel, const openvdb::Vec3f& offset) {
+                const openvdb::Vec3d written = xform.indexToWorld(voxel.asVec3d() + openvdb::Vec3d(offset));
+                const Vec3d world = fromUpAxis(axis, Vec3d{written.x(), written.y(), written.z()});
+                out.x[i] = static_cast<float>(world.x), out.y[i] = static_cast<float>(world.y);
+                out.z[i] = static_cast<float>(world.z);
+            };
+            if (const openvdb::Vec3f* offsets = storedValues<openvdb::Vec3f>(leaf, leaf.constAttributeArray(P))) {
+                // Voxel by voxel: each voxel's points are the index range its value ends.
+                std::size_t begin = 0;
+                for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
+                    const std::size_t end = leaf.getValue(v);
+                    if (end == begin) continue;
+                    const openvdb::Coord voxel = leaf.offsetToGlobalCoord(v);
+                    for (std::size_t j = begin; j < end; ++j) put(firsts[l] + j, voxel, offsets[j]);
+                    begin = end;
+                }
+            } else {
+                const vdbp::AttributeHandle<openvdb::Vec3f> position(leaf.constAttributeArray(P));
+                std::size_t i = firsts[l];
+                for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++i) put(i, idx.getCoord(), position.get(*idx));
+            }
+            for (const Read& r : reads)
+                readLeafAttribute(leaf, r.pos, r.column, axis, firsts[l], out.attributes[r.index]);
+            for (std::size_t k = 0; k < out.groups.size(); ++k) {
+                FrameGroup& g = out.groups[k];
+                const auto [groupPos, bit] = groupIndices[k];
+                // A group array's bytes are each point's group bits (GroupCodec stores them as is).
+                const vdbp::AttributeArray& array = leaf.constAttributeArray(groupPos);
+                if (array.codecType() == vdbp::GroupCodec::name() && !array.isUniform() && array.stride() == 1 &&
+                    array.valueTypeSize() == 1 && leaf.onPointCount() == leaf.pointCount()) {
+                    const auto* bits = reinterpret_cast<const std::uint8_t*>(array.constDataAsByteArray());
+                    std::uint8_t* to = g.members.data() + firsts[l];
+                    for (std::size_t i = 0, e = leaf.pointCount(); i < e; ++i) to[i] = (bits[i] >> bit) & 1;
+                    continue;
+                }
+                const vdbp::GroupHandle handle = leaf.groupHandle(g.name);
+                std::size_t i = firsts[l];
+                for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++i) g.members[i] = handle.get(*idx) ? 1 : 0;
+            }
+        }
+    });
 }
 
 }  // namespace

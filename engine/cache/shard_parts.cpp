@@ -1,8 +1,11 @@
 #include "engine/cache/shard_parts.h"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <cstdio>
 #include <exception>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <optional>
@@ -85,90 +88,207 @@ CacheOptions parseCacheOptionsText(const std::string& text, const std::string& f
     return c;
 }
 
-// One part read back: its particles by kind, and what its metadata says.
+// One part read back: its points as the file holds them, where each goes in its kind's merged
+// set, and what its metadata says.
 struct Part {
-    std::map<ParticleKind, ParticleSet> sets;
+    FrameData frame;
+    std::vector<std::uint8_t> kindOf;        // each point's kind, an index in kKinds
+    std::vector<std::uint32_t> destination;  // each point's index in its kind's merged set
+    std::array<std::size_t, 3> counts{};     // the part's points of each kind
+    bool turns = false, hits = false;        // whether it has orient and w, and the hit attributes
     FrameMetadata metadata;
     std::string shard, cache, emitters, density, substeps;
 };
 
+constexpr std::size_t kChunk = 1 << 16;
+
 Part readPart(const std::filesystem::path& path)
 {
     const std::string file = path.string();
-    const FrameData frame = readFrame(path);
+    Part part;
+    part.frame = readFrame(path);
+    const FrameData& frame = part.frame;
     auto text = [&](const char* key) {
         for (const auto& [name, value] : frame.frame.extra)
             if (name == key) return value;
         throw InputError(file + ": no \"" + key + "\" metadata: not a part file of a sharded windfx run");
     };
-    Part part;
     part.shard = text("shard"), part.cache = text("merge_cache");
     part.emitters = text("merge_emitters"), part.density = text("merge_density");
     if (frame.fileUpAxis != "z") throw InputError(file + ": a part file is written z-up");
     part.metadata = frame.frame;
     part.metadata.extra.clear();
     part.substeps = frame.frame.substeps;
-    auto column = [&](const char* name, const char* type) -> const FrameAttribute& {
+    auto need = [&](const char* name, const char* type) {
         const FrameAttribute* a = frame.attribute(name);
-        if (!a || a->type != type)
+        const std::size_t width = std::string(type) == "quats" ? 4 : std::string(type) == "vec3s" ? 3 : 1;
+        if (!a || a->type != type ||
+            (std::string(type) == "int64" ? a->integers.size() : a->values.size()) != width * frame.count)
             throw InputError(file + ": no " + type + " attribute " + name +
                              ": not a part file of a sharded windfx run");
-        return *a;
     };
-    const FrameAttribute &v = column("v", "vec3s"), &Cd = column("Cd", "vec3s"), &id = column("id", "int64");
-    const FrameAttribute &age = column("age", "float"), &life = column("life", "float");
-    const FrameAttribute& pscale = column("pscale", "float");
-    const bool turns = frame.attribute("orient") != nullptr;
-    const FrameAttribute* orient = turns ? &column("orient", "quats") : nullptr;
-    const FrameAttribute* w = turns ? &column("w", "vec3s") : nullptr;
-    const bool hits = frame.attribute("hittime") != nullptr;
-    const FrameAttribute* hitpos = hits ? &column("hitpos", "vec3s") : nullptr;
-    const FrameAttribute* hitnml = hits ? &column("hitnml", "vec3s") : nullptr;
-    const FrameAttribute* hitv = hits ? &column("hitv", "vec3s") : nullptr;
-    const FrameAttribute* hittime = hits ? &column("hittime", "float") : nullptr;
-    // Each point's kind from its group: the last of the kinds' groups it is in.
-    std::vector<std::pair<ParticleKind, const FrameGroup*>> groups;
-    for (ParticleKind k : kKinds)
-        if (const FrameGroup* g = frame.group(std::string(particleKindName(k)))) groups.emplace_back(k, g);
-    std::vector<ParticleKind> kindOf(frame.count);
-    std::map<ParticleKind, std::size_t> counts;
-    for (std::size_t n = 0; n < frame.count; ++n) {
-        std::optional<ParticleKind> kind;
-        for (const auto& [k, g] : groups)
-            if (g->members[n]) kind = k;
-        if (!kind) throw InputError(file + ": a point in no kind's group");
-        kindOf[n] = *kind;
-        ++counts[*kind];
+    if (frame.count > 0) {
+        for (const char* name : {"v", "Cd"}) need(name, "vec3s");
+        for (const char* name : {"age", "life", "pscale"}) need(name, "float");
+        need("id", "int64");
     }
-    for (const auto& [k, n] : counts) {
-        ParticleSet& s = part.sets.try_emplace(k, false, k == ParticleKind::Leaves, hits).first->second;
-        if (s.tracksRotation() && !turns) throw InputError(file + ": leaves without orient and w");
-        s.resize(n);
+    part.turns = frame.attribute("orient") != nullptr;
+    if (part.turns) need("orient", "quats"), need("w", "vec3s");
+    part.hits = frame.attribute("hittime") != nullptr;
+    if (part.hits) {
+        for (const char* name : {"hitpos", "hitnml", "hitv"}) need(name, "vec3s");
+        need("hittime", "float");
     }
-    std::map<ParticleKind, std::size_t> filled;
-    for (std::size_t n = 0; n < frame.count; ++n) {
-        ParticleSet& s = part.sets.at(kindOf[n]);
-        const std::size_t i = filled[kindOf[n]]++;
-        s.px[i] = frame.x[n], s.py[i] = frame.y[n], s.pz[i] = frame.z[n];
-        s.vx[i] = v.values[3 * n], s.vy[i] = v.values[3 * n + 1], s.vz[i] = v.values[3 * n + 2];
-        s.cr[i] = Cd.values[3 * n], s.cg[i] = Cd.values[3 * n + 1], s.cb[i] = Cd.values[3 * n + 2];
-        s.age[i] = age.values[n], s.life[i] = life.values[n], s.pscale[i] = pscale.values[n];
-        s.id[i] = id.integers[n];
-        s.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(s.id[i]) >> 40);
-        if (s.tracksRotation()) {
-            const float* q = &orient->values[4 * n];  // x y z w
-            s.qw[i] = q[3], s.qx[i] = q[0], s.qy[i] = q[1], s.qz[i] = q[2];
-            s.wx[i] = w->values[3 * n], s.wy[i] = w->values[3 * n + 1], s.wz[i] = w->values[3 * n + 2];
+    // Each point's kind from its group: the last of the kinds' groups it is in. Chunk by chunk,
+    // with each chunk's count of each kind for the destinations.
+    std::vector<const FrameGroup*> groups;
+    for (ParticleKind k : kKinds) groups.push_back(frame.group(std::string(particleKindName(k))));
+    const std::size_t chunks = (frame.count + kChunk - 1) / kChunk;
+    std::vector<std::array<std::size_t, 3>> perChunk(chunks);
+    std::vector<std::uint8_t> kindless(chunks, 0);
+    part.kindOf.resize(frame.count);
+    forEachChunk(frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
+        std::array<std::size_t, 3> c{};
+        for (std::size_t n = begin; n < end; ++n) {
+            int kind = -1;
+            for (int k = 0; k < 3; ++k)
+                if (groups[k] && groups[k]->members[n]) kind = k;
+            if (kind < 0) {
+                kindless[begin / kChunk] = 1;
+                kind = 0;
+            }
+            part.kindOf[n] = static_cast<std::uint8_t>(kind);
+            ++c[kind];
         }
-        if (hits) {
-            const float *at = &hitpos->values[3 * n], *nml = &hitnml->values[3 * n], *hv = &hitv->values[3 * n];
-            s.hitpx[i] = at[0], s.hitpy[i] = at[1], s.hitpz[i] = at[2];
-            s.hitnx[i] = nml[0], s.hitny[i] = nml[1], s.hitnz[i] = nml[2];
-            s.hitvx[i] = hv[0], s.hitvy[i] = hv[1], s.hitvz[i] = hv[2];
-            s.hittime[i] = hittime->values[n];
-        }
-    }
+        perChunk[begin / kChunk] = c;
+    });
+    if (std::find(kindless.begin(), kindless.end(), 1) != kindless.end())
+        throw InputError(file + ": a point in no kind's group");
+    for (const auto& c : perChunk)
+        for (int k = 0; k < 3; ++k) part.counts[k] += c[k];
+    if (part.counts[2] > 0 && !part.turns) throw InputError(file + ": leaves without orient and w");
+    // perChunk becomes each chunk's first index of each kind within the part (mergeFrame adds
+    // the earlier parts' counts).
+    std::array<std::size_t, 3> before{};
+    for (auto& c : perChunk)
+        for (int k = 0; k < 3; ++k) std::swap(c[k], before[k]), before[k] += c[k];
+    part.destination.resize(frame.count);
+    forEachChunk(frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
+        std::array<std::size_t, 3> next = perChunk[begin / kChunk];
+        for (std::size_t n = begin; n < end; ++n)
+            part.destination[n] = static_cast<std::uint32_t>(next[part.kindOf[n]]++);
+    });
     return part;
+}
+
+// Frees a column once merged: the merge holds little more than one copy of the frame.
+template <class T>
+void release(std::vector<T>& column)
+{
+    std::vector<T>().swap(column);
+}
+
+FrameAttribute& attributeOf(FrameData& frame, const char* name)
+{
+    for (FrameAttribute& a : frame.attributes)
+        if (a.name == name) return a;
+    throw std::logic_error(std::string("merge: no attribute ") + name);  // readPart checked
+}
+
+// The kind of every point of a part, or -1 when it has points of several kinds.
+int soleKind(const Part& part)
+{
+    for (int k = 0; k < 3; ++k)
+        if (part.counts[k] == part.frame.count) return k;
+    return -1;
+}
+
+// Calls put(set, i, from, n) for every point n of every part, in parallel: i is its index in its
+// kind's set, `from` what column(part) gives (the part's column to read).
+template <class Column, class Put>
+void forEachMergedPoint(std::vector<Part>& parts, std::array<ParticleSet*, 3> sets, const Column& column,
+                        const Put& put)
+{
+    for (Part& part : parts) {
+        std::size_t wanted = 0;
+        for (int k = 0; k < 3; ++k) wanted += sets[k] ? part.counts[k] : 0;
+        if (wanted == 0) continue;  // nor has it the column, perhaps (orient without leaves)
+        const auto from = column(part);
+        // A part of one kind (most are) has its points in order in that kind's set.
+        if (const int k = soleKind(part); k >= 0) {
+            ParticleSet& set = *sets[k];
+            const std::size_t first = part.destination[0];
+            forEachChunk(part.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
+                for (std::size_t n = begin; n < end; ++n) put(set, first + n, from, n);
+            });
+            continue;
+        }
+        forEachChunk(part.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t n = begin; n < end; ++n) {
+                ParticleSet* set = sets[part.kindOf[n]];
+                if (set) put(*set, part.destination[n], from, n);
+            }
+        });
+    }
+}
+
+// The smallest id held twice by the sets, if any. Ids are an emitter's number above bit 40 and
+// its birth index below (emitters/births.h): a bitmap over each emitter's span of indices finds a
+// repeat in one parallel pass; sets too sparse for one are sorted instead.
+std::optional<std::int64_t> repeatedId(const std::vector<ParticleSet>& sets)
+{
+    std::vector<std::int64_t> ids;
+    std::size_t total = 0;
+    for (const ParticleSet& s : sets) total += s.size();
+    constexpr int kShift = 40;
+    std::map<std::int64_t, std::pair<std::int64_t, std::int64_t>> spans;  // emitter → [lo, hi]
+    for (const ParticleSet& s : sets) {
+        for (std::int64_t id : s.id) {
+            auto [it, fresh] = spans.try_emplace(id >> kShift, id, id);
+            if (!fresh)
+                it->second.first = std::min(it->second.first, id), it->second.second = std::max(it->second.second, id);
+        }
+    }
+    std::uint64_t bits = 0;
+    for (const auto& [e, span] : spans) bits += static_cast<std::uint64_t>(span.second - span.first) + 1;
+    bool repeated = false;
+    if (bits <= 64 * static_cast<std::uint64_t>(total) + 65536) {
+        std::map<std::int64_t, std::uint64_t> firstBit;
+        std::uint64_t at = 0;
+        for (const auto& [e, span] : spans)
+            firstBit[e] = at, at += static_cast<std::uint64_t>(span.second - span.first) + 1;
+        std::vector<std::uint64_t> words((bits + 63) / 64, 0);
+        std::atomic<bool> seen{false};
+        for (const ParticleSet& s : sets) {
+            // The emitters of a chunk are few: the last one's offset is kept.
+            forEachChunk(s.size(), kChunk, [&](std::size_t begin, std::size_t end) {
+                std::int64_t emitter = -1;
+                std::uint64_t base = 0;
+                std::int64_t lo = 0;
+                for (std::size_t i = begin; i < end; ++i) {
+                    const std::int64_t id = s.id[i];
+                    if ((id >> kShift) != emitter) {
+                        emitter = id >> kShift;
+                        base = firstBit.at(emitter), lo = spans.at(emitter).first;
+                    }
+                    const std::uint64_t bit = base + static_cast<std::uint64_t>(id - lo);
+                    const std::uint64_t mask = std::uint64_t(1) << (bit % 64);
+                    if (std::atomic_ref<std::uint64_t>(words[bit / 64]).fetch_or(mask, std::memory_order_relaxed) &
+                        mask)
+                        seen.store(true, std::memory_order_relaxed);
+                }
+            });
+        }
+        repeated = seen.load();
+        if (!repeated) return std::nullopt;
+    }
+    (void)repeated;
+    ids.reserve(total);
+    for (const ParticleSet& s : sets) ids.insert(ids.end(), s.id.begin(), s.id.end());
+    std::sort(ids.begin(), ids.end());
+    const auto twice = std::adjacent_find(ids.begin(), ids.end());
+    if (twice == ids.end()) return std::nullopt;
+    return *twice;
 }
 
 // "smoke:4 dust:6" of every part: each kind's most steps.
@@ -281,47 +401,133 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
         merged.partFiles.push_back(file);
         parts.push_back(std::move(part));
     }
-    const Part& first = parts.front();
-    const CacheOptions options = parseCacheOptionsText(first.cache, merged.partFiles.front().string());
+    struct {
+        std::string emitters, density;
+        FrameMetadata metadata;
+    } const first{parts.front().emitters, parts.front().density, parts.front().metadata};
+    const CacheOptions options = parseCacheOptionsText(parts.front().cache, merged.partFiles.front().string());
 
-    // Each kind's particles of every part, in id order: the points of the whole run's frame.
-    std::vector<ParticleSet> sets;
-    FrameGroups groups;
+    // Each kind's particles of every part, part after part: the points of the whole run's frame
+    // (every point is the whole run's; only their order within a voxel differs).
     std::vector<std::string> substeps;
     for (const Part& p : parts) substeps.push_back(p.substeps);
     const std::string steps = mostSubsteps(substeps);  // names every kind of the run
-    for (ParticleKind k : kKinds) {
-        std::vector<const ParticleSet*> of;
-        for (const Part& p : parts)
-            if (auto it = p.sets.find(k); it != p.sets.end()) of.push_back(&it->second);
-        const bool named = steps.find(std::string(particleKindName(k)) + ":") != std::string::npos;
-        if (of.empty() && !named) continue;
-        // A part with no points has no attributes to say whether the run kept hits; the others do.
-        const bool hits = std::any_of(of.begin(), of.end(), [](const ParticleSet* s) { return s->tracksHits(); });
-        ParticleSet all(false, k == ParticleKind::Leaves, hits);
-        for (const ParticleSet* s : of) {
-            if (s->tracksHits() != hits)
-                throw InputError(whole +
-                                 ": some of its parts have hit attributes and some do not (parts of two runs?)");
-            all.append(*s);
-        }
-        std::vector<std::size_t> order(all.size());
-        std::iota(order.begin(), order.end(), std::size_t(0));
-        // Ids are unique, so the order is the same whatever the threads.
-        parallelSort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return all.id[a] < all.id[b]; });
-        ParticleSet sorted(false, k == ParticleKind::Leaves, hits);
-        sorted.resize(all.size());
-        ParticleSet::forEachColumnMember(false, k == ParticleKind::Leaves, hits, [&](auto member) {
-            for (std::size_t i = 0; i < order.size(); ++i) (sorted.*member)[i] = (all.*member)[order[i]];
-        });
-        for (std::size_t i = 1; i < sorted.size(); ++i) {
-            if (sorted.id[i] == sorted.id[i - 1])
-                throw InputError(whole + ": particle id " + std::to_string(sorted.id[i]) + " is in two parts");
-        }
-        merged.points += sorted.size();
-        sets.push_back(std::move(sorted));
-        groups.setNames.emplace_back(particleKindName(k));
+    // A part with no points has no attributes to say whether the run kept hits; the others do.
+    std::optional<bool> hits;
+    for (const Part& p : parts) {
+        if (p.frame.count == 0) continue;
+        if (hits && *hits != p.hits)
+            throw InputError(whole + ": some of its parts have hit attributes and some do not (parts of two runs?)");
+        hits = p.hits;
     }
+    std::array<std::size_t, 3> totals{};
+    for (Part& p : parts) {
+        // The part's destinations follow the earlier parts' points of each kind.
+        std::array<std::size_t, 3> base = totals;
+        for (int k = 0; k < 3; ++k) totals[k] += p.counts[k];
+        if (base != std::array<std::size_t, 3>{}) {
+            forEachChunk(p.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
+                for (std::size_t n = begin; n < end; ++n)
+                    p.destination[n] += static_cast<std::uint32_t>(base[p.kindOf[n]]);
+            });
+        }
+    }
+    for (std::size_t t : totals)
+        if (t > std::numeric_limits<std::uint32_t>::max())
+            throw InputError(whole + ": more than 2³² points of one kind");
+    std::vector<ParticleSet> sets;
+    FrameGroups groups;
+    std::array<int, 3> setOf{-1, -1, -1};
+    for (int k = 0; k < 3; ++k) {
+        const bool named = steps.find(std::string(particleKindName(kKinds[k])) + ":") != std::string::npos;
+        if (totals[k] == 0 && !named) continue;
+        setOf[k] = static_cast<int>(sets.size());
+        sets.emplace_back(false, kKinds[k] == ParticleKind::Leaves, hits.value_or(false));
+        groups.setNames.emplace_back(particleKindName(kKinds[k]));
+    }
+    std::array<ParticleSet*, 3> setsByKind{};
+    for (int k = 0; k < 3; ++k) setsByKind[k] = setOf[k] < 0 ? nullptr : &sets[setOf[k]];
+    // Column by column, each part's column freed once merged (orient and w: the leaves' only).
+    auto sizeColumns = [&](std::initializer_list<std::vector<float> ParticleSet::*> members, bool leavesOnly) {
+        for (int k = 0; k < 3; ++k)
+            if (setsByKind[k] && (!leavesOnly || kKinds[k] == ParticleKind::Leaves))
+                for (auto m : members) (setsByKind[k]->*m).resize(totals[k]);
+    };
+    auto mergeVector = [&](const char* name, std::vector<float> ParticleSet::*a, std::vector<float> ParticleSet::*b,
+                           std::vector<float> ParticleSet::*c) {
+        sizeColumns({a, b, c}, false);
+        forEachMergedPoint(
+            parts, setsByKind, [&](Part& p) { return attributeOf(p.frame, name).values.data(); },
+            [&](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
+                (s.*a)[i] = from[3 * n], (s.*b)[i] = from[3 * n + 1], (s.*c)[i] = from[3 * n + 2];
+            });
+        for (Part& p : parts)
+            if (p.frame.count > 0) release(attributeOf(p.frame, name).values);
+    };
+    auto mergeScalar = [&](const char* name, std::vector<float> ParticleSet::*a) {
+        sizeColumns({a}, false);
+        forEachMergedPoint(
+            parts, setsByKind, [&](Part& p) { return attributeOf(p.frame, name).values.data(); },
+            [&](ParticleSet& s, std::size_t i, const float* from, std::size_t n) { (s.*a)[i] = from[n]; });
+        for (Part& p : parts)
+            if (p.frame.count > 0) release(attributeOf(p.frame, name).values);
+    };
+    sizeColumns({&ParticleSet::px, &ParticleSet::py, &ParticleSet::pz}, false);
+    forEachMergedPoint(
+        parts, setsByKind, [](Part& p) { return &p.frame; },
+        [](ParticleSet& s, std::size_t i, const FrameData* from, std::size_t n) {
+            s.px[i] = from->x[n], s.py[i] = from->y[n], s.pz[i] = from->z[n];
+        });
+    for (Part& p : parts) release(p.frame.x), release(p.frame.y), release(p.frame.z);
+    const bool any = std::any_of(parts.begin(), parts.end(), [](const Part& p) { return p.frame.count > 0; });
+    if (any) {
+        mergeVector("v", &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz);
+        mergeVector("Cd", &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb);
+        mergeScalar("age", &ParticleSet::age);
+        mergeScalar("life", &ParticleSet::life);
+        mergeScalar("pscale", &ParticleSet::pscale);
+        for (int k = 0; k < 3; ++k)
+            if (setsByKind[k]) setsByKind[k]->id.resize(totals[k]), setsByKind[k]->emitter.resize(totals[k]);
+        forEachMergedPoint(
+            parts, setsByKind, [](Part& p) { return attributeOf(p.frame, "id").integers.data(); },
+            [](ParticleSet& s, std::size_t i, const std::int64_t* from, std::size_t n) {
+                const std::int64_t id = from[n];
+                s.id[i] = id;
+                s.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(id) >> 40);
+            });
+        for (Part& p : parts)
+            if (p.frame.count > 0) release(attributeOf(p.frame, "id").integers);
+        if (totals[2] > 0) {
+            sizeColumns({&ParticleSet::qw, &ParticleSet::qx, &ParticleSet::qy, &ParticleSet::qz}, true);
+            forEachMergedPoint(
+                parts, {nullptr, nullptr, setsByKind[2]},
+                [](Part& p) { return attributeOf(p.frame, "orient").values.data(); },
+                [](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
+                    const float* q = &from[4 * n];  // x y z w
+                    s.qw[i] = q[3], s.qx[i] = q[0], s.qy[i] = q[1], s.qz[i] = q[2];
+                });
+            sizeColumns({&ParticleSet::wx, &ParticleSet::wy, &ParticleSet::wz}, true);
+            forEachMergedPoint(
+                parts, {nullptr, nullptr, setsByKind[2]},
+                [](Part& p) { return attributeOf(p.frame, "w").values.data(); },
+                [](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
+                    s.wx[i] = from[3 * n], s.wy[i] = from[3 * n + 1], s.wz[i] = from[3 * n + 2];
+                });
+            for (Part& p : parts)
+                if (p.counts[2] > 0)
+                    release(attributeOf(p.frame, "orient").values), release(attributeOf(p.frame, "w").values);
+        }
+        if (hits.value_or(false)) {
+            mergeVector("hitpos", &ParticleSet::hitpx, &ParticleSet::hitpy, &ParticleSet::hitpz);
+            mergeVector("hitnml", &ParticleSet::hitnx, &ParticleSet::hitny, &ParticleSet::hitnz);
+            mergeVector("hitv", &ParticleSet::hitvx, &ParticleSet::hitvy, &ParticleSet::hitvz);
+            mergeScalar("hittime", &ParticleSet::hittime);
+        }
+    }
+    parts.clear();
+    if (const std::optional<std::int64_t> id = repeatedId(sets))
+        throw InputError(whole + ": particle id " + std::to_string(*id) + " is in two parts");
+    for (const ParticleSet& s : sets) merged.points += s.size();
     std::istringstream names(first.emitters);
     for (std::string name; names >> name;) groups.emitterNames.push_back(name);
 

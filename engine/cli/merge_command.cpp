@@ -1,5 +1,6 @@
 // windfx merge: joins the part files of a run split into shards (`windfx run --shard R/N`) into the
 // whole run's frames, frame by frame (engine/cache/shard_parts.h).
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 
@@ -28,9 +29,12 @@ int mergeCommand(const MergeOptions& options)
         for (std::int64_t f = a; f <= b; ++f) frames.push_back(f);
     }
     std::vector<MergedFrame> merged;
+    std::vector<double> seconds;
     std::uint64_t removed = 0;
     for (std::int64_t f : frames) {
+        const auto start = std::chrono::steady_clock::now();
         merged.push_back(mergeFrame(options.pattern, f));
+        seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         // Only once the whole frame is in place.
         if (options.removeParts) {
             for (const std::filesystem::path& part : merged.back().partFiles) {
@@ -48,10 +52,11 @@ int mergeCommand(const MergeOptions& options)
         JsonWriter j;
         j.beginObject();
         j.key("frames").beginArray();
-        for (const MergedFrame& m : merged) {
+        for (std::size_t i = 0; i < merged.size(); ++i) {
+            const MergedFrame& m = merged[i];
             j.beginObject();
             j.key("frame").value(m.frame).key("parts").value(static_cast<std::int64_t>(m.parts));
-            j.key("points").value(m.points);
+            j.key("points").value(m.points).key("seconds").value(seconds[i]);
             j.key("files").beginArray();
             for (const std::filesystem::path& p : m.written) j.value(p.string());
             j.endArray();

@@ -1,6 +1,7 @@
 // `windfx run --shard R/N`: N plain processes, each simulating its share of the cohorts, write
 // part files that together hold exactly the whole run's particles.
 #include <openvdb/openvdb.h>
+#include <openvdb/points/PointCount.h>
 #include <openvdb/points/PointDataGrid.h>
 
 #include <algorithm>
@@ -173,6 +174,32 @@ TEST_F(ShardRun, MergedPartsAreTheWholeRunsFramesBitForBit)
             EXPECT_FALSE(fs::exists(work() / up / "p" / ("storm." + n + ".part-0-of-4.vdb")));
         }
     }
+}
+
+// A part whose points another part holds too (a copy of a part under another shard's name) is
+// refused, naming an id, and writes nothing: the merge finds repeats without sorting the ids.
+TEST_F(ShardRun, APartRepeatingAnotherPartsIdsIsRefused)
+{
+    const std::string run = "run smoke --particle-scale 0.1 --frames 3 --quiet";
+    for (int r = 0; r < 2; ++r)
+        ASSERT_EQ(windfx(run + " --shard " + std::to_string(r) + "/2 --out p/s.####.vdb").exitCode, 0);
+    // Part 1 becomes a copy of part 0's grid with part 1's metadata: every id is in both.
+    openvdb::initialize();
+    const fs::path part0 = work() / "p" / "s.0003.part-0-of-2.vdb", part1 = work() / "p" / "s.0003.part-1-of-2.vdb";
+    openvdb::io::File in0(part0.string()), in1(part1.string());
+    in0.open(false), in1.open(false);
+    openvdb::GridPtrVecPtr grids = in0.getGrids();
+    const openvdb::MetaMap::Ptr meta = in1.getMetadata();
+    in0.close(), in1.close();
+    ASSERT_GT(openvdb::points::pointCount(
+                  openvdb::gridPtrCast<openvdb::points::PointDataGrid>(grids->front())->tree()),
+              0u);
+    openvdb::io::File(part1.string()).write(*grids, *meta);
+    const test::CommandResult r = windfx("merge p/s.####.vdb --frames 3");
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("s.0003.vdb: particle id "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(" is in two parts"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(work() / "p" / "s.0003.vdb"));
 }
 
 TEST_F(ShardRun, AMissingOrForeignPartIsRefused)
