@@ -20,14 +20,13 @@ std::vector<std::string> FrameOutputs::framePatterns() const
 
 namespace {
 
-// `consumed`, when given, is the state itself, whose columns are freed as they are written.
 double secondsSince(std::chrono::steady_clock::time_point start)
 {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                     const SceneDef& scene, SimulationState* consumed, StateSchedule* schedule)
+                     const SceneDef& scene, StateSchedule* schedule)
 {
     // The state's bytes first, while every column is at hand; it is put in place last, so it never
     // names a frame whose files are not all on disk.
@@ -42,14 +41,8 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
         writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
                           scene.cache);
     }
-    ColumnsWritten release;
-    if (consumed) {
-        release = [consumed](FrameColumns written) {
-            for (PopulationState& p : consumed->populations) releaseFrameColumns(p.particles, written);
-        };
-    }
     writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata,
-               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &outputs.groups, release);
+               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &outputs.groups);
     if (!outputs.wind.empty()) {
         writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene.simulation.wind,
                        windFrameOptions(scene, metadata.time), metadata);
@@ -63,16 +56,10 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
 
 }  // namespace
 
-void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
-                       const SceneDef& scene, StateSchedule* schedule)
-{
-    writeFrameFiles(outputs, state, metadata, scene, &state, schedule);
-}
-
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
                        const SceneDef& scene, StateSchedule* schedule)
 {
-    writeFrameFiles(outputs, state, metadata, scene, nullptr, schedule);
+    writeFrameFiles(outputs, state, metadata, scene, schedule);
 }
 
 void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule)

@@ -2,7 +2,7 @@
 // Everything a run writes for one frame: the point frame, the density and wind grids when asked
 // for, and, when the run's StateSchedule says so, the resume state, written first (while the whole
 // copy is at hand) but put in place last, so the state never names a frame whose files are not all
-// on disk. The writer thread calls it with the frame's own copy of the state, which it uses up.
+// on disk. The writer thread calls it with the frame's copy of the state.
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -30,15 +30,11 @@ struct FrameOutputs {
     std::vector<std::string> framePatterns() const;
 };
 
-/// Writes frame state.frame's files, consuming the state: its particle columns are freed as the
-/// point frame has written them, so a copy made for the writer shrinks as the frame is written.
-/// With `schedule`, the resume state is written first (all columns at hand), put in place after the
-/// frame's files, and the time it took told to the schedule. Throws RuntimeError naming the file
-/// on an I/O failure.
-void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
-                       const SceneDef& scene, StateSchedule* schedule);
-/// The same, leaving the state whole: for the simulation's own particles (Simulation::lendState),
-/// which go back to it afterwards.
+/// Writes frame state.frame's files: the run's copy of the state in flight (run_scene.cpp, copied
+/// again into the same memory next frame) or, with --low-memory, the simulation's own particles
+/// (Simulation::lendState), which go back to it afterwards. With `schedule`, the resume state is
+/// written first (all columns at hand), put in place after the frame's files, and the time it took
+/// told to the schedule. Throws RuntimeError naming the file on an I/O failure.
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
                        const SceneDef& scene, StateSchedule* schedule);
 /// The resume state alone, of a frame whose files are already written: a run that stops saves it.

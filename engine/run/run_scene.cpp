@@ -135,6 +135,9 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     if (observer.started) observer.started(scene.lastFrame - resumedAt);
     StateSchedule stateSchedule(settings.stateSaveRatio);
     bool lastStateSaved = true;  // the state of the last frame written is saved
+    // The frame being written (default mode): a copy of the state, made again in the same memory
+    // every frame. Declared before the writer, which must finish with it before it goes.
+    auto inFlight = std::make_unique<SimulationState>();
     BackgroundWriter writer;
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
@@ -178,10 +181,11 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
         } else if (f >= scene.firstFrame) {
             waitForWriter();  // at most one frame in flight: its copy is the only extra memory
             StateSchedule* saveState = saveStateOf();
-            auto state = std::make_shared<SimulationState>(simulation.captureState());
-            const FrameMetadata meta = frameMetadata(f, state->time, scene, steps, settings.shard, settings.density);
-            writer.submit([state, meta, &outputs, &scene, saveState] {
-                writeFrameOutputs(outputs, std::move(*state), meta, scene, saveState);
+            // The copy written last is done with: this frame's copy goes into its memory.
+            simulation.captureState(*inFlight);
+            const FrameMetadata meta = frameMetadata(f, inFlight->time, scene, steps, settings.shard, settings.density);
+            writer.submit([state = inFlight.get(), meta, &outputs, &scene, saveState] {
+                writeFrameOutputs(outputs, *state, meta, scene, saveState);
             });
         }
         if (f >= scene.firstFrame) {

@@ -211,6 +211,20 @@ SimulationState Simulation::captureState() const
     return state;
 }
 
+void Simulation::captureState(SimulationState& into) const
+{
+    std::vector<ParticleSet> kept;
+    for (PopulationState& p : into.populations) kept.push_back(std::move(p.particles));
+    into = stateWithoutParticles();
+    for (std::size_t k = 0; k < mKinds.size(); ++k) {
+        ParticleSet& all = into.populations[k].particles;
+        if (k < kept.size()) all = std::move(kept[k]);
+        std::vector<const ParticleSet*> parts;
+        for (const Cohort& c : mCohorts) parts.push_back(&c.populations[k].particles);
+        all.assignConcatenation(parts);
+    }
+}
+
 SimulationState Simulation::lendState()
 {
     SimulationState state = stateWithoutParticles();

@@ -93,6 +93,9 @@ public:
 
     /// A copy of the state at the current frame.
     SimulationState captureState() const;
+    /// The same into `into`, whose particle columns are reused where they are large enough: for a
+    /// copy made every frame (the run's frame in flight).
+    void captureState(SimulationState& into) const;
     /// The state at the current frame with the particles themselves moved into it, column by
     /// column, so no second copy of them is ever whole: for writing a frame with the least memory.
     /// The simulation holds none until takeBackState gets them back; advancing it in between would

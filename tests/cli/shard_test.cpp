@@ -191,8 +191,7 @@ TEST_F(ShardRun, APartRepeatingAnotherPartsIdsIsRefused)
     openvdb::GridPtrVecPtr grids = in0.getGrids();
     const openvdb::MetaMap::Ptr meta = in1.getMetadata();
     in0.close(), in1.close();
-    ASSERT_GT(openvdb::points::pointCount(
-                  openvdb::gridPtrCast<openvdb::points::PointDataGrid>(grids->front())->tree()),
+    ASSERT_GT(openvdb::points::pointCount(openvdb::gridPtrCast<openvdb::points::PointDataGrid>(grids->front())->tree()),
               0u);
     openvdb::io::File(part1.string()).write(*grids, *meta);
     const test::CommandResult r = windfx("merge p/s.####.vdb --frames 3");

@@ -84,6 +84,37 @@ void ParticleSet::append(const ParticleSet& other)
     });
 }
 
+void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& parts)
+{
+    if (parts.empty()) {
+        resize(0);
+        return;
+    }
+    const ParticleSet& first = *parts.front();
+    if (first.mTracksDrift != mTracksDrift || first.mTracksRotation != mTracksRotation ||
+        first.mTracksHits != mTracksHits)
+        *this = ParticleSet(first.mTracksDrift, first.mTracksRotation, first.mTracksHits);
+    std::vector<std::size_t> starts;
+    std::size_t n = 0;
+    for (const ParticleSet* part : parts) starts.push_back(n), n += part->size();
+    // Grown with room to spare, so a growing run reallocates every few frames, not every frame; a
+    // column too small is emptied first, so reallocating copies nothing.
+    std::vector<std::function<void(std::size_t)>> columns;
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
+        auto& column = this->*member;
+        if (column.capacity() < n) {
+            column.clear();
+            column.reserve(n + n / 8);
+        }
+        column.resize(n);
+        columns.push_back([this, member, &parts, &starts](std::size_t i) {
+            const auto& from = parts[i]->*member;
+            std::copy(from.begin(), from.end(), (this->*member).begin() + static_cast<std::ptrdiff_t>(starts[i]));
+        });
+    });
+    forEachIndex(0, columns.size() * parts.size(), [&](std::size_t k) { columns[k / parts.size()](k % parts.size()); });
+}
+
 ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
 {
     if (parts.empty()) return ParticleSet();

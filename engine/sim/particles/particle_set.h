@@ -79,6 +79,11 @@ public:
 
     /// Appends copies of every particle of `other` (which keeps the same columns).
     void append(const ParticleSet& other);
+    /// Becomes a copy of the particles of `parts`, one set after the other (which keep the same
+    /// columns), in the memory its columns already hold when it is enough: a copy made every frame
+    /// reuses the last one's pages instead of faulting in new ones. The columns are copied in
+    /// parallel, each part's into its own range.
+    void assignConcatenation(const std::vector<const ParticleSet*>& parts);
     /// The particles of `parts`, one set after the other, moved column by column: each part's
     /// column is freed once it is copied, so the parts and the whole never both hold every column.
     /// The parts are left empty.

@@ -165,6 +165,42 @@ TEST(Simulation, LentParticlesComeBackAndTheRunGoesOnUnchanged)
         EXPECT_EQ(hashParticles(lending.particles(kind)), hashParticles(straight.particles(kind)));
 }
 
+// The run's frame in flight is copied every frame into the last copy's memory: whatever that
+// held before (more particles, fewer, another frame), the copy is the fresh copy, and when its
+// columns are large enough it stays where it was.
+TEST(Simulation, ACopyIntoTheLastCopysMemoryIsTheFreshCopy)
+{
+    Simulation early(smallCourtyard().simulation), late(smallCourtyard().simulation);
+    for (int f = 0; f < 12; ++f) late.advanceFrame();
+    SimulationState reused;
+    late.captureState(reused);  // more particles than any of `early`'s frames below
+    const std::size_t most = reused.particleCount();
+    const float* const memory = reused.populations.front().particles.px.data();
+    for (int f = 0; f < 8; ++f) {
+        early.advanceFrame();
+        early.captureState(reused);
+        const SimulationState fresh = early.captureState();
+        ASSERT_LT(fresh.particleCount(), most);
+        ASSERT_EQ(reused.frame, fresh.frame);
+        ASSERT_EQ(reused.populations.size(), fresh.populations.size());
+        for (std::size_t p = 0; p < fresh.populations.size(); ++p) {
+            const ParticleSet &a = reused.populations[p].particles, &b = fresh.populations[p].particles;
+            ASSERT_EQ(a.size(), b.size()) << "frame " << f;
+            a.forEachColumn([&](const auto& column) { EXPECT_EQ(column.size(), b.size()); });
+            EXPECT_EQ(hashParticles(a), hashParticles(b)) << "frame " << f << ", population " << p;
+            ASSERT_EQ(reused.populations[p].cohorts.size(), fresh.populations[p].cohorts.size());
+            for (std::size_t c = 0; c < fresh.populations[p].cohorts.size(); ++c)
+                EXPECT_EQ(reused.populations[p].cohorts[c].count, fresh.populations[p].cohorts[c].count);
+        }
+        EXPECT_EQ(reused.populations.front().particles.px.data(), memory) << "frame " << f << ": reallocated";
+    }
+    // And a copy larger than the memory holds grows it.
+    late.advanceFrame();
+    late.captureState(reused);
+    EXPECT_EQ(hashParticles(reused.populations.front().particles),
+              hashParticles(late.captureState().populations.front().particles));
+}
+
 TEST(Simulation, AParticlesPathDoesNotDependOnItsNeighbours)
 {
     for (const char* preset : {"smoke", "courtyard"}) {
