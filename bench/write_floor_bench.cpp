@@ -188,7 +188,13 @@ struct Frame {
     FrameGroups groups{{"smoke"}, {"chimney"}};
     FrameMetadata metadata;
     std::string windfxBytes;  // the windfx file's bytes, for the disk variant
+    // The same particles dealt into 64 cohorts as a run deals its births (pairs round the
+    // cohorts): the sets a --low-memory frame is written from.
+    std::vector<ParticleSet> cohorts;
+    FrameGroups cohortGroups;
 };
+
+constexpr std::size_t kCohorts = 64;
 
 Frame makeFrame(const SceneDef& scene, std::size_t n)
 {
@@ -201,12 +207,24 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
     f.fixedOptions.voxelSize = voxel;
     f.floor = floorInputOf(f.particles, voxel);
     f.metadata = FrameMetadata{24, kTime, scene.simulation.fps, scene.simulation.seed, scene.name, "smoke:4", {}};
+    f.cohorts.assign(kCohorts, ParticleSet());
+    std::vector<std::size_t> sizes(kCohorts, 0);
+    for (std::size_t i = 0; i < n; ++i) ++sizes[(i / 2) % kCohorts];
+    for (std::size_t c = 0; c < kCohorts; ++c) f.cohorts[c].resize(sizes[c]);
+    ParticleSet::forEachColumnMember(false, false, false, [&](auto member) {
+        std::vector<std::size_t> next(kCohorts, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            const std::size_t c = (i / 2) % kCohorts;
+            (f.cohorts[c].*member)[next[c]++] = (f.particles.*member)[i];
+        }
+    });
+    f.cohortGroups = {std::vector<std::string>(kCohorts, "smoke"), {"chimney"}};
     return f;
 }
 
-enum class Variant { Floor, FloorFsync, Windfx, WindfxFixed, Disk };
-constexpr const char* kVariantNames[] = {"floor", "floor+fsync", "windfx", "windfx-fixed", "disk"};
-constexpr int kVariants = 5;
+enum class Variant { Floor, FloorFsync, Windfx, WindfxFixed, Disk, WindfxCohorts };
+constexpr const char* kVariantNames[] = {"floor", "floor+fsync", "windfx", "windfx-fixed", "disk", "windfx-cohorts"};
+constexpr int kVariants = 6;
 
 // The disk's own speed at this size, now: the windfx file's bytes in one write(), then fsync of the
 // file and its folder, as windfx's atomic write ends.
@@ -237,6 +255,8 @@ fs::path targetOf(Variant variant, const fs::path& folder)
             return folder / "smoke.0024.vdb";
         case Variant::WindfxFixed:
             return folder / "fixed.0024.vdb";
+        case Variant::WindfxCohorts:
+            return folder / "cohorts.0024.vdb";
     }
     return {};
 }
@@ -267,6 +287,13 @@ fs::path write(const Frame& f, Variant variant, const fs::path& folder)
             const fs::path path = targetOf(variant, folder);
             writeFrame(path, std::vector<const ParticleSet*>{&f.particles}, f.metadata,
                        variant == Variant::Windfx ? f.runOptions : f.fixedOptions, &f.groups);
+            return path;
+        }
+        case Variant::WindfxCohorts: {
+            const fs::path path = targetOf(variant, folder);
+            std::vector<const ParticleSet*> sets;
+            for (const ParticleSet& c : f.cohorts) sets.push_back(&c);
+            writeFrame(path, sets, f.metadata, f.runOptions, &f.cohortGroups);
             return path;
         }
     }

@@ -4,6 +4,8 @@
 #include <openvdb/points/PointGroup.h>
 #include <openvdb/tools/PointIndexGrid.h>
 
+#include <algorithm>
+
 #include "engine/cache/point_grids.h"
 
 namespace windfx {
@@ -58,12 +60,17 @@ std::string addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointInde
         names += (names.empty() ? "" : " ") + name;
     };
     std::vector<short> membership(n);
-    std::size_t first = 0;
-    for (std::size_t s = 0; s < parts.size() && s < groups.setNames.size(); ++s) {
+    // Sets of one name (a kind's cohorts) make one group.
+    std::vector<std::string> setNames;
+    for (std::size_t s = 0; s < parts.size() && s < groups.setNames.size(); ++s)
+        if (std::find(setNames.begin(), setNames.end(), groups.setNames[s]) == setNames.end())
+            setNames.push_back(groups.setNames[s]);
+    for (const std::string& name : setNames) {
         std::fill(membership.begin(), membership.end(), short(0));
-        std::fill(membership.begin() + first, membership.begin() + parts[s].end, short(1));
-        add(groups.setNames[s], membership);
-        first = parts[s].end;
+        for (std::size_t s = 0; s < parts.size() && s < groups.setNames.size(); ++s)
+            if (groups.setNames[s] == name)
+                std::fill(membership.begin() + parts.begin(s), membership.begin() + parts[s].end, short(1));
+        add(name, membership);
     }
     for (std::size_t e = 0; e < groups.emitterNames.size(); ++e) {
         std::size_t at = 0;

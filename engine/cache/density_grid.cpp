@@ -278,7 +278,8 @@ void addInto(openvdb::FloatTree& sum, openvdb::FloatTree& part)
 std::vector<DensitySource> densitySources(const SimulationState& state)
 {
     std::vector<DensitySource> sources;
-    for (const PopulationState& p : state.populations) sources.push_back({&p.particles, p.kind});
+    for (const PopulationState& p : state.populations)
+        for (const ParticleSet* s : p.sets()) sources.push_back({s, p.kind});
     return sources;
 }
 

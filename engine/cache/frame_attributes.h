@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -24,14 +25,50 @@ struct FramePart {
     const ParticleSet* set;
     std::size_t end;  // one past the set's last point in the frame's numbering
 };
-using FrameNumbering = std::vector<FramePart>;
+
+// The sets one after the other, and which holds a point found in constant time, however many
+// sets there are (a --low-memory frame is written from every cohort's own sets).
+class FrameNumbering {
+public:
+    FrameNumbering() = default;
+    explicit FrameNumbering(std::vector<FramePart> parts) : mParts(std::move(parts))
+    {
+        const std::size_t n = mParts.empty() ? 0 : mParts.back().end;
+        mFirstPart.resize(n / kBlock + 1);
+        std::size_t k = 0;
+        for (std::size_t b = 0; b < mFirstPart.size(); ++b) {
+            while (k + 1 < mParts.size() && b * kBlock >= mParts[k].end) ++k;
+            mFirstPart[b] = static_cast<std::uint32_t>(k);
+        }
+    }
+    std::size_t size() const { return mParts.size(); }
+    bool empty() const { return mParts.empty(); }
+    const FramePart& operator[](std::size_t k) const { return mParts[k]; }
+    const FramePart& back() const { return mParts.back(); }
+    auto begin() const { return mParts.begin(); }
+    auto end() const { return mParts.end(); }
+    std::size_t begin(std::size_t k) const { return k == 0 ? 0 : mParts[k - 1].end; }
+
+    /// The part holding the frame's point n.
+    std::size_t partOf(std::size_t n) const
+    {
+        std::size_t k = mFirstPart[n / kBlock];
+        while (k + 1 < mParts.size() && n >= mParts[k].end) ++k;
+        return k;
+    }
+
+private:
+    static constexpr std::size_t kBlock = 1024;
+    std::vector<FramePart> mParts;
+    std::vector<std::uint32_t> mFirstPart;  // the part holding point b·kBlock, for every block b
+};
 
 inline FrameNumbering numberingOf(const std::vector<const ParticleSet*>& sets)
 {
-    FrameNumbering parts;
+    std::vector<FramePart> parts;
     std::size_t end = 0;
     for (const ParticleSet* s : sets) parts.push_back({s, end += s->size()});
-    return parts;
+    return FrameNumbering(std::move(parts));
 }
 
 inline std::size_t pointCount(const FrameNumbering& parts) { return parts.empty() ? 0 : parts.back().end; }
@@ -71,13 +108,13 @@ public:
     std::size_t size() const { return pointCount(mParts); }
     Value operator[](std::size_t n) const
     {
-        const auto [set, i] = locate(n);
-        return mRead(*set, i);
+        const std::size_t k = mParts.partOf(n);
+        return read(k, n - mParts.begin(k));
     }
     void prefetch(std::size_t n) const
     {
-        const auto [set, i] = locate(n);
-        mTouch(*set, i);
+        const std::size_t k = mParts.partOf(n);
+        mTouch(*mParts[k].set, n - mParts.begin(k));
     }
     /// Calls f(j, value of point order[j]) for every j of [0, n) in turn, asking for each value
     /// `ahead` points before it is read: a gather in the grid's order, with the set found once
@@ -89,25 +126,37 @@ public:
             const ParticleSet& s = *mParts[0].set;
             for (std::size_t j = 0; j < n; ++j) {
                 if (j + ahead < n) mTouch(s, order[j + ahead]);
-                f(j, mRead(s, order[j]));
+                f(j, read(0, order[j]));
             }
             return;
         }
+        // Each point's set found once, `ahead` points before it is read (a ring of where they are).
+        constexpr std::size_t kRing = 64;
+        ahead = std::min(ahead, kRing - 1);
+        std::uint32_t part[kRing], index[kRing];
+        auto find = [&](std::size_t j) {
+            const std::size_t k = mParts.partOf(order[j]);
+            part[j % kRing] = static_cast<std::uint32_t>(k);
+            index[j % kRing] = static_cast<std::uint32_t>(order[j] - mParts.begin(k));
+            mTouch(*mParts[k].set, index[j % kRing]);
+        };
+        for (std::size_t j = 0; j < std::min(ahead, n); ++j) find(j);
         for (std::size_t j = 0; j < n; ++j) {
-            if (j + ahead < n) prefetch(order[j + ahead]);
-            f(j, (*this)[order[j]]);
+            if (j + ahead < n) find(j + ahead);
+            f(j, read(part[j % kRing], index[j % kRing]));
         }
     }
     void get(Value& value, std::size_t n, openvdb::Index = 0) const { value = (*this)[n]; }
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
 private:
-    // The set holding the frame's point n, and n's index in it.
-    std::pair<const ParticleSet*, std::size_t> locate(std::size_t n) const
+    // Point i of part k: Read(set, i), or Read(set, i, k) for a value that depends on the part.
+    Value read(std::size_t k, std::size_t i) const
     {
-        std::size_t k = 0, begin = 0;
-        while (k + 1 < mParts.size() && n >= mParts[k].end) begin = mParts[k++].end;
-        return {mParts[k].set, n - begin};
+        if constexpr (std::is_invocable_v<const Read&, const ParticleSet&, std::size_t, std::size_t>)
+            return mRead(*mParts[k].set, i, k);
+        else
+            return mRead(*mParts[k].set, i);
     }
 
     const FrameNumbering& mParts;

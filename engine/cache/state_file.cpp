@@ -133,8 +133,8 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
         w.value(static_cast<std::uint32_t>(state.populations.size()));
         for (const PopulationState& p : state.populations) {
             w.value(static_cast<std::uint32_t>(p.kind));
-            w.value(std::uint8_t(p.particles.tracksDrift()));
-            w.value(std::uint8_t(p.particles.tracksRotation()));
+            w.value(std::uint8_t(p.tracksDrift()));
+            w.value(std::uint8_t(p.tracksRotation()));
             w.value(std::uint16_t(0));
             w.value(static_cast<std::uint64_t>(p.cohorts.size()));
             for (const CohortState& c : p.cohorts) {
@@ -146,10 +146,13 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
                 w.value(static_cast<std::uint64_t>(c.integrator.size()));
                 w.column(c.integrator);
             }
-            w.value(static_cast<std::uint64_t>(p.particles.size()));
+            w.value(static_cast<std::uint64_t>(p.size()));
             // Not the hit columns: they are the frame's, cleared before the next (Simulation::advance).
-            ParticleSet::forEachColumnMember(p.particles.tracksDrift(), p.particles.tracksRotation(), false,
-                                             [&](auto member) { w.column(p.particles.*member); });
+            // A column is every set's, one after the other (a lent state's are the cohorts').
+            const std::vector<const ParticleSet*> sets = p.sets();
+            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), false, [&](auto member) {
+                for (const ParticleSet* s : sets) w.column(s->*member);
+            });
         }
         w.finish();
     });

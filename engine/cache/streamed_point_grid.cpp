@@ -116,12 +116,13 @@ vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts,
     probes.reserve(parts.size());
     for (const FramePart& part : parts)
         probes.emplace_back(part.set->tracksDrift(), part.set->tracksRotation(), part.set->tracksHits()).resize(1);
-    FrameNumbering probeParts;
-    for (std::size_t s = 0; s < probes.size(); ++s) probeParts.push_back({&probes[s], s + 1});
-    if (probeParts.empty()) {
+    std::vector<FramePart> probeList;
+    for (std::size_t s = 0; s < probes.size(); ++s) probeList.push_back({&probes[s], s + 1});
+    if (probeList.empty()) {
         probes.emplace_back().resize(1);
-        probeParts.push_back({&probes[0], 1});
+        probeList.push_back({&probes[0], 1});
     }
+    const FrameNumbering probeParts(std::move(probeList));
     const auto grid =
         convertedPointGrid(probeParts, options, groups, *openvdb::math::Transform::createLinearTransform(1.0), {});
     return grid->tree().cbeginLeaf()->attributeSet().descriptorPtr();
@@ -209,12 +210,16 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             std::vector<std::uint8_t> ofSet, ofEmitter;
         };
         std::map<std::size_t, Masks> masks;
+        std::vector<std::string> named;
         auto addBit = [&](const std::string& name, std::vector<std::uint8_t> Masks::*of, std::size_t which) {
             const auto [position, bit] = descriptor->groupIndex(name);
             std::vector<std::uint8_t>& m = masks[position].*of;
             m.resize(std::max(m.size(), which + 1));
             m[which] |= std::uint8_t(1u << bit);
-            groupNames += (groupNames.empty() ? "" : " ") + name;
+            if (std::find(named.begin(), named.end(), name) == named.end()) {
+                named.push_back(name);
+                groupNames += (groupNames.empty() ? "" : " ") + name;
+            }
         };
         for (std::size_t s = 0; s < parts.size() && s < groups->setNames.size(); ++s)
             addBit(groups->setNames[s], &Masks::ofSet, s);
@@ -225,9 +230,7 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             const Masks& m = entry.second;
             auto membership = setsAttribute<std::uint8_t>(
                 parts,
-                [&parts, m](const ParticleSet& s, std::size_t i) {
-                    std::size_t k = 0;
-                    while (parts[k].set != &s) ++k;
+                [m](const ParticleSet& s, std::size_t i, std::size_t k) {
                     const std::uint16_t e = s.emitter[i];
                     return std::uint8_t((k < m.ofSet.size() ? m.ofSet[k] : 0) |
                                         (e < m.ofEmitter.size() ? m.ofEmitter[e] : 0));

@@ -41,8 +41,12 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
         writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
                           scene.cache);
     }
+    // Each set is its kind's group: a lent state has a set per cohort.
+    FrameGroups groups = outputs.groups;
+    groups.setNames.clear();
+    for (ParticleKind kind : state.particleSetKinds()) groups.setNames.emplace_back(particleKindName(kind));
     writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata,
-               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &outputs.groups);
+               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &groups);
     if (!outputs.wind.empty()) {
         writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene.simulation.wind,
                        windFrameOptions(scene, metadata.time), metadata);

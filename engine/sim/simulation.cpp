@@ -228,11 +228,8 @@ void Simulation::captureState(SimulationState& into) const
 SimulationState Simulation::lendState()
 {
     SimulationState state = stateWithoutParticles();
-    for (std::size_t k = 0; k < mKinds.size(); ++k) {
-        std::vector<ParticleSet*> parts;
-        for (Cohort& c : mCohorts) parts.push_back(&c.populations[k].particles);
-        state.populations[k].particles = ParticleSet::gather(parts);
-    }
+    for (std::size_t k = 0; k < mKinds.size(); ++k)
+        for (const Cohort& c : mCohorts) state.populations[k].lent.push_back(&c.populations[k].particles);
     return state;
 }
 
@@ -240,15 +237,7 @@ void Simulation::takeBackState(SimulationState&& state)
 {
     if (state.frame != mFrame || state.populations.size() != mKinds.size())
         throw std::logic_error("takeBackState: not the state lent at this frame");
-    for (std::size_t k = 0; k < mKinds.size(); ++k) {
-        std::vector<ParticleSet*> parts;
-        std::vector<std::size_t> counts;
-        for (std::size_t i = 0; i < mCohorts.size(); ++i) {
-            parts.push_back(&mCohorts[i].populations[k].particles);
-            counts.push_back(state.populations[k].cohorts.at(i).count);
-        }
-        state.populations[k].particles.scatter(parts, counts);
-    }
+    for (PopulationState& p : state.populations) p.lent.clear();
 }
 
 void Simulation::restoreState(SimulationState state)
@@ -302,17 +291,38 @@ void Simulation::restoreState(SimulationState state)
     mHitsBefore = state.hitsPerObstacle;
 }
 
+std::vector<const ParticleSet*> PopulationState::sets() const
+{
+    if (!lent.empty()) return lent;
+    return {&particles};
+}
+
+std::size_t PopulationState::size() const
+{
+    std::size_t n = 0;
+    for (const ParticleSet* s : sets()) n += s->size();
+    return n;
+}
+
 std::vector<const ParticleSet*> SimulationState::particleSets() const
 {
-    std::vector<const ParticleSet*> sets;
-    for (const PopulationState& p : populations) sets.push_back(&p.particles);
-    return sets;
+    std::vector<const ParticleSet*> all;
+    for (const PopulationState& p : populations)
+        for (const ParticleSet* s : p.sets()) all.push_back(s);
+    return all;
+}
+
+std::vector<ParticleKind> SimulationState::particleSetKinds() const
+{
+    std::vector<ParticleKind> kinds;
+    for (const PopulationState& p : populations) kinds.insert(kinds.end(), p.sets().size(), p.kind);
+    return kinds;
 }
 
 std::size_t SimulationState::particleCount() const
 {
     std::size_t n = 0;
-    for (const PopulationState& p : populations) n += p.particles.size();
+    for (const PopulationState& p : populations) n += p.size();
     return n;
 }
 

@@ -42,6 +42,15 @@ struct PopulationState {
     ParticleKind kind = ParticleKind::Smoke;
     ParticleSet particles;
     std::vector<CohortState> cohorts;
+    /// A lent state's particles (Simulation::lendState): the cohorts' own sets in cohort order,
+    /// read where they are; `particles` is then empty.
+    std::vector<const ParticleSet*> lent;
+
+    /// The sets holding the particles, one after the other: `lent`, or `particles`.
+    std::vector<const ParticleSet*> sets() const;
+    std::size_t size() const;
+    bool tracksDrift() const { return sets().front()->tracksDrift(); }
+    bool tracksRotation() const { return sets().front()->tracksRotation(); }
 };
 
 /// Everything a simulation carries from one frame to the next, copied out at a frame: what the
@@ -57,7 +66,10 @@ struct SimulationState {
     DeathCounts deaths;
     std::vector<PopulationState> populations;  // in kind order
 
+    /// Every population's sets, in kind order (a lent state's: every cohort's, kind by kind).
     std::vector<const ParticleSet*> particleSets() const;
+    /// The kind of each of particleSets().
+    std::vector<ParticleKind> particleSetKinds() const;
     std::size_t particleCount() const;
 };
 
@@ -96,12 +108,11 @@ public:
     /// The same into `into`, whose particle columns are reused where they are large enough: for a
     /// copy made every frame (the run's frame in flight).
     void captureState(SimulationState& into) const;
-    /// The state at the current frame with the particles themselves moved into it, column by
-    /// column, so no second copy of them is ever whole: for writing a frame with the least memory.
-    /// The simulation holds none until takeBackState gets them back; advancing it in between would
-    /// lose them.
+    /// The state at the current frame with no copy of the particles: each population's `lent`
+    /// names the cohorts' own sets, for writing a frame with the least memory. It holds while the
+    /// simulation stands still; takeBackState ends the loan before it advances.
     SimulationState lendState();
-    /// Moves back the particles of the state lendState gave at this frame.
+    /// Ends the loan of a state lendState gave at this frame.
     void takeBackState(SimulationState&& state);
     /// Continues from a captured state of a simulation of the same definition and shard. Throws
     /// InputError when the state does not fit (other kinds, emitters, schemes, cohorts or shard).

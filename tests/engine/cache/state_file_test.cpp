@@ -108,6 +108,29 @@ TEST_F(StateFile, RoundTripsEveryColumnAndCounterBitForBit)
     for (const auto& e : fs::directory_iterator(mDir)) EXPECT_EQ(e.path(), path) << "only the state is left";
 }
 
+// A lent state (--low-memory: the cohorts' own sets, no copy) writes the copy's bytes, and reads
+// back as the copy: every kind's columns cohort after cohort.
+TEST_F(StateFile, ALentStateWritesTheCopysBytes)
+{
+    Simulation sim(smallStorm().simulation);
+    for (int f = 0; f < 30; ++f) sim.advanceFrame();
+    const SimulationState copy = sim.captureState();
+    SimulationState lent = sim.lendState();
+    ASSERT_GT(lent.populations.front().lent.size(), 1u) << "the storm has cohorts";
+    const fs::path a = mDir / "copy.state", b = mDir / "lent.state";
+    writeStateFile(a, copy, 1, 42);
+    writeStateFile(b, lent, 1, 42);
+    sim.takeBackState(std::move(lent));
+    auto bytes = [](const fs::path& path) {
+        std::ifstream in(path, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    };
+    const std::string written = bytes(a);
+    ASSERT_GT(written.size(), 10000u);
+    EXPECT_TRUE(written == bytes(b)) << "the lent state's file differs from the copy's";
+    expectSameState(readStateFile(b, 42).state, copy);
+}
+
 TEST_F(StateFile, CorruptTruncatedForeignAndOtherCommandsAreRejected)
 {
     Simulation sim(smallStorm().simulation);

@@ -137,8 +137,8 @@ std::map<std::int64_t, std::uint64_t> particlesById(const ParticleSet& p)
 // Particles never interact, so a particle's path may not depend on where in the columns it sits
 // (which particles share its SIMD lanes, its chunk, or which holes reaping fills with it).
 // Lending the particles out for a frame's write and taking them back leaves the run as it was:
-// the lent state is the captured one, the simulation holds nothing meanwhile, and the frames
-// after are those of a run that never lent.
+// the lent state is the captured one, read from the cohorts' own sets, and the frames after are
+// those of a run that never lent.
 TEST(Simulation, LentParticlesComeBackAndTheRunGoesOnUnchanged)
 {
     Simulation straight(smallCourtyard().simulation), lending(smallCourtyard().simulation);
@@ -148,10 +148,16 @@ TEST(Simulation, LentParticlesComeBackAndTheRunGoesOnUnchanged)
         if (f % 4 != 3) continue;
         const SimulationState copy = lending.captureState();
         SimulationState lent = lending.lendState();
-        EXPECT_EQ(lending.particleCount(), 0u) << "the particles were moved, not copied";
         ASSERT_EQ(lent.populations.size(), copy.populations.size());
         for (std::size_t p = 0; p < copy.populations.size(); ++p) {
-            EXPECT_EQ(hashParticles(lent.populations[p].particles), hashParticles(copy.populations[p].particles));
+            // The lent state names the cohorts' own sets: no copy.
+            ASSERT_EQ(lent.populations[p].lent.size(), lending.cohorts().size());
+            for (std::size_t c = 0; c < lending.cohorts().size(); ++c)
+                EXPECT_EQ(lent.populations[p].lent[c], &lending.cohorts()[c].populations[p].particles);
+            EXPECT_TRUE(lent.populations[p].particles.empty());
+            ParticleSet together;
+            together.assignConcatenation(lent.populations[p].sets());
+            EXPECT_EQ(hashParticles(together), hashParticles(copy.populations[p].particles));
             ASSERT_EQ(lent.populations[p].cohorts.size(), copy.populations[p].cohorts.size());
             for (std::size_t c = 0; c < copy.populations[p].cohorts.size(); ++c) {
                 EXPECT_EQ(lent.populations[p].cohorts[c].born, copy.populations[p].cohorts[c].born);
