@@ -102,10 +102,17 @@ void writeFrame(const std::filesystem::path& path, const std::vector<const Parti
     const openvdb::math::Transform::Ptr transform = openvdb::math::Transform::createLinearTransform(voxelSize);
     // The grid holds no values: it encodes them from the sets as the file is written.
     const auto pageHeaders = std::make_shared<FramePages>();
-    const auto grid = streamedPointGrid(parts, options, groups, *transform, written, pageHeaders);
+    // Every group of columns is told by the time the grid is in the stream, before the flush:
+    // those the grid has no attribute of (no groups, no hits) with the last.
+    const auto announce = std::make_shared<ColumnsAnnouncer>(written);
+    const auto grid = streamedPointGrid(
+        parts, options, groups, *transform, [announce](FrameColumns c) { announce->through(c); }, pageHeaders);
     try {
         writeVdbFileAtomically(path, openvdb::GridCPtrVec{grid}, frameFileMetadata(metadata, options.upAxis),
-                               [&](std::ostream& os) { pageHeaders->fill(os); });
+                               [&](std::ostream& os) {
+                                   pageHeaders->fill(os);
+                                   announce->through(FrameColumns::Emitters);
+                               });
     } catch (...) {
         pageHeaders->stop();
         throw;

@@ -42,7 +42,8 @@ void releaseFrameColumns(ParticleSet& set, FrameColumns written);
 /// Writes one frame atomically: the particles of every set, in order, as one point grid, with the
 /// groups when given. The sets' columns are read where OpenVDB asks for them, never gathered into
 /// copies; `written`, when given, hears of each group of columns as soon as it has been read (and
-/// no column is read after its group was announced: the sets' sizes are taken first). Throws
+/// no column is read after its group was announced: the sets' sizes are taken first), and of every
+/// group, the emitters last, once the grid is in the file's stream, before the flush. Throws
 /// RuntimeError naming the file on any I/O failure.
 void writeFrame(const std::filesystem::path& path, const std::vector<const ParticleSet*>& sets,
                 const FrameMetadata& metadata, const CacheOptions& options, const FrameGroups* groups = nullptr,

@@ -17,29 +17,55 @@ BackgroundWriter::~BackgroundWriter()
 {
     {
         std::unique_lock lock(mMutex);
-        mChanged.wait(lock, [this] { return !mBusy; });
+        mChanged.wait(lock, [this] { return !mRunning && !mQueued; });
         mStopping = true;
     }
     mChanged.notify_all();
     if (mThread.joinable()) mThread.join();
 }
 
-void BackgroundWriter::wait()
+template <class Ready>
+void BackgroundWriter::block(Ready ready)
 {
     const auto start = std::chrono::steady_clock::now();
     std::unique_lock lock(mMutex);
-    mChanged.wait(lock, [this] { return !mBusy; });
+    mChanged.wait(lock, [&] { return mError || ready(); });
     mWaited += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (mError) std::rethrow_exception(std::exchange(mError, nullptr));
+    if (mError) {
+        // Every job still queued is dropped with it; wait for the running one to end.
+        mChanged.wait(lock, [this] { return !mRunning; });
+        mQueued = nullptr;
+        mReleased = true;
+        std::rethrow_exception(std::exchange(mError, nullptr));
+    }
+}
+
+void BackgroundWriter::wait()
+{
+    block([this] { return !mRunning && !mQueued; });
+}
+
+void BackgroundWriter::waitForRelease()
+{
+    block([this] { return mReleased; });
 }
 
 void BackgroundWriter::submit(std::function<void()> job)
 {
-    wait();
+    waitForRelease();
     {
         std::lock_guard lock(mMutex);
-        mJob = std::move(job);
-        mBusy = true;
+        mQueued = std::move(job);
+        mReleased = false;
+    }
+    mChanged.notify_all();
+}
+
+void BackgroundWriter::release()
+{
+    {
+        std::lock_guard lock(mMutex);
+        if (!mQueued) mReleased = true;  // the running job is the last one submitted
     }
     mChanged.notify_all();
 }
@@ -74,9 +100,17 @@ void BackgroundWriter::run()
         std::function<void()> job;
         {
             std::unique_lock lock(mMutex);
-            mChanged.wait(lock, [this] { return mStopping || mBusy; });
-            if (!mBusy) return;  // stopping with nothing to do
-            job = std::exchange(mJob, nullptr);
+            mChanged.wait(lock, [this] { return mStopping || mQueued; });
+            if (!mQueued) return;  // stopping with nothing to do
+            job = std::exchange(mQueued, nullptr);
+            if (mError) {
+                // A job before it failed: its frame must not appear after the missing one.
+                mReleased = true;
+                lock.unlock();
+                mChanged.notify_all();
+                continue;
+            }
+            mRunning = true;
         }
         const auto start = std::chrono::steady_clock::now();
         std::exception_ptr error;
@@ -85,17 +119,18 @@ void BackgroundWriter::run()
         } catch (...) {
             error = std::current_exception();
         }
-        job = nullptr;  // the frame's copy is freed before the next one is taken
+        job = nullptr;
 #ifdef __GLIBC__
-        // glibc keeps what a frame freed (the copy, the layout, the pages) as free lists it has
-        // touched, resident until reused: give their pages back before the next frame grows.
+        // glibc keeps what a frame freed (the layout, the pages) as free lists it has touched,
+        // resident until reused: give their pages back before the next frame grows.
         malloc_trim(0);
 #endif
         {
             std::lock_guard lock(mMutex);
             mBusySeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-            mError = error;
-            mBusy = false;
+            if (error) mError = error;
+            mRunning = false;
+            if (!mQueued) mReleased = true;  // a job that never said so has released its input by its end
         }
         mChanged.notify_all();
     }

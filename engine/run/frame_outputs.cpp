@@ -26,8 +26,11 @@ double secondsSince(std::chrono::steady_clock::time_point start)
 }
 
 void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                     const SceneDef& scene, StateSchedule* schedule)
+                     const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released)
 {
+    // Everything the files' tail needs, taken before the state is released.
+    const std::int64_t frame = state.frame;
+    const std::string points = expandFramePattern(outputs.points, frame);
     // The state's bytes first, while every column is at hand; it is put in place last, so it never
     // names a frame whose files are not all on disk.
     std::unique_ptr<StagedFile> stateFile;
@@ -37,18 +40,22 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
         stateFile = stageStateFile(outputs.state, state, outputs.firstFrame, outputs.fingerprint);
         stateSeconds += secondsSince(start);
     }
-    if (!outputs.density.empty()) {
-        writeDensityFrame(expandFramePattern(outputs.density, state.frame), densitySources(state), metadata,
-                          scene.cache);
-    }
+    if (!outputs.density.empty())
+        writeDensityFrame(expandFramePattern(outputs.density, frame), densitySources(state), metadata, scene.cache);
     // Each set is its kind's group: a lent state has a set per cohort.
     FrameGroups groups = outputs.groups;
     groups.setNames.clear();
     for (ParticleKind kind : state.particleSetKinds()) groups.setNames.emplace_back(particleKindName(kind));
-    writeFrame(expandFramePattern(outputs.points, state.frame), state.particleSets(), metadata,
-               outputs.pointOptions ? *outputs.pointOptions : scene.cache, &groups);
+    // The last columns read (the emitters, told once the grid is in the file's stream) release the
+    // state: the file's flush and everything after read nothing of it.
+    const ColumnsWritten read = [&released](FrameColumns columns) {
+        if (columns == FrameColumns::Emitters && released) released();
+    };
+    writeFrame(points, state.particleSets(), metadata, outputs.pointOptions ? *outputs.pointOptions : scene.cache,
+               &groups, read);
+    if (released) released();  // already told, unless the frame had no emitter column
     if (!outputs.wind.empty()) {
-        writeWindFrame(expandFramePattern(outputs.wind, state.frame), scene.simulation.wind,
+        writeWindFrame(expandFramePattern(outputs.wind, frame), scene.simulation.wind,
                        windFrameOptions(scene, metadata.time), metadata);
     }
     if (stateFile) {
@@ -61,9 +68,9 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
 }  // namespace
 
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                       const SceneDef& scene, StateSchedule* schedule)
+                       const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released)
 {
-    writeFrameFiles(outputs, state, metadata, scene, schedule);
+    writeFrameFiles(outputs, state, metadata, scene, schedule, released);
 }
 
 void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule)

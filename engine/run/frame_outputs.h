@@ -5,6 +5,7 @@
 // on disk. The writer thread calls it with the frame's copy of the state.
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,9 +35,11 @@ struct FrameOutputs {
 /// again into the same memory next frame) or, with --low-memory, the simulation's own particles
 /// (Simulation::lendState), which go back to it afterwards. With `schedule`, the resume state is
 /// written first (all columns at hand), put in place after the frame's files, and the time it took
-/// told to the schedule. Throws RuntimeError naming the file on an I/O failure.
+/// told to the schedule. `released`, when given, is called once the state is read no more (the
+/// point frame's values are all in its file's stream): the flush, the renames and the wind grid
+/// come after. Throws RuntimeError naming the file on an I/O failure.
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                       const SceneDef& scene, StateSchedule* schedule);
+                       const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released = {});
 /// The resume state alone, of a frame whose files are already written: a run that stops saves it.
 void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule);
 

@@ -141,9 +141,12 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     BackgroundWriter writer;
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
-    auto waitForWriter = [&] {
+    auto waitForWriter = [&](bool released = false) {
         try {
-            writer.wait();
+            if (released)
+                writer.waitForRelease();
+            else
+                writer.wait();
         } catch (const RuntimeError& e) {
             throw RuntimeError(std::string(e.what()) +
                                "; the frames before it are complete, fix the cause and run "
@@ -167,25 +170,26 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
             // No copy: the frame is written from the particles themselves, which go back after.
             SimulationState state = simulation.lendState();
             const FrameMetadata meta = frameMetadata(f, state.time, scene, steps, settings.shard, settings.density);
-            writer.submit([&state, meta, &outputs, &scene, saveState] {
-                writeFrameOutputs(outputs, state, meta, scene, saveState);
+            writer.submit([&state, meta, &outputs, &scene, saveState, &writer] {
+                writeFrameOutputs(outputs, state, meta, scene, saveState, [&writer] { writer.release(); });
             });
             std::exception_ptr failed;
             try {
-                waitForWriter();
+                waitForWriter(/*released=*/true);  // the particles are read; their files finish meanwhile
             } catch (...) {
                 failed = std::current_exception();
             }
             simulation.takeBackState(std::move(state));
             if (failed) std::rethrow_exception(failed);
         } else if (f >= scene.firstFrame) {
-            waitForWriter();  // at most one frame in flight: its copy is the only extra memory
+            // At most one frame's copy in flight, the only extra memory: the last one is read (its
+            // files may still be finishing), so this frame's copy goes into its memory.
+            waitForWriter(/*released=*/true);
             StateSchedule* saveState = saveStateOf();
-            // The copy written last is done with: this frame's copy goes into its memory.
             simulation.captureState(*inFlight);
             const FrameMetadata meta = frameMetadata(f, inFlight->time, scene, steps, settings.shard, settings.density);
-            writer.submit([state = inFlight.get(), meta, &outputs, &scene, saveState] {
-                writeFrameOutputs(outputs, *state, meta, scene, saveState);
+            writer.submit([state = inFlight.get(), meta, &outputs, &scene, saveState, &writer] {
+                writeFrameOutputs(outputs, *state, meta, scene, saveState, [&writer] { writer.release(); });
             });
         }
         if (f >= scene.firstFrame) {
