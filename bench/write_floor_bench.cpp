@@ -23,6 +23,8 @@
 //   windfx-fixed   the same with [cache] voxel_size set to that voxel size: windfx less the choice.
 //   disk           the disk itself, now: the bytes windfx wrote for this frame in one write(), fsync
 //                  of the file and of its folder (issue 23: windfx at ≥ 75 % of this speed).
+//   windfx-cohorts windfx with the same particles dealt into 64 sets as a run deals its cohorts:
+//                  what a --low-memory frame is written from (the cohorts' own sets).
 //
 // Each configuration × 10⁵ and 10⁶ points × TBB at 1 and 2 threads (tbb::global_control). Files go
 // to a ScratchFolder under $TMPDIR or /tmp (bench/scratch_folder.h).
@@ -321,7 +323,8 @@ int table(int rounds)
     for (std::size_t n : sizes)
         for (int t : {1, 2})
             for (Variant v :
-                 {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed, Variant::Disk})
+                 {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed, Variant::Disk,
+                  Variant::WindfxCohorts})
                 configs.push_back({n, t, v});
     const bench::ScratchFolder folder("write-floor");
     // First touch of every file, untimed; the disk variant writes what windfx wrote.
