@@ -26,7 +26,8 @@ double secondsSince(std::chrono::steady_clock::time_point start)
 }
 
 void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
-                     const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released)
+                     const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released,
+                     SimulationState* consumed)
 {
     // Everything the files' tail needs, taken before the state is released.
     const std::int64_t frame = state.frame;
@@ -48,7 +49,9 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
     for (ParticleKind kind : state.particleSetKinds()) groups.setNames.emplace_back(particleKindName(kind));
     // The last columns read (the emitters, told once the grid is in the file's stream) release the
     // state: the file's flush and everything after read nothing of it.
-    const ColumnsWritten read = [&released](FrameColumns columns) {
+    const ColumnsWritten read = [&released, consumed](FrameColumns columns) {
+        if (consumed)
+            for (PopulationState& p : consumed->populations) releaseFrameColumns(p.particles, columns);
         if (columns == FrameColumns::Emitters && released) released();
     };
     writeFrame(points, state.particleSets(), metadata, outputs.pointOptions ? *outputs.pointOptions : scene.cache,
@@ -70,7 +73,13 @@ void writeFrameFiles(const FrameOutputs& outputs, const SimulationState& state, 
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
                        const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released)
 {
-    writeFrameFiles(outputs, state, metadata, scene, schedule, released);
+    writeFrameFiles(outputs, state, metadata, scene, schedule, released, nullptr);
+}
+
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released)
+{
+    writeFrameFiles(outputs, state, metadata, scene, schedule, released, &state);
 }
 
 void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule)

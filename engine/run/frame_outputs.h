@@ -40,6 +40,10 @@ struct FrameOutputs {
 /// come after. Throws RuntimeError naming the file on an I/O failure.
 void writeFrameOutputs(const FrameOutputs& outputs, const SimulationState& state, const FrameMetadata& metadata,
                        const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released = {});
+/// The same, consuming the state: each group of its particle columns is freed once the point frame
+/// has read it, so the run's copy in flight shrinks while the next frame simulates beside it.
+void writeFrameOutputs(const FrameOutputs& outputs, SimulationState&& state, const FrameMetadata& metadata,
+                       const SceneDef& scene, StateSchedule* schedule, const std::function<void()>& released = {});
 /// The resume state alone, of a frame whose files are already written: a run that stops saves it.
 void saveRunState(const FrameOutputs& outputs, const SimulationState& state, StateSchedule& schedule);
 

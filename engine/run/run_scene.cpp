@@ -135,9 +135,6 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     if (observer.started) observer.started(scene.lastFrame - resumedAt);
     StateSchedule stateSchedule(settings.stateSaveRatio);
     bool lastStateSaved = true;  // the state of the last frame written is saved
-    // The frame being written (default mode): a copy of the state, made again in the same memory
-    // every frame. Declared before the writer, which must finish with it before it goes.
-    auto inFlight = std::make_unique<SimulationState>();
     BackgroundWriter writer;
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
@@ -182,14 +179,18 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
             simulation.takeBackState(std::move(state));
             if (failed) std::rethrow_exception(failed);
         } else if (f >= scene.firstFrame) {
-            // At most one frame's copy in flight, the only extra memory: the last one is read (its
-            // files may still be finishing), so this frame's copy goes into its memory.
+            // At most one frame's copy in flight, the only extra memory: the last one has been read
+            // (its files may still be finishing). The copy is made in parallel and freed column by
+            // column as the writer reads it, so it shrinks while the next frame simulates: reusing
+            // its memory instead saves its page faults (4-6 % of the run) but keeps it whole beside
+            // the simulation's own peak (+20 bytes a particle at 4·10⁶).
             waitForWriter(/*released=*/true);
             StateSchedule* saveState = saveStateOf();
-            simulation.captureState(*inFlight);
-            const FrameMetadata meta = frameMetadata(f, inFlight->time, scene, steps, settings.shard, settings.density);
-            writer.submit([state = inFlight.get(), meta, &outputs, &scene, saveState, &writer] {
-                writeFrameOutputs(outputs, *state, meta, scene, saveState, [&writer] { writer.release(); });
+            auto state = std::make_shared<SimulationState>();
+            simulation.captureState(*state);
+            const FrameMetadata meta = frameMetadata(f, state->time, scene, steps, settings.shard, settings.density);
+            writer.submit([state, meta, &outputs, &scene, saveState, &writer] {
+                writeFrameOutputs(outputs, std::move(*state), meta, scene, saveState, [&writer] { writer.release(); });
             });
         }
         if (f >= scene.firstFrame) {

@@ -97,14 +97,16 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
     std::vector<std::size_t> starts;
     std::size_t n = 0;
     for (const ParticleSet* part : parts) starts.push_back(n), n += part->size();
-    // Grown with room to spare, so a growing run reallocates every few frames, not every frame; a
-    // column too small is emptied first, so reallocating copies nothing.
+    // A column reused and too small grows with room to spare, so a growing run reallocates every few
+    // frames, not every frame; it is emptied first, so reallocating copies nothing. A new column
+    // gets exactly its size.
     std::vector<std::function<void(std::size_t)>> columns;
     forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
         auto& column = this->*member;
         if (column.capacity() < n) {
+            const bool reused = column.capacity() > 0;
             column.clear();
-            column.reserve(n + n / 8);
+            column.reserve(reused ? n + n / 8 : n);
         }
         column.resize(n);
         columns.push_back([this, member, &parts, &starts](std::size_t i) {
