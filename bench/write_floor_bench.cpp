@@ -322,9 +322,8 @@ int table(int rounds)
     std::vector<Config> configs;
     for (std::size_t n : sizes)
         for (int t : {1, 2})
-            for (Variant v :
-                 {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed, Variant::Disk,
-                  Variant::WindfxCohorts})
+            for (Variant v : {Variant::Floor, Variant::FloorFsync, Variant::Windfx, Variant::WindfxFixed, Variant::Disk,
+                              Variant::WindfxCohorts})
                 configs.push_back({n, t, v});
     const bench::ScratchFolder folder("write-floor");
     // First touch of every file, untimed; the disk variant writes what windfx wrote.

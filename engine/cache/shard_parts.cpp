@@ -237,7 +237,6 @@ void forEachMergedPoint(std::vector<Part>& parts, std::array<ParticleSet*, 3> se
 // repeat in one parallel pass; sets too sparse for one are sorted instead.
 std::optional<std::int64_t> repeatedId(const std::vector<ParticleSet>& sets)
 {
-    std::vector<std::int64_t> ids;
     std::size_t total = 0;
     for (const ParticleSet& s : sets) total += s.size();
     constexpr int kShift = 40;
@@ -251,7 +250,6 @@ std::optional<std::int64_t> repeatedId(const std::vector<ParticleSet>& sets)
     }
     std::uint64_t bits = 0;
     for (const auto& [e, span] : spans) bits += static_cast<std::uint64_t>(span.second - span.first) + 1;
-    bool repeated = false;
     if (bits <= 64 * static_cast<std::uint64_t>(total) + 65536) {
         std::map<std::int64_t, std::uint64_t> firstBit;
         std::uint64_t at = 0;
@@ -279,10 +277,10 @@ std::optional<std::int64_t> repeatedId(const std::vector<ParticleSet>& sets)
                 }
             });
         }
-        repeated = seen.load();
-        if (!repeated) return std::nullopt;
+        if (!seen.load()) return std::nullopt;
     }
-    (void)repeated;
+    // A repeat, or ids too sparse for a bitmap: the smallest repeated id from the sorted ids.
+    std::vector<std::int64_t> ids;
     ids.reserve(total);
     for (const ParticleSet& s : sets) ids.insert(ids.end(), s.id.begin(), s.id.end());
     std::sort(ids.begin(), ids.end());
