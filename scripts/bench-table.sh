@@ -12,8 +12,8 @@
 # The figures belong to the machine: docs/PERFORMANCE.md records them with the CPU and the date.
 #
 #   scripts/bench-table.sh [PARTICLES] [REPETITIONS] [full]     defaults: 1000000 3
-# `full` adds the rows that take minutes: the 4·10⁶-particle memory runs and the hidden-I/O run
-# at --particle-scale 160.
+# `full` adds the rows that take minutes: W1's cost per step from 10⁵ to 10⁷ particles, the
+# 4·10⁶-particle memory runs and the hidden-I/O run at --particle-scale 160.
 set -euo pipefail
 particles=${1:-1000000}
 repetitions=${2:-3}
@@ -33,6 +33,19 @@ echo
 echo "== field, W1 against OpenVDB advectPoints, W2 against Blender (1 and 2 threads)"
 echo "   targets (issue 23): field ≥ 60 M evaluations/s per core; W1 ≥ 5× advectPoints; W2 ≥ 30× Blender"
 ./build/bench/workloads_bench "$particles" 24 "$repetitions" 1,2 main | sed -n '/^medians/,$p'
+if [ "$full" = full ]; then
+    # The per-particle-step cost across sizes: W1 at 10⁵, 10⁶ and 10⁷ particles, 2 threads.
+    echo
+    echo "== W1 per CPU-second from 10⁵ to 10⁷ particles (2 threads); target (issue 23): within 20 %"
+    rates=""
+    for n in 100000 1000000 10000000; do
+        rate=$(./build/bench/workloads_bench "$n" 24 "$repetitions" 2 w1 | sed -n 's/^W1 (M steps per CPU-second) *\([0-9.]*\).*/\1/p')
+        rates="$rates $rate"
+    done
+    echo "$rates" | awk '{ lo = $1; hi = $1; for (i = 2; i <= NF; ++i) { if ($i < lo) lo = $i; if ($i > hi) hi = $i }
+        printf "| 10⁵ | 10⁶ | 10⁷ | largest / smallest | target |\n|---|---|---|---|---|\n"
+        printf "| %s | %s | %s | **%.2f** | ≤ 1.20 |\n", $1, $2, $3, hi / lo }'
+fi
 echo
 echo "== the frame writer against OpenVDB's own point-grid write and against the disk"
 echo "   targets (issue 23, 2 threads): ≥ 2.5× OpenVDB's conversion + write + fsync; ≥ 0.75 of the disk"
