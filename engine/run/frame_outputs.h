@@ -31,9 +31,8 @@ struct FrameOutputs {
     std::vector<std::string> framePatterns() const;
 };
 
-/// Writes frame state.frame's files: the run's copy of the state in flight (run_scene.cpp, copied
-/// again into the same memory next frame) or, with --low-memory, the simulation's own particles
-/// (Simulation::lendState), which go back to it afterwards. With `schedule`, the resume state is
+/// Writes frame state.frame's files, leaving the state whole: for the simulation's own particles
+/// lent with --low-memory (Simulation::lendState), which go back to it afterwards. With `schedule`, the resume state is
 /// written first (all columns at hand), put in place after the frame's files, and the time it took
 /// told to the schedule. `released`, when given, is called once the state is read no more (the
 /// point frame's values are all in its file's stream): the flush, the renames and the wind grid

@@ -107,12 +107,8 @@ ParticleSet Simulation::particles(ParticleKind kind) const
     for (const Cohort& c : mCohorts)
         for (const Population& p : c.populations)
             if (p.kind == kind) parts.push_back(&p.particles);
-    if (parts.empty()) return ParticleSet();
-    ParticleSet all(parts[0]->tracksDrift(), parts[0]->tracksRotation(), parts[0]->tracksHits());
-    std::size_t n = 0;
-    for (const ParticleSet* s : parts) n += s->size();
-    all.reserve(n);
-    for (const ParticleSet* s : parts) all.append(*s);
+    ParticleSet all;
+    all.assignConcatenation(parts);
     return all;
 }
 
@@ -206,8 +202,8 @@ SimulationState Simulation::stateWithoutParticles() const
 
 SimulationState Simulation::captureState() const
 {
-    SimulationState state = stateWithoutParticles();
-    for (std::size_t k = 0; k < mKinds.size(); ++k) state.populations[k].particles = particles(mKinds[k]);
+    SimulationState state;
+    captureState(state);
     return state;
 }
 
