@@ -5,6 +5,7 @@ configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version.h
 
 add_library(windfx_core STATIC
   atomic_file.cpp
+  file_write_buffer.cpp
   vdb_file_check.cpp
   preset_table.cpp
   motion_track.cpp

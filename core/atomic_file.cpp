@@ -9,100 +9,15 @@
 #include <csignal>
 #include <cstring>
 #include <memory>
-#include <streambuf>
 #include <string>
 #include <vector>
 
 #include "core/errors.h"
+#include "core/file_write_buffer.h"
 
 namespace windfx {
 
 namespace {
-
-// A stream buffer onto a file descriptor that remembers the errno of the first failed write, so
-// the error message can say why ("No space left on device", "File too large").
-class FileDescriptorBuffer final : public std::streambuf {
-public:
-    explicit FileDescriptorBuffer(int fd) : mFd(fd), mBuffer(1 << 20)
-    {
-        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
-    }
-    int error() const { return mError; }
-
-protected:
-    int_type overflow(int_type c) override
-    {
-        if (!flushBuffer()) return traits_type::eof();
-        if (!traits_type::eq_int_type(c, traits_type::eof())) {
-            *pptr() = traits_type::to_char_type(c);
-            pbump(1);
-        }
-        return traits_type::not_eof(c);
-    }
-    int sync() override { return flushBuffer() ? 0 : -1; }
-    // A block at least as large as the buffer goes to the file as it is, not copied through it.
-    std::streamsize xsputn(const char* data, std::streamsize n) override
-    {
-        if (n < std::streamsize(mBuffer.size())) return std::streambuf::xsputn(data, n);
-        if (!flushBuffer() || !writeAll(data, std::size_t(n))) return 0;
-        return n;
-    }
-    // OpenVDB's seekable archives go back to fill in each grid's offsets.
-    pos_type seekoff(off_type offset, std::ios_base::seekdir dir, std::ios_base::openmode) override
-    {
-        if (!flushBuffer()) return pos_type(off_type(-1));
-        const int whence = dir == std::ios_base::beg ? SEEK_SET : dir == std::ios_base::cur ? SEEK_CUR : SEEK_END;
-        const off_t at = ::lseek(mFd, static_cast<off_t>(offset), whence);
-        return pos_type(off_type(at));
-    }
-    pos_type seekpos(pos_type position, std::ios_base::openmode which) override
-    {
-        return seekoff(off_type(position), std::ios_base::beg, which);
-    }
-
-private:
-    bool flushBuffer()
-    {
-        const bool written = writeAll(pbase(), static_cast<std::size_t>(pptr() - pbase()));
-        setp(mBuffer.data(), mBuffer.data() + mBuffer.size());
-        return written;
-    }
-    bool writeAll(const char* data, std::size_t left)
-    {
-        while (left > 0 && mError == 0) {
-            const ssize_t n = ::write(mFd, data, left);
-            if (n < 0 && errno == EINTR) continue;
-            if (n <= 0) {
-                mError = n < 0 ? errno : EIO;
-                break;
-            }
-            data += n, left -= static_cast<std::size_t>(n);
-            startWriteBack(static_cast<std::size_t>(n));
-        }
-        return mError == 0;
-    }
-    // Asks the kernel to start writing every few MiB out as they are written, so the fsync at the
-    // end waits for the last few rather than the whole file (Linux; elsewhere, nothing).
-    void startWriteBack(std::size_t bytes)
-    {
-#ifdef SYNC_FILE_RANGE_WRITE
-        mUnsynced += bytes;
-        if (mUnsynced < kWriteBackBytes) return;
-        const off_t end = ::lseek(mFd, 0, SEEK_CUR);
-        if (end > 0) ::sync_file_range(mFd, 0, end, SYNC_FILE_RANGE_WRITE);
-        mUnsynced = 0;
-#else
-        (void)bytes;
-#endif
-    }
-
-    static constexpr std::size_t kWriteBackBytes = std::size_t(8) << 20;
-    std::size_t mUnsynced = 0;
-
-    int mFd;
-    std::vector<char> mBuffer;
-    int mError = 0;
-};
 
 // The temporaries being written, for removeTemporariesInProgress(): fixed storage and atomics
 // only, so a signal handler can read them.
@@ -187,10 +102,11 @@ StagedFile::StagedFile(const std::filesystem::path& path, const std::function<vo
         if (ec) throw RuntimeError(path.parent_path().string() + ": cannot create the folder: " + ec.message());
     }
     auto registration = std::make_unique<TemporaryRegistration>(mTemporary.string());
-    const int fd = ::open(mTemporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    bool direct = false;
+    const int fd = openForWriting(mTemporary, direct);
     if (fd < 0) throw RuntimeError(path.string() + ": cannot write: " + reason(errno));
     int error = 0;
-    FileDescriptorBuffer buffer(fd);
+    FileWriteBuffer buffer(fd, direct);
     try {
         std::ostream stream(&buffer);
         write(stream);

@@ -9,6 +9,7 @@ endfunction()
 
 windfx_test(core_tests
   core/atomic_file_test.cpp
+  core/file_write_buffer_test.cpp
   core/errors_test.cpp
   core/preset_table_test.cpp
   core/motion_track_test.cpp
