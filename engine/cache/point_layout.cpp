@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <limits>
+#include <stdexcept>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -96,7 +97,9 @@ Cells denseCells(std::size_t count, const VoxelsOf& voxelsOf, const openvdb::Coo
                 cells.cell[begin + j] = kDropped;
                 continue;
             }
-            const std::uint32_t at = indexOf(chunk.voxels[j] >> 3);
+            const openvdb::Coord leaf = chunk.voxels[j] >> 3;
+            if (!box.isInside(leaf)) throw std::logic_error("a point's voxel lies outside the box given for the frame");
+            const std::uint32_t at = indexOf(leaf);
             cells.cell[begin + j] = at << 9 | voxelIndex(chunk.voxels[j]);
             if (at == last) continue;
             // Read before writing: the table's lines stay shared between the threads once marked.
@@ -168,12 +171,17 @@ Cells hashedCells(std::size_t count, const VoxelsOf& voxelsOf)
 
 }  // namespace
 
-PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, std::size_t groupCounts)
+PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, const openvdb::CoordBBox* voxelBox,
+                         std::size_t groupCounts)
 {
     if (count >= kDropped) throw RuntimeError("a frame of " + std::to_string(count) + " points is too large to write");
     PointLayout layout;
 
-    const openvdb::CoordBBox box = leafBox(count, voxelsOf);
+    openvdb::CoordBBox box;
+    if (!voxelBox)
+        box = leafBox(count, voxelsOf);
+    else if (!voxelBox->empty())
+        box = openvdb::CoordBBox(voxelBox->min() >> 3, voxelBox->max() >> 3);
     Cells cells;
     if (!box.empty()) cells = fitsDensely(box) ? denseCells(count, voxelsOf, box) : hashedCells(count, voxelsOf);
     if (cells.origins.size() > kMaxLeaves) {

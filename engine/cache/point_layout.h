@@ -32,8 +32,11 @@ using VoxelsOf = std::function<void(std::size_t begin, std::size_t end, openvdb:
 
 /// Sorts `count` points into leaves and voxels, on every thread: a counting sort by leaf over
 /// groups of points, then one by voxel within each leaf, both stable. Deterministic whatever the
-/// threads. Throws RuntimeError for more than 2³² − 1 points or 2²³ leaves. `groupCounts` bounds
-/// the per-group leaf counts held at once (4 bytes each): the more leaves, the fewer groups.
-PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, std::size_t groupCounts = std::size_t(1) << 22);
+/// threads. Throws RuntimeError for more than 2³² − 1 points or 2²³ leaves. `voxelBox`, when the
+/// caller knows it (from the points' extent, say), is the box of every kept point's voxel: it
+/// saves a pass over the points, and a point outside it is a std::logic_error. `groupCounts` bounds the
+/// per-group leaf counts held at once (4 bytes each): the more leaves, the fewer groups.
+PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, const openvdb::CoordBBox* voxelBox = nullptr,
+                         std::size_t groupCounts = std::size_t(1) << 22);
 
 }  // namespace windfx

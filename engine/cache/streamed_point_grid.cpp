@@ -3,8 +3,10 @@
 #include <openvdb/points/AttributeGroup.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 
 #include "core/errors.h"
 #include "core/parallel.h"
@@ -64,6 +66,8 @@ public:
             mUniformScale = true;
         }
     }
+    /// Whether each index coordinate grows with its world coordinate alone (a uniform scale).
+    bool monotone() const { return mUniformScale; }
     openvdb::Vec3d operator()(const openvdb::Vec3d& p) const
     {
         if (!mUniformScale) return mTransform->worldToIndex(p);
@@ -107,6 +111,36 @@ void forWrittenPositions(const FrameNumbering& parts, UpAxis axis, std::size_t b
     }
 }
 
+// The box of the voxels voxelOf gives the frame's finite positions, from their extent on each axis
+// (voxelOf growing with each coordinate alone); empty when no position is finite.
+template <class VoxelOf>
+openvdb::CoordBBox voxelBoxOf(const FrameNumbering& parts, UpAxis axis, const VoxelOf& voxelOf)
+{
+    struct Extent {
+        openvdb::Vec3f lo{std::numeric_limits<float>::max()}, hi{std::numeric_limits<float>::lowest()};
+        bool any = false;
+    };
+    constexpr std::size_t kChunk = 1 << 16;
+    const std::size_t n = pointCount(parts);
+    std::vector<Extent> extents((n + kChunk - 1) / kChunk);
+    forEachChunk(n, kChunk, [&](std::size_t begin, std::size_t end) {
+        Extent e;
+        forWrittenPositions(parts, axis, begin, end, [&](std::size_t, const openvdb::Vec3f& p) {
+            if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) return;
+            e.lo = openvdb::math::minComponent(e.lo, p), e.hi = openvdb::math::maxComponent(e.hi, p);
+            e.any = true;
+        });
+        extents[begin / kChunk] = e;
+    });
+    Extent all;
+    for (const Extent& e : extents) {
+        if (!e.any) continue;
+        all.lo = openvdb::math::minComponent(all.lo, e.lo), all.hi = openvdb::math::maxComponent(all.hi, e.hi);
+        all.any = true;
+    }
+    return all.any ? openvdb::CoordBBox(voxelOf(all.lo), voxelOf(all.hi)) : openvdb::CoordBBox();
+}
+
 // The descriptor OpenVDB's converters give this frame: the attributes, codecs and groups
 // appended by the same calls to a grid of one point per set.
 vdbp::AttributeSet::Descriptor::Ptr frameDescriptor(const FrameNumbering& parts, const CacheOptions& options,
@@ -141,14 +175,23 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
     // The voxel of each point exactly as PointPartitioner assigns it, from the same position: the
     // written one moved by `shift`, in double (ShiftedPositions).
     const WorldToIndex toIndex(transform);
-    auto layout = std::make_shared<PointLayout>(
-        layoutPoints(count, [&](std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept) {
+    auto voxelOf = [&](const openvdb::Vec3f& written) {
+        return roundToVoxel(toIndex(openvdb::Vec3d(written) + shift));  // worldToIndexCellCentered
+    };
+    // Under a uniform scale a point's voxel grows with its position on each axis, so the voxels' box
+    // is the voxels of the positions' extent: a pass of comparisons rather than one of roundings.
+    std::optional<openvdb::CoordBBox> voxelBox;
+    if (toIndex.monotone()) voxelBox = voxelBoxOf(parts, options.upAxis, voxelOf);
+    auto layout = std::make_shared<PointLayout>(layoutPoints(
+        count,
+        [&](std::size_t begin, std::size_t end, openvdb::Coord* voxels, std::uint8_t* kept) {
             forWrittenPositions(parts, options.upAxis, begin, end, [&](std::size_t i, const openvdb::Vec3f& written) {
                 const openvdb::Vec3d p = openvdb::Vec3d(written) + shift;
                 kept[i - begin] = std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
-                if (kept[i - begin]) voxels[i - begin] = roundToVoxel(toIndex(p));  // worldToIndexCellCentered
+                if (kept[i - begin]) voxels[i - begin] = voxelOf(written);
             });
-        }));
+        },
+        voxelBox ? &*voxelBox : nullptr));
 
     const vdbp::AttributeSet::Descriptor::Ptr descriptor = frameDescriptor(parts, options, groups);
 

@@ -334,7 +334,7 @@ TEST(PointLayout, MatchesAStableSortOverManyChunksAndGroups)
         ASSERT_GT(leaves, 5000u);
         // One chunk per group (11 groups), three per group (4 groups), all in one group.
         for (std::size_t groupCounts : {std::size_t(1) << 22, 4 * leaves, std::size_t(1000)}) {
-            const PointLayout layout = layoutPoints(n, voxelsOf, groupCounts);
+            const PointLayout layout = layoutPoints(n, voxelsOf, nullptr, groupCounts);
             ASSERT_EQ(layout.order.size(), expected.size());
             EXPECT_TRUE(layout.order == expected) << "group counts " << groupCounts << (wide ? ", wide" : "");
             for (std::size_t l = 0; l < layout.leaves.size(); ++l) {
@@ -351,8 +351,20 @@ TEST(PointLayout, MatchesAStableSortOverManyChunksAndGroups)
                 }
             }
             SerialScope serial;
-            const PointLayout one = layoutPoints(n, voxelsOf, groupCounts);
+            const PointLayout one = layoutPoints(n, voxelsOf, nullptr, groupCounts);
             EXPECT_TRUE(one.order == layout.order && one.voxelEnds == layout.voxelEnds) << "serial differs";
+        }
+        // The kept voxels' box given by the caller: the same layout without the pass that finds it;
+        // a box that misses a point is refused, never indexed past.
+        openvdb::CoordBBox box;
+        for (std::size_t i = 0; i < n; ++i)
+            if (kept[i]) box.expand(voxels[i]);
+        const PointLayout boxed = layoutPoints(n, voxelsOf, &box);
+        EXPECT_TRUE(boxed.order == expected) << (wide ? "wide" : "dense");
+        openvdb::CoordBBox smaller = box;
+        smaller.min().z() += 8;  // one leaf row short
+        if (!wide) {
+            EXPECT_THROW(layoutPoints(n, voxelsOf, &smaller), std::logic_error);
         }
     }
 }
