@@ -111,10 +111,12 @@ StagedFile::StagedFile(const std::filesystem::path& path, const std::function<vo
         std::ostream stream(&buffer);
         write(stream);
         stream.flush();
+        buffer.finishWrites();  // a failed stream does not flush: its last block may be on its way still
         error = buffer.error();
         if (error == 0 && !stream) error = EIO;
         if (error == 0 && ::fsync(fd) != 0) error = errno;
     } catch (...) {
+        buffer.finishWrites();  // no block may still be on its way to the descriptor
         ::close(fd);
         ::unlink(mTemporary.c_str());
         // A writer that gave up because the stream failed reports the system's reason, not its own.

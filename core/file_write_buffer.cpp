@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <future>
 #include <new>
 
 namespace windfx {
@@ -18,11 +19,19 @@ namespace {
 // size a disk reports (512 or 4096 bytes).
 constexpr std::size_t kAlign = 4096;
 constexpr std::size_t kBufferBytes = std::size_t(4) << 20;
-// Buffered: writeback is started every this many bytes (the fsync then waits for the last few).
-constexpr off_t kWriteBackBytes = off_t(8) << 20;
 
 // statfs(2) magic numbers of the local disk filesystems written directly.
 constexpr long kExt4 = 0xEF53, kXfs = 0x58465342, kBtrfs = 0x9123683E;
+
+void setDirect(int fd, bool on)
+{
+#ifdef O_DIRECT
+    const int flags = ::fcntl(fd, F_GETFL);
+    if (flags >= 0) ::fcntl(fd, F_SETFL, on ? flags | O_DIRECT : flags & ~O_DIRECT);
+#else
+    (void)fd, (void)on;
+#endif
+}
 
 bool directIsWorthIt(const std::filesystem::path& path)
 {
@@ -31,6 +40,31 @@ bool directIsWorthIt(const std::filesystem::path& path)
     if (::statfs(folder.c_str(), &fs) != 0) return false;
     const long type = static_cast<long>(fs.f_type);
     return type == kExt4 || type == kXfs || type == kBtrfs;
+}
+
+using Written = FileWriteBuffer::Written;
+
+// pwrite until every byte is written. A filesystem (or a file-size limit cutting a block short)
+// that refuses a direct write turns the descriptor to the page cache for the rest, where the limit
+// reports EFBIG.
+Written writeAll(int fd, const char* data, std::size_t n, off_t at, bool direct)
+{
+    Written w{0, direct};
+    while (n > 0) {
+        const ssize_t k = ::pwrite(fd, data, n, at);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0 && errno == EINVAL && w.direct) {
+            setDirect(fd, false);
+            w.direct = false;
+            continue;
+        }
+        if (k <= 0) {
+            w.error = k < 0 ? errno : EIO;
+            break;
+        }
+        data += k, n -= std::size_t(k), at += k;
+    }
+    return w;
 }
 
 }  // namespace
@@ -61,7 +95,7 @@ FileWriteBuffer::FileWriteBuffer(int fd, bool direct)
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);
 }
 
-FileWriteBuffer::~FileWriteBuffer() = default;
+FileWriteBuffer::~FileWriteBuffer() { finishWrites(); }
 
 off_t FileWriteBuffer::position() const
 {
@@ -108,53 +142,49 @@ bool FileWriteBuffer::put(const char* data, std::size_t n)
 bool FileWriteBuffer::writeFullBuffer()
 {
     noteEnd();
-    if (!writeAt(mBuffer.get(), kBufferBytes, mBase)) return false;
+    // The full block goes to the disk on its own thread while the stream fills the other one.
+    if (!finishInFlight()) return false;
+    if (!mSpare) {
+        mSpare.reset(static_cast<char*>(std::aligned_alloc(kAlign, kBufferBytes)));
+        if (!mSpare) throw std::bad_alloc();
+    }
+    std::swap(mBuffer, mSpare);
+    mInFlight = std::async(std::launch::async, [fd = mFd, data = mSpare.get(), at = mBase, direct = mDirect] {
+        const Written w = writeAll(fd, data, kBufferBytes, at, direct);
+#ifdef SYNC_FILE_RANGE_WRITE
+        // Through the page cache: the disk starts on it now, so the fsync waits for the last few.
+        if (!w.direct && w.error == 0) ::sync_file_range(fd, at, off_t(kBufferBytes), SYNC_FILE_RANGE_WRITE);
+#endif
+        return w;
+    });
     mBase += off_t(kBufferBytes);
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);
-    if (!mDirect) startWriteBack(mBase);
     return true;
 }
 
 bool FileWriteBuffer::writeAt(const char* data, std::size_t n, off_t at)
 {
-    while (n > 0 && mError == 0) {
-        const ssize_t k = ::pwrite(mFd, data, n, at);
-        if (k < 0 && errno == EINTR) continue;
-        // A filesystem (or a file-size limit cutting a block short) that refuses a direct write:
-        // the rest goes through the page cache, where the limit reports EFBIG.
-        if (k < 0 && errno == EINVAL && mDirect) {
-            setDirect(false);
-            mDirect = false;
-            continue;
-        }
-        if (k <= 0) {
-            mError = k < 0 ? errno : EIO;
-            break;
-        }
-        data += k, n -= std::size_t(k), at += k;
-    }
+    if (mError != 0) return false;
+    const Written w = writeAll(mFd, data, n, at, mDirect);
+    mDirect = w.direct, mError = w.error;
     return mError == 0;
 }
 
-void FileWriteBuffer::setDirect(bool on)
+bool FileWriteBuffer::finishInFlight()
 {
-#ifdef O_DIRECT
-    const int flags = ::fcntl(mFd, F_GETFL);
-    if (flags >= 0) ::fcntl(mFd, F_SETFL, on ? flags | O_DIRECT : flags & ~O_DIRECT);
-#else
-    (void)on;
-#endif
+    if (!mInFlight.valid()) return mError == 0;
+    const Written w = mInFlight.get();
+    mDirect = mDirect && w.direct;
+    if (mError == 0) mError = w.error;
+    return mError == 0;
 }
 
-void FileWriteBuffer::startWriteBack(off_t end)
+void FileWriteBuffer::finishWrites() noexcept
 {
-#ifdef SYNC_FILE_RANGE_WRITE
-    if (end - mWrittenBack < kWriteBackBytes) return;
-    ::sync_file_range(mFd, mWrittenBack, end - mWrittenBack, SYNC_FILE_RANGE_WRITE);
-    mWrittenBack = end;
-#else
-    (void)end;
-#endif
+    try {
+        finishInFlight();
+    } catch (...) {  // the write is failing already
+    }
 }
 
 bool FileWriteBuffer::endPatch()
@@ -215,7 +245,7 @@ FileWriteBuffer::pos_type FileWriteBuffer::seekpos(pos_type position, std::ios_b
 
 int FileWriteBuffer::sync()
 {
-    if (mError != 0) return -1;
+    if (!finishInFlight()) return -1;
     const off_t here = position();
     if (!endPatch()) return -1;
     noteEnd();
@@ -225,17 +255,16 @@ int FileWriteBuffer::sync()
     const std::size_t whole = mDirect ? valid / kAlign * kAlign : valid;
     if (!writeAt(mBuffer.get(), whole, mBase)) return -1;
     const bool direct = mDirect;
-    if (direct && (whole < valid || !mPatches.empty())) setDirect(false);
+    if (direct && (whole < valid || !mPatches.empty())) setDirect(mFd, false);
     bool written = writeAt(mBuffer.get() + whole, valid - whole, mBase + off_t(whole));
     for (const Patch& p : mPatches) written = written && writeAt(p.bytes.data(), p.bytes.size(), p.at);
     mPatches.clear();
-    if (direct && mDirect) setDirect(true);
+    if (direct && mDirect) setDirect(mFd, true);
     if (!written) return -1;
     // Keep the partial block: later bytes complete it, and it is written again whole.
     std::memmove(mBuffer.get(), mBuffer.get() + whole, valid - whole);
     mBase += off_t(whole);
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);
-    if (!mDirect) startWriteBack(mEnd);
     return seekTo(here) ? 0 : -1;
 }
 

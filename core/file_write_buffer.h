@@ -8,7 +8,9 @@
 // with writeback started every few MiB so the final fsync waits only for the last ones.
 //
 // O_DIRECT writes whole aligned blocks from aligned memory, so the stream is cut into 4 MiB
-// blocks; the file's last partial block, and any bytes written again behind the block being
+// blocks, each written on a thread of its own while the stream fills the next (a direct write
+// returns when the disk has the bytes, and the frame writer should not wait for that); the file's
+// last partial block, and any bytes written again behind the block being
 // filled (OpenVDB going back to fill in a grid's offsets, the frame writer its page headers), are
 // written through the page cache when the stream is flushed, which the kernel keeps coherent with
 // the direct writes. A seek beyond the end is refused. Every failed write remembers its errno, so
@@ -17,6 +19,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <future>
 #include <memory>
 #include <streambuf>
 #include <vector>
@@ -30,6 +33,12 @@ int openForWriting(const std::filesystem::path& path, bool& direct);
 
 class FileWriteBuffer final : public std::streambuf {
 public:
+    /// What a block's write came to.
+    struct Written {
+        int error = 0;        // errno, 0 when every byte was written
+        bool direct = false;  // whether the descriptor still writes directly
+    };
+
     /// `fd` is open for writing at offset 0 of an empty file; `direct`: with O_DIRECT.
     FileWriteBuffer(int fd, bool direct);
     ~FileWriteBuffer() override;
@@ -41,6 +50,9 @@ public:
     /// Whether the blocks still go to the disk directly (a filesystem that refuses a direct write
     /// turns the rest of the file to the page cache).
     bool direct() const { return mDirect; }
+    /// Waits for the block being written, before the descriptor is synced or closed (the
+    /// destructor waits too).
+    void finishWrites() noexcept;
 
 protected:
     int_type overflow(int_type c) override;
@@ -66,20 +78,19 @@ private:
     bool put(const char* data, std::size_t n);
     bool writeFullBuffer();
     bool writeAt(const char* data, std::size_t n, off_t at);
-    void setDirect(bool on);
-    void startWriteBack(off_t end);
+    bool finishInFlight();
 
     int mFd;
     bool mDirect;
     int mError = 0;
-    std::unique_ptr<char, FreeAligned> mBuffer;
-    off_t mBase = 0;  // the file offset of the buffer's first byte (block-aligned)
-    off_t mEnd = 0;   // the file's size so far
+    std::unique_ptr<char, FreeAligned> mBuffer, mSpare;  // the block being filled; the one being written
+    std::future<Written> mInFlight;                      // the write of mSpare
+    off_t mBase = 0;                                     // the file offset of the buffer's first byte (block-aligned)
+    off_t mEnd = 0;                                      // the file's size so far
     // Writing behind the buffer: the bytes go to mPatch, at mPatch.at, until the next seek.
     bool mPatching = false;
     Patch mPatch;
     std::vector<Patch> mPatches;  // in the order written, for sync()
-    off_t mWrittenBack = 0;       // buffered: where writeback was last started
 };
 
 }  // namespace windfx

@@ -99,18 +99,22 @@ TEST_F(AtomicFile, AFileSizeLimitIsAClearErrorAndTheOldFileSurvives)
     ASSERT_GE(child, 0);
     if (child == 0) {
         reportFileSizeLimitAsError();
-        const rlimit limit{200000, 200000};
-        ::setrlimit(RLIMIT_FSIZE, &limit);
+        // 1 MB against 200 kB: the limit meets the flush; 12 MB against 6 MB: a block written on
+        // its own thread meets it.
         int failures = 0;
-        try {
-            writeFileAtomically(text, [](std::ostream& os) {
-                for (int i = 0; i < 100000; ++i) os << "0123456789";
-            });
-        } catch (const RuntimeError& e) {
-            const std::string m = e.what();
-            failures += m.find(text.string()) != std::string::npos && m.find("File too large") != std::string::npos;
+        for (const auto& [lines, bytes] : {std::pair{100000, 200000}, std::pair{1200000, 6000000}}) {
+            const rlimit limit{rlim_t(bytes), rlim_t(bytes)};
+            ::setrlimit(RLIMIT_FSIZE, &limit);
+            try {
+                writeFileAtomically(text, [lines = lines](std::ostream& os) {
+                    for (int i = 0; i < lines; ++i) os << "0123456789";
+                });
+            } catch (const RuntimeError& e) {
+                const std::string m = e.what();
+                failures += m.find(text.string()) != std::string::npos && m.find("File too large") != std::string::npos;
+            }
         }
-        ::_exit(failures == 1 ? 0 : 1);
+        ::_exit(failures == 2 ? 0 : 1);
     }
     int status = 0;
     ::waitpid(child, &status, 0);
