@@ -31,25 +31,11 @@ int fail(int code, const std::string& message)
     return code;
 }
 
-// A run frees and allocates the same large blocks every frame: the frame's copy, the writer's
-// layout and page buffers. glibc maps each block over 128 KiB afresh and unmaps it when freed, so
-// every frame paid a page fault per 4 KiB of them (5·10⁵ faults, 0.8 s of the 4.2 s simulation of
-// `run smoke --particle-scale 16`). Blocks up to 32 MiB (a column of 8·10⁶ particles; glibc's
-// largest threshold) now come from the heap, and freed memory stays there for the next frame. The
-// peak resident memory rises a little, the heap being less tidy: 189 against 182 bytes a particle
-// at 4·10⁶ (125 against 123 with --low-memory), for runs 11-12 % shorter (docs/PERFORMANCE.md).
-void keepLargeBlocksInTheHeap()
-{
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, INT_MAX);
-}
-
 }  // namespace
 
 int main(int argc, char** argv)
 {
     using namespace windfx::cli;
-    keepLargeBlocksInTheHeap();
     const MpiRanks ranks(argc, argv);
     setMpiRanks(&ranks);
     CLI::App app{
