@@ -10,6 +10,7 @@
 #include <cstring>
 #include <future>
 #include <new>
+#include <system_error>
 
 namespace windfx {
 
@@ -149,14 +150,21 @@ bool FileWriteBuffer::writeFullBuffer()
         if (!mSpare) throw std::bad_alloc();
     }
     std::swap(mBuffer, mSpare);
-    mInFlight = std::async(std::launch::async, [fd = mFd, data = mSpare.get(), at = mBase, direct = mDirect] {
+    auto write = [fd = mFd, data = mSpare.get(), at = mBase, direct = mDirect] {
         const Written w = writeAll(fd, data, kBufferBytes, at, direct);
 #ifdef SYNC_FILE_RANGE_WRITE
         // Through the page cache: the disk starts on it now, so the fsync waits for the last few.
         if (!w.direct && w.error == 0) ::sync_file_range(fd, at, off_t(kBufferBytes), SYNC_FILE_RANGE_WRITE);
 #endif
         return w;
-    });
+    };
+    try {
+        mInFlight = std::async(std::launch::async, write);
+    } catch (const std::system_error&) {  // no thread to be had: written here and now
+        const Written w = write();
+        mDirect = w.direct, mError = w.error;
+        if (mError != 0) return false;
+    }
     mBase += off_t(kBufferBytes);
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);
     return true;

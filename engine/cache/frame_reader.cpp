@@ -71,16 +71,18 @@ void readIntegers(const Leaf& leaf, std::size_t pos, std::size_t n, FrameAttribu
 // An array's values as stored, when they are the values (the null codec, one per point, not
 // uniform) and the leaf's points are all in active voxels, so index order is point order; nullptr
 // otherwise, and the attribute is read through its handle.
+// `allOn`: the leaf's points are all in active voxels (onPointCount, a walk of the leaf's voxels,
+// counted once per leaf).
 template <class Value>
-const Value* storedValues(const Leaf& leaf, const vdbp::AttributeArray& array)
+const Value* storedValues(const vdbp::AttributeArray& array, bool allOn)
 {
     if (array.codecType() != vdbp::NullCodec::name() || array.isUniform() || array.stride() != 1 ||
-        array.valueTypeSize() != sizeof(Value) || leaf.onPointCount() != leaf.pointCount())
+        array.valueTypeSize() != sizeof(Value) || !allOn)
         return nullptr;
     return reinterpret_cast<const Value*>(array.constDataAsByteArray());
 }
 
-void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis axis, std::size_t n,
+void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column column, UpAxis axis, std::size_t n,
                        FrameAttribute& out)
 {
     const bool turn = out.name != "Cd";
@@ -88,13 +90,13 @@ void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis 
     const std::size_t count = static_cast<std::size_t>(leaf.pointCount());
     switch (column) {
         case Column::Float:
-            if (const float* v = storedValues<float>(leaf, array)) {
+            if (const float* v = storedValues<float>(array, allOn)) {
                 std::copy(v, v + count, out.values.begin() + static_cast<std::ptrdiff_t>(n));
                 return;
             }
             break;
         case Column::Vec3:
-            if (const float* v = reinterpret_cast<const float*>(storedValues<openvdb::Vec3f>(leaf, array))) {
+            if (const float* v = reinterpret_cast<const float*>(storedValues<openvdb::Vec3f>(array, allOn))) {
                 float* to = out.values.data() + 3 * n;
                 if (!turn || axis == UpAxis::Z) {
                     std::copy(v, v + 3 * count, to);
@@ -109,7 +111,7 @@ void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis 
             break;
         case Column::Quat:
             if (const float* v =
-                    reinterpret_cast<const float*>(storedValues<openvdb::math::Quat<float>>(leaf, array))) {
+                    reinterpret_cast<const float*>(storedValues<openvdb::math::Quat<float>>(array, allOn))) {
                 float* to = out.values.data() + 4 * n;
                 for (std::size_t i = 0; i < count; ++i) {
                     const float* s = v + 4 * i;  // x y z w
@@ -121,7 +123,7 @@ void readLeafAttribute(const Leaf& leaf, std::size_t pos, Column column, UpAxis 
             break;
         case Column::Integer:
             if (out.type == "int64") {
-                if (const std::int64_t* v = storedValues<std::int64_t>(leaf, array)) {
+                if (const std::int64_t* v = storedValues<std::int64_t>(array, allOn)) {
                     std::copy(v, v + count, out.integers.begin() + static_cast<std::ptrdiff_t>(n));
                     return;
                 }
@@ -273,13 +275,16 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
     // Each leaf's points go to their own range of the columns, so the leaves are read side by side.
     std::vector<const Leaf*> leaves;
     std::vector<std::size_t> firsts;
+    std::vector<std::uint8_t> allOn;
     std::size_t n = 0;
     for (auto leaf = grid.tree().cbeginLeaf(); leaf; ++leaf) {
         if (&leaf->attributeSet().descriptor() != &d && !(leaf->attributeSet().descriptor() == d))
             throw InputError(out.path + ": the points grid's leaves hold different attributes");
         leaves.push_back(&*leaf);
         firsts.push_back(n);
-        n += static_cast<std::size_t>(leaf->onPointCount());
+        const auto on = leaf->onPointCount();
+        allOn.push_back(on == leaf->pointCount());
+        n += static_cast<std::size_t>(on);
     }
     if (n != out.count) throw InputError(out.path + ": the points grid's leaves disagree on their point count");
     forEachChunk(leaves.size(), 16, [&](std::size_t begin, std::size_t end) {
@@ -291,7 +296,7 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
                 out.x[i] = static_cast<float>(world.x), out.y[i] = static_cast<float>(world.y);
                 out.z[i] = static_cast<float>(world.z);
             };
-            if (const openvdb::Vec3f* offsets = storedValues<openvdb::Vec3f>(leaf, leaf.constAttributeArray(P))) {
+            if (const openvdb::Vec3f* offsets = storedValues<openvdb::Vec3f>(leaf.constAttributeArray(P), allOn[l])) {
                 // Voxel by voxel: each voxel's points are the index range its value ends.
                 std::size_t begin = 0;
                 for (openvdb::Index v = 0; v < Leaf::SIZE; ++v) {
@@ -307,17 +312,22 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
                 for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++i) put(i, idx.getCoord(), position.get(*idx));
             }
             for (const Read& r : reads)
-                readLeafAttribute(leaf, r.pos, r.column, axis, firsts[l], out.attributes[r.index]);
+                readLeafAttribute(leaf, allOn[l], r.pos, r.column, axis, firsts[l], out.attributes[r.index]);
             for (std::size_t k = 0; k < out.groups.size(); ++k) {
                 FrameGroup& g = out.groups[k];
                 const auto [groupPos, bit] = groupIndices[k];
                 // A group array's bytes are each point's group bits (GroupCodec stores them as is).
                 const vdbp::AttributeArray& array = leaf.constAttributeArray(groupPos);
-                if (array.codecType() == vdbp::GroupCodec::name() && !array.isUniform() && array.stride() == 1 &&
-                    array.valueTypeSize() == 1 && leaf.onPointCount() == leaf.pointCount()) {
+                if (array.codecType() == vdbp::GroupCodec::name() && array.stride() == 1 &&
+                    array.valueTypeSize() == 1 && allOn[l]) {
+                    // Every point's bits, or one byte for all (a group every point of the leaf is in).
                     const auto* bits = reinterpret_cast<const std::uint8_t*>(array.constDataAsByteArray());
                     std::uint8_t* to = g.members.data() + firsts[l];
-                    for (std::size_t i = 0, e = leaf.pointCount(); i < e; ++i) to[i] = (bits[i] >> bit) & 1;
+                    const std::size_t e = leaf.pointCount();
+                    if (array.isUniform())
+                        std::fill(to, to + e, std::uint8_t((bits[0] >> bit) & 1));
+                    else
+                        for (std::size_t i = 0; i < e; ++i) to[i] = (bits[i] >> bit) & 1;
                     continue;
                 }
                 const vdbp::GroupHandle handle = leaf.groupHandle(g.name);
