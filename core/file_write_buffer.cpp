@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <future>
+#include <mutex>
 #include <new>
 #include <system_error>
 
@@ -32,6 +33,53 @@ void setDirect(int fd, bool on)
 #else
     (void)fd, (void)on;
 #endif
+}
+
+// Blocks kept for the next file, so that each file does not fault two fresh 4 MiB blocks in, page
+// by page (a third of a run's page faults in the writer's stream): a run's writer writes its files
+// one after the other, two blocks each.
+class BlockPool {
+public:
+    ~BlockPool()
+    {
+        for (char* block : mFree) std::free(block);
+    }
+    char* take()
+    {
+        {
+            const std::lock_guard<std::mutex> lock(mMutex);
+            if (!mFree.empty()) {
+                char* block = mFree.back();
+                mFree.pop_back();
+                return block;
+            }
+        }
+        char* block = static_cast<char*>(std::aligned_alloc(kAlign, kBufferBytes));
+        if (!block) throw std::bad_alloc();
+        return block;
+    }
+    void give(char* block)
+    {
+        {
+            const std::lock_guard<std::mutex> lock(mMutex);
+            if (mFree.size() < kKept) {
+                mFree.push_back(block);
+                return;
+            }
+        }
+        std::free(block);
+    }
+
+private:
+    static constexpr std::size_t kKept = 2;
+    std::mutex mMutex;
+    std::vector<char*> mFree;
+};
+
+BlockPool& blockPool()
+{
+    static BlockPool pool;
+    return pool;
 }
 
 bool directIsWorthIt(const std::filesystem::path& path)
@@ -87,12 +135,10 @@ int openForWriting(const std::filesystem::path& path, bool& direct)
     return ::open(path.c_str(), flags, 0644);
 }
 
-void FileWriteBuffer::FreeAligned::operator()(char* p) const { std::free(p); }
+void FileWriteBuffer::ReturnBlock::operator()(char* p) const { blockPool().give(p); }
 
-FileWriteBuffer::FileWriteBuffer(int fd, bool direct)
-    : mFd(fd), mDirect(direct), mBuffer(static_cast<char*>(std::aligned_alloc(kAlign, kBufferBytes)))
+FileWriteBuffer::FileWriteBuffer(int fd, bool direct) : mFd(fd), mDirect(direct), mBuffer(blockPool().take())
 {
-    if (!mBuffer) throw std::bad_alloc();
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);
 }
 
@@ -145,10 +191,7 @@ bool FileWriteBuffer::writeFullBuffer()
     noteEnd();
     // The full block goes to the disk on its own thread while the stream fills the other one.
     if (!finishInFlight()) return false;
-    if (!mSpare) {
-        mSpare.reset(static_cast<char*>(std::aligned_alloc(kAlign, kBufferBytes)));
-        if (!mSpare) throw std::bad_alloc();
-    }
+    if (!mSpare) mSpare.reset(blockPool().take());
     std::swap(mBuffer, mSpare);
     auto write = [fd = mFd, data = mSpare.get(), at = mBase, direct = mDirect] {
         const Written w = writeAll(fd, data, kBufferBytes, at, direct);

@@ -67,7 +67,7 @@ private:
         off_t at = 0;
         std::vector<char> bytes;
     };
-    struct FreeAligned {
+    struct ReturnBlock {  // back to the blocks kept for the next file
         void operator()(char* p) const;
     };
 
@@ -83,7 +83,7 @@ private:
     int mFd;
     bool mDirect;
     int mError = 0;
-    std::unique_ptr<char, FreeAligned> mBuffer, mSpare;  // the block being filled; the one being written
+    std::unique_ptr<char, ReturnBlock> mBuffer, mSpare;  // the block being filled; the one being written
     std::future<Written> mInFlight;                      // the write of mSpare
     off_t mBase = 0;                                     // the file offset of the buffer's first byte (block-aligned)
     off_t mEnd = 0;                                      // the file's size so far
