@@ -36,7 +36,7 @@ void setDirect(int fd, bool on)
 }
 
 // Blocks kept for the next file, so that each file does not fault two fresh 4 MiB blocks in, page
-// by page (a third of a run's page faults in the writer's stream): a run's writer writes its files
+// by page (a quarter of a run's page faults were the stream's): a run's writer writes its files
 // one after the other, two blocks each.
 class BlockPool {
 public:
