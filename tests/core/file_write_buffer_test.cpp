@@ -71,6 +71,17 @@ protected:
         direct = false;
         return ::open(mPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     }
+    // Flushes the stream, closes the file and checks that it holds what the model holds.
+    void expectTheModel(std::ostream& os, const FileWriteBuffer& buffer, int fd, const Twin& twin,
+                        const std::string& what)
+    {
+        os.flush();
+        EXPECT_EQ(buffer.error(), 0) << what;
+        ::close(fd);
+        const std::string expected = twin.model.str();
+        ASSERT_EQ(fs::file_size(mPath), expected.size()) << what;
+        EXPECT_TRUE(slurp(mPath) == expected) << what;
+    }
     fs::path mDir, mPath;
 };
 
@@ -137,12 +148,8 @@ TEST_P(FileWriteBufferTest, WritesBehindAndSeeksGiveTheBytesAStringStreamHolds)
                 }
                 ASSERT_EQ(std::streamoff(os.tellp()), std::streamoff(twin.model.tellp())) << "op " << op;
             }
-            os.flush();
-            EXPECT_EQ(buffer.error(), 0);
-            ::close(fd);
-            const std::string expected = twin.model.str();
-            ASSERT_EQ(fs::file_size(mPath), expected.size());
-            EXPECT_TRUE(slurp(mPath) == expected) << "trial " << trial << (direct ? ", direct" : ", buffered");
+            expectTheModel(os, buffer, fd, twin,
+                           "trial " + std::to_string(trial) + (direct ? ", direct" : ", buffered"));
         }
     }
 }
@@ -173,12 +180,7 @@ TEST_P(FileWriteBufferTest, AWriteAcrossTheBuffersStartAndPastTheEndLandsInOrder
         twin.seekEnd();
         twin.write(bytesOf(rng, 4 * kMiB));
         EXPECT_EQ(std::streamoff(os.tellp()), std::streamoff(twin.model.tellp()));
-        os.flush();
-        EXPECT_EQ(buffer.error(), 0);
-        ::close(fd);
-        const std::string expected = twin.model.str();
-        ASSERT_EQ(fs::file_size(mPath), expected.size());
-        EXPECT_TRUE(slurp(mPath) == expected);
+        expectTheModel(os, buffer, fd, twin, direct ? "direct" : "buffered");
     }
 }
 
