@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <future>
@@ -82,8 +83,24 @@ BlockPool& blockPool()
     return pool;
 }
 
+// WINDFX_DIRECT_WRITES=off writes every file through the page cache (a file system that serves
+// O_DIRECT badly, or frames to be played back from memory at once); unset or "auto", the file
+// system decides.
+bool directAllowed()
+{
+    const char* wanted = std::getenv("WINDFX_DIRECT_WRITES");
+    if (!wanted || !*wanted || std::strcmp(wanted, "auto") == 0) return true;
+    if (std::strcmp(wanted, "off") == 0) return false;
+    static std::once_flag warned;
+    std::call_once(warned, [wanted] {
+        std::fprintf(stderr, "windfx: WINDFX_DIRECT_WRITES=%s is neither \"off\" nor \"auto\"; using auto\n", wanted);
+    });
+    return true;
+}
+
 bool directIsWorthIt(const std::filesystem::path& path)
 {
+    if (!directAllowed()) return false;
     struct statfs fs {};
     const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : ".";
     if (::statfs(folder.c_str(), &fs) != 0) return false;

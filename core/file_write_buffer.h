@@ -27,7 +27,8 @@
 namespace windfx {
 
 /// Opens `path` for writing (created, truncated, close-on-exec), with O_DIRECT where the
-/// filesystem is a local disk one that takes it; `direct` says which. Returns −1 with errno set
+/// filesystem is a local disk one that takes it and WINDFX_DIRECT_WRITES is not "off"; `direct`
+/// says which. Returns −1 with errno set
 /// on failure, as open(2).
 int openForWriting(const std::filesystem::path& path, bool& direct);
 

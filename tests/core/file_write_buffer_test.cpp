@@ -208,8 +208,8 @@ TEST_P(FileWriteBufferTest, ASeekBeyondTheEndIsRefused)
 INSTANTIATE_TEST_SUITE_P(Modes, FileWriteBufferTest, ::testing::Values(false, true),
                          [](const auto& info) { return info.param ? "DirectWhereTaken" : "PageCache"; });
 
-// This machine's temporary folder is written directly when it is a local disk filesystem; a
-// memory filesystem goes through the page cache.
+// This machine's temporary folder is written directly when it is a local disk filesystem, unless
+// WINDFX_DIRECT_WRITES=off; a memory filesystem goes through the page cache.
 TEST(OpenForWriting, DirectOnALocalDiskAndThroughThePageCacheOnTmpfs)
 {
     const fs::path shm = "/dev/shm";
@@ -235,6 +235,15 @@ TEST(OpenForWriting, DirectOnALocalDiskAndThroughThePageCacheOnTmpfs)
         EXPECT_TRUE(direct) << "a local disk filesystem is written directly";
     else
         EXPECT_FALSE(direct);
+    // WINDFX_DIRECT_WRITES=off: through the page cache wherever the file is.
+    ::setenv("WINDFX_DIRECT_WRITES", "off", 1);
+    bool forced = true;
+    const int off = openForWriting(here, forced);
+    ::unsetenv("WINDFX_DIRECT_WRITES");
+    ASSERT_GE(off, 0);
+    EXPECT_FALSE(forced);
+    EXPECT_EQ(::fcntl(off, F_GETFL) & O_DIRECT, 0);
+    ::close(off);
     ::close(fd);
     fs::remove(here);
 }
