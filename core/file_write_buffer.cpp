@@ -108,31 +108,6 @@ bool directIsWorthIt(const std::filesystem::path& path)
     return type == kExt4 || type == kXfs || type == kBtrfs;
 }
 
-using Written = FileWriteBuffer::Written;
-
-// pwrite until every byte is written. A filesystem (or a file-size limit cutting a block short)
-// that refuses a direct write turns the descriptor to the page cache for the rest, where the limit
-// reports EFBIG.
-Written writeAll(int fd, const char* data, std::size_t n, off_t at, bool direct)
-{
-    Written w{0, direct};
-    while (n > 0) {
-        const ssize_t k = ::pwrite(fd, data, n, at);
-        if (k < 0 && errno == EINTR) continue;
-        if (k < 0 && errno == EINVAL && w.direct) {
-            setDirect(fd, false);
-            w.direct = false;
-            continue;
-        }
-        if (k <= 0) {
-            w.error = k < 0 ? errno : EIO;
-            break;
-        }
-        data += k, n -= std::size_t(k), at += k;
-    }
-    return w;
-}
-
 }  // namespace
 
 int openForWriting(const std::filesystem::path& path, bool& direct)
@@ -150,6 +125,29 @@ int openForWriting(const std::filesystem::path& path, bool& direct)
     }
 #endif
     return ::open(path.c_str(), flags, 0644);
+}
+
+// pwrite until every byte is written. A filesystem (or a file-size limit cutting a block short)
+// that refuses a direct write turns the descriptor to the page cache for the rest, where the limit
+// reports EFBIG.
+FileWriteBuffer::Written FileWriteBuffer::writeAll(int fd, const char* data, std::size_t n, off_t at, bool direct)
+{
+    Written w{0, direct};
+    while (n > 0) {
+        const ssize_t k = ::pwrite(fd, data, n, at);
+        if (k < 0 && errno == EINTR) continue;
+        if (k < 0 && errno == EINVAL && w.direct) {
+            setDirect(fd, false);
+            w.direct = false;
+            continue;
+        }
+        if (k <= 0) {
+            w.error = k < 0 ? errno : EIO;
+            break;
+        }
+        data += k, n -= std::size_t(k), at += k;
+    }
+    return w;
 }
 
 void FileWriteBuffer::ReturnBlock::operator()(char* p) const { blockPool().give(p); }
@@ -221,9 +219,7 @@ bool FileWriteBuffer::writeFullBuffer()
     try {
         mInFlight = std::async(std::launch::async, write);
     } catch (const std::system_error&) {  // no thread to be had: written here and now
-        const Written w = write();
-        mDirect = w.direct, mError = w.error;
-        if (mError != 0) return false;
+        if (!writeAt(mSpare.get(), kBufferBytes, mBase)) return false;
     }
     mBase += off_t(kBufferBytes);
     setp(mBuffer.get(), mBuffer.get() + kBufferBytes);

@@ -28,18 +28,11 @@ namespace windfx {
 
 /// Opens `path` for writing (created, truncated, close-on-exec), with O_DIRECT where the
 /// filesystem is a local disk one that takes it and WINDFX_DIRECT_WRITES is not "off"; `direct`
-/// says which. Returns −1 with errno set
-/// on failure, as open(2).
+/// says which. Returns −1 with errno set on failure, as open(2).
 int openForWriting(const std::filesystem::path& path, bool& direct);
 
 class FileWriteBuffer final : public std::streambuf {
 public:
-    /// What a block's write came to.
-    struct Written {
-        int error = 0;        // errno, 0 when every byte was written
-        bool direct = false;  // whether the descriptor still writes directly
-    };
-
     /// `fd` is open for writing at offset 0 of an empty file; `direct`: with O_DIRECT.
     FileWriteBuffer(int fd, bool direct);
     ~FileWriteBuffer() override;
@@ -64,6 +57,11 @@ protected:
     pos_type seekpos(pos_type position, std::ios_base::openmode which) override;
 
 private:
+    /// What a write came to.
+    struct Written {
+        int error = 0;        // errno, 0 when every byte was written
+        bool direct = false;  // whether the descriptor still writes directly
+    };
     struct Patch {
         off_t at = 0;
         std::vector<char> bytes;
@@ -78,6 +76,8 @@ private:
     bool endPatch();
     bool put(const char* data, std::size_t n);
     bool writeFullBuffer();
+    /// pwrite until every byte is written, from any thread (it touches no member).
+    static Written writeAll(int fd, const char* data, std::size_t n, off_t at, bool direct);
     bool writeAt(const char* data, std::size_t n, off_t at);
     bool finishInFlight();
 
