@@ -10,6 +10,7 @@
 #include <array>
 #include <bit>
 #include <cctype>
+#include <concepts>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
@@ -35,9 +36,11 @@ struct Problem {
 
 [[noreturn]] void fail(const std::string& why) { throw Problem{why}; }
 
-void need(bool ok, const std::string& why)
+// `why` says what failed, built only when it fails: a walk makes thousands of checks per file.
+template <class Why>
+void need(bool ok, const Why& why)
 {
-    if (!ok) fail(why);
+    if (!ok) fail(why());
 }
 
 // A name read from the file, fit to print: a damaged one may hold any bytes.
@@ -61,29 +64,40 @@ constexpr std::uint32_t kOldestVersion = 222, kNewestVersion = 224;
 constexpr std::uint32_t kZip = 0x1, kActiveMask = 0x2, kBlosc = 0x4;
 constexpr std::int64_t kPageSize = 1 << 20;  // points/StreamCompression.h PageSize
 
+// What a read is of, for the message when it fails: a name, or a function that builds one (only
+// then).
+std::string describe(std::string_view what) { return std::string(what); }
+template <std::invocable What>
+std::string describe(const What& what)
+{
+    return std::string(what());
+}
+
 // The bytes of [begin, end) of the mapped file, read in order; every read is checked.
 class Bytes {
 public:
     Bytes(const unsigned char* data, std::uint64_t begin, std::uint64_t end) : mData(data), mPos(begin), mEnd(end) {}
     std::uint64_t left() const { return mEnd - mPos; }
     std::uint64_t position() const { return mPos; }
-    const unsigned char* take(std::uint64_t n, std::string_view what)
+    template <class What>
+    const unsigned char* take(std::uint64_t n, const What& what)
     {
         if (n > left())
-            fail("truncated: " + std::string(what) + " needs " + std::to_string(n) + " bytes at byte " +
+            fail("truncated: " + describe(what) + " needs " + std::to_string(n) + " bytes at byte " +
                  std::to_string(mPos) + ", " + std::to_string(left()) + " left");
         const unsigned char* p = mData + mPos;
         mPos += n;
         return p;
     }
-    template <class T>
-    T value(std::string_view what)
+    template <class T, class What>
+    T value(const What& what)
     {
         T v;
         std::memcpy(&v, take(sizeof v, what), sizeof v);
         return v;
     }
-    std::string_view string(std::string_view what)
+    template <class What>
+    std::string_view string(const What& what)
     {
         const auto n = value<std::uint32_t>(what);
         return {reinterpret_cast<const char*>(take(n, what)), n};
@@ -101,33 +115,41 @@ struct BloscHeader {
     std::int32_t nbytes, blocksize, cbytes;
 };
 
-BloscHeader bloscHeader(const unsigned char* chunk, std::uint64_t length, const std::string& what)
+template <class What>
+BloscHeader bloscHeader(const unsigned char* chunk, std::uint64_t length, const What& what)
 {
-    need(length >= 16, what + ": a blosc chunk of " + std::to_string(length) + " bytes");
+    need(length >= 16, [&] { return describe(what) + ": a blosc chunk of " + std::to_string(length) + " bytes"; });
     BloscHeader h;
     std::memcpy(&h.nbytes, chunk + 4, 4);
     std::memcpy(&h.blocksize, chunk + 8, 4);
     std::memcpy(&h.cbytes, chunk + 12, 4);
-    need(chunk[0] == 2, what + ": blosc format " + std::to_string(chunk[0]));
-    need((chunk[2] & 0x08) == 0 && chunk[3] >= 1, what + ": a damaged blosc header");
-    need(h.cbytes >= 16 && std::uint64_t(h.cbytes) == length,
-         what + ": a blosc chunk that says it is " + std::to_string(h.cbytes) + " bytes, in " + std::to_string(length));
-    need(h.nbytes >= 0 && (h.nbytes == 0 || h.blocksize >= 1), what + ": a damaged blosc header");
-    if (chunk[2] & 0x02) need(h.cbytes == h.nbytes + 16, what + ": a damaged blosc header");
+    need(chunk[0] == 2, [&] { return describe(what) + ": blosc format " + std::to_string(chunk[0]); });
+    need((chunk[2] & 0x08) == 0 && chunk[3] >= 1, [&] { return describe(what) + ": a damaged blosc header"; });
+    need(h.cbytes >= 16 && std::uint64_t(h.cbytes) == length, [&] {
+        return describe(what) + ": a blosc chunk that says it is " + std::to_string(h.cbytes) + " bytes, in " +
+               std::to_string(length);
+    });
+    need(h.nbytes >= 0 && (h.nbytes == 0 || h.blocksize >= 1),
+         [&] { return describe(what) + ": a damaged blosc header"; });
+    if (chunk[2] & 0x02) need(h.cbytes == h.nbytes + 16, [&] { return describe(what) + ": a damaged blosc header"; });
     // LZ4, which OpenVDB compresses with, expands at most about 255-fold.
-    need(std::int64_t(h.nbytes) <= 256 * std::int64_t(h.cbytes) + 256,
-         what + ": a blosc chunk claims " + std::to_string(h.nbytes) + " bytes from " + std::to_string(h.cbytes));
+    need(std::int64_t(h.nbytes) <= 256 * std::int64_t(h.cbytes) + 256, [&] {
+        return describe(what) + ": a blosc chunk claims " + std::to_string(h.nbytes) + " bytes from " +
+               std::to_string(h.cbytes);
+    });
     return h;
 }
 
 // A chunk that must hold `expected` bytes; OpenVDB pads inputs of 49-127 bytes to 128.
-void checkBlosc(const unsigned char* chunk, std::uint64_t length, std::uint64_t expected, bool padded,
-                const std::string& what)
+template <class What>
+void checkBlosc(const unsigned char* chunk, std::uint64_t length, std::uint64_t expected, bool padded, const What& what)
 {
     const BloscHeader h = bloscHeader(chunk, length, what);
     const bool ok = std::uint64_t(h.nbytes) == expected || (padded && expected <= 128 && h.nbytes == 128);
-    need(ok, what + ": a blosc chunk of " + std::to_string(h.nbytes) + " bytes where " + std::to_string(expected) +
-                 " belong");
+    need(ok, [&] {
+        return describe(what) + ": a blosc chunk of " + std::to_string(h.nbytes) + " bytes where " +
+               std::to_string(expected) + " belong";
+    });
 }
 
 // ---- metadata ----------------------------------------------------------------------------------
@@ -152,7 +174,7 @@ void checkDelayedLoad(Bytes& in, std::uint32_t bytes, const std::string& what)
     const auto maskBytes = body.value<std::uint32_t>(what);
     if (maskBytes > 0) {
         const unsigned char* chunk = body.take(maskBytes, what);
-        checkBlosc(chunk, maskBytes, count, true, what + " (mask)");
+        checkBlosc(chunk, maskBytes, count, true, describe(what) + " (mask)");
     } else {
         body.take(count, what);
     }
@@ -161,12 +183,13 @@ void checkDelayedLoad(Bytes& in, std::uint32_t bytes, const std::string& what)
         // no compressed sizes: written for archives compressed with neither blosc nor zip
     } else if (sizeBytes > 0) {
         const unsigned char* chunk = body.take(sizeBytes, what);
-        checkBlosc(chunk, sizeBytes, std::uint64_t(count) * 8, true, what + " (sizes)");
+        checkBlosc(chunk, sizeBytes, std::uint64_t(count) * 8, true, describe(what) + " (sizes)");
     } else {
-        need(count <= body.left() / 8, what + ": truncated");
+        need(count <= body.left() / 8, [&] { return describe(what) + ": truncated"; });
         body.take(std::uint64_t(count) * 8, what);
     }
-    need(body.left() == 0, what + ": " + std::to_string(body.left()) + " bytes more than its tables");
+    need(body.left() == 0,
+         [&] { return describe(what) + ": " + std::to_string(body.left()) + " bytes more than its tables"; });
 }
 
 struct GridMetadata {
@@ -176,21 +199,24 @@ struct GridMetadata {
 GridMetadata checkMetaMap(Bytes& in, const std::string& what)
 {
     GridMetadata found;
-    const auto count = in.value<std::uint32_t>(what + " count");
-    need(count <= in.left() / 12,
-         what + ": " + std::to_string(count) + " entries in " + std::to_string(in.left()) + " bytes");
+    const auto count = in.value<std::uint32_t>([&] { return describe(what) + " count"; });
+    need(count <= in.left() / 12, [&] {
+        return describe(what) + ": " + std::to_string(count) + " entries in " + std::to_string(in.left()) + " bytes";
+    });
     std::set<std::string_view> names;
     for (std::uint32_t i = 0; i < count; ++i) {
-        const std::string_view name = in.string(what + " name");
-        const std::string_view type = in.string(what + " type");
-        const auto bytes = in.value<std::uint32_t>(what + " size");
-        need(!name.empty() && names.insert(name).second, what + ": an empty or repeated name");
-        const std::string entry = what + " \"" + printable(name) + "\"";
-        need(bytes <= in.left(), "truncated: " + entry + " of " + std::to_string(bytes) + " bytes");
+        const std::string_view name = in.string([&] { return describe(what) + " name"; });
+        const std::string_view type = in.string([&] { return describe(what) + " type"; });
+        const auto bytes = in.value<std::uint32_t>([&] { return describe(what) + " size"; });
+        need(!name.empty() && names.insert(name).second,
+             [&] { return describe(what) + ": an empty or repeated name"; });
+        const std::string entry = describe(what) + " \"" + printable(name) + "\"";
+        need(bytes <= in.left(), [&] { return "truncated: " + entry + " of " + std::to_string(bytes) + " bytes"; });
         if (const std::uint32_t size = typedMetadataSize(type)) {
-            need(bytes == size, entry + ": " + std::to_string(bytes) + " bytes for a " + printable(type));
+            need(bytes == size,
+                 [&] { return entry + ": " + std::to_string(bytes) + " bytes for a " + printable(type); });
             const unsigned char* value = in.take(bytes, entry);
-            if (type == "bool") need(value[0] <= 1, entry + ": a bool of " + std::to_string(value[0]));
+            if (type == "bool") need(value[0] <= 1, [&] { return entry + ": a bool of " + std::to_string(value[0]); });
             if (name == "is_saved_as_half_float" && type == "bool") found.halfFloat = value[0] == 1;
         } else if (type == "__delayedload") {
             checkDelayedLoad(in, bytes, entry);
@@ -213,12 +239,13 @@ void checkTransform(Bytes& in, const std::string& what)
     const std::string_view map = in.string(what);
     if (map == "NonlinearFrustumMap") {
         in.take(64, what);  // bounding box, taper, depth
-        need(in.string(what) == "AffineMap", what + ": a frustum whose second map is not affine");
+        need(in.string(what) == "AffineMap",
+             [&] { return describe(what) + ": a frustum whose second map is not affine"; });
         in.take(128, what);
         return;
     }
     const auto it = bodies.find(map);
-    need(it != bodies.end(), what + ": an unknown map \"" + printable(map) + "\"");
+    need(it != bodies.end(), [&] { return describe(what) + ": an unknown map \"" + printable(map) + "\""; });
     in.take(it->second, what);
 }
 
@@ -263,31 +290,36 @@ public:
 
     void topology(Bytes& in)
     {
-        need(in.value<std::int32_t>(mName + " buffer count") == 1, mName + ": a buffer count other than 1");
-        const unsigned char* background = in.take(mType.size, mName + " background");
+        need(in.value<std::int32_t>(mName + " buffer count") == 1,
+             [&] { return mName + ": a buffer count other than 1"; });
+        const unsigned char* background = in.take(mType.size, [&] { return mName + " background"; });
         if (mType.points) {
             // A point tree's leaves assert a zero background.
             for (std::uint32_t i = 0; i < mType.size; ++i)
-                need(background[i] == 0, mName + ": a point grid whose background is not 0");
+                need(background[i] == 0, [&] { return mName + ": a point grid whose background is not 0"; });
         }
-        const auto tiles = in.value<std::uint32_t>(mName + " tile count");
-        const auto children = in.value<std::uint32_t>(mName + " child count");
-        need(tiles <= in.left() / (13 + mType.size), mName + ": " + std::to_string(tiles) + " root tiles");
-        need(children <= in.left() / 8205, mName + ": " + std::to_string(children) + " root children");
+        const auto tiles = in.value<std::uint32_t>([&] { return mName + " tile count"; });
+        const auto children = in.value<std::uint32_t>([&] { return mName + " child count"; });
+        need(tiles <= in.left() / (13 + mType.size),
+             [&] { return mName + ": " + std::to_string(tiles) + " root tiles"; });
+        need(children <= in.left() / 8205, [&] { return mName + ": " + std::to_string(children) + " root children"; });
         std::set<std::array<std::int32_t, 3>> origins;
         auto origin = [&](const std::optional<std::array<std::int32_t, 3>>& previous, const char* what) {
             std::array<std::int32_t, 3> o;
-            std::memcpy(o.data(), in.take(12, mName + " root origin"), 12);
-            for (std::int32_t c : o) need(c % 4096 == 0, mName + ": a root " + what + " off the 4096-voxel lattice");
-            need(!previous || *previous < o, mName + ": root " + what + "s out of order");
-            need(origins.insert(o).second, mName + ": two root entries at one origin");
+            std::memcpy(o.data(), in.take(12, [&] { return mName + " root origin"; }), 12);
+            for (std::int32_t c : o)
+                need(c % 4096 == 0,
+                     [&] { return mName + ": a root " + describe(what) + " off the 4096-voxel lattice"; });
+            need(!previous || *previous < o, [&] { return mName + ": root " + describe(what) + "s out of order"; });
+            need(origins.insert(o).second, [&] { return mName + ": two root entries at one origin"; });
             return o;
         };
         std::optional<std::array<std::int32_t, 3>> previous;
         for (std::uint32_t t = 0; t < tiles; ++t) {
             previous = origin(previous, "tile");
-            in.take(mType.size, mName + " root tile");
-            need(in.value<std::uint8_t>(mName + " root tile") <= 1, mName + ": a root tile neither on nor off");
+            in.take(mType.size, [&] { return mName + " root tile"; });
+            need(in.value<std::uint8_t>(mName + " root tile") <= 1,
+                 [&] { return mName + ": a root tile neither on nor off"; });
         }
         previous.reset();
         for (std::uint32_t c = 0; c < children; ++c) {
@@ -299,7 +331,7 @@ public:
     void valueBuffers(Bytes& in)
     {
         for (std::size_t l = 0; l < mLeaves.size(); ++l) {
-            const std::string what = mName + " leaf " + std::to_string(l);
+            const auto what = [&] { return mName + " leaf " + std::to_string(l); };
             checkMaskCopy(in, l, what);
             compressedValues(in, 512, reinterpret_cast<const unsigned char*>(mLeaves[l].data()), 64, what);
         }
@@ -326,7 +358,7 @@ private:
         const unsigned char* childMask = in.take(maskBytes, what);
         const unsigned char* valueMask = in.take(maskBytes, what);
         for (std::uint64_t i = 0; i < maskBytes; ++i)
-            need((childMask[i] & valueMask[i]) == 0, what + ": a child that is also a value");
+            need((childMask[i] & valueMask[i]) == 0, [&] { return describe(what) + ": a child that is also a value"; });
         compressedValues(in, values, valueMask, maskBytes, what);
         for (std::uint64_t i = 0; i < values; ++i) {
             if (!(childMask[i >> 3] & (1u << (i & 7)))) continue;
@@ -334,7 +366,7 @@ private:
                 internal(in, 4);
             } else {
                 LeafMask mask;
-                std::memcpy(mask.data(), in.take(64, mName + " leaf mask"), 64);
+                std::memcpy(mask.data(), in.take(64, [&] { return mName + " leaf mask"; }), 64);
                 mLeaves.push_back(mask);
             }
         }
@@ -342,43 +374,51 @@ private:
 
     // io::readCompressedValues: a metadata byte, inactive values, a selection mask, then the values
     // of every voxel (or of the active ones, with ACTIVE_MASK) as one blosc, zip or raw chunk.
+    template <class What>
     void compressedValues(Bytes& in, std::uint64_t count, const unsigned char* valueMask, std::uint64_t maskBytes,
-                          const std::string& what)
+                          const What& what)
     {
-        const auto metadata = in.value<std::int8_t>(what + " values");
-        need(metadata >= 0 && metadata <= 6, what + ": value metadata " + std::to_string(metadata));
-        need((mCompression & kActiveMask) || metadata == 6, what + ": value metadata " + std::to_string(metadata));
-        if (metadata == 2 || metadata == 4 || metadata == 5) in.take(mType.size, what + " inactive value");
-        if (metadata == 5) in.take(mType.size, what + " inactive value");
-        if (metadata >= 3 && metadata <= 5) in.take(maskBytes, what + " selection mask");
+        const auto metadata = in.value<std::int8_t>([&] { return describe(what) + " values"; });
+        need(metadata >= 0 && metadata <= 6,
+             [&] { return describe(what) + ": value metadata " + std::to_string(metadata); });
+        need((mCompression & kActiveMask) || metadata == 6,
+             [&] { return describe(what) + ": value metadata " + std::to_string(metadata); });
+        if (metadata == 2 || metadata == 4 || metadata == 5)
+            in.take(mType.size, [&] { return describe(what) + " inactive value"; });
+        if (metadata == 5) in.take(mType.size, [&] { return describe(what) + " inactive value"; });
+        if (metadata >= 3 && metadata <= 5) in.take(maskBytes, [&] { return describe(what) + " selection mask"; });
         const std::uint64_t n = (mCompression & kActiveMask) && metadata != 6 ? popcount(valueMask, maskBytes) : count;
         const std::uint64_t element = mHalf ? mType.halfSize : mType.size;
         if (mHalf && n == 0) return;  // half values of none are not written at all
         const std::uint64_t bytes = n * element;
         if (mCompression & (kBlosc | kZip)) {
-            const auto stored = in.value<std::int64_t>(what + " values");
+            const auto stored = in.value<std::int64_t>([&] { return describe(what) + " values"; });
             if (stored <= 0) {
-                need(stored != INT64_MIN && std::uint64_t(-stored) == bytes, what + ": " + std::to_string(-stored) +
-                                                                                 " raw bytes of values where " +
-                                                                                 std::to_string(bytes) + " belong");
-                in.take(bytes, what + " values");
+                need(stored != INT64_MIN && std::uint64_t(-stored) == bytes, [&] {
+                    return describe(what) + ": " + std::to_string(-stored) + " raw bytes of values where " +
+                           std::to_string(bytes) + " belong";
+                });
+                in.take(bytes, [&] { return describe(what) + " values"; });
             } else {
-                const unsigned char* chunk = in.take(std::uint64_t(stored), what + " values");
+                const unsigned char* chunk = in.take(std::uint64_t(stored), [&] { return describe(what) + " values"; });
                 if (mCompression & kBlosc) checkBlosc(chunk, std::uint64_t(stored), bytes, false, what);
                 // zlib's output is bounded by the expected size and checked by OpenVDB itself.
             }
         } else {
-            in.take(bytes, what + " values");
+            in.take(bytes, [&] { return describe(what) + " values"; });
         }
     }
 
-    void checkMaskCopy(Bytes& in, std::size_t leaf, const std::string& what)
+    template <class What>
+    void checkMaskCopy(Bytes& in, std::size_t leaf, const What& what)
     {
-        need(std::memcmp(in.take(64, what), mLeaves[leaf].data(), 64) == 0, what + ": its two value masks differ");
+        need(std::memcmp(in.take(64, what), mLeaves[leaf].data(), 64) == 0,
+             [&] { return describe(what) + ": its two value masks differ"; });
     }
 
     std::vector<std::uint64_t> descriptor(Bytes& in, const std::string& what);
-    Array arrayMetadata(Bytes& in, std::uint64_t storage, const std::string& what);
+    template <class What>
+    Array arrayMetadata(Bytes& in, std::uint64_t storage, const What& what);
 
     std::string mName;
     ValueType mType;
@@ -413,60 +453,68 @@ bool validAttributeName(std::string_view name)
 // An attribute set's descriptor (AttributeSet::Descriptor::read): the storage of each attribute.
 std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& what)
 {
-    const auto count = in.value<std::uint64_t>(what + " attribute count");
-    need(count <= in.left() / 20, what + ": " + std::to_string(count) + " attributes");
+    const auto count = in.value<std::uint64_t>([&] { return describe(what) + " attribute count"; });
+    need(count <= in.left() / 20, [&] { return describe(what) + ": " + std::to_string(count) + " attributes"; });
     std::vector<std::uint64_t> storage;
     std::uint64_t groupArrays = 0;
     for (std::uint64_t a = 0; a < count; ++a) {
-        const std::string_view type = in.string(what + " attribute type"), codec = in.string(what + " attribute codec");
+        const std::string_view type = in.string([&] { return describe(what) + " attribute type"; }),
+                               codec = in.string([&] { return describe(what) + " attribute codec"; });
         const std::uint64_t bytes = attributeStorage(type, codec);
-        need(bytes > 0, what + ": an attribute of the unknown type " + printable(type) + "/" + printable(codec));
+        need(bytes > 0, [&] {
+            return describe(what) + ": an attribute of the unknown type " + printable(type) + "/" + printable(codec);
+        });
         storage.push_back(bytes);
         groupArrays += type == "uint8" && codec == "grp";
     }
     std::set<std::string_view> names;
     std::vector<bool> positions(count, false);
     for (std::uint64_t a = 0; a < count; ++a) {
-        const std::string_view name = in.string(what + " attribute name");
-        const auto position = in.value<std::uint64_t>(what + " attribute position");
+        const std::string_view name = in.string([&] { return describe(what) + " attribute name"; });
+        const auto position = in.value<std::uint64_t>([&] { return describe(what) + " attribute position"; });
         need(validAttributeName(name) && names.insert(name).second,
-             what + ": an empty, odd or repeated attribute name");
-        need(position < count && !positions[position], what + ": attribute positions that are no permutation");
+             [&] { return describe(what) + ": an empty, odd or repeated attribute name"; });
+        need(position < count && !positions[position],
+             [&] { return describe(what) + ": attribute positions that are no permutation"; });
         positions[position] = true;
     }
-    const auto groups = in.value<std::uint64_t>(what + " group count");
-    need(groups <= in.left() / 12, what + ": " + std::to_string(groups) + " groups");
+    const auto groups = in.value<std::uint64_t>([&] { return describe(what) + " group count"; });
+    need(groups <= in.left() / 12, [&] { return describe(what) + ": " + std::to_string(groups) + " groups"; });
     std::set<std::string_view> groupNames;
     for (std::uint64_t g = 0; g < groups; ++g) {
-        const std::string_view name = in.string(what + " group name");
-        const auto offset = in.value<std::uint64_t>(what + " group offset");
+        const std::string_view name = in.string([&] { return describe(what) + " group name"; });
+        const auto offset = in.value<std::uint64_t>([&] { return describe(what) + " group offset"; });
         need(validAttributeName(name) && groupNames.insert(name).second,
-             what + ": an empty, odd or repeated group name");
-        need(offset < 8 * groupArrays, what + ": group \"" + printable(name) + "\" beyond the group arrays");
+             [&] { return describe(what) + ": an empty, odd or repeated group name"; });
+        need(offset < 8 * groupArrays,
+             [&] { return describe(what) + ": group \"" + printable(name) + "\" beyond the group arrays"; });
     }
-    checkMetaMap(in, what + " metadata");
+    checkMetaMap(in, describe(what) + " metadata");
     return storage;
 }
 
 // An attribute array's metadata (TypedAttributeArray::readMetadata) and the payload it implies.
-GridWalk::Array GridWalk::arrayMetadata(Bytes& in, std::uint64_t storage, const std::string& what)
+template <class What>
+GridWalk::Array GridWalk::arrayMetadata(Bytes& in, std::uint64_t storage, const What& what)
 {
     const auto bytes = in.value<std::uint64_t>(what);
     const auto flags = in.value<std::uint8_t>(what);
     const auto serialization = in.value<std::uint8_t>(what);
     const auto size = in.value<std::uint32_t>(what);
-    need(bytes >= 7 && bytes - 6 <= std::uint64_t(INT32_MAX), what + ": " + std::to_string(bytes) + " bytes");
-    need((flags & ~std::uint8_t(0x1b)) == 0, what + ": flags " + std::to_string(flags));
+    need(bytes >= 7 && bytes - 6 <= std::uint64_t(INT32_MAX),
+         [&] { return describe(what) + ": " + std::to_string(bytes) + " bytes"; });
+    need((flags & ~std::uint8_t(0x1b)) == 0, [&] { return describe(what) + ": flags " + std::to_string(flags); });
     need(serialization < 0x10 && (serialization & 0x4) == 0,
-         what + ": serialization flags " + std::to_string(serialization));
-    need(size >= 1, what + ": no values");
+         [&] { return describe(what) + ": serialization flags " + std::to_string(serialization); });
+    need(size >= 1, [&] { return describe(what) + ": no values"; });
     std::uint64_t strideOrTotal = 1;
     if (serialization & 0x1) strideOrTotal = in.value<std::uint32_t>(what);
-    need(strideOrTotal >= 1, what + ": a stride of 0");
+    need(strideOrTotal >= 1, [&] { return describe(what) + ": a stride of 0"; });
     const bool constant = flags & 0x8;
-    need(constant || (serialization & 0x1), what + ": a varying stride without its total");
+    need(constant || (serialization & 0x1), [&] { return describe(what) + ": a varying stride without its total"; });
     const std::uint64_t values = constant ? std::uint64_t(size) * strideOrTotal : strideOrTotal;
-    need(values < (std::uint64_t(1) << 32) && values >= size, what + ": " + std::to_string(values) + " values");
+    need(values < (std::uint64_t(1) << 32) && values >= size,
+         [&] { return describe(what) + ": " + std::to_string(values) + " values"; });
     Array a;
     a.bytes = bytes - 6;
     a.size = size;
@@ -481,105 +529,116 @@ GridWalk::Array GridWalk::arrayMetadata(Bytes& in, std::uint64_t storage, const 
 // the voxel offsets, and per attribute its buffers or pages.
 void GridWalk::pointBuffers(Bytes& in)
 {
-    const auto passes = in.value<std::uint16_t>(mName + " pass count");
+    const auto passes = in.value<std::uint16_t>([&] { return mName + " pass count"; });
     if (mLeaves.empty()) {
-        need(passes == 0, mName + ": " + std::to_string(passes) + " passes over no leaves");
+        need(passes == 0, [&] { return mName + ": " + std::to_string(passes) + " passes over no leaves"; });
         return;
     }
-    need(passes >= 4 && passes % 2 == 0, mName + ": " + std::to_string(passes) + " passes");
+    need(passes >= 4 && passes % 2 == 0, [&] { return mName + ": " + std::to_string(passes) + " passes"; });
     const std::size_t attributes = (passes - 4) / 2;
     const std::size_t leaves = mLeaves.size();
     std::vector<std::uint16_t> voxelBytes(leaves);
-    for (std::size_t l = 0; l < leaves; ++l) voxelBytes[l] = in.value<std::uint16_t>(mName + " voxel buffer size");
+    for (std::size_t l = 0; l < leaves; ++l)
+        voxelBytes[l] = in.value<std::uint16_t>([&] { return mName + " voxel buffer size"; });
 
     std::vector<std::vector<Array>> arrays(leaves);
     std::optional<std::vector<std::uint64_t>> shared;
     std::size_t most = 0;
     for (std::size_t l = 0; l < leaves; ++l) {
-        const std::string what = mName + " leaf " + std::to_string(l);
+        const auto what = [&] { return mName + " leaf " + std::to_string(l); };
         std::vector<std::uint64_t> storage;
         if (shared) {
             storage = *shared;
         } else {
-            const auto header = in.value<std::uint8_t>(what + " descriptor");
-            need(header <= 3, what + ": descriptor flags " + std::to_string(header));
-            storage = descriptor(in, what);
+            const auto header = in.value<std::uint8_t>([&] { return describe(what) + " descriptor"; });
+            need(header <= 3, [&] { return describe(what) + ": descriptor flags " + std::to_string(header); });
+            storage = descriptor(in, describe(what));
             if (header & 1) shared = storage;
             if (header & 2) in.take(in.value<std::uint64_t>(what), what);
         }
-        need(storage.size() <= attributes,
-             what + ": " + std::to_string(storage.size()) + " attributes in " + std::to_string(passes) + " passes");
+        need(storage.size() <= attributes, [&] {
+            return describe(what) + ": " + std::to_string(storage.size()) + " attributes in " + std::to_string(passes) +
+                   " passes";
+        });
         most = std::max(most, storage.size());
         for (std::size_t a = 0; a < storage.size(); ++a)
-            arrays[l].push_back(arrayMetadata(in, storage[a], what + " attribute " + std::to_string(a)));
+            arrays[l].push_back(
+                arrayMetadata(in, storage[a], [&] { return describe(what) + " attribute " + std::to_string(a); }));
     }
     need(passes == 4 + 2 * most,
-         mName + ": " + std::to_string(passes) + " passes for " + std::to_string(most) + " attributes");
+         [&] { return mName + ": " + std::to_string(passes) + " passes for " + std::to_string(most) + " attributes"; });
 
     // Each attribute's paged stream: page headers now, each read when the stream's last page is used
     // up; the handles (the leaves' arrays, in order) must tile the pages exactly.
     std::vector<std::vector<Page>> pages(attributes);
     std::vector<std::vector<std::size_t>> pageOf(attributes);  // per leaf with the attribute paged
     for (std::size_t a = 0; a < attributes; ++a) {
-        const std::string what = mName + " attribute " + std::to_string(a) + " pages";
+        const auto what = [&] { return mName + " attribute " + std::to_string(a) + " pages"; };
         std::int64_t used = 0, size = 0;
         std::size_t handles = 0;
         for (std::size_t l = 0; l < leaves; ++l) {
             if (a >= arrays[l].size() || !arrays[l][a].paged) continue;
             const Array& array = arrays[l][a];
-            need(array.bytes == array.expected, what + ": leaf " + std::to_string(l) + " holds " +
-                                                    std::to_string(array.bytes) + " bytes where " +
-                                                    std::to_string(array.expected) + " belong");
+            need(array.bytes == array.expected, [&] {
+                return describe(what) + ": leaf " + std::to_string(l) + " holds " + std::to_string(array.bytes) +
+                       " bytes where " + std::to_string(array.expected) + " belong";
+            });
             if (used == size) {
                 Page page;
                 page.compressed = in.value<std::int32_t>(what);
-                need(page.compressed != 0 && page.compressed != INT32_MIN, what + ": a page of 0 bytes");
+                need(page.compressed != 0 && page.compressed != INT32_MIN,
+                     [&] { return describe(what) + ": a page of 0 bytes"; });
                 page.uncompressed = page.compressed > 0 ? in.value<std::int32_t>(what) : -std::int64_t(page.compressed);
-                need(page.uncompressed > 0, what + ": a page of no values");
+                need(page.uncompressed > 0, [&] { return describe(what) + ": a page of no values"; });
                 if (!pages[a].empty())
                     need(pages[a].back().uncompressed <= kPageSize || handles == 1,
-                         what + ": a page of several arrays over 1 MiB");
+                         [&] { return describe(what) + ": a page of several arrays over 1 MiB"; });
                 pages[a].push_back(page);
                 used = 0, size = page.uncompressed, handles = 0;
             }
-            need(used + std::int64_t(array.bytes) <= size, what + ": an array that runs past its page");
+            need(used + std::int64_t(array.bytes) <= size,
+                 [&] { return describe(what) + ": an array that runs past its page"; });
             used += std::int64_t(array.bytes);
             ++handles;
             pageOf[a].push_back(pages[a].size() - 1);
         }
-        need(used == size, what + ": the last page is not used up");
+        need(used == size, [&] { return describe(what) + ": the last page is not used up"; });
         if (!pages[a].empty())
             need(pages[a].back().uncompressed <= kPageSize || handles == 1,
-                 what + ": a page of several arrays over 1 MiB");
+                 [&] { return describe(what) + ": a page of several arrays over 1 MiB"; });
     }
 
     // The voxel offsets: each leaf's point count is the last, and every array holds that many.
     for (std::size_t l = 0; l < leaves; ++l) {
-        const std::string what = mName + " leaf " + std::to_string(l) + " voxel offsets";
+        const auto what = [&] { return mName + " leaf " + std::to_string(l) + " voxel offsets"; };
         checkMaskCopy(in, l, what);
         const auto bytes = in.value<std::uint16_t>(what);
-        need(bytes == voxelBytes[l],
-             what + ": two sizes, " + std::to_string(voxelBytes[l]) + " and " + std::to_string(bytes));
+        need(bytes == voxelBytes[l], [&] {
+            return describe(what) + ": two sizes, " + std::to_string(voxelBytes[l]) + " and " + std::to_string(bytes);
+        });
         std::array<std::uint32_t, 512> offsets;
         if (bytes == 0xFFFF) {
             std::memcpy(offsets.data(), in.take(2048, what), 2048);
         } else {
             const unsigned char* chunk = in.take(bytes, what);
             checkBlosc(chunk, bytes, 2048, false, what);
-            need(blosc_decompress_ctx(chunk, offsets.data(), 2048, 1) == 2048, what + ": damaged compressed offsets");
+            need(blosc_decompress_ctx(chunk, offsets.data(), 2048, 1) == 2048,
+                 [&] { return describe(what) + ": damaged compressed offsets"; });
         }
-        for (std::size_t v = 1; v < 512; ++v) need(offsets[v - 1] <= offsets[v], what + ": offsets that go back");
+        for (std::size_t v = 1; v < 512; ++v)
+            need(offsets[v - 1] <= offsets[v], [&] { return describe(what) + ": offsets that go back"; });
         const std::uint32_t points = std::max<std::uint32_t>(1, offsets[511]);
         for (std::size_t a = 0; a < arrays[l].size(); ++a) {
-            need(arrays[l][a].size == points, mName + " leaf " + std::to_string(l) + " attribute " + std::to_string(a) +
-                                                  ": " + std::to_string(arrays[l][a].size) + " values for " +
-                                                  std::to_string(offsets[511]) + " points");
+            need(arrays[l][a].size == points, [&] {
+                return mName + " leaf " + std::to_string(l) + " attribute " + std::to_string(a) + ": " +
+                       std::to_string(arrays[l][a].size) + " values for " + std::to_string(offsets[511]) + " points";
+            });
         }
     }
 
     // The buffers: unpaged arrays in place, each paged stream's page bodies where its pages begin.
     for (std::size_t a = 0; a < attributes; ++a) {
-        const std::string what = mName + " attribute " + std::to_string(a);
+        const auto what = [&] { return mName + " attribute " + std::to_string(a); };
         std::size_t handle = 0, nextPage = 0;
         for (std::size_t l = 0; l < leaves; ++l) {
             if (a >= arrays[l].size()) continue;
@@ -588,26 +647,29 @@ void GridWalk::pointBuffers(Bytes& in)
                 bool blosc = false;
                 if (!array.uniform) {
                     const auto flag = in.value<std::uint8_t>(what);
-                    need(flag <= 1, what + ": compression flag " + std::to_string(flag));
+                    need(flag <= 1, [&] { return describe(what) + ": compression flag " + std::to_string(flag); });
                     blosc = flag == 1;
                 }
-                const unsigned char* data = in.take(array.bytes, what + " values");
+                const unsigned char* data = in.take(array.bytes, [&] { return describe(what) + " values"; });
                 if (blosc)
                     checkBlosc(data, array.bytes, array.expected, true, what);
                 else
-                    need(array.bytes == array.expected, what + ": leaf " + std::to_string(l) + " holds " +
-                                                            std::to_string(array.bytes) + " bytes where " +
-                                                            std::to_string(array.expected) + " belong");
+                    need(array.bytes == array.expected, [&] {
+                        return describe(what) + ": leaf " + std::to_string(l) + " holds " +
+                               std::to_string(array.bytes) + " bytes where " + std::to_string(array.expected) +
+                               " belong";
+                    });
                 continue;
             }
             if (pageOf[a][handle++] == nextPage) {
                 const Page& page = pages[a][nextPage++];
                 if (page.compressed > 0) {
-                    const unsigned char* chunk = in.take(std::uint64_t(page.compressed), what + " page");
+                    const unsigned char* chunk =
+                        in.take(std::uint64_t(page.compressed), [&] { return describe(what) + " page"; });
                     checkBlosc(chunk, std::uint64_t(page.compressed), std::uint64_t(page.uncompressed), true,
-                               what + " page");
+                               [&] { return describe(what) + " page"; });
                 } else {
-                    in.take(std::uint64_t(-std::int64_t(page.compressed)), what + " page");
+                    in.take(std::uint64_t(-std::int64_t(page.compressed)), [&] { return describe(what) + " page"; });
                 }
             }
         }
@@ -648,7 +710,8 @@ void checkUuid(const unsigned char* uuid)
 {
     for (int i = 0; i < 36; ++i) {
         const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
-        need(dash ? uuid[i] == '-' : std::isxdigit(uuid[i]) != 0, "a damaged file identifier (UUID)");
+        need(dash ? uuid[i] == '-' : std::isxdigit(uuid[i]) != 0,
+             [&] { return std::string("a damaged file identifier (UUID)"); });
     }
 }
 
@@ -658,18 +721,23 @@ void checkGrid(Bytes& in, const std::string& name, std::optional<ValueType> type
                bool halfSuffix, bool instance, bool read, std::optional<std::uint64_t> blockPosition)
 {
     const std::string what = "grid \"" + printable(name) + "\"";
-    const auto compression = in.value<std::uint32_t>(what + " compression");
-    need((compression & ~std::uint32_t(7)) == 0, what + ": compression flags " + std::to_string(compression));
-    const GridMetadata meta = checkMetaMap(in, what + " metadata");
-    need(meta.halfFloat == halfSuffix, what + ": its type and its metadata disagree on half floats");
-    checkTransform(in, what + " transform");
+    const auto compression = in.value<std::uint32_t>([&] { return describe(what) + " compression"; });
+    need((compression & ~std::uint32_t(7)) == 0,
+         [&] { return describe(what) + ": compression flags " + std::to_string(compression); });
+    const GridMetadata meta = checkMetaMap(in, describe(what) + " metadata");
+    need(meta.halfFloat == halfSuffix,
+         [&] { return describe(what) + ": its type and its metadata disagree on half floats"; });
+    checkTransform(in, describe(what) + " transform");
     if (instance || !read) return;
-    need(type.has_value(), what + " is a " + printable(tree) + ", which windfx does not read");
+    need(type.has_value(),
+         [&] { return describe(what) + " is a " + printable(tree) + ", which windfx does not read"; });
     GridWalk walk(name, *type, compression, meta.halfFloat);
     walk.topology(in);
     if (blockPosition)
-        need(in.position() == *blockPosition, what + ": its tree ends at byte " + std::to_string(in.position()) +
-                                                  ", not at " + std::to_string(*blockPosition));
+        need(in.position() == *blockPosition, [&] {
+            return describe(what) + ": its tree ends at byte " + std::to_string(in.position()) + ", not at " +
+                   std::to_string(*blockPosition);
+        });
     if (type->points)
         walk.pointBuffers(in);
     else
@@ -680,17 +748,20 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
 {
     const MappedFile file(path);
     Bytes in(file.data, 0, file.size);
-    need(in.value<std::int64_t>("the header") == kVdbMagic, "no VDB magic number");
+    need(in.value<std::int64_t>("the header") == kVdbMagic, [&] { return std::string("no VDB magic number"); });
     const auto version = in.value<std::uint32_t>("the header");
-    need(version >= kOldestVersion && version <= kNewestVersion,
-         "file version " + std::to_string(version) + " (windfx reads versions 222-224, written by OpenVDB 6 to 12)");
+    need(version >= kOldestVersion && version <= kNewestVersion, [&] {
+        return std::string("file version " + std::to_string(version) +
+                           " (windfx reads versions 222-224, written by OpenVDB 6 to 12)");
+    });
     in.take(8, "the header");  // the writing library's major and minor version
     const auto offsets = in.value<std::uint8_t>("the header");
-    need(offsets <= 1, "a damaged header");
+    need(offsets <= 1, [&] { return std::string("a damaged header"); });
     checkUuid(in.take(36, "the header"));
     checkMetaMap(in, "file metadata");
     const auto grids = in.value<std::int32_t>("the grid count");
-    need(grids >= 0 && std::uint64_t(grids) <= in.left() / 36, std::to_string(grids) + " grids");
+    need(grids >= 0 && std::uint64_t(grids) <= in.left() / 36,
+         [&] { return std::string(std::to_string(grids) + " grids"); });
     for (std::int32_t g = 0; g < grids; ++g) {
         std::string name(in.string("a grid name"));
         std::string tree(in.string("a grid type"));
@@ -704,18 +775,22 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
         const bool read = wanted.empty() || std::find(wanted.begin(), wanted.end(), base) != wanted.end();
         const std::optional<ValueType> type = valueTypeOf(tree);
         if (offsets) {
-            need(gridPosition == std::int64_t(in.position()), "grid \"" + printable(base) + "\": damaged offsets");
-            need(endPosition >= gridPosition && std::uint64_t(endPosition) <= file.size,
-                 "truncated: grid \"" + base + "\" ends at byte " + std::to_string(endPosition) + " of " +
-                     std::to_string(file.size));
+            need(gridPosition == std::int64_t(in.position()),
+                 [&] { return std::string("grid \"" + printable(base) + "\": damaged offsets"); });
+            need(endPosition >= gridPosition && std::uint64_t(endPosition) <= file.size, [&] {
+                return std::string("truncated: grid \"" + base + "\" ends at byte " + std::to_string(endPosition) +
+                                   " of " + std::to_string(file.size));
+            });
             need(instance ? blockPosition == 0 : blockPosition > gridPosition && blockPosition <= endPosition,
-                 "grid \"" + printable(base) + "\": damaged offsets");
+                 [&] { return std::string("grid \"" + printable(base) + "\": damaged offsets"); });
             Bytes block(file.data, std::uint64_t(gridPosition), std::uint64_t(endPosition));
             checkGrid(block, base, type, tree, half, instance, read,
                       instance ? std::nullopt : std::optional<std::uint64_t>(blockPosition));
             if (read || instance)
-                need(block.left() == 0, "grid \"" + printable(base) + "\": " + std::to_string(block.left()) +
-                                            " bytes after its last leaf");
+                need(block.left() == 0, [&] {
+                    return std::string("grid \"" + printable(base) + "\": " + std::to_string(block.left()) +
+                                       " bytes after its last leaf");
+                });
             in = Bytes(file.data, std::uint64_t(endPosition), file.size);
         } else {
             // A stream's grids follow their descriptors: every one is read, and walked to find the next.
