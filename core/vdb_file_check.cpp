@@ -227,7 +227,9 @@ GridMetadata checkMetaMap(Bytes& in, const std::string& what)
     return found;
 }
 
-void checkTransform(Bytes& in, const std::string& what)
+// The scale of a ScaleMap or UniformScaleMap (its first three doubles, math/Maps.h ScaleMap::read),
+// the only maps a reader without OpenVDB decodes; nullopt for the others.
+std::optional<std::array<double, 3>> checkTransform(Bytes& in, const std::string& what)
 {
     static const std::map<std::string_view, std::uint64_t> bodies = {{"AffineMap", 128},
                                                                      {"UnitaryMap", 128},
@@ -242,11 +244,15 @@ void checkTransform(Bytes& in, const std::string& what)
         need(in.string(what) == "AffineMap",
              [&] { return describe(what) + ": a frustum whose second map is not affine"; });
         in.take(128, what);
-        return;
+        return std::nullopt;
     }
     const auto it = bodies.find(map);
     need(it != bodies.end(), [&] { return describe(what) + ": an unknown map \"" + printable(map) + "\""; });
-    in.take(it->second, what);
+    const unsigned char* values = in.take(it->second, what);
+    if (map != "ScaleMap" && map != "UniformScaleMap") return std::nullopt;
+    std::array<double, 3> scale;
+    std::memcpy(scale.data(), values, sizeof scale);
+    return scale;
 }
 
 // ---- trees ---------------------------------------------------------------------------------------
@@ -280,11 +286,14 @@ std::uint64_t popcount(const unsigned char* mask, std::uint64_t bytes)
 
 class GridWalk {
 public:
-    GridWalk(const std::string& name, ValueType type, std::uint32_t compression, bool half)
+    /// `layout`, for a point grid, receives where its values are.
+    GridWalk(const std::string& name, ValueType type, std::uint32_t compression, bool half,
+             PointGridLayout* layout = nullptr)
         : mName("grid \"" + printable(name) + "\""),
           mType(type),
           mCompression(compression),
-          mHalf(half && type.halfSize > 0)
+          mHalf(half && type.halfSize > 0),
+          mLayout(type.points ? layout : nullptr)
     {
     }
 
@@ -324,7 +333,7 @@ public:
         previous.reset();
         for (std::uint32_t c = 0; c < children; ++c) {
             previous = origin(previous, "child");
-            internal(in, 5);
+            internal(in, 5, *previous);
         }
     }
 
@@ -344,14 +353,15 @@ private:
         std::uint64_t bytes = 0;  // payload
         std::uint64_t expected = 0;
         std::uint32_t size = 0;
-        bool uniform = false, paged = false;
+        bool uniform = false, paged = false, strided = false;
     };
     struct Page {
         std::int32_t compressed = 0;
         std::int64_t uncompressed = 0;
     };
 
-    void internal(Bytes& in, int log2Dim)
+    // A node of 2^(3 log2Dim) children at `origin`: child i at origin + (i's x, y, z) × its size.
+    void internal(Bytes& in, int log2Dim, const std::array<std::int32_t, 3>& origin)
     {
         const std::uint64_t values = std::uint64_t(1) << (3 * log2Dim), maskBytes = values / 8;
         const std::string what = mName + (log2Dim == 5 ? " upper node" : " lower node");
@@ -362,9 +372,15 @@ private:
         compressedValues(in, values, valueMask, maskBytes, what);
         for (std::uint64_t i = 0; i < values; ++i) {
             if (!(childMask[i >> 3] & (1u << (i & 7)))) continue;
+            const std::int32_t dim = 1 << log2Dim, childLog2 = log2Dim == 5 ? 7 : 3;
+            const auto index = static_cast<std::int32_t>(i);
+            const std::array<std::int32_t, 3> child{origin[0] + (((index >> (2 * log2Dim)) & (dim - 1)) << childLog2),
+                                                    origin[1] + (((index >> log2Dim) & (dim - 1)) << childLog2),
+                                                    origin[2] + ((index & (dim - 1)) << childLog2)};
             if (log2Dim == 5) {
-                internal(in, 4);
+                internal(in, 4, child);
             } else {
+                if (mLayout) mLayout->leafOrigins.push_back(child);
                 LeafMask mask;
                 std::memcpy(mask.data(), in.take(64, [&] { return mName + " leaf mask"; }), 64);
                 mLeaves.push_back(mask);
@@ -416,7 +432,7 @@ private:
              [&] { return describe(what) + ": its two value masks differ"; });
     }
 
-    std::vector<std::uint64_t> descriptor(Bytes& in, const std::string& what);
+    std::vector<std::uint64_t> descriptor(Bytes& in, const std::string& what, PointGridLayout* layout);
     template <class What>
     Array arrayMetadata(Bytes& in, std::uint64_t storage, const What& what);
 
@@ -425,6 +441,7 @@ private:
     std::uint32_t mCompression;
     bool mHalf;
     std::vector<LeafMask> mLeaves;  // in the order the buffers visit them
+    PointGridLayout* mLayout;
 };
 
 // Bytes per value of each registered attribute type (openvdb.h AttributeTypes).
@@ -451,7 +468,7 @@ bool validAttributeName(std::string_view name)
 }
 
 // An attribute set's descriptor (AttributeSet::Descriptor::read): the storage of each attribute.
-std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& what)
+std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& what, PointGridLayout* layout)
 {
     const auto count = in.value<std::uint64_t>([&] { return describe(what) + " attribute count"; });
     need(count <= in.left() / 20, [&] { return describe(what) + ": " + std::to_string(count) + " attributes"; });
@@ -466,6 +483,7 @@ std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& wh
         });
         storage.push_back(bytes);
         groupArrays += type == "uint8" && codec == "grp";
+        if (layout) layout->attributes.push_back({"", std::string(type), std::string(codec), bytes});
     }
     std::set<std::string_view> names;
     std::vector<bool> positions(count, false);
@@ -477,6 +495,7 @@ std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& wh
         need(position < count && !positions[position],
              [&] { return describe(what) + ": attribute positions that are no permutation"; });
         positions[position] = true;
+        if (layout) layout->attributes[position].name = name;
     }
     const auto groups = in.value<std::uint64_t>([&] { return describe(what) + " group count"; });
     need(groups <= in.left() / 12, [&] { return describe(what) + ": " + std::to_string(groups) + " groups"; });
@@ -488,6 +507,7 @@ std::vector<std::uint64_t> GridWalk::descriptor(Bytes& in, const std::string& wh
              [&] { return describe(what) + ": an empty, odd or repeated group name"; });
         need(offset < 8 * groupArrays,
              [&] { return describe(what) + ": group \"" + printable(name) + "\" beyond the group arrays"; });
+        if (layout) layout->groups.emplace_back(name, offset);
     }
     checkMetaMap(in, describe(what) + " metadata");
     return storage;
@@ -520,6 +540,7 @@ GridWalk::Array GridWalk::arrayMetadata(Bytes& in, std::uint64_t storage, const 
     a.size = size;
     a.uniform = serialization & 0x2;
     a.paged = serialization & 0x8;
+    a.strided = serialization & 0x1;
     a.expected = a.uniform ? storage : values * storage;
     return a;
 }
@@ -541,6 +562,13 @@ void GridWalk::pointBuffers(Bytes& in)
     for (std::size_t l = 0; l < leaves; ++l)
         voxelBytes[l] = in.value<std::uint16_t>([&] { return mName + " voxel buffer size"; });
 
+    if (mLayout) {
+        mLayout->complete = true;
+        mLayout->arrayBytes.assign(attributes, std::vector<std::uint32_t>(leaves, 0));
+        mLayout->uniform.assign(attributes, std::vector<std::uint8_t>(leaves, 0));
+        mLayout->pages.assign(attributes, {});
+        mLayout->voxelEnds.assign(leaves * 512, 0);
+    }
     std::vector<std::vector<Array>> arrays(leaves);
     std::optional<std::vector<std::uint64_t>> shared;
     std::size_t most = 0;
@@ -552,7 +580,10 @@ void GridWalk::pointBuffers(Bytes& in)
         } else {
             const auto header = in.value<std::uint8_t>([&] { return describe(what) + " descriptor"; });
             need(header <= 3, [&] { return describe(what) + ": descriptor flags " + std::to_string(header); });
-            storage = descriptor(in, describe(what));
+            // The first leaf's descriptor is the layout's; a layout of leaves that each have their own is
+            // incomplete.
+            storage = descriptor(in, describe(what), mLayout && l == 0 ? mLayout : nullptr);
+            if (mLayout && !(header & 1)) mLayout->complete = false;
             if (header & 1) shared = storage;
             if (header & 2) in.take(in.value<std::uint64_t>(what), what);
         }
@@ -564,6 +595,15 @@ void GridWalk::pointBuffers(Bytes& in)
         for (std::size_t a = 0; a < storage.size(); ++a)
             arrays[l].push_back(
                 arrayMetadata(in, storage[a], [&] { return describe(what) + " attribute " + std::to_string(a); }));
+        if (mLayout) {
+            if (storage.size() != attributes) mLayout->complete = false;
+            for (std::size_t a = 0; a < arrays[l].size(); ++a) {
+                const Array& array = arrays[l][a];
+                if (!array.paged || array.strided) mLayout->complete = false;
+                mLayout->arrayBytes[a][l] = static_cast<std::uint32_t>(array.bytes);
+                mLayout->uniform[a][l] = array.uniform;
+            }
+        }
     }
     need(passes == 4 + 2 * most,
          [&] { return mName + ": " + std::to_string(passes) + " passes for " + std::to_string(most) + " attributes"; });
@@ -595,6 +635,12 @@ void GridWalk::pointBuffers(Bytes& in)
                          [&] { return describe(what) + ": a page of several arrays over 1 MiB"; });
                 pages[a].push_back(page);
                 used = 0, size = page.uncompressed, handles = 0;
+                if (mLayout) {
+                    PointGridLayout::Page& p = mLayout->pages[a].emplace_back();
+                    p.bytes = std::uint64_t(page.uncompressed), p.compressed = page.compressed > 0;
+                    p.firstLeaf = l, p.endLeaf = leaves;
+                    if (mLayout->pages[a].size() > 1) mLayout->pages[a][mLayout->pages[a].size() - 2].endLeaf = l;
+                }
             }
             need(used + std::int64_t(array.bytes) <= size,
                  [&] { return describe(what) + ": an array that runs past its page"; });
@@ -628,6 +674,13 @@ void GridWalk::pointBuffers(Bytes& in)
         for (std::size_t v = 1; v < 512; ++v)
             need(offsets[v - 1] <= offsets[v], [&] { return describe(what) + ": offsets that go back"; });
         const std::uint32_t points = std::max<std::uint32_t>(1, offsets[511]);
+        if (mLayout) {
+            std::copy(offsets.begin(), offsets.end(), mLayout->voxelEnds.begin() + std::ptrdiff_t(l * 512));
+            // OpenVDB's readers see the points of active voxels only: a layout of others is incomplete.
+            for (std::size_t v = 0; v < 512; ++v)
+                if (offsets[v] > (v ? offsets[v - 1] : 0) && !((mLeaves[l][v >> 6] >> (v & 63)) & 1))
+                    mLayout->complete = false;
+        }
         for (std::size_t a = 0; a < arrays[l].size(); ++a) {
             need(arrays[l][a].size == points, [&] {
                 return mName + " leaf " + std::to_string(l) + " attribute " + std::to_string(a) + ": " +
@@ -662,6 +715,11 @@ void GridWalk::pointBuffers(Bytes& in)
                 continue;
             }
             if (pageOf[a][handle++] == nextPage) {
+                if (mLayout) {
+                    PointGridLayout::Page& p = mLayout->pages[a][nextPage];
+                    p.at = in.position();
+                    p.stored = std::uint64_t(std::abs(std::int64_t(pages[a][nextPage].compressed)));
+                }
                 const Page& page = pages[a][nextPage++];
                 if (page.compressed > 0) {
                     const unsigned char* chunk =
@@ -718,7 +776,8 @@ void checkUuid(const unsigned char* uuid)
 // One grid block: compression, metadata, transform (what reading any grid's metadata reads), then,
 // for a grid to be read and unless an instance, topology and buffers.
 void checkGrid(Bytes& in, const std::string& name, std::optional<ValueType> type, const std::string& tree,
-               bool halfSuffix, bool instance, bool read, std::optional<std::uint64_t> blockPosition)
+               bool halfSuffix, bool instance, bool read, std::optional<std::uint64_t> blockPosition,
+               PointGridLayout* layout)
 {
     const std::string what = "grid \"" + printable(name) + "\"";
     const auto compression = in.value<std::uint32_t>([&] { return describe(what) + " compression"; });
@@ -727,11 +786,11 @@ void checkGrid(Bytes& in, const std::string& name, std::optional<ValueType> type
     const GridMetadata meta = checkMetaMap(in, describe(what) + " metadata");
     need(meta.halfFloat == halfSuffix,
          [&] { return describe(what) + ": its type and its metadata disagree on half floats"; });
-    checkTransform(in, describe(what) + " transform");
+    const std::optional<std::array<double, 3>> scale = checkTransform(in, describe(what) + " transform");
     if (instance || !read) return;
     need(type.has_value(),
          [&] { return describe(what) + " is a " + printable(tree) + ", which windfx does not read"; });
-    GridWalk walk(name, *type, compression, meta.halfFloat);
+    GridWalk walk(name, *type, compression, meta.halfFloat, layout);
     walk.topology(in);
     if (blockPosition)
         need(in.position() == *blockPosition, [&] {
@@ -742,11 +801,16 @@ void checkGrid(Bytes& in, const std::string& name, std::optional<ValueType> type
         walk.pointBuffers(in);
     else
         walk.valueBuffers(in);
+    if (layout && type->points) {
+        layout->complete = layout->complete && scale.has_value();
+        if (scale) layout->scale = *scale;
+    }
 }
 
-void checkFile(const std::filesystem::path& path, const std::vector<std::string>& wanted)
+// `layout` receives the layout of the first point grid named `layoutOf` among those read.
+void checkFile(const MappedFile& file, const std::vector<std::string>& wanted, const std::string& layoutOf,
+               std::optional<PointGridLayout>& layout)
 {
-    const MappedFile file(path);
     Bytes in(file.data, 0, file.size);
     need(in.value<std::int64_t>("the header") == kVdbMagic, [&] { return std::string("no VDB magic number"); });
     const auto version = in.value<std::uint32_t>("the header");
@@ -774,6 +838,9 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
         const std::string base = name.substr(0, name.find('\x1e'));  // "name\x1eN" for repeated names
         const bool read = wanted.empty() || std::find(wanted.begin(), wanted.end(), base) != wanted.end();
         const std::optional<ValueType> type = valueTypeOf(tree);
+        PointGridLayout* walked = nullptr;
+        if (!layout && read && !instance && !layoutOf.empty() && base == layoutOf && type && type->points)
+            walked = &layout.emplace();
         if (offsets) {
             need(gridPosition == std::int64_t(in.position()),
                  [&] { return std::string("grid \"" + printable(base) + "\": damaged offsets"); });
@@ -785,7 +852,7 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
                  [&] { return std::string("grid \"" + printable(base) + "\": damaged offsets"); });
             Bytes block(file.data, std::uint64_t(gridPosition), std::uint64_t(endPosition));
             checkGrid(block, base, type, tree, half, instance, read,
-                      instance ? std::nullopt : std::optional<std::uint64_t>(blockPosition));
+                      instance ? std::nullopt : std::optional<std::uint64_t>(blockPosition), walked);
             if (read || instance)
                 need(block.left() == 0, [&] {
                     return std::string("grid \"" + printable(base) + "\": " + std::to_string(block.left()) +
@@ -794,7 +861,7 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
             in = Bytes(file.data, std::uint64_t(endPosition), file.size);
         } else {
             // A stream's grids follow their descriptors: every one is read, and walked to find the next.
-            checkGrid(in, base, type, tree, half, instance, true, std::nullopt);
+            checkGrid(in, base, type, tree, half, instance, true, std::nullopt, walked);
         }
     }
 }
@@ -804,7 +871,9 @@ void checkFile(const std::filesystem::path& path, const std::vector<std::string>
 std::optional<std::string> vdbFileProblem(const std::filesystem::path& path, const std::vector<std::string>& grids)
 {
     try {
-        checkFile(path, grids);
+        const MappedFile file(path);
+        std::optional<PointGridLayout> none;
+        checkFile(file, grids, {}, none);
     } catch (const Problem& p) {
         return p.why;
     }
@@ -816,5 +885,27 @@ void checkVdbFile(const std::filesystem::path& path, const std::vector<std::stri
     if (const auto why = vdbFileProblem(path, grids))
         throw InputError(path.string() + ": not a readable VDB file: " + *why);
 }
+
+struct CheckedVdbFile::Mapping {
+    explicit Mapping(const std::filesystem::path& path) : file(path) {}
+    MappedFile file;
+};
+
+CheckedVdbFile::CheckedVdbFile(const std::filesystem::path& path, const std::vector<std::string>& grids,
+                               const std::string& layoutOf)
+{
+    try {
+        mMapping = std::make_unique<Mapping>(path);
+        checkFile(mMapping->file, grids, layoutOf, mLayout);
+    } catch (const Problem& p) {
+        throw InputError(path.string() + ": not a readable VDB file: " + p.why);
+    }
+}
+
+CheckedVdbFile::~CheckedVdbFile() = default;
+
+const unsigned char* CheckedVdbFile::data() const { return mMapping->file.data; }
+
+std::uint64_t CheckedVdbFile::size() const { return mMapping->file.size; }
 
 }  // namespace windfx

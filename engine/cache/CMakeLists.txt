@@ -8,6 +8,7 @@ add_library(windfx_cache STATIC
   converted_point_grid.cpp
   density_grid.cpp
   file_inspection.cpp
+  frame_layout_reader.cpp
   frame_path.cpp
   frame_reader.cpp
   frame_writer.cpp
@@ -23,6 +24,7 @@ add_library(windfx_cache STATIC
 # bodies take a non-const range and so fail oneTBB's C++20 parallel_reduce constraints; switch
 # the constraint checks (not the code TBB runs) off in the one file that includes it.
 set_source_files_properties(density_grid.cpp PROPERTIES COMPILE_DEFINITIONS __TBB_USE_CONSTRAINTS=0)
-# Blosc compresses the point attributes' pages on every thread (attribute_pages.cpp).
+# Blosc compresses the point attributes' pages on every thread (attribute_pages.cpp) and
+# decompresses them so when a frame is read (frame_layout_reader.cpp).
 target_include_directories(windfx_cache PRIVATE ${WINDFX_BLOSC_INCLUDE})
 target_link_libraries(windfx_cache PUBLIC windfx_sim TBB::tbb PRIVATE OpenVDB::openvdb ${WINDFX_BLOSC_LIBRARY})

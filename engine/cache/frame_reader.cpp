@@ -10,6 +10,7 @@
 #include "core/errors.h"
 #include "core/parallel.h"
 #include "core/vdb_file_check.h"
+#include "engine/cache/frame_layout_reader.h"
 #include "engine/cache/up_axis.h"
 #include "engine/cache/vdb_file.h"
 
@@ -340,14 +341,16 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
 
 }  // namespace
 
-FrameData readFrame(const std::filesystem::path& path, const std::vector<std::string>* only)
+namespace {
+
+FrameData readFrameFile(const std::filesystem::path& path, const std::vector<std::string>* only, bool throughOpenVdb)
 {
     initializeOpenVdb();
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec)) throw InputError(path.string() + ": no such file");
     FrameData frame;
     frame.path = path.string();
-    checkVdbFile(path, {"points"});
+    const CheckedVdbFile checked(path, {"points"}, "points");
     try {
         openvdb::io::File file(path.string());
         file.open(/*delayLoad=*/false);
@@ -360,6 +363,12 @@ FrameData readFrame(const std::filesystem::path& path, const std::vector<std::st
             file.close();
             throw InputError(path.string() + ": no grid named \"points\" (not a windfx point cache frame)");
         }
+        const PointGridLayout* layout = checked.pointGridLayout();
+        if (!throughOpenVdb && layout && canDecodeFromLayout(*layout, only)) {
+            file.close();
+            decodeFromLayout(checked, *layout, axis, only, frame);
+            return frame;
+        }
         const openvdb::GridBase::Ptr base = file.readGrid("points");
         file.close();
         const auto grid = openvdb::gridPtrCast<vdbp::PointDataGrid>(base);
@@ -371,6 +380,18 @@ FrameData readFrame(const std::filesystem::path& path, const std::vector<std::st
         throw InputError(path.string() + ": not a readable VDB file: " + e.what());
     }
     return frame;
+}
+
+}  // namespace
+
+FrameData readFrame(const std::filesystem::path& path, const std::vector<std::string>* only)
+{
+    return readFrameFile(path, only, /*throughOpenVdb=*/false);
+}
+
+FrameData readFrameThroughOpenVdb(const std::filesystem::path& path, const std::vector<std::string>* only)
+{
+    return readFrameFile(path, only, /*throughOpenVdb=*/true);
 }
 
 }  // namespace windfx

@@ -11,12 +11,15 @@
 #include <openvdb/points/PointDataGrid.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
 
 #include "core/errors.h"
+#include "core/vdb_file_check.h"
 #include "emitters/counter_rng.h"
+#include "engine/cache/frame_layout_reader.h"
 #include "engine/cache/frame_writer.h"
 
 namespace windfx {
@@ -228,6 +231,143 @@ TEST_F(FrameReader, RefusesWhatIsNoPointFrameWithTheFileNamed)
     fileMeta->insertMeta("up_axis", openvdb::StringMetadata("x"));
     openvdb::io::File(sideways.string()).write(*grids, *fileMeta);
     EXPECT_NE(message(sideways).find("up_axis metadata \"x\""), std::string::npos) << message(sideways);
+}
+
+// The same floats, bit for bit (NaNs and signed zeros too).
+template <class T>
+bool sameBits(const std::vector<T>& a, const std::vector<T>& b)
+{
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+
+void expectSameFrame(const FrameData& a, const FrameData& b)
+{
+    ASSERT_EQ(a.count, b.count);
+    EXPECT_EQ(a.voxelSize, b.voxelSize);
+    EXPECT_TRUE(sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z)) << "positions";
+    ASSERT_EQ(a.attributes.size(), b.attributes.size());
+    for (std::size_t k = 0; k < a.attributes.size(); ++k) {
+        const FrameAttribute &p = a.attributes[k], &q = b.attributes[k];
+        SCOPED_TRACE(p.name);
+        EXPECT_EQ(p.name, q.name);
+        EXPECT_EQ(p.type, q.type);
+        EXPECT_EQ(p.codec, q.codec);
+        EXPECT_EQ(p.width, q.width);
+        EXPECT_TRUE(sameBits(p.values, q.values));
+        EXPECT_TRUE(sameBits(p.doubles, q.doubles));
+        EXPECT_TRUE(sameBits(p.integers, q.integers));
+    }
+    ASSERT_EQ(a.groups.size(), b.groups.size());
+    for (std::size_t k = 0; k < a.groups.size(); ++k) {
+        EXPECT_EQ(a.groups[k].name, b.groups[k].name);
+        EXPECT_EQ(a.groups[k].members, b.groups[k].members) << a.groups[k].name;
+    }
+    EXPECT_EQ(a.skipped, b.skipped);
+    EXPECT_EQ(a.fileUpAxis, b.fileUpAxis);
+    EXPECT_EQ(a.frame.frame, b.frame.frame);
+    EXPECT_EQ(a.frame.extra, b.frame.extra);
+    ASSERT_EQ(a.metadata.size(), b.metadata.size());
+}
+
+// Whether readFrame decodes the file from its bytes rather than through OpenVDB.
+bool decodedDirectly(const fs::path& path, const std::vector<std::string>* only = nullptr)
+{
+    const CheckedVdbFile file(path, {"points"}, "points");
+    return file.pointGridLayout() && canDecodeFromLayout(*file.pointGridLayout(), only);
+}
+
+void giveHits(ParticleSet& p, std::uint64_t seed)
+{
+    p.setTracksHits(true);
+    for (std::size_t i = 0; i < p.size(); i += 3) {
+        CounterRng r(seed, 9, i);
+        auto u = [&](double lo, double hi) { return static_cast<float>(lo + (hi - lo) * r.uniform()); };
+        p.hitpx[i] = u(-5, 5), p.hitpy[i] = u(-5, 5), p.hitpz[i] = u(0, 8);
+        p.hitnx[i] = 0.0f, p.hitny[i] = 0.6f, p.hitnz[i] = 0.8f;
+        p.hitvx[i] = u(-1, 1), p.hitvy[i] = u(-1, 1), p.hitvz[i] = u(-1, 1);
+        p.hittime[i] = u(0, 1);
+    }
+}
+
+// Every codec of every attribute, both up axes, hits or none, groups, sets whose arrays are all one
+// value (stored once per leaf), a frame of one point (pages OpenVDB pads) and one of several pages
+// per attribute: the frame decoded from its bytes is the frame read through OpenVDB, bit for bit.
+TEST_F(FrameReader, DecodesEveryCodecFromTheFilesBytesAsOpenVdbReadsIt)
+{
+    int combination = 0;
+    for (PositionCodec position : {PositionCodec::Fixed16, PositionCodec::Fixed8, PositionCodec::Float})
+        for (VectorCodec vector : {VectorCodec::Float, VectorCodec::Half})
+            for (ColorCodec color : {ColorCodec::Float, ColorCodec::Half, ColorCodec::Unit8, ColorCodec::Unit16})
+                for (ScalarCodec scalar : {ScalarCodec::Float, ScalarCodec::Half})
+                    for (UpAxis axis : {UpAxis::Z, UpAxis::Y}) {
+                        ++combination;
+                        SCOPED_TRACE("combination " + std::to_string(combination));
+                        CacheOptions o;
+                        o.positionCodec = position, o.velocityCodec = vector, o.colorCodec = color;
+                        o.scalarCodec = scalar, o.upAxis = axis, o.hitAttributes = combination % 3 == 0;
+                        ParticleSet smoke = madeUp(2000 + 37 * std::size_t(combination), 0, false, 5);
+                        ParticleSet leaves = madeUp(300, 1, true, 5);
+                        if (o.hitAttributes) giveHits(smoke, 1), giveHits(leaves, 2);
+                        if (combination % 4 == 0) {
+                            // One value for every point: OpenVDB stores such arrays once per leaf.
+                            std::fill(smoke.pscale.begin(), smoke.pscale.end(), 0.25f);
+                            std::fill(leaves.pscale.begin(), leaves.pscale.end(), 0.25f);
+                            std::fill(smoke.vx.begin(), smoke.vx.end(), 1.0f);
+                            std::fill(leaves.vx.begin(), leaves.vx.end(), 1.0f);
+                        }
+                        const FrameGroups groups{{"smoke", "leaves"}, {"chimney", "tree"}};
+                        const fs::path path = mDir / ("c" + std::to_string(combination) + ".vdb");
+                        writeFrame(path, {&smoke, &leaves}, FrameMetadata{3, 0.125, 24.0, 7, "t", "", {}}, o, &groups);
+                        ASSERT_TRUE(decodedDirectly(path));
+                        expectSameFrame(readFrame(path), readFrameThroughOpenVdb(path));
+                        const std::vector<std::string> only{"Cd"};
+                        expectSameFrame(readFrame(path, &only), readFrameThroughOpenVdb(path, &only));
+                    }
+    for (std::size_t n : {std::size_t(1), std::size_t(300000)}) {
+        SCOPED_TRACE(std::to_string(n) + " points");
+        const ParticleSet p = madeUp(n, 3, false, 11);
+        const fs::path path = mDir / ("n" + std::to_string(n) + ".vdb");
+        writeFrame(path, p, FrameMetadata{}, CacheOptions{});
+        ASSERT_TRUE(decodedDirectly(path));
+        const CheckedVdbFile file(path, {"points"}, "points");
+        const PointGridLayout& layout = *file.pointGridLayout();
+        for (std::size_t a = 0; a < layout.attributes.size(); ++a) {
+            if (layout.attributes[a].name == "v") {
+                EXPECT_EQ(layout.pages[a].size() > 1, n > 1) << "several pages of v";
+            }
+        }
+        expectSameFrame(readFrame(path), readFrameThroughOpenVdb(path));
+    }
+}
+
+// What OpenVDB itself writes is decoded the same way; what the layout cannot describe (here a
+// transform with a translation) is read through OpenVDB, with the same columns.
+TEST_F(FrameReader, DecodesOpenVdbsOwnFilesAndReadsTheRestThroughIt)
+{
+    openvdb::initialize();
+    const ParticleSet p = madeUp(4000, 0, false, 13);
+    const fs::path path = mDir / "f.vdb";
+    writeFrame(path, p, FrameMetadata{}, CacheOptions{});
+    const FrameData ours = readFrame(path);
+    auto rewrite = [&](const fs::path& to, bool translate) {
+        openvdb::io::File in(path.string());
+        in.open(false);
+        openvdb::GridPtrVecPtr grids = in.getGrids();
+        openvdb::MetaMap::Ptr meta = in.getMetadata();
+        in.close();
+        if (translate) (*grids)[0]->transform().postTranslate(openvdb::Vec3d(0.5, 0.0, 0.0));
+        openvdb::io::File(to.string()).write(*grids, *meta);
+    };
+    const fs::path again = mDir / "again.vdb", moved = mDir / "moved.vdb";
+    rewrite(again, false);
+    rewrite(moved, true);
+    ASSERT_TRUE(decodedDirectly(again));
+    expectSameFrame(readFrame(again), ours);
+    EXPECT_FALSE(decodedDirectly(moved));
+    const FrameData shifted = readFrame(moved);
+    expectSameFrame(shifted, readFrameThroughOpenVdb(moved));
+    ASSERT_EQ(shifted.count, ours.count);
+    EXPECT_NEAR(shifted.x[0], ours.x[0] + 0.5f, 1e-5f);
 }
 
 }  // namespace
