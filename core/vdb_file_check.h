@@ -49,19 +49,19 @@ struct PointGridLayout {
         std::uint64_t storage = 0;      // bytes of one stored value
     };
     struct Page {
-        std::uint64_t at = 0, stored = 0;  // the body's first byte in the file, and its bytes there
-        std::uint64_t bytes = 0;           // the values' bytes (once decompressed)
-        bool compressed = false;           // a blosc chunk, else the values as they are
+        std::uint64_t at = 0, stored = 0;        // the body's first byte in the file, and its bytes there
+        std::uint64_t bytes = 0;                 // the values' bytes (once decompressed)
+        bool compressed = false;                 // a blosc chunk, else the values as they are
         std::size_t firstLeaf = 0, endLeaf = 0;  // the leaves whose arrays the page holds, in order
     };
-    std::vector<Attribute> attributes;                           // by position in the descriptor
-    std::vector<std::pair<std::string, std::uint64_t>> groups;   // each group's name and bit offset
+    std::vector<Attribute> attributes;                          // by position in the descriptor
+    std::vector<std::pair<std::string, std::uint64_t>> groups;  // each group's name and bit offset
     std::vector<std::array<std::int32_t, 3>> leafOrigins;
-    std::vector<std::uint32_t> voxelEnds;                        // per leaf its 512 voxels' point ends
-    std::vector<std::vector<Page>> pages;                        // by attribute
-    std::vector<std::vector<std::uint32_t>> arrayBytes;          // by attribute, by leaf
-    std::vector<std::vector<std::uint8_t>> uniform;              // by attribute, by leaf: one value for all
-    std::array<double, 3> scale{1.0, 1.0, 1.0};                  // index → world: i · scale
+    std::vector<std::uint32_t> voxelEnds;                // per leaf its 512 voxels' point ends
+    std::vector<std::vector<Page>> pages;                // by attribute
+    std::vector<std::vector<std::uint32_t>> arrayBytes;  // by attribute, by leaf
+    std::vector<std::vector<std::uint8_t>> uniform;      // by attribute, by leaf: one value for all
+    std::array<double, 3> scale{1.0, 1.0, 1.0};          // index → world: i · scale
     /// Every leaf holds every attribute of one descriptor in paged, unit-stride arrays, every point
     /// is in an active voxel, and the transform is a scale alone: what the layout describes whole.
     /// Otherwise it is incomplete and a reader goes through OpenVDB.
