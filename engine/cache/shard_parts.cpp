@@ -92,10 +92,9 @@ CacheOptions parseCacheOptionsText(const std::string& text, const std::string& f
 // set, and what its metadata says.
 struct Part {
     FrameData frame;
-    std::vector<std::uint8_t> kindOf;        // each point's kind, an index in kKinds
-    std::vector<std::uint32_t> destination;  // each point's index in its kind's merged set
-    std::array<std::size_t, 3> counts{};     // the part's points of each kind
-    bool turns = false, hits = false;        // whether it has orient and w, and the hit attributes
+    std::vector<std::uint8_t> kindOf;     // each point's kind, an index in kKinds
+    std::array<std::size_t, 3> counts{};  // the part's points of each kind
+    bool turns = false, hits = false;     // whether it has orient and w, and the hit attributes
     FrameMetadata metadata;
     std::string shard, cache, emitters, density, substeps;
 };
@@ -167,17 +166,6 @@ Part readPart(const std::filesystem::path& path)
     for (const auto& c : perChunk)
         for (int k = 0; k < 3; ++k) part.counts[k] += c[k];
     if (part.counts[2] > 0 && !part.turns) throw InputError(file + ": leaves without orient and w");
-    // perChunk becomes each chunk's first index of each kind within the part (mergeFrame adds
-    // the earlier parts' counts).
-    std::array<std::size_t, 3> before{};
-    for (auto& c : perChunk)
-        for (int k = 0; k < 3; ++k) std::swap(c[k], before[k]), before[k] += c[k];
-    part.destination.resize(frame.count);
-    forEachChunk(frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
-        std::array<std::size_t, 3> next = perChunk[begin / kChunk];
-        for (std::size_t n = begin; n < end; ++n)
-            part.destination[n] = static_cast<std::uint32_t>(next[part.kindOf[n]]++);
-    });
     return part;
 }
 
@@ -195,41 +183,80 @@ FrameAttribute& attributeOf(FrameData& frame, const char* name)
     throw std::logic_error(std::string("merge: no attribute ") + name);  // readPart checked
 }
 
-// The kind of every point of a part, or -1 when it has points of several kinds.
-int soleKind(const Part& part)
+// The part's points of kind k as a set of their own, in the part's order. A part all of that kind
+// hands its columns over (positions and scalars moved, vectors split into components, each of the
+// part's columns freed once used); a part of several kinds has its points copied.
+ParticleSet setOfKind(Part& part, int k, bool hits)
 {
-    for (int k = 0; k < 3; ++k)
-        if (part.counts[k] == part.frame.count) return k;
-    return -1;
-}
-
-// Calls put(set, i, from, n) for every point n of every part, in parallel: i is its index in its
-// kind's set, `from` what column(part) gives (the part's column to read).
-template <class Column, class Put>
-void forEachMergedPoint(std::vector<Part>& parts, std::array<ParticleSet*, 3> sets, const Column& column,
-                        const Put& put)
-{
-    for (Part& part : parts) {
-        std::size_t wanted = 0;
-        for (int k = 0; k < 3; ++k) wanted += sets[k] ? part.counts[k] : 0;
-        if (wanted == 0) continue;  // nor has it the column, perhaps (orient without leaves)
-        const auto from = column(part);
-        // A part of one kind (most are) has its points in order in that kind's set.
-        if (const int k = soleKind(part); k >= 0) {
-            ParticleSet& set = *sets[k];
-            const std::size_t first = part.destination[0];
-            forEachChunk(part.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
-                for (std::size_t n = begin; n < end; ++n) put(set, first + n, from, n);
-            });
-            continue;
+    FrameData& f = part.frame;
+    const bool leaves = kKinds[k] == ParticleKind::Leaves;
+    ParticleSet set(false, leaves, hits);
+    const std::size_t n = part.counts[k];
+    const bool whole = n == f.count;
+    std::vector<std::uint32_t> picked;  // the part's index of each of the set's points, when not whole
+    if (!whole) {
+        picked.reserve(n);
+        for (std::size_t i = 0; i < f.count; ++i)
+            if (part.kindOf[i] == k) picked.push_back(static_cast<std::uint32_t>(i));
+    }
+    auto from = [&](std::size_t i) { return whole ? i : std::size_t(picked[i]); };
+    auto scalar = [&](std::vector<float>& to, std::vector<float>& column) {
+        if (whole) {
+            to = std::move(column);
+            return;
         }
-        forEachChunk(part.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
-            for (std::size_t n = begin; n < end; ++n) {
-                ParticleSet* set = sets[part.kindOf[n]];
-                if (set) put(*set, part.destination[n], from, n);
+        to.resize(n);
+        forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) to[i] = column[picked[i]];
+        });
+    };
+    auto vector = [&](std::vector<float>& x, std::vector<float>& y, std::vector<float>& z, const char* name) {
+        std::vector<float>& column = attributeOf(f, name).values;
+        x.resize(n), y.resize(n), z.resize(n);
+        forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const std::size_t j = from(i);
+                x[i] = column[3 * j], y[i] = column[3 * j + 1], z[i] = column[3 * j + 2];
             }
         });
+        if (whole) release(column);
+    };
+    scalar(set.px, f.x), scalar(set.py, f.y), scalar(set.pz, f.z);
+    vector(set.vx, set.vy, set.vz, "v");
+    vector(set.cr, set.cg, set.cb, "Cd");
+    scalar(set.age, attributeOf(f, "age").values);
+    scalar(set.life, attributeOf(f, "life").values);
+    scalar(set.pscale, attributeOf(f, "pscale").values);
+    std::vector<std::int64_t>& ids = attributeOf(f, "id").integers;
+    if (whole) {
+        set.id = std::move(ids);
+    } else {
+        set.id.resize(n);
+        for (std::size_t i = 0; i < n; ++i) set.id[i] = ids[picked[i]];
     }
+    set.emitter.resize(n);
+    forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i)
+            set.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(set.id[i]) >> 40);
+    });
+    if (leaves) {
+        std::vector<float>& orient = attributeOf(f, "orient").values;  // x y z w
+        set.qw.resize(n), set.qx.resize(n), set.qy.resize(n), set.qz.resize(n);
+        forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
+            for (std::size_t i = b; i < e; ++i) {
+                const float* q = &orient[4 * from(i)];
+                set.qw[i] = q[3], set.qx[i] = q[0], set.qy[i] = q[1], set.qz[i] = q[2];
+            }
+        });
+        vector(set.wx, set.wy, set.wz, "w");
+    }
+    if (hits) {
+        vector(set.hitpx, set.hitpy, set.hitpz, "hitpos");
+        vector(set.hitnx, set.hitny, set.hitnz, "hitnml");
+        vector(set.hitvx, set.hitvy, set.hitvz, "hitv");
+        scalar(set.hittime, attributeOf(f, "hittime").values);
+    }
+    return set;
 }
 
 // The smallest id held twice by the sets, if any. Ids are an emitter's number above bit 40 and
@@ -419,108 +446,24 @@ MergedFrame mergeFrame(const std::string& pattern, std::int64_t frame)
         hits = p.hits;
     }
     std::array<std::size_t, 3> totals{};
-    for (Part& p : parts) {
-        // The part's destinations follow the earlier parts' points of each kind.
-        std::array<std::size_t, 3> base = totals;
+    for (const Part& p : parts)
         for (int k = 0; k < 3; ++k) totals[k] += p.counts[k];
-        if (base != std::array<std::size_t, 3>{}) {
-            forEachChunk(p.frame.count, kChunk, [&](std::size_t begin, std::size_t end) {
-                for (std::size_t n = begin; n < end; ++n)
-                    p.destination[n] += static_cast<std::uint32_t>(base[p.kindOf[n]]);
-            });
-        }
-    }
     for (std::size_t t : totals)
         if (t > std::numeric_limits<std::uint32_t>::max())
             throw InputError(whole + ": more than 2³² points of one kind");
+    // A set per kind and part, kind after kind and in each the parts in turn: the writer numbers the
+    // sets' points one set after another, so the frame holds each kind's points of every part in turn.
     std::vector<ParticleSet> sets;
     FrameGroups groups;
-    std::array<int, 3> setOf{-1, -1, -1};
     for (int k = 0; k < 3; ++k) {
         const bool named = steps.find(std::string(particleKindName(kKinds[k])) + ":") != std::string::npos;
         if (totals[k] == 0 && !named) continue;
-        setOf[k] = static_cast<int>(sets.size());
-        sets.emplace_back(false, kKinds[k] == ParticleKind::Leaves, hits.value_or(false));
-        groups.setNames.emplace_back(particleKindName(kKinds[k]));
-    }
-    std::array<ParticleSet*, 3> setsByKind{};
-    for (int k = 0; k < 3; ++k) setsByKind[k] = setOf[k] < 0 ? nullptr : &sets[setOf[k]];
-    // Column by column, each part's column freed once merged (orient and w: the leaves' only).
-    auto sizeColumns = [&](std::initializer_list<std::vector<float> ParticleSet::*> members, bool leavesOnly) {
-        for (int k = 0; k < 3; ++k)
-            if (setsByKind[k] && (!leavesOnly || kKinds[k] == ParticleKind::Leaves))
-                for (auto m : members) (setsByKind[k]->*m).resize(totals[k]);
-    };
-    auto mergeVector = [&](const char* name, std::vector<float> ParticleSet::*a, std::vector<float> ParticleSet::*b,
-                           std::vector<float> ParticleSet::*c) {
-        sizeColumns({a, b, c}, false);
-        forEachMergedPoint(
-            parts, setsByKind, [&](Part& p) { return attributeOf(p.frame, name).values.data(); },
-            [&](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
-                (s.*a)[i] = from[3 * n], (s.*b)[i] = from[3 * n + 1], (s.*c)[i] = from[3 * n + 2];
-            });
+        const std::size_t before = sets.size();
         for (Part& p : parts)
-            if (p.frame.count > 0) release(attributeOf(p.frame, name).values);
-    };
-    auto mergeScalar = [&](const char* name, std::vector<float> ParticleSet::*a) {
-        sizeColumns({a}, false);
-        forEachMergedPoint(
-            parts, setsByKind, [&](Part& p) { return attributeOf(p.frame, name).values.data(); },
-            [&](ParticleSet& s, std::size_t i, const float* from, std::size_t n) { (s.*a)[i] = from[n]; });
-        for (Part& p : parts)
-            if (p.frame.count > 0) release(attributeOf(p.frame, name).values);
-    };
-    sizeColumns({&ParticleSet::px, &ParticleSet::py, &ParticleSet::pz}, false);
-    forEachMergedPoint(
-        parts, setsByKind, [](Part& p) { return &p.frame; },
-        [](ParticleSet& s, std::size_t i, const FrameData* from, std::size_t n) {
-            s.px[i] = from->x[n], s.py[i] = from->y[n], s.pz[i] = from->z[n];
-        });
-    for (Part& p : parts) release(p.frame.x), release(p.frame.y), release(p.frame.z);
-    const bool any = std::any_of(parts.begin(), parts.end(), [](const Part& p) { return p.frame.count > 0; });
-    if (any) {
-        mergeVector("v", &ParticleSet::vx, &ParticleSet::vy, &ParticleSet::vz);
-        mergeVector("Cd", &ParticleSet::cr, &ParticleSet::cg, &ParticleSet::cb);
-        mergeScalar("age", &ParticleSet::age);
-        mergeScalar("life", &ParticleSet::life);
-        mergeScalar("pscale", &ParticleSet::pscale);
-        for (int k = 0; k < 3; ++k)
-            if (setsByKind[k]) setsByKind[k]->id.resize(totals[k]), setsByKind[k]->emitter.resize(totals[k]);
-        forEachMergedPoint(
-            parts, setsByKind, [](Part& p) { return attributeOf(p.frame, "id").integers.data(); },
-            [](ParticleSet& s, std::size_t i, const std::int64_t* from, std::size_t n) {
-                const std::int64_t id = from[n];
-                s.id[i] = id;
-                s.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(id) >> 40);
-            });
-        for (Part& p : parts)
-            if (p.frame.count > 0) release(attributeOf(p.frame, "id").integers);
-        if (totals[2] > 0) {
-            sizeColumns({&ParticleSet::qw, &ParticleSet::qx, &ParticleSet::qy, &ParticleSet::qz}, true);
-            forEachMergedPoint(
-                parts, {nullptr, nullptr, setsByKind[2]},
-                [](Part& p) { return attributeOf(p.frame, "orient").values.data(); },
-                [](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
-                    const float* q = &from[4 * n];  // x y z w
-                    s.qw[i] = q[3], s.qx[i] = q[0], s.qy[i] = q[1], s.qz[i] = q[2];
-                });
-            sizeColumns({&ParticleSet::wx, &ParticleSet::wy, &ParticleSet::wz}, true);
-            forEachMergedPoint(
-                parts, {nullptr, nullptr, setsByKind[2]},
-                [](Part& p) { return attributeOf(p.frame, "w").values.data(); },
-                [](ParticleSet& s, std::size_t i, const float* from, std::size_t n) {
-                    s.wx[i] = from[3 * n], s.wy[i] = from[3 * n + 1], s.wz[i] = from[3 * n + 2];
-                });
-            for (Part& p : parts)
-                if (p.counts[2] > 0)
-                    release(attributeOf(p.frame, "orient").values), release(attributeOf(p.frame, "w").values);
-        }
-        if (hits.value_or(false)) {
-            mergeVector("hitpos", &ParticleSet::hitpx, &ParticleSet::hitpy, &ParticleSet::hitpz);
-            mergeVector("hitnml", &ParticleSet::hitnx, &ParticleSet::hitny, &ParticleSet::hitnz);
-            mergeVector("hitv", &ParticleSet::hitvx, &ParticleSet::hitvy, &ParticleSet::hitvz);
-            mergeScalar("hittime", &ParticleSet::hittime);
-        }
+            if (p.counts[k] > 0) sets.push_back(setOfKind(p, k, hits.value_or(false)));
+        // A kind the run had with no points now keeps its group.
+        if (sets.size() == before) sets.emplace_back(false, kKinds[k] == ParticleKind::Leaves, hits.value_or(false));
+        groups.setNames.resize(sets.size(), std::string(particleKindName(kKinds[k])));
     }
     parts.clear();
     if (const std::optional<std::int64_t> id = repeatedId(sets))

@@ -10,6 +10,7 @@ add_executable(windfx
   field_command.cpp
   schemes_command.cpp
   preview_command.cpp
+  process_heap.cpp
   progress.cpp
 )
 target_link_libraries(windfx PRIVATE windfx_run windfx_preview windfx_scene windfx_cache windfx_sim CLI11::CLI11)

@@ -9,11 +9,13 @@
 #include "engine/cache/shard_parts.h"
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
+#include "engine/cli/process_heap.h"
 
 namespace windfx::cli {
 
 int mergeCommand(const MergeOptions& options)
 {
+    keepLargeBlocksInTheHeap();
     checkFramePattern(options.pattern);
     std::vector<std::int64_t> frames;
     if (options.frames.empty()) {

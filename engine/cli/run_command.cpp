@@ -1,10 +1,8 @@
 // windfx run: simulate a preset and write its frames as VDB point caches (engine/run/run_scene.h),
 // with the progress line, the stop signals, the MPI ranks' merge and the summary.
-#include <malloc.h>
 
 #include <algorithm>
 #include <charconv>
-#include <climits>
 #include <cstdio>
 #include <optional>
 #include <tuple>
@@ -14,6 +12,7 @@
 #include "engine/cli/commands.h"
 #include "engine/cli/json_writer.h"
 #include "engine/cli/mpi_ranks.h"
+#include "engine/cli/process_heap.h"
 #include "engine/cli/progress.h"
 #include "engine/run/run_scene.h"
 #include "engine/run/stop_signals.h"
@@ -169,24 +168,6 @@ void mergeAsRanks(const MpiRanks& ranks, const RunOptions& options, RunResult& r
     if (!options.quiet)
         std::fprintf(stderr, "windfx: %u ranks merged their parts into %lld frame(s)\n", ranks.size(),
                      static_cast<long long>(result.lastFrame - result.firstFrame + 1));
-}
-
-}  // namespace
-
-namespace {
-
-// A run (not the other commands: a merge holds its parts while it builds the frame, and keeps its
-// peak lower when freed blocks go back to the system) frees and allocates the same large blocks every frame: the frame's copy, the writer's
-// layout and page buffers. glibc maps each block over 128 KiB afresh and unmaps it when freed, so
-// every frame paid a page fault per 4 KiB of them (5·10⁵ faults, 0.8 s of the 4.2 s simulation of
-// `run smoke --particle-scale 16`). Blocks up to 32 MiB (a column of 8·10⁶ particles; glibc's
-// largest threshold) now come from the heap, and freed memory stays there for the next frame. The
-// peak resident memory rises a little, the heap being less tidy: 189 against 182 bytes a particle
-// at 4·10⁶ (125 against 123 with --low-memory), for runs 11-12 % shorter (docs/PERFORMANCE.md).
-void keepLargeBlocksInTheHeap()
-{
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, INT_MAX);
 }
 
 }  // namespace
