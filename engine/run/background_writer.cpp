@@ -1,6 +1,7 @@
 #include "engine/run/background_writer.h"
 
 #include <pthread.h>
+#include <tbb/task_arena.h>
 #ifdef __GLIBC__
 #include <malloc.h>
 #endif
@@ -11,7 +12,7 @@
 
 namespace windfx {
 
-BackgroundWriter::BackgroundWriter() : mThread([this] { run(); }) {}
+BackgroundWriter::BackgroundWriter(bool giveMemoryBack) : mGiveMemoryBack(giveMemoryBack), mThread([this] { run(); }) {}
 
 BackgroundWriter::~BackgroundWriter()
 {
@@ -96,6 +97,11 @@ void BackgroundWriter::run()
     sigaddset(&stops, SIGINT);
     sigaddset(&stops, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &stops, nullptr);
+    // The jobs' parallel loops come first for TBB's threads: a frame's writing then takes the
+    // cores it can use while the simulation goes on with the rest, rather than leaving the writing's
+    // serial end for the simulation to wait on (half the wait of `run smoke --particle-scale 16`, the
+    // same wall time; docs/PERFORMANCE.md).
+    tbb::task_arena first(tbb::task_arena::automatic, 1, tbb::task_arena::priority::high);
     for (;;) {
         std::function<void()> job;
         {
@@ -115,15 +121,15 @@ void BackgroundWriter::run()
         const auto start = std::chrono::steady_clock::now();
         std::exception_ptr error;
         try {
-            job();
+            first.execute([&] { job(); });
         } catch (...) {
             error = std::current_exception();
         }
         job = nullptr;
 #ifdef __GLIBC__
-        // glibc keeps what a frame freed (the layout, the pages) as free lists it has touched,
-        // resident until reused: give their pages back before the next frame grows.
-        malloc_trim(0);
+        // glibc keeps what a frame freed (the copy, the layout, the pages) as free lists it has
+        // touched, resident until reused. Given back, the next frame faults every page in again.
+        if (mGiveMemoryBack) malloc_trim(0);
 #endif
         {
             std::lock_guard lock(mMutex);

@@ -18,7 +18,10 @@ namespace windfx {
 
 class BackgroundWriter {
 public:
-    BackgroundWriter();
+    /// `giveMemoryBack`: after each job, the memory it freed goes back to the system (malloc_trim).
+    /// The peak resident memory is then lower (--low-memory: 5-11 % at 4-5·10⁶ particles), and
+    /// every frame faults its buffers in afresh (runs 5-13 % longer).
+    explicit BackgroundWriter(bool giveMemoryBack = true);
     /// Waits for the jobs in flight; their error, if any, is dropped (an exception is already on
     /// its way when a writer is destroyed without finish()).
     ~BackgroundWriter();
@@ -54,6 +57,7 @@ private:
     bool mStopping = false;
     std::exception_ptr mError;
     double mBusySeconds = 0.0, mWaited = 0.0;
+    const bool mGiveMemoryBack;
     std::thread mThread;  // last: started once everything above exists
 };
 

@@ -135,7 +135,8 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     if (observer.started) observer.started(scene.lastFrame - resumedAt);
     StateSchedule stateSchedule(settings.stateSaveRatio);
     bool lastStateSaved = true;  // the state of the last frame written is saved
-    BackgroundWriter writer;
+    // --low-memory gives each frame's memory back; the default keeps it for the next frame.
+    BackgroundWriter writer(/*giveMemoryBack=*/settings.lowMemory);
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
     auto waitForWriter = [&](bool released = false) {
