@@ -11,20 +11,14 @@
 #include <sstream>
 #include <string>
 
+#include "tests/file_contents.h"
+
 namespace windfx::test {
 
 struct CommandResult {
     int exitCode;
     std::string out, err;
 };
-
-inline std::string slurpFile(const std::filesystem::path& p)
-{
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 class WorkFolderTest : public ::testing::Test {
 protected:
@@ -45,7 +39,8 @@ protected:
         const std::string command = "cd '" + work().string() + "' && " + commandLine + " > '" +
                                     (mDir / "out.txt").string() + "' 2> '" + (mDir / "err.txt").string() + "'";
         const int status = std::system(command.c_str());
-        return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurpFile(mDir / "out.txt"), slurpFile(mDir / "err.txt")};
+        return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, fileContents(mDir / "out.txt"),
+                fileContents(mDir / "err.txt")};
     }
     CommandResult windfx(const std::string& args) { return runProgram("'" WINDFX_BINARY "' " + args); }
     std::filesystem::path work() const { return mDir / "work"; }

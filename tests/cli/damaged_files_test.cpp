@@ -64,11 +64,11 @@ Measured measure(const fs::path& folder, const std::vector<std::string>& args)
     m.peakKilobytes = usage.ru_maxrss;
     if (WIFEXITED(status)) m.exitCode = WEXITSTATUS(status);
     if (WIFSIGNALED(status)) m.signal = WTERMSIG(status);
-    m.err = test::slurpFile(err);
+    m.err = test::fileContents(err);
     return m;
 }
 
-std::string readBytes(const fs::path& p) { return test::slurpFile(p); }
+std::string readBytes(const fs::path& p) { return test::fileContents(p); }
 
 void writeBytes(const fs::path& p, const std::string& bytes)
 {

@@ -312,7 +312,7 @@ TEST_F(HitAttributes, AResumedRunWritesTheUninterruptedFrames)
     std::size_t hitters = 0;
     for (int f = 1; f <= 6; ++f) {
         const std::string name = frameName("c", f).substr(2);
-        EXPECT_TRUE(withoutUuid(slurpFile(work() / "c" / name)) == withoutUuid(slurpFile(work() / "ref" / name)))
+        EXPECT_TRUE(withoutUuid(fileContents(work() / "c" / name)) == withoutUuid(fileContents(work() / "ref" / name)))
             << name << " differs from the uninterrupted run";
         if (f > 3)
             for (const auto& [id, p] : readHitFrame(work() / "c" / name).points) hitters += p.hittime >= 0.0f;
@@ -320,8 +320,8 @@ TEST_F(HitAttributes, AResumedRunWritesTheUninterruptedFrames)
     EXPECT_GT(hitters, 100u) << "the resumed frames hold hits";
     // The states too, but for the fingerprint of the command (its output folder differs) and the
     // digest over it: "WFXSTATE", version, 0, fingerprint, …, digest.
-    const std::string a = slurpFile(work() / "c" / ".hits.####.vdb.state");
-    const std::string b = slurpFile(work() / "ref" / ".hits.####.vdb.state");
+    const std::string a = fileContents(work() / "c" / ".hits.####.vdb.state");
+    const std::string b = fileContents(work() / "ref" / ".hits.####.vdb.state");
     ASSERT_EQ(a.size(), b.size());
     ASSERT_GT(a.size(), 32u);
     EXPECT_TRUE(a.substr(24, a.size() - 32) == b.substr(24, b.size() - 32)) << "the saved states differ";

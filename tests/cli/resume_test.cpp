@@ -67,7 +67,7 @@ protected:
         args.push_back("--resume");
         return args;
     }
-    std::string err() const { return slurpFile(mDir / "err.txt"); }
+    std::string err() const { return fileContents(mDir / "err.txt"); }
 
     // Every file name in c/, sorted.
     std::vector<std::string> cacheFiles(const fs::path& folder) const
@@ -93,11 +93,12 @@ protected:
         EXPECT_EQ(names, cacheFiles(mDir / "ref" / "c"));
         for (const std::string& name : names) {
             if (name.ends_with(".state")) continue;  // holds the fingerprint of the same command
-            EXPECT_TRUE(withoutUuid(slurpFile(work() / "c" / name)) ==
-                        withoutUuid(slurpFile(mDir / "ref" / "c" / name)))
+            EXPECT_TRUE(withoutUuid(fileContents(work() / "c" / name)) ==
+                        withoutUuid(fileContents(mDir / "ref" / "c" / name)))
                 << name << " differs from the uninterrupted run";
         }
-        EXPECT_EQ(slurpFile(work() / "c" / ".s.####.vdb.state"), slurpFile(mDir / "ref" / "c" / ".s.####.vdb.state"));
+        EXPECT_EQ(fileContents(work() / "c" / ".s.####.vdb.state"),
+                  fileContents(mDir / "ref" / "c" / ".s.####.vdb.state"));
     }
     // Whatever stopped the run, the visible frames are whole: the cache check reads every one.
     void expectOnlyWholeFrames()
@@ -238,7 +239,7 @@ TEST_F(Resume, ADifferentCommandIsRefusedAndACompleteCacheIsLeftAlone)
 {
     const CommandResult first = windfx("run smoke --frames 1-4 --particle-scale 0.1 --quiet");
     ASSERT_EQ(first.exitCode, 0) << first.err;
-    const std::string frame4 = slurpFile(work() / "cache" / "smoke.0004.vdb");
+    const std::string frame4 = fileContents(work() / "cache" / "smoke.0004.vdb");
 
     const CommandResult otherSeed = windfx("run smoke --frames 1-4 --particle-scale 0.1 --seed 9 --resume --quiet");
     EXPECT_EQ(otherSeed.exitCode, 2);
@@ -249,7 +250,7 @@ TEST_F(Resume, ADifferentCommandIsRefusedAndACompleteCacheIsLeftAlone)
     const CommandResult complete = windfx("run smoke --frames 1-4 --particle-scale 0.1 --resume");
     EXPECT_EQ(complete.exitCode, 0) << complete.err;
     EXPECT_NE(complete.err.find("nothing to resume"), std::string::npos) << complete.err;
-    EXPECT_EQ(slurpFile(work() / "cache" / "smoke.0004.vdb"), frame4) << "a complete cache is not rewritten";
+    EXPECT_EQ(fileContents(work() / "cache" / "smoke.0004.vdb"), frame4) << "a complete cache is not rewritten";
 
     // Resuming with a later last frame extends the shot; the new frames are the long run's.
     const CommandResult longer = windfx("run smoke --frames 1-8 --particle-scale 0.1 --resume --quiet");
@@ -258,8 +259,8 @@ TEST_F(Resume, ADifferentCommandIsRefusedAndACompleteCacheIsLeftAlone)
     ASSERT_EQ(straight.exitCode, 0) << straight.err;
     for (int f = 5; f <= 8; ++f) {
         const std::string n = std::to_string(f);
-        EXPECT_TRUE(withoutUuid(slurpFile(work() / "cache" / ("smoke.000" + n + ".vdb"))) ==
-                    withoutUuid(slurpFile(work() / "straight" / ("s.000" + n + ".vdb"))))
+        EXPECT_TRUE(withoutUuid(fileContents(work() / "cache" / ("smoke.000" + n + ".vdb"))) ==
+                    withoutUuid(fileContents(work() / "straight" / ("s.000" + n + ".vdb"))))
             << "frame " << f;
     }
 

@@ -74,7 +74,7 @@ TEST_F(VdbTools, VdbToolExtractsEveryPointIntoAPly)
         const test::CommandResult r = runProgram("'" WINDFX_VDB_TOOL "' -read " + path + " -vdb2points -write " + ply);
         ASSERT_EQ(r.exitCode, 0) << r.out << r.err;
         // The header is text even in a binary PLY: "element vertex N" up to "end_header".
-        const std::string bytes = test::slurpFile(work() / ply);
+        const std::string bytes = test::fileContents(work() / ply);
         const std::string header = bytes.substr(0, bytes.find("end_header"));
         ASSERT_EQ(header.rfind("ply\n", 0), 0u) << header;
         EXPECT_NE(header.find("element vertex " + std::to_string(points) + "\n"), std::string::npos)

@@ -10,19 +10,12 @@
 #include <sstream>
 
 #include "core/errors.h"
+#include "tests/file_contents.h"
 
 namespace windfx {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p)
-{
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 class AtomicFile : public ::testing::Test {
 protected:
@@ -52,7 +45,7 @@ TEST_F(AtomicFile, WritesTheWholeFileAndLeavesNoTemporary)
     });
     std::ostringstream expected;
     for (int i = 0; i < 300000; ++i) expected << i << '\n';
-    EXPECT_EQ(slurp(path), expected.str());
+    EXPECT_EQ(test::fileContents(path), expected.str());
     EXPECT_EQ(std::distance(fs::directory_iterator(mDir / "sub"), fs::directory_iterator()), 1);
 }
 
@@ -62,15 +55,15 @@ TEST_F(AtomicFile, AStagedFileAppearsOnlyWhenCommittedAndVanishesWhenNot)
     writeFileAtomically(path, [](std::ostream& os) { os << "old"; });
     {
         StagedFile staged(path, [](std::ostream& os) { os << "new"; });
-        EXPECT_EQ(slurp(path), "old") << "staged, not yet in place";
+        EXPECT_EQ(test::fileContents(path), "old") << "staged, not yet in place";
         EXPECT_EQ(names(), (std::vector<std::string>{temporaryPathFor(path).filename().string(), "state"}));
-        EXPECT_EQ(slurp(temporaryPathFor(path)), "new") << "the bytes are already written";
+        EXPECT_EQ(test::fileContents(temporaryPathFor(path)), "new") << "the bytes are already written";
     }
     EXPECT_EQ(names(), std::vector<std::string>{"state"}) << "dropped uncommitted: the temporary is removed";
-    EXPECT_EQ(slurp(path), "old");
+    EXPECT_EQ(test::fileContents(path), "old");
     StagedFile staged(path, [](std::ostream& os) { os << "new"; });
     staged.commit();
-    EXPECT_EQ(slurp(path), "new");
+    EXPECT_EQ(test::fileContents(path), "new");
     EXPECT_EQ(names(), std::vector<std::string>{"state"});
 }
 
@@ -84,7 +77,7 @@ TEST_F(AtomicFile, AFailingWriterKeepsTheOldFileAndRemovesTheTemporary)
                                          throw RuntimeError("the writer gave up");
                                      }),
                  RuntimeError);
-    EXPECT_EQ(slurp(path), "old");
+    EXPECT_EQ(test::fileContents(path), "old");
     EXPECT_EQ(names(), std::vector<std::string>{"a.txt"});
 }
 
@@ -120,7 +113,7 @@ TEST_F(AtomicFile, AFileSizeLimitIsAClearErrorAndTheOldFileSurvives)
     ::waitpid(child, &status, 0);
     ASSERT_TRUE(WIFEXITED(status)) << "the child was killed (SIGXFSZ?) instead of reporting the limit";
     EXPECT_EQ(WEXITSTATUS(status), 0) << "the write must fail with a message naming the file and EFBIG";
-    EXPECT_EQ(slurp(text), "old");
+    EXPECT_EQ(test::fileContents(text), "old");
     EXPECT_EQ(names(), (std::vector<std::string>{"a.txt"})) << "no temporaries left";
 }
 

@@ -12,18 +12,12 @@
 #include <sstream>
 #include <string>
 
+#include "tests/file_contents.h"
+
 namespace windfx {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p)
-{
-    std::ifstream in(p, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
 
 constexpr std::size_t kMiB = std::size_t(1) << 20;
 
@@ -80,7 +74,7 @@ protected:
         ::close(fd);
         const std::string expected = twin.model.str();
         ASSERT_EQ(fs::file_size(mPath), expected.size()) << what;
-        EXPECT_TRUE(slurp(mPath) == expected) << what;
+        EXPECT_TRUE(test::fileContents(mPath) == expected) << what;
     }
     fs::path mDir, mPath;
 };
@@ -111,7 +105,7 @@ TEST_P(FileWriteBufferTest, AnyLengthIsWrittenExactly)
         }
         ::close(fd);
         EXPECT_EQ(fs::file_size(mPath), n);
-        EXPECT_TRUE(slurp(mPath) == bytes) << n << " bytes";
+        EXPECT_TRUE(test::fileContents(mPath) == bytes) << n << " bytes";
     }
 }
 
@@ -202,7 +196,7 @@ TEST_P(FileWriteBufferTest, ASeekBeyondTheEndIsRefused)
         os.flush();
     }
     ::close(fd);
-    EXPECT_EQ(slurp(mPath), "twelve bytes!");
+    EXPECT_EQ(test::fileContents(mPath), "twelve bytes!");
 }
 
 INSTANTIATE_TEST_SUITE_P(Modes, FileWriteBufferTest, ::testing::Values(false, true),
