@@ -45,4 +45,8 @@ struct FrameData {
     const MetadataEntry* metadataEntry(const std::string& name) const;
 };
 
+/// How many values per point readFrame gives an attribute of OpenVDB's type `type` (float, double,
+/// bool and the integers 1, vec3s and vec3d 3, quats 4); 0 for the types it lists as skipped.
+int valuesPerPoint(const std::string& type);
+
 }  // namespace windfx

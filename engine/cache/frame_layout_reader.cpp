@@ -37,15 +37,6 @@ Column columnOf(const Layout::Attribute& a)
     return Column::None;
 }
 
-// The types readFrame gives values of (frame_reader.h's table); the others it lists as skipped.
-bool readType(const std::string& type)
-{
-    for (const char* t : {"float", "vec3s", "quats", "double", "vec3d", "bool", "int8", "int16", "int32", "int64",
-                          "uint8", "uint16", "uint32", "uint64"})
-        if (type == t) return true;
-    return false;
-}
-
 bool wanted(const std::vector<std::string>* only, const std::string& name)
 {
     return !only || std::find(only->begin(), only->end(), name) != only->end();
@@ -181,7 +172,7 @@ bool canDecodeFromLayout(const PointGridLayout& layout, const std::vector<std::s
             if (a.type != "vec3s" || (a.codec != "null" && a.codec != "fxpt8" && a.codec != "fxpt16")) return false;
         } else if (a.codec == "grp") {
             if (column != Column::Group) return false;
-        } else if (readType(a.type) && wanted(only, a.name) && column == Column::None) {
+        } else if (valuesPerPoint(a.type) > 0 && wanted(only, a.name) && column == Column::None) {
             return false;
         }
     }
@@ -208,7 +199,7 @@ void decodeFromLayout(const CheckedVdbFile& file, const PointGridLayout& layout,
         FrameAttribute attribute{a.name, a.type, a.codec, width, {}, {}, {}};
         const bool values = a.name != "P" && a.codec != "grp";
         if (a.name == "P") position = pos;
-        if (values && !readType(a.type)) out.skipped.push_back(a.name);
+        if (values && valuesPerPoint(a.type) == 0) out.skipped.push_back(a.name);
         if (values && column != Column::None && wanted(only, a.name)) {
             if (column == Column::Int64)
                 attribute.integers.resize(out.count);

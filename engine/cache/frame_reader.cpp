@@ -384,6 +384,12 @@ FrameData readFrameFile(const std::filesystem::path& path, const std::vector<std
 
 }  // namespace
 
+int valuesPerPoint(const std::string& type)
+{
+    const std::optional<Column> column = columnOf(type);
+    return column ? widthOf(*column) : 0;
+}
+
 FrameData readFrame(const std::filesystem::path& path, const std::vector<std::string>* only)
 {
     return readFrameFile(path, only, /*throughOpenVdb=*/false);
