@@ -88,8 +88,8 @@ CacheOptions parseCacheOptionsText(const std::string& text, const std::string& f
     return c;
 }
 
-// One part read back: its points as the file holds them, where each goes in its kind's merged
-// set, and what its metadata says.
+// One part read back: its points as the file holds them, each point's kind and the count of each,
+// and what its metadata says.
 struct Part {
     FrameData frame;
     std::vector<std::uint8_t> kindOf;     // each point's kind, an index in kKinds
@@ -139,7 +139,7 @@ Part readPart(const std::filesystem::path& path)
         need("hittime", "float");
     }
     // Each point's kind from its group: the last of the kinds' groups it is in. Chunk by chunk,
-    // with each chunk's count of each kind for the destinations.
+    // each chunk counting its points of each kind.
     std::vector<const FrameGroup*> groups;
     for (ParticleKind k : kKinds) groups.push_back(frame.group(std::string(particleKindName(k))));
     const std::size_t chunks = (frame.count + kChunk - 1) / kChunk;
