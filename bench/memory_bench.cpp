@@ -387,7 +387,9 @@ int main(int argc, char** argv)
         "| live ParticleSet columns (px py pz vx vy vz age life pscale cr cg cb: 4 each; id 8; emitter 2) | "
         "%.1f | %.1f |\n",
         perLive(liveBytes.size), perLive(liveBytes.capacity));
-    std::printf("| Simulation scratch mDead + mKilled (1 + 1, from simulation.cpp) | 2.0 | 2.0 |\n");
+    std::printf(
+        "| the steps' scratch (births, start positions, death marks): lent per running cohort "
+        "(engine/sim/step_scratch.h) | ~0 | ~0 |\n");
     std::printf("| smoke stage buffers | 0 (on the stack: 3 × 3 × 512 floats = 18 KiB per task) | |\n");
     std::printf("| captureState copy for the writer | %.1f | %.1f |\n", perLive(copyBytes.size),
                 perLive(copyBytes.capacity));

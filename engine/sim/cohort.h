@@ -11,7 +11,6 @@
 #include <memory>
 #include <vector>
 
-#include "emitters/births.h"
 #include "emitters/emitter.h"
 #include "emitters/shard.h"
 #include "engine/sim/kinds/kind_integrator.h"
@@ -54,15 +53,6 @@ struct Cohort {
     std::uint64_t collisions = 0;                // since the simulation started or was restored
     std::vector<std::uint64_t> hitsPerObstacle;  // the same, per obstacle
     DeathCounts deaths;                          // since the simulation started or was restored
-
-    // Scratch, reused every step.
-    Births births;
-    std::vector<float> birthDurations;  // each newborn's part of the step, s
-    std::vector<std::uint8_t> dead, killed;
-    // Where each particle was when the step began (a newborn: where it was born), for the
-    // collisions' swept test; kept only when the wind has obstacles.
-    std::vector<float> fromX, fromY, fromZ;
-    std::vector<CollisionHit> hits;  // the step's, when the particles keep hits
 
     std::size_t particleCount() const
     {

@@ -335,7 +335,8 @@ void Simulation::advanceFrame()
         forEachChunk(mCohorts.size(), 1, [&](std::size_t begin, std::size_t end) {
             for (std::size_t i = begin; i < end; ++i) {
                 try {
-                    for (Population& p : mCohorts[i].populations) advance(mCohorts[i], p, t0, t1);
+                    const StepScratchPool::Lease scratch = mScratch->lend();
+                    for (Population& p : mCohorts[i].populations) advance(mCohorts[i], p, *scratch, t0, t1);
                 } catch (...) {
                     failures[i] = std::current_exception();
                 }
@@ -347,7 +348,7 @@ void Simulation::advanceFrame()
     mFrame = next;
 }
 
-void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame)
+void Simulation::advance(Cohort& cohort, Population& p, StepScratch& scratch, double t0, double tFrame)
 {
     p.particles.clearHits();  // a frame's hits are its own
     double t = t0;
@@ -356,25 +357,26 @@ void Simulation::advance(Cohort& cohort, Population& p, double t0, double tFrame
         const Step step = p.controller.next(t, tFrame, limits);
         if (!mDef.wind.obstacles().empty()) {
             const std::size_t n = p.particles.size();
-            cohort.fromX.resize(n), cohort.fromY.resize(n), cohort.fromZ.resize(n);
+            scratch.fromX.resize(n), scratch.fromY.resize(n), scratch.fromZ.resize(n);
             p.integrator->stepRecordingStart(
-                p.particles, step, Vec3Span<float>{cohort.fromX.data(), cohort.fromY.data(), cohort.fromZ.data(), n});
+                p.particles, step,
+                Vec3Span<float>{scratch.fromX.data(), scratch.fromY.data(), scratch.fromZ.data(), n});
         } else {
             p.integrator->step(p.particles, step);
         }
         ageParticles(p.particles, step.duration());
-        emit(cohort, p, step.t0, step.t1);
-        collide(cohort, p, step.t0, step.t1);
-        reap(cohort, p);
+        emit(cohort, p, scratch, step.t0, step.t1);
+        collide(cohort, p, scratch, step.t0, step.t1);
+        reap(cohort, p, scratch);
         t = step.t1, landed = step.landsOnFrame;
     }
     p.integrator->finishFrame(p.particles, tFrame);
     p.stepsLastFrame = p.controller.takeStepCount();
 }
 
-void Simulation::emit(Cohort& cohort, Population& population, double t0, double t1)
+void Simulation::emit(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1)
 {
-    Births& births = cohort.births;
+    Births& births = scratch.births;
     births.clear();
     for (Emitter& e : population.emitters) e.emit(t0, t1, births);
     std::size_t n = births.size();
@@ -388,7 +390,7 @@ void Simulation::emit(Cohort& cohort, Population& population, double t0, double 
     ParticleSet& particles = population.particles;
     const std::size_t first = particles.size();
     particles.resize(first + n);
-    std::vector<float>& duration = cohort.birthDurations;
+    std::vector<float>& duration = scratch.birthDurations;
     duration.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
@@ -404,9 +406,9 @@ void Simulation::emit(Cohort& cohort, Population& population, double t0, double 
     }
     if (!mDef.wind.obstacles().empty()) {
         // A newborn's path starts where it was born.
-        cohort.fromX.insert(cohort.fromX.end(), births.px.begin(), births.px.begin() + std::ptrdiff_t(n));
-        cohort.fromY.insert(cohort.fromY.end(), births.py.begin(), births.py.begin() + std::ptrdiff_t(n));
-        cohort.fromZ.insert(cohort.fromZ.end(), births.pz.begin(), births.pz.begin() + std::ptrdiff_t(n));
+        scratch.fromX.insert(scratch.fromX.end(), births.px.begin(), births.px.begin() + std::ptrdiff_t(n));
+        scratch.fromY.insert(scratch.fromY.end(), births.py.begin(), births.py.begin() + std::ptrdiff_t(n));
+        scratch.fromZ.insert(scratch.fromZ.end(), births.pz.begin(), births.pz.begin() + std::ptrdiff_t(n));
     }
     if (population.kind != ParticleKind::Smoke) inheritWind(population, first, 0.5 * (t0 + t1));
     // Newborns move for the part of the step they were alive, sampled at mid-step.
@@ -430,22 +432,22 @@ void Simulation::inheritWind(Population& population, std::size_t first, double t
     }
 }
 
-void Simulation::collide(Cohort& cohort, Population& population, double t0, double t1)
+void Simulation::collide(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1)
 {
     const WindField& wind = mDef.wind;
     if (wind.obstacles().empty()) {
-        cohort.killed.assign(population.particles.size(), 0);
+        scratch.killed.assign(population.particles.size(), 0);
         return;
     }
     const std::vector<Obstacle> start = wind.posedObstacles(t0), end = wind.posedObstacles(t1);
     const std::size_t n = population.particles.size();
     const ObstacleStep step{start, end, t0, t1,
-                            Vec3Span<const float>{cohort.fromX.data(), cohort.fromY.data(), cohort.fromZ.data(), n}};
+                            Vec3Span<const float>{scratch.fromX.data(), scratch.fromY.data(), scratch.fromZ.data(), n}};
     ParticleSet& p = population.particles;
-    std::vector<CollisionHit>* hits = p.tracksHits() ? &cohort.hits : nullptr;
+    std::vector<CollisionHit>* hits = p.tracksHits() ? &scratch.hits : nullptr;
     if (hits) hits->clear();
     cohort.collisions += resolveCollisions(step, population.collision, population.kind != ParticleKind::Smoke, p,
-                                           cohort.killed, cohort.hitsPerObstacle, hits);
+                                           scratch.killed, cohort.hitsPerObstacle, hits);
     if (!hits) return;
     // Before reap, so each hit's index is still its particle's; a later step's hit overwrites.
     for (const CollisionHit& h : *hits) {
@@ -458,18 +460,18 @@ void Simulation::collide(Cohort& cohort, Population& population, double t0, doub
     }
 }
 
-void Simulation::reap(Cohort& cohort, Population& population)
+void Simulation::reap(Cohort& cohort, Population& population, StepScratch& scratch)
 {
     ParticleSet& particles = population.particles;
     const std::size_t n = particles.size();
-    std::vector<std::uint8_t>& dead = cohort.dead;
+    std::vector<std::uint8_t>& dead = scratch.dead;
     dead.resize(n);
     const ParticleSet& p = particles;
     const DeathMarkInput input{{p.px.data(), p.py.data(), p.pz.data()},
                                {p.vx.data(), p.vy.data(), p.vz.data()},
                                p.age.data(),
                                p.life.data(),
-                               cohort.killed.data(),
+                               scratch.killed.data(),
                                {float(mDef.domainMin.x), float(mDef.domainMin.y), float(mDef.domainMin.z)},
                                {float(mDef.domainMax.x), float(mDef.domainMax.y), float(mDef.domainMax.z)},
                                mDef.killOutsideDomain};

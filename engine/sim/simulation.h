@@ -18,6 +18,7 @@
 #include "engine/sim/cohort.h"
 #include "engine/sim/frame_clock.h"
 #include "engine/sim/simulation_def.h"
+#include "engine/sim/step_scratch.h"
 
 namespace windfx {
 
@@ -130,18 +131,19 @@ public:
 
 private:
     SimulationState stateWithoutParticles() const;
-    void advance(Cohort& cohort, Population& population, double t0, double t1);
-    void emit(Cohort& cohort, Population& population, double t0, double t1);
+    void advance(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1);
+    void emit(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1);
     /// Adds each newborn's emitter's inherit_wind fraction of the wind at `time` to its velocity.
     void inheritWind(Population& population, std::size_t first, double time) const;
-    void collide(Cohort& cohort, Population& population, double t0, double t1);
-    void reap(Cohort& cohort, Population& population);
+    void collide(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1);
+    void reap(Cohort& cohort, Population& population, StepScratch& scratch);
 
     SimulationDef mDef;
     FrameClock mClock;
     Shard mShard;
     std::vector<ParticleKind> mKinds;
     std::vector<Cohort> mCohorts;
+    std::unique_ptr<StepScratchPool> mScratch = std::make_unique<StepScratchPool>();
     std::uint64_t mCollisionsBefore = 0;  // restored from a saved state; the cohorts count the rest
     std::vector<std::uint64_t> mHitsBefore;
     Deaths mDeathsBefore;
