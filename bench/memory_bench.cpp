@@ -166,15 +166,25 @@ void replicateGridBuild(const ParticleSet& set, double voxelSize)
     step("  v's gathered copy freed");
     vdbp::appendAttribute<std::int64_t, vdbp::NullCodec>(grid->tree(), "id");
     vdbp::populateAttribute(grid->tree(), index->tree(), "id", vdbp::PointAttributeVector<std::int64_t>(set.id));
-    for (const auto& [name, column] :
-         {std::pair{"age", &set.age}, std::pair{"life", &set.life}, std::pair{"pscale", &set.pscale}}) {
+    std::vector<float> pscale;  // the set's column, or found from the ids as the writer finds it
+    if (set.keepsAppearance()) {
+        pscale = set.pscale;
+    } else {
+        pscale.resize(n);
+        for (std::size_t i = 0; i < n; ++i) pscale[i] = set.pscaleAt(i);
+    }
+    for (const auto& [name, column] : {std::pair{"age", &set.age}, std::pair{"life", &set.life},
+                                       std::pair{"pscale", static_cast<const std::vector<float>*>(&pscale)}}) {
         vdbp::appendAttribute<float, vdbp::NullCodec>(grid->tree(), name);
         vdbp::populateAttribute(grid->tree(), index->tree(), name, vdbp::PointAttributeVector<float>(*column));
     }
     step("+ id, age, life, pscale");
     {
         std::vector<openvdb::Vec3f> cd(n);
-        for (std::size_t i = 0; i < n; ++i) cd[i] = {set.cr[i], set.cg[i], set.cb[i]};
+        for (std::size_t i = 0; i < n; ++i) {
+            const Vec3f c = set.colourAt(i);
+            cd[i] = {c.x, c.y, c.z};
+        }
         vdbp::appendAttribute<openvdb::Vec3f, vdbp::NullCodec>(grid->tree(), "Cd");
         vdbp::populateAttribute(grid->tree(), index->tree(), "Cd", vdbp::PointAttributeVector<openvdb::Vec3f>(cd));
     }

@@ -192,17 +192,20 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
         const double from = std::max(lo, age);
         p.age[i] = float(age);
         p.life[i] = std::max(float(from + rng.uniform() * std::max(0.0, hi - from)), std::nextafter(float(age), 1e9f));
-        p.pscale[i] = float(def.pscale * rng.uniform(1.0 - def.pscaleSpread, 1.0 + def.pscaleSpread));
-        const double brightness = rng.uniform(1.0 - def.colorSpread, 1.0 + def.colorSpread);
-        p.cr[i] = float(def.color.x * brightness), p.cg[i] = float(def.color.y * brightness);
-        p.cb[i] = float(def.color.z * brightness);
+        if (p.keepsAppearance()) {  // else found from the ids, as the emitter drew them
+            p.pscale[i] = float(def.pscale * rng.uniform(1.0 - def.pscaleSpread, 1.0 + def.pscaleSpread));
+            const double brightness = rng.uniform(1.0 - def.colorSpread, 1.0 + def.colorSpread);
+            p.cr[i] = float(def.color.x * brightness), p.cg[i] = float(def.color.y * brightness);
+            p.cb[i] = float(def.color.z * brightness);
+        }
         p.id[i] = particleId(0, born - n + i);
         p.emitter[i] = 0;
         if (p.tracksDrift()) p.drift[i] = 0.0f;  // x and v in step at a frame time
     }
     // Each particle goes to the cohort its birth index belongs to, cohort after cohort.
     const auto cohorts = static_cast<std::uint32_t>(population.cohorts.size());
-    std::vector<ParticleSet> parts(cohorts, ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits()));
+    std::vector<ParticleSet> parts(
+        cohorts, ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance()));
     for (std::size_t i = 0; i < n; ++i) {
         const std::uint64_t k = born - n + i;
         for (std::uint32_t c = 0; c < cohorts; ++c) {
@@ -210,11 +213,11 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
             ParticleSet& part = parts[c];
             const std::size_t j = part.size();
             part.resize(j + 1);
-            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), p.tracksHits(),
+            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance(),
                                              [&](auto member) { (part.*member)[j] = (p.*member)[i]; });
         }
     }
-    p = ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits());
+    p = ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance());
     for (std::uint32_t c = 0; c < cohorts; ++c) {
         population.cohorts[c].count = parts[c].size();
         p.append(parts[c]);

@@ -109,9 +109,12 @@ FloorInput floorInputOf(const ParticleSet& p, double voxelSize)
     for (std::size_t i = 0; i < n; ++i) {
         in.P[i] = {p.px[i], p.py[i], p.pz[i]};
         in.v[i] = {p.vx[i], p.vy[i], p.vz[i]};
-        in.Cd[i] = {p.cr[i], p.cg[i], p.cb[i]};
+        const Vec3f c = p.colourAt(i);
+        in.Cd[i] = {c.x, c.y, c.z};
     }
-    in.id = p.id, in.age = p.age, in.life = p.life, in.pscale = p.pscale;
+    in.id = p.id, in.age = p.age, in.life = p.life;
+    in.pscale.resize(n);
+    for (std::size_t i = 0; i < n; ++i) in.pscale[i] = p.pscaleAt(i);
     in.member.assign(n, 1);
     in.voxelSize = voxelSize;
     return in;
@@ -212,8 +215,11 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
     f.cohorts.assign(kCohorts, ParticleSet());
     std::vector<std::size_t> sizes(kCohorts, 0);
     for (std::size_t i = 0; i < n; ++i) ++sizes[(i / 2) % kCohorts];
-    for (std::size_t c = 0; c < kCohorts; ++c) f.cohorts[c].resize(sizes[c]);
-    ParticleSet::forEachColumnMember(false, false, false, [&](auto member) {
+    for (std::size_t c = 0; c < kCohorts; ++c) {
+        f.cohorts[c].deriveAppearance(f.particles.appearance());
+        f.cohorts[c].resize(sizes[c]);
+    }
+    ParticleSet::forEachColumnMember(false, false, false, false, [&](auto member) {
         std::vector<std::size_t> next(kCohorts, 0);
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t c = (i / 2) % kCohorts;

@@ -5,5 +5,6 @@ add_library(windfx_emitters STATIC
   emitter_shape.cpp
   emitter.cpp
   level_set_shape.cpp
+  particle_appearance.cpp
 )
 target_link_libraries(windfx_emitters PUBLIC windfx_core PRIVATE OpenVDB::openvdb)

@@ -66,6 +66,14 @@ EmitterDef parseEmitterDef(const PresetTable& table, const std::string& presetDi
     return def;
 }
 
+ParticleAppearance particleAppearance(const std::vector<const EmitterDef*>& emitters, std::uint64_t seed)
+{
+    std::vector<ParticleAppearance::Look> looks;
+    for (const EmitterDef* def : emitters)
+        looks.push_back({def->pscale, def->pscaleSpread, def->color, def->colorSpread, shapeDrawCount(def->shape)});
+    return ParticleAppearance(looks, seed);
+}
+
 EmissionScheduleDef EmitterDef::schedule() const
 {
     EmissionScheduleDef s;
@@ -102,8 +110,8 @@ void Emitter::emit(double t0, double t1, Births& out)
         out.birthTime.push_back(birthTime);
         out.life.push_back(
             static_cast<float>(mDef.lifetime * rng.uniform(1.0 - mDef.lifetimeSpread, 1.0 + mDef.lifetimeSpread)));
-        out.pscale.push_back(
-            static_cast<float>(mDef.pscale * rng.uniform(1.0 - mDef.pscaleSpread, 1.0 + mDef.pscaleSpread)));
+        // pscale and the brightness are drawn at fixed places (ParticleAppearance finds them again).
+        out.pscale.push_back(ParticleAppearance::pscaleOfDraw(mDef.pscale, mDef.pscaleSpread, rng.uniform()));
         const double speed = mDef.speed * rng.uniform(1.0 - mDef.speedSpread, 1.0 + mDef.speedSpread);
         // A degenerate level-set normal (∇φ = 0 at every vertex of a triangle) falls back to `direction`.
         const Vec3d axis = mDef.alongNormal && length(sample.normal) > 0.0 ? sample.normal : mDef.direction;
@@ -113,10 +121,9 @@ void Emitter::emit(double t0, double t1, Births& out)
         out.vx.push_back(static_cast<float>(v.x));
         out.vy.push_back(static_cast<float>(v.y));
         out.vz.push_back(static_cast<float>(v.z));
-        const double brightness = rng.uniform(1.0 - mDef.colorSpread, 1.0 + mDef.colorSpread);
-        out.cr.push_back(static_cast<float>(mDef.color.x * brightness));
-        out.cg.push_back(static_cast<float>(mDef.color.y * brightness));
-        out.cb.push_back(static_cast<float>(mDef.color.z * brightness));
+        const Vec3f colour = ParticleAppearance::colourOfBrightness(
+            mDef.color, ParticleAppearance::brightnessOfDraw(mDef.colorSpread, rng.uniform()));
+        out.cr.push_back(colour.x), out.cg.push_back(colour.y), out.cb.push_back(colour.z);
         out.id.push_back(particleId(mIndex, k));
         out.emitter.push_back(static_cast<std::uint16_t>(mIndex));
     }

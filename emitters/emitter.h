@@ -53,6 +53,7 @@
 #include "emitters/births.h"
 #include "emitters/emission_schedule.h"
 #include "emitters/emitter_shape.h"
+#include "emitters/particle_appearance.h"
 #include "emitters/shard.h"
 
 namespace windfx {
@@ -88,6 +89,10 @@ struct EmitterDef {
 
 /// `presetDirectory` resolves a relative level-set `file` (see parseEmitterShape).
 EmitterDef parseEmitterDef(const PresetTable& table, const std::string& presetDirectory = "");
+
+/// The emitters' particles' pscale and colour, found from their ids: `emitters` in their index
+/// order, `seed` the run's.
+ParticleAppearance particleAppearance(const std::vector<const EmitterDef*>& emitters, std::uint64_t seed);
 
 /// The emitter's state between steps: births so far.
 struct EmitterState {

@@ -123,6 +123,19 @@ Vec3d directionInCone(Vec3d axis, double halfAngle, CounterRng& rng)
     return cosAlpha * axis + (sinAlpha * std::cos(phi)) * a + (sinAlpha * std::sin(phi)) * b;
 }
 
+std::uint64_t shapeDrawCount(const EmitterShape& shape)
+{
+    struct Count {
+        std::uint64_t operator()(const PointShape&) const { return 0; }
+        std::uint64_t operator()(const SphereShape& s) const { return s.surface ? 2 : 3; }
+        std::uint64_t operator()(const BoxShape&) const { return 3; }
+        std::uint64_t operator()(const DiscShape&) const { return 2; }
+        std::uint64_t operator()(const LineShape&) const { return 1; }
+        std::uint64_t operator()(const LevelSetShape&) const { return 3; }
+    };
+    return std::visit(Count{}, shape);
+}
+
 ShapeSample sampleShapeWithNormal(const EmitterShape& shape, CounterRng& rng)
 {
     struct Sampler {

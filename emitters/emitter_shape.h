@@ -76,6 +76,10 @@ bool shapeHasNormal(const EmitterShape& shape);
 /// (zero for shapes without one).
 ShapeSample sampleShapeWithNormal(const EmitterShape& shape, CounterRng& rng);
 
+/// How many numbers sampleShapeWithNormal draws for the shape: always the same for a shape, so
+/// the draws after it are at known places (particle_appearance.h).
+std::uint64_t shapeDrawCount(const EmitterShape& shape);
+
 /// The point alone: the same draws as sampleShapeWithNormal.
 inline Vec3d sampleShape(const EmitterShape& shape, CounterRng& rng)
 {

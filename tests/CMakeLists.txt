@@ -51,6 +51,7 @@ windfx_test(emitters_tests
   emitters/emitter_shape_test.cpp
   emitters/emitter_test.cpp
   emitters/level_set_shape_test.cpp
+  emitters/particle_appearance_test.cpp
 )
 target_link_libraries(emitters_tests PRIVATE windfx_emitters OpenVDB::openvdb)
 # One test program per room of engine/, linking only that room (and what it links), so a test

@@ -73,11 +73,12 @@ Splats gatherSplats(const std::vector<DensitySource>& sources, const CacheOption
         const ParticleSet& p = *source.particles;
         for (std::size_t i = 0; i < p.size(); ++i) {
             const Vec3f x = toUpAxis(options.upAxis, Vec3f{p.px[i], p.py[i], p.pz[i]});
-            const auto mass = static_cast<float>(densityParticleMass(source.kind, p.pscale[i], options));
+            const float pscale = p.pscaleAt(i);
+            const auto mass = static_cast<float>(densityParticleMass(source.kind, pscale, options));
             const bool finite = std::isfinite(x.x) && std::isfinite(x.y) && std::isfinite(x.z) && std::isfinite(mass);
             if (!finite || !(mass > 0.0f)) continue;
             s.position.emplace_back(x.x, x.y, x.z);
-            s.pscale.push_back(p.pscale[i]);
+            s.pscale.push_back(pscale);
             s.mass.push_back(mass);
         }
     }

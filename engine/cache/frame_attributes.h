@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <stdexcept>
 #include <type_traits>
 #include <utility>
 #include <vector>
@@ -257,6 +258,13 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
     using VdbVec3f = openvdb::Vec3f;
     using Read = std::optional<FrameColumns>;
     const UpAxis axis = options.upAxis;
+    // A set that finds pscale and Cd from the ids reads its id column until Cd is written.
+    bool derived = false;
+    for (const FramePart& p : parts) {
+        if (p.set->keepsAppearance()) continue;
+        if (!p.set->appearance()) throw std::logic_error("a frame's set has neither appearance columns nor emitters");
+        derived = true;
+    }
     const bool halfVectors = options.velocityCodec == VectorCodec::Half;
     const bool halfScalars = options.scalarCodec == ScalarCodec::Half;
     // TruncateCodec stores IEEE half, rounded to nearest even by Imath's conversion.
@@ -280,7 +288,7 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
         setsAttribute<std::int64_t>(
             parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; },
             [](const ParticleSet& s, std::size_t i) { touch(s.id, i); }),
-        Read(FrameColumns::Ids));
+        derived ? Read() : Read(FrameColumns::Ids));
     auto floats = [&](const char* name, std::vector<float> ParticleSet::*column, Read read) {
         floatOrHalf(name, halfScalars,
                     setsAttribute<float>(
@@ -290,18 +298,30 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
     };
     floats("age", &ParticleSet::age, std::nullopt);
     floats("life", &ParticleSet::life, std::nullopt);
-    floats("pscale", &ParticleSet::pscale, FrameColumns::Scalars);
+    floatOrHalf(
+        "pscale", halfScalars,
+        setsAttribute<float>(
+            parts, [](const ParticleSet& s, std::size_t i) { return s.pscaleAt(i); },
+            [](const ParticleSet& s, std::size_t i) { s.keepsAppearance() ? touch(s.pscale, i) : touch(s.id, i); }),
+        derived ? Read() : Read(FrameColumns::Scalars));
 
     // FixedPointCodec<_, UnitRange> stores c ∈ [0, 1] as ⌊c·(2ᵇ − 1)⌋ and clamps outside it: a
     // truncation. Clamping first (NaN to 0) and adding half a step makes that floor round to
     // nearest, so the error is ≤ 1/(2·(2ᵇ − 1)) and unbiased rather than < 1/(2ᵇ − 1) and always
     // downwards.
     const ColorCodec colours = options.colorCodec;
-    auto touchColours = [](const ParticleSet& s, std::size_t i) { touch(s.cr, i), touch(s.cg, i), touch(s.cb, i); };
+    auto touchColours = [](const ParticleSet& s, std::size_t i) {
+        if (!s.keepsAppearance()) return touch(s.id, i);
+        touch(s.cr, i), touch(s.cg, i), touch(s.cb, i);
+    };
     if (colours == ColorCodec::Float || colours == ColorCodec::Half) {
         floatOrHalf("Cd", colours == ColorCodec::Half,
                     setsAttribute<VdbVec3f>(
-                        parts, [](const ParticleSet& s, std::size_t i) { return VdbVec3f(s.cr[i], s.cg[i], s.cb[i]); },
+                        parts,
+                        [](const ParticleSet& s, std::size_t i) {
+                            const Vec3f c = s.colourAt(i);
+                            return VdbVec3f(c.x, c.y, c.z);
+                        },
                         touchColours),
                     FrameColumns::Colours);
     } else {
@@ -310,7 +330,8 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
             parts,
             [halfStep](const ParticleSet& s, std::size_t i) {
                 auto unit = [halfStep](float c) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; };
-                return VdbVec3f(unit(s.cr[i]), unit(s.cg[i]), unit(s.cb[i]));
+                const Vec3f c = s.colourAt(i);
+                return VdbVec3f(unit(c.x), unit(c.y), unit(c.z));
             },
             touchColours);
         if (colours == ColorCodec::Unit8) {

@@ -135,7 +135,9 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
             w.value(static_cast<std::uint32_t>(p.kind));
             w.value(std::uint8_t(p.tracksDrift()));
             w.value(std::uint8_t(p.tracksRotation()));
-            w.value(std::uint16_t(0));
+            // 1: the pscale and colour columns are not stored, the simulation finds them from the
+            // ids (ParticleAppearance); 0 (every state before): they follow `life`.
+            w.value(std::uint16_t(p.keepsAppearance() ? 0 : 1));
             w.value(static_cast<std::uint64_t>(p.cohorts.size()));
             for (const CohortState& c : p.cohorts) {
                 w.value(c.cohort);
@@ -150,9 +152,10 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
             // Not the hit columns: they are the frame's, cleared before the next (Simulation::advance).
             // A column is every set's, one after the other (a lent state's are the cohorts').
             const std::vector<const ParticleSet*> sets = p.sets();
-            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), false, [&](auto member) {
-                for (const ParticleSet* s : sets) w.column(s->*member);
-            });
+            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), false, p.keepsAppearance(),
+                                             [&](auto member) {
+                                                 for (const ParticleSet* s : sets) w.column(s->*member);
+                                             });
         }
         w.finish();
     });
@@ -207,7 +210,8 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
         const auto kind = r.value<std::uint32_t>();
         if (kind > static_cast<std::uint32_t>(ParticleKind::Leaves)) r.fail("bad particle kind");
         const bool drift = r.value<std::uint8_t>() != 0, rotation = r.value<std::uint8_t>() != 0;
-        r.value<std::uint16_t>();
+        const auto appearance = r.value<std::uint16_t>();
+        if (appearance > 1) r.fail("bad particle columns");
         PopulationState& p = state.populations.emplace_back();
         p.kind = static_cast<ParticleKind>(kind);
         const std::uint64_t cohorts = r.value<std::uint64_t>();
@@ -222,7 +226,7 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
             part.integrator.resize(r.count(sizeof(std::uint64_t)));
             r.column(part.integrator);
         }
-        p.particles = ParticleSet(drift, rotation);
+        p.particles = ParticleSet(drift, rotation, false, appearance == 0);
         p.particles.resize(r.count(sizeof(float)));
         p.particles.forEachColumn([&](auto& column) { r.column(column); });
     }

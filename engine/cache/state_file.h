@@ -10,7 +10,8 @@
 // Layout (little-endian): "WFXSTATE", version u32, 0 u32, fingerprint u64, first frame i64,
 // frame i64, time f64,
 // collisions u64, obstacle count u32 and hits per obstacle u64 each, five death counts u64, cohorts u32, shard rank u32 and count u32, population
-// count u32; per population kind u32, drift u8, rotation u8, 0 u16, cohort count u64 and per
+// count u32; per population kind u32, drift u8, rotation u8, appearance u16 (0: the pscale and colour
+// columns are stored; 1: not, the simulation finds them from the ids), cohort count u64 and per
 // cohort its index u32, particle count u64, emitter count u64 and births u64 each, previous step
 // f64, integrator word count u64 and the words; then the population's particle count u64 and
 // each column's raw values in ParticleSet::forEachColumn order (the cohorts' particles one after

@@ -52,8 +52,8 @@ void appendParticles(PreviewPoints& points, const ParticleSet& particles, Previe
     const std::size_t first = points.size();
     points.reserve(first + particles.size());
     for (std::size_t i = 0; i < particles.size(); ++i) {
-        points.push(particles.px[i], particles.py[i], particles.pz[i], particles.cr[i], particles.cg[i],
-                    particles.cb[i], particles.pscale[i], kind);
+        const Vec3f c = particles.colourAt(i);
+        points.push(particles.px[i], particles.py[i], particles.pz[i], c.x, c.y, c.z, particles.pscaleAt(i), kind);
     }
     if (!orientation) return;
     for (std::size_t i = 0; i < particles.size() && i < orientation->qw.size(); ++i) {

@@ -79,6 +79,9 @@ Simulation::Simulation(SimulationDef def, Shard shard)
             }
         }
     }
+    std::vector<const EmitterDef*> emitterDefs;
+    for (const EmitterEntry& e : mDef.emitters) emitterDefs.push_back(&e.def);
+    mAppearance = std::make_shared<const ParticleAppearance>(particleAppearance(emitterDefs, mDef.seed));
     const double maxStep = 1.0 / (mDef.fps * mDef.substeps);
     for (std::uint32_t c = 0; c < cohorts; ++c) {
         if (!ownsCohort(shard, c)) continue;
@@ -95,6 +98,7 @@ Simulation::Simulation(SimulationDef def, Shard shard)
             std::unique_ptr<KindIntegrator> integrator = makeIntegrator(kind, mDef);
             StepController controller(mDef.timeStep, integrator->schemeLimits(), maxStep, mDef.wind.smallestFeature());
             ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation(), mDef.recordHits);
+            particles.deriveAppearance(mAppearance);
             cohort.populations.push_back(Population{kind, std::move(particles), std::move(emitters),
                                                     std::move(integrator), controller, collisionOf(kind, mDef), 0});
         }
@@ -265,6 +269,8 @@ void Simulation::restoreState(SimulationState state)
     }
     for (std::size_t k = 0; k < mKinds.size(); ++k) {
         PopulationState& s = state.populations[k];
+        // A state that keeps pscale and colour columns (written before they were derived) hands
+        // them to no one: the emitters drew the same values, found again from the ids.
         // A saved state keeps no hits (state_file.h): they are the frame's, cleared before the next.
         s.particles.setTracksHits(mDef.recordHits);
         std::vector<ParticleSet*> parts;
@@ -399,8 +405,6 @@ void Simulation::emit(Cohort& cohort, Population& population, StepScratch& scrat
         duration[i] = static_cast<float>(t1 - births.birthTime[i]);
         particles.age[p] = duration[i];
         particles.life[p] = births.life[i];
-        particles.pscale[p] = births.pscale[i];
-        particles.cr[p] = births.cr[i], particles.cg[p] = births.cg[i], particles.cb[p] = births.cb[i];
         particles.id[p] = births.id[i];
         particles.emitter[p] = births.emitter[i];
     }

@@ -52,6 +52,7 @@ struct PopulationState {
     std::size_t size() const;
     bool tracksDrift() const { return sets().front()->tracksDrift(); }
     bool tracksRotation() const { return sets().front()->tracksRotation(); }
+    bool keepsAppearance() const { return sets().front()->keepsAppearance(); }
 };
 
 /// Everything a simulation carries from one frame to the next, copied out at a frame: what the
@@ -144,7 +145,8 @@ private:
     std::vector<ParticleKind> mKinds;
     std::vector<Cohort> mCohorts;
     std::unique_ptr<StepScratchPool> mScratch = std::make_unique<StepScratchPool>();
-    std::uint64_t mCollisionsBefore = 0;  // restored from a saved state; the cohorts count the rest
+    std::shared_ptr<const ParticleAppearance> mAppearance;  // every population's pscale and colour
+    std::uint64_t mCollisionsBefore = 0;                    // restored from a saved state; the cohorts count the rest
     std::vector<std::uint64_t> mHitsBefore;
     Deaths mDeathsBefore;
     std::int64_t mFrame = 0;

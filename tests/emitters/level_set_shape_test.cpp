@@ -186,6 +186,28 @@ TEST_F(LevelSetShapeTest, DirectionNormalLaunchesAlongTheOutwardNormal)
     EXPECT_GT(worst, 0.998);
 }
 
+// A level set draws the numbers it says, so its births' pscale and colour are found again from
+// their ids (ParticleAppearance), as every analytic shape's are (particle_appearance_test.cpp).
+TEST_F(LevelSetShapeTest, BirthsPscaleAndColourAreFoundAgainFromTheirIds)
+{
+    PresetDocument doc("shape = \"level_set\"\nfile = \"" + sOnly->filename().string() +
+                           "\"\ndirection = \"normal\"\nspeed = 2\ncone_angle = 20\nrate = 3000\n"
+                           "pscale_spread = 0.5\ncolor = [0.2, 0.4, 0.8]\ncolor_spread = 0.5\n",
+                       "n.toml");
+    const EmitterDef def = parseEmitterDef(doc.root(), sOnly->parent_path().string());
+    EXPECT_EQ(shapeDrawCount(def.shape), 3u);
+    const ParticleAppearance appearance = particleAppearance({&def, &def}, 5);
+    Emitter emitter(def, 1, 5);
+    Births births;
+    emitter.emit(0.0, 0.5, births);
+    ASSERT_EQ(births.size(), 1500u);
+    for (std::size_t i = 0; i < births.size(); ++i) {
+        ASSERT_EQ(appearance.pscale(births.id[i]), births.pscale[i]) << i;
+        const Vec3f c = appearance.colour(births.id[i]);
+        ASSERT_TRUE(c.x == births.cr[i] && c.y == births.cg[i] && c.z == births.cb[i]) << i;
+    }
+}
+
 // A moving level set moves and turns about the centre of its surface's bounding box: the ball
 // keyed to (5, 0, 2) and turned keeps its births on the sphere round there, launched outward.
 TEST_F(LevelSetShapeTest, AMovingLevelSetCarriesItsSurfaceAboutItsBoundsCentre)

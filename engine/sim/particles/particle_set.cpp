@@ -41,6 +41,14 @@ void ParticleSet::clearHits()
     });
 }
 
+void ParticleSet::deriveAppearance(std::shared_ptr<const ParticleAppearance> appearance)
+{
+    if (!appearance) throw std::logic_error("ParticleSet::deriveAppearance: no appearance");
+    mKeepsAppearance = false;
+    mAppearance = std::move(appearance);
+    for (std::vector<float>* column : {&pscale, &cr, &cg, &cb}) std::vector<float>().swap(*column);
+}
+
 void ParticleSet::reserve(std::size_t n)
 {
     forEachColumn([n](auto& column) { column.reserve(n); });
@@ -77,7 +85,9 @@ std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
 
 void ParticleSet::append(const ParticleSet& other)
 {
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
+    if (other.mKeepsAppearance != mKeepsAppearance)
+        throw std::logic_error("ParticleSet::append: one set keeps its appearance, the other does not");
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
         auto& column = this->*member;
         const auto& from = other.*member;
         column.insert(column.end(), from.begin(), from.end());
@@ -92,8 +102,9 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
     }
     const ParticleSet& first = *parts.front();
     if (first.mTracksDrift != mTracksDrift || first.mTracksRotation != mTracksRotation ||
-        first.mTracksHits != mTracksHits)
-        *this = ParticleSet(first.mTracksDrift, first.mTracksRotation, first.mTracksHits);
+        first.mTracksHits != mTracksHits || first.mKeepsAppearance != mKeepsAppearance)
+        *this = ParticleSet(first.mTracksDrift, first.mTracksRotation, first.mTracksHits, first.mKeepsAppearance);
+    mAppearance = first.mAppearance;
     std::vector<std::size_t> starts;
     std::size_t n = 0;
     for (const ParticleSet* part : parts) starts.push_back(n), n += part->size();
@@ -101,7 +112,7 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
     // frames, not every frame; it is emptied first, so reallocating copies nothing. A new column
     // gets exactly its size.
     std::vector<std::function<void(std::size_t)>> columns;
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
         auto& column = this->*member;
         if (column.capacity() < n) {
             const bool reused = column.capacity() > 0;
@@ -120,10 +131,12 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
 ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
 {
     if (parts.empty()) return ParticleSet();
-    ParticleSet all(parts.front()->tracksDrift(), parts.front()->tracksRotation(), parts.front()->tracksHits());
+    const ParticleSet& first = *parts.front();
+    ParticleSet all(first.mTracksDrift, first.mTracksRotation, first.mTracksHits, first.mKeepsAppearance);
+    all.mAppearance = first.mAppearance;
     std::size_t n = 0;
     for (const ParticleSet* part : parts) n += part->size();
-    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, all.mTracksHits, [&](auto member) {
+    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, all.mTracksHits, all.mKeepsAppearance, [&](auto member) {
         auto& column = all.*member;
         column.reserve(n);
         for (ParticleSet* part : parts) {
@@ -141,10 +154,22 @@ void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vec
     for (std::size_t c : counts) n += c;
     if (parts.size() != counts.size() || n != size())
         throw std::logic_error("ParticleSet::scatter: counts do not add up");
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, [&](auto member) {
+    for (const ParticleSet* part : parts)
+        if (part->mKeepsAppearance && !mKeepsAppearance)
+            throw std::logic_error("ParticleSet::scatter: a part keeps the appearance this set does not");
+    // A part that finds its appearance from the ids takes no pscale or colour columns.
+    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
         auto& column = this->*member;
+        bool appearance = false;
+        if constexpr (std::is_same_v<decltype(member), std::vector<float> ParticleSet::*>)
+            appearance = member == &ParticleSet::pscale || member == &ParticleSet::cr || member == &ParticleSet::cg ||
+                         member == &ParticleSet::cb;
         std::size_t at = 0;
         for (std::size_t i = 0; i < parts.size(); ++i) {
+            if (appearance && !parts[i]->mKeepsAppearance) {
+                at += counts[i];
+                continue;
+            }
             auto& to = parts[i]->*member;
             to.assign(column.begin() + static_cast<std::ptrdiff_t>(at),
                       column.begin() + static_cast<std::ptrdiff_t>(at + counts[i]));
@@ -160,7 +185,8 @@ std::string ParticleSet::describe(std::size_t maxParticles) const
     os << size() << " particle(s)";
     for (std::size_t i = 0; i < size() && i < maxParticles; ++i) {
         os << "\n  id=" << id[i] << " P=(" << px[i] << ", " << py[i] << ", " << pz[i] << ") v=(" << vx[i] << ", "
-           << vy[i] << ", " << vz[i] << ") age=" << age[i] << " life=" << life[i] << " pscale=" << pscale[i];
+           << vy[i] << ", " << vz[i] << ") age=" << age[i] << " life=" << life[i];
+        if (mKeepsAppearance || mAppearance) os << " pscale=" << pscaleAt(i);
     }
     return os.str();
 }

@@ -8,10 +8,12 @@
 // written by the collisions and read only by the cache.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "core/vec3.h"
+#include "emitters/particle_appearance.h"
 
 namespace windfx {
 
@@ -37,8 +39,10 @@ public:
     std::vector<float> hitvx, hitvy, hitvz;  // m/s, the surface's velocity there and then, hitv
     std::vector<float> hittime;              // s
     // Cold: read and written once per step or per frame.
-    std::vector<float> age;         // s since birth
-    std::vector<float> life;        // s, dies when age >= life
+    std::vector<float> age;   // s since birth
+    std::vector<float> life;  // s, dies when age >= life
+    // Kept only when the set does not derive them from the ids (see keepsAppearance): read them
+    // through pscaleAt and colourAt.
     std::vector<float> pscale;      // m
     std::vector<float> cr, cg, cb;  // colour Cd, linear RGB
     std::vector<std::int64_t> id;   // unique, stable for a particle's life
@@ -49,13 +53,32 @@ public:
 
     /// Keeps the `drift` column, which only staggered schemes need, the orientation columns,
     /// which only kinds that turn need, and the hit columns, which only caches that write hits need.
-    explicit ParticleSet(bool tracksDrift = false, bool tracksRotation = false, bool tracksHits = false)
-        : mTracksDrift(tracksDrift), mTracksRotation(tracksRotation), mTracksHits(tracksHits)
+    /// A set that does not keep its appearance (pscale and Cd) finds it from the ids, once given
+    /// the emitters' ParticleAppearance (deriveAppearance).
+    explicit ParticleSet(bool tracksDrift = false, bool tracksRotation = false, bool tracksHits = false,
+                         bool keepsAppearance = true)
+        : mTracksDrift(tracksDrift),
+          mTracksRotation(tracksRotation),
+          mTracksHits(tracksHits),
+          mKeepsAppearance(keepsAppearance)
     {
     }
     bool tracksDrift() const { return mTracksDrift; }
     bool tracksRotation() const { return mTracksRotation; }
     bool tracksHits() const { return mTracksHits; }
+    bool keepsAppearance() const { return mKeepsAppearance; }
+    /// Drops the pscale and colour columns: from now on they are found from the ids (a
+    /// simulation's particles, whose emitters drew them at known places).
+    void deriveAppearance(std::shared_ptr<const ParticleAppearance> appearance);
+    /// What a set that does not keep its appearance finds it with; null for one that keeps it, or
+    /// read from a resume state and not yet handed to its simulation.
+    const std::shared_ptr<const ParticleAppearance>& appearance() const { return mAppearance; }
+    /// Particle i's pscale (m) and colour, from the columns or from its id.
+    float pscaleAt(std::size_t i) const { return mKeepsAppearance ? pscale[i] : mAppearance->pscale(id[i]); }
+    Vec3f colourAt(std::size_t i) const
+    {
+        return mKeepsAppearance ? Vec3f{cr[i], cg[i], cb[i]} : mAppearance->colour(id[i]);
+    }
     /// Starts or stops keeping the hit columns: started, every particle has no hit.
     void setTracksHits(bool tracksHits);
     /// Every particle back to no hit (the start of a frame); nothing when hits are not kept.
@@ -99,7 +122,9 @@ public:
     template <class F>
     void forEachColumn(F&& f)
     {
-        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life), f(pscale), f(cr), f(cg), f(cb), f(id), f(emitter);
+        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life);
+        if (mKeepsAppearance) f(pscale), f(cr), f(cg), f(cb);
+        f(id), f(emitter);
         if (mTracksDrift) f(drift);
         if (mTracksRotation) f(qw), f(qx), f(qy), f(qz), f(wx), f(wy), f(wz);
         if (mTracksHits) forEachHitColumnMember([&](auto member) { f(this->*member); });
@@ -113,11 +138,12 @@ public:
     /// Calls f(&ParticleSet::column) for every column a set with these flags keeps, in
     /// forEachColumn's order: for operations on the same column of several sets.
     template <class F>
-    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, bool tracksHits, F&& f)
+    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, bool tracksHits, bool keepsAppearance, F&& f)
     {
         using S = ParticleSet;
-        f(&S::px), f(&S::py), f(&S::pz), f(&S::vx), f(&S::vy), f(&S::vz), f(&S::age), f(&S::life), f(&S::pscale);
-        f(&S::cr), f(&S::cg), f(&S::cb), f(&S::id), f(&S::emitter);
+        f(&S::px), f(&S::py), f(&S::pz), f(&S::vx), f(&S::vy), f(&S::vz), f(&S::age), f(&S::life);
+        if (keepsAppearance) f(&S::pscale), f(&S::cr), f(&S::cg), f(&S::cb);
+        f(&S::id), f(&S::emitter);
         if (tracksDrift) f(&S::drift);
         if (tracksRotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
         if (tracksHits) forEachHitColumnMember(f);
@@ -135,6 +161,8 @@ private:
     bool mTracksDrift = false;
     bool mTracksRotation = false;
     bool mTracksHits = false;
+    bool mKeepsAppearance = true;
+    std::shared_ptr<const ParticleAppearance> mAppearance;
 };
 
 }  // namespace windfx

@@ -112,8 +112,9 @@ TEST_F(VdbCache, RoundTripsThroughOpenVdbWithinThePositionCodecTolerance)
         ASSERT_EQ(r.v, openvdb::Vec3f(particles.vx[i], particles.vy[i], particles.vz[i]));
         ASSERT_EQ(r.age, particles.age[i]);
         ASSERT_EQ(r.life, particles.life[i]);
-        ASSERT_EQ(r.pscale, particles.pscale[i]);
-        ASSERT_EQ(r.Cd, openvdb::Vec3f(particles.cr[i], particles.cg[i], particles.cb[i]));
+        ASSERT_EQ(r.pscale, particles.pscaleAt(i));
+        const Vec3f colour = particles.colourAt(i);
+        ASSERT_EQ(r.Cd, openvdb::Vec3f(colour.x, colour.y, colour.z));
     }
     EXPECT_GT(worst, 0.0);  // the codec really quantises: a lossless path would make this test vacuous
 

@@ -74,6 +74,17 @@ void expectSameState(const SimulationState& a, const SimulationState& b)
         ASSERT_EQ(columnsA.size(), columnsB.size());
         for (std::size_t k = 0; k < columnsA.size(); ++k)
             EXPECT_TRUE(columnsA[k] == columnsB[k]) << "population " << i << " column " << k;
+        // pscale and Cd: columns, or found from the ids (a state read from a file finds them once
+        // restored into its simulation).
+        EXPECT_EQ(p.particles.keepsAppearance(), q.particles.keepsAppearance());
+        auto readable = [](const ParticleSet& s) { return s.keepsAppearance() || s.appearance() != nullptr; };
+        if (!readable(p.particles) || !readable(q.particles)) continue;
+        std::size_t differ = 0;
+        for (std::size_t k = 0; k < p.particles.size(); ++k) {
+            const Vec3f x = p.particles.colourAt(k), y = q.particles.colourAt(k);
+            differ += p.particles.pscaleAt(k) != q.particles.pscaleAt(k) || x.x != y.x || x.y != y.y || x.z != y.z;
+        }
+        EXPECT_EQ(differ, 0u) << "population " << i << ": pscale or Cd";
     }
 }
 
@@ -195,6 +206,40 @@ TEST(SimulationResume, ContinuesBitForBitFromASavedState)
         EXPECT_GT(a.particleCount(), 50u);
         expectSameState(c, a);
     }
+    fs::remove(path);
+}
+
+// A state that keeps the pscale and colour columns, as every state did before the simulation
+// found them from the ids, resumes the same run: the columns it stores are what the emitters drew.
+TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
+{
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_columns_" + std::to_string(::getpid()));
+    SceneDef scene = smallStorm();
+    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    for (int f = 0; f < 24; ++f) straight.advanceFrame();
+    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
+    SimulationState state = interrupted.captureState();
+    for (PopulationState& p : state.populations) {
+        const ParticleSet& derived = p.particles;
+        ASSERT_FALSE(derived.keepsAppearance());
+        ParticleSet kept(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), true);
+        kept.resize(derived.size());
+        ParticleSet::forEachColumnMember(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), false,
+                                         [&](auto member) { kept.*member = derived.*member; });
+        for (std::size_t i = 0; i < derived.size(); ++i) {
+            const Vec3f c = derived.colourAt(i);
+            kept.pscale[i] = derived.pscaleAt(i), kept.cr[i] = c.x, kept.cg[i] = c.y, kept.cb[i] = c.z;
+        }
+        p.particles = std::move(kept);
+    }
+    writeStateFile(path, state, 1, 1);
+    SimulationState read = readStateFile(path, 1).state;
+    ASSERT_TRUE(read.populations.at(0).particles.keepsAppearance());
+    resumed.restoreState(std::move(read));
+    while (resumed.frame() < 24) resumed.advanceFrame();
+    const SimulationState a = straight.captureState(), c = resumed.captureState();
+    EXPECT_GT(a.particleCount(), 50u);
+    expectSameState(c, a);
     fs::remove(path);
 }
 

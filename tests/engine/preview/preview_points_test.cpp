@@ -33,8 +33,8 @@ TEST(PreviewPoints, ASimulationsPopulationsKeepTheirKinds)
         EXPECT_EQ(points.kind[i], isSmoke ? PreviewKind::Smoke : PreviewKind::Dust) << i;
         EXPECT_EQ(points.x[i], set.px[k]);
         EXPECT_EQ(points.z[i], set.pz[k]);
-        EXPECT_EQ(points.radius[i], set.pscale[k]);
-        EXPECT_EQ(points.b[i], set.cb[k]);
+        EXPECT_EQ(points.radius[i], set.pscaleAt(k));
+        EXPECT_EQ(points.b[i], set.colourAt(k).z);
     }
     EXPECT_FALSE(points.hasNormals());
 }

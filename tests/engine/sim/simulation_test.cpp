@@ -40,8 +40,10 @@ std::uint64_t hashParticles(const ParticleSet& p)
             h = mix64(h ^ bits);
         }
     };
+    std::vector<float> pscale(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) pscale[i] = p.pscaleAt(i);
     mixIn(p.id), mixIn(p.px), mixIn(p.py), mixIn(p.pz), mixIn(p.vx), mixIn(p.vy), mixIn(p.vz), mixIn(p.age),
-        mixIn(p.life), mixIn(p.pscale);
+        mixIn(p.life), mixIn(pscale);
     return h;
 }
 
