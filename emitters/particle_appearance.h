@@ -31,28 +31,33 @@ public:
     float pscale(std::int64_t id) const
     {
         const Emitter& e = emitterOf(id);
-        return pscaleOfDraw(e.pscale, e.pscaleSpread, CounterRng(e.key, indexOf(id)).uniformAt(e.pscaleDraw));
+        const double u = CounterRng(e.key, indexOf(id)).uniformAt(e.pscaleDraw);
+        return static_cast<float>(e.pscale * (e.pscaleLow + e.pscaleWidth * u));
     }
     Vec3f colour(std::int64_t id) const
     {
         const Emitter& e = emitterOf(id);
-        const double b = brightnessOfDraw(e.colorSpread, CounterRng(e.key, indexOf(id)).uniformAt(e.brightnessDraw));
-        return colourOfBrightness(e.color, b);
+        const double u = CounterRng(e.key, indexOf(id)).uniformAt(e.brightnessDraw);
+        return colourOfBrightness(e.color, e.brightnessLow + e.brightnessWidth * u);
     }
+    /// The same for n ids at once (a frame's pages): the hashes of a block in SIMD
+    /// (appearance_kernels.h), the same values as one at a time.
+    void pscales(const std::int64_t* ids, std::size_t n, float* out) const;
+    void colours(const std::int64_t* ids, std::size_t n, Vec3f* out) const;
     std::size_t emitterCount() const { return mEmitters.size(); }
 
     // Where the emitter draws them, after the shape's draws.
     static constexpr std::uint64_t kPscaleDraw = 2, kBrightnessDraw = 6;
 
-    // What a draw u ∈ [0, 1) gives: the one formula of Emitter::emit and of the lookups above.
+    // What a draw u ∈ [0, 1) gives, as CounterRng::uniform(1 − spread, 1 + spread) makes it: the
+    // one formula of Emitter::emit and of the lookups above (which keep the low end and the width).
+    static double spreadLow(double spread) { return 1.0 - spread; }
+    static double spreadWidth(double spread) { return (1.0 + spread) - (1.0 - spread); }
     static float pscaleOfDraw(double pscale, double spread, double u)
     {
-        return static_cast<float>(pscale * ((1.0 - spread) + ((1.0 + spread) - (1.0 - spread)) * u));
+        return static_cast<float>(pscale * (spreadLow(spread) + spreadWidth(spread) * u));
     }
-    static double brightnessOfDraw(double spread, double u)
-    {
-        return (1.0 - spread) + ((1.0 + spread) - (1.0 - spread)) * u;
-    }
+    static double brightnessOfDraw(double spread, double u) { return spreadLow(spread) + spreadWidth(spread) * u; }
     static Vec3f colourOfBrightness(const Vec3d& color, double brightness)
     {
         return {static_cast<float>(color.x * brightness), static_cast<float>(color.y * brightness),
@@ -62,9 +67,9 @@ public:
 private:
     struct Emitter {
         std::uint64_t key = 0;  // CounterRng::emitterKey
-        double pscale = 0.0, pscaleSpread = 0.0;
+        double pscale = 0.0, pscaleLow = 1.0, pscaleWidth = 0.0;
         Vec3d color;
-        double colorSpread = 0.0;
+        double brightnessLow = 1.0, brightnessWidth = 0.0;
         std::uint64_t pscaleDraw = 0, brightnessDraw = 0;  // the shape's draws plus kPscaleDraw, kBrightnessDraw
     };
     static constexpr std::uint64_t kIndexMask = (std::uint64_t(1) << 40) - 1;

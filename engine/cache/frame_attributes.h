@@ -123,6 +123,12 @@ public:
     template <class F>
     void gather(const std::uint32_t* order, std::size_t n, F&& f, std::size_t ahead = 16) const
     {
+        if constexpr (requires(const Read& r, const ParticleSet& s, const std::uint32_t* i, Value* out) {
+                          r.block(s, i, std::size_t{}, out);
+                      }) {
+            gatherBlocks(order, n, f);
+            return;
+        }
         if (mParts.size() == 1) {
             const ParticleSet& s = *mParts[0].set;
             for (std::size_t j = 0; j < n; ++j) {
@@ -151,6 +157,29 @@ public:
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
 private:
+    // For a Read that finds a block of values at once (Read::block(set, indices, m, out)): each
+    // run of one set's points in a block of the order read together.
+    template <class F>
+    void gatherBlocks(const std::uint32_t* order, std::size_t n, F& f) const
+    {
+        constexpr std::size_t kBlock = 64;
+        std::uint32_t index[kBlock];
+        Value values[kBlock];
+        for (std::size_t first = 0; first < n; first += kBlock) {
+            const std::size_t m = std::min(kBlock, n - first);
+            for (std::size_t t = 0; t < m;) {
+                const std::size_t k = mParts.partOf(order[first + t]);
+                const std::size_t begin = mParts.begin(k), end = mParts[k].end;
+                std::size_t u = t;
+                for (; u < m && order[first + u] >= begin && order[first + u] < end; ++u)
+                    index[u] = static_cast<std::uint32_t>(order[first + u] - begin);
+                mRead.block(*mParts[k].set, index + t, u - t, values + t);
+                t = u;
+            }
+            for (std::size_t t = 0; t < m; ++t) f(first + t, values[t]);
+        }
+    }
+
     // Point i of part k: Read(set, i), or Read(set, i, k) for a value that depends on the part.
     Value read(std::size_t k, std::size_t i) const
     {
@@ -172,6 +201,45 @@ SetsAttribute<Value, Read, Touch> setsAttribute(const FrameNumbering& parts, Rea
 }
 
 inline openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v.z); }
+
+// pscale and Cd, from a set's columns or found from its ids a block at a time
+// (ParticleAppearance::pscales, colours: the hashes in SIMD, the ids read together). `Colour`
+// turns the colour into the written value.
+struct PscaleRead {
+    float operator()(const ParticleSet& s, std::size_t i) const { return s.pscaleAt(i); }
+    void block(const ParticleSet& s, const std::uint32_t* index, std::size_t m, float* out) const
+    {
+        if (s.keepsAppearance()) {
+            for (std::size_t t = 0; t < m; ++t) out[t] = s.pscale[index[t]];
+            return;
+        }
+        std::int64_t ids[64];
+        for (std::size_t t = 0; t < m; ++t) ids[t] = s.id[index[t]];
+        s.appearance()->pscales(ids, m, out);
+    }
+};
+template <class Colour>
+struct ColourRead {
+    Colour colour;
+    openvdb::Vec3f operator()(const ParticleSet& s, std::size_t i) const { return colour(s.colourAt(i)); }
+    void block(const ParticleSet& s, const std::uint32_t* index, std::size_t m, openvdb::Vec3f* out) const
+    {
+        Vec3f c[64];
+        if (s.keepsAppearance()) {
+            for (std::size_t t = 0; t < m; ++t) c[t] = {s.cr[index[t]], s.cg[index[t]], s.cb[index[t]]};
+        } else {
+            std::int64_t ids[64];
+            for (std::size_t t = 0; t < m; ++t) ids[t] = s.id[index[t]];
+            s.appearance()->colours(ids, m, c);
+        }
+        for (std::size_t t = 0; t < m; ++t) out[t] = colour(c[t]);
+    }
+};
+template <class Colour>
+ColourRead<Colour> colourRead(Colour colour)
+{
+    return {std::move(colour)};
+}
 
 // P in the written frame (a permutation and a sign change: exact in float).
 inline auto positionsOf(const FrameNumbering& sets, UpAxis axis)
@@ -298,12 +366,12 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
     };
     floats("age", &ParticleSet::age, std::nullopt);
     floats("life", &ParticleSet::life, std::nullopt);
-    floatOrHalf(
-        "pscale", halfScalars,
-        setsAttribute<float>(
-            parts, [](const ParticleSet& s, std::size_t i) { return s.pscaleAt(i); },
-            [](const ParticleSet& s, std::size_t i) { s.keepsAppearance() ? touch(s.pscale, i) : touch(s.id, i); }),
-        derived ? Read() : Read(FrameColumns::Scalars));
+    floatOrHalf("pscale", halfScalars,
+                setsAttribute<float>(parts, PscaleRead{},
+                                     [](const ParticleSet& s, std::size_t i) {
+                                         s.keepsAppearance() ? touch(s.pscale, i) : touch(s.id, i);
+                                     }),
+                derived ? Read() : Read(FrameColumns::Scalars));
 
     // FixedPointCodec<_, UnitRange> stores c ∈ [0, 1] as ⌊c·(2ᵇ − 1)⌋ and clamps outside it: a
     // truncation. Clamping first (NaN to 0) and adding half a step makes that floor round to
@@ -316,23 +384,16 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
     };
     if (colours == ColorCodec::Float || colours == ColorCodec::Half) {
         floatOrHalf("Cd", colours == ColorCodec::Half,
-                    setsAttribute<VdbVec3f>(
-                        parts,
-                        [](const ParticleSet& s, std::size_t i) {
-                            const Vec3f c = s.colourAt(i);
-                            return VdbVec3f(c.x, c.y, c.z);
-                        },
-                        touchColours),
+                    setsAttribute<VdbVec3f>(parts, colourRead([](const Vec3f& c) { return VdbVec3f(c.x, c.y, c.z); }),
+                                            touchColours),
                     FrameColumns::Colours);
     } else {
         const float halfStep = colours == ColorCodec::Unit8 ? 0.5f / 255.0f : 0.5f / 65535.0f;
         const auto rounded = setsAttribute<VdbVec3f>(
-            parts,
-            [halfStep](const ParticleSet& s, std::size_t i) {
-                auto unit = [halfStep](float c) { return (c > 0.0f ? (c < 1.0f ? c : 1.0f) : 0.0f) + halfStep; };
-                const Vec3f c = s.colourAt(i);
+            parts, colourRead([halfStep](const Vec3f& c) {
+                auto unit = [halfStep](float x) { return (x > 0.0f ? (x < 1.0f ? x : 1.0f) : 0.0f) + halfStep; };
                 return VdbVec3f(unit(c.x), unit(c.y), unit(c.z));
-            },
+            }),
             touchColours);
         if (colours == ColorCodec::Unit8) {
             add("Cd",

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "emitters/appearance_kernels.h"
 #include "emitters/counter_rng.h"
 #include "emitters/emitter.h"
 
@@ -88,6 +89,44 @@ TEST(ParticleAppearance, WithoutSpreadIsTheEmittersValues)
         EXPECT_EQ(appearance.pscale(particleId(0, k)), 0.125f);
         const Vec3f c = appearance.colour(particleId(0, k));
         EXPECT_TRUE(c.x == 0.5f && c.y == 0.25f && c.z == 1.0f);
+    }
+}
+
+// Every instruction set's hashes are counter_rng.h's, bit for bit.
+TEST(AppearanceKernels, EveryLevelHashesAsCounterRngDraws)
+{
+    const AppearanceKernels* levels[3];
+    const std::size_t count = availableAppearanceKernels(levels);
+    ASSERT_GE(count, 1u);
+    constexpr std::size_t n = 203;  // not a multiple of any vector width
+    std::vector<std::uint64_t> keys(n), steps(n), bits(n);
+    for (std::size_t t = 0; t < n; ++t) keys[t] = mix64(t) ^ (t << 40), steps[t] = 0x9e3779b97f4a7c15ULL * (t % 9);
+    for (std::size_t l = 0; l < count; ++l) {
+        levels[l]->drawBits(keys.data(), steps.data(), n, bits.data());
+        for (std::size_t t = 0; t < n; ++t)
+            ASSERT_EQ(bits[t], mix64(mix64(keys[t]) + steps[t]) >> 11) << levels[l]->name << " " << t;
+    }
+}
+
+// A block of ids from several emitters, in any order: the same values as one id at a time.
+TEST(ParticleAppearance, ABlockOfIdsGivesWhatEachIdGives)
+{
+    std::vector<ParticleAppearance::Look> looks(3);
+    for (std::size_t e = 0; e < looks.size(); ++e) {
+        looks[e].pscale = 0.01 * double(e + 1), looks[e].pscaleSpread = 0.1 * double(e);
+        looks[e].color = {0.2, 0.5, 0.9}, looks[e].colorSpread = 0.3, looks[e].shapeDraws = e;
+    }
+    const ParticleAppearance appearance(looks, 12);
+    std::vector<std::int64_t> ids;
+    for (std::uint64_t k = 0; k < 300; ++k) ids.push_back(particleId(std::uint32_t(mix64(k) % 3), mix64(k + 7) >> 30));
+    std::vector<float> pscales(ids.size());
+    std::vector<Vec3f> colours(ids.size());
+    appearance.pscales(ids.data(), ids.size(), pscales.data());
+    appearance.colours(ids.data(), ids.size(), colours.data());
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        ASSERT_EQ(pscales[i], appearance.pscale(ids[i])) << i;
+        const Vec3f c = appearance.colour(ids[i]);
+        ASSERT_TRUE(c.x == colours[i].x && c.y == colours[i].y && c.z == colours[i].z) << i;
     }
 }
 
