@@ -123,7 +123,7 @@ public:
     template <class F>
     void gather(const std::uint32_t* order, std::size_t n, F&& f, std::size_t ahead = 16) const
     {
-        if constexpr (requires(const Read& r, const ParticleSet& s, const std::uint32_t* i, Value* out) {
+        if constexpr (requires(const Read& r, const ParticleSet* const* s, const std::uint32_t* i, Value* out) {
                           r.block(s, i, std::size_t{}, out);
                       }) {
             gatherBlocks(order, n, f);
@@ -157,28 +157,33 @@ public:
     void getPos(std::size_t n, Value& xyz) const { get(xyz, n); }
 
 private:
-    // For a Read that finds a block of values at once (Read::block(set, indices, m, out)): each
-    // run of one set's points in a block of the order read together.
+    // For a Read that finds a block of values at once (Read::block(sets, indices, m, out), sets[t]
+    // holding point indices[t]): the block's points found, then read together.
     template <class F>
     void gatherBlocks(const std::uint32_t* order, std::size_t n, F& f) const
     {
         constexpr std::size_t kBlock = 64;
+        const ParticleSet* sets[kBlock];
         std::uint32_t index[kBlock];
         Value values[kBlock];
         for (std::size_t first = 0; first < n; first += kBlock) {
             const std::size_t m = std::min(kBlock, n - first);
-            for (std::size_t t = 0; t < m;) {
-                const std::size_t k = mParts.partOf(order[first + t]);
-                const std::size_t begin = mParts.begin(k), end = mParts[k].end;
-                std::size_t u = t;
-                for (; u < m && order[first + u] >= begin && order[first + u] < end; ++u)
-                    index[u] = static_cast<std::uint32_t>(order[first + u] - begin);
-                mRead.block(*mParts[k].set, index + t, u - t, values + t);
-                t = u;
+            for (std::size_t t = 0; t < m; ++t) {
+                const std::size_t k = partOf(order[first + t]);
+                sets[t] = mParts[k].set;
+                index[t] = static_cast<std::uint32_t>(order[first + t] - mParts.begin(k));
+                // What the next block reads, asked for a block ahead.
+                if (first + kBlock + t < n) {
+                    const std::size_t next = order[first + kBlock + t], l = partOf(next);
+                    mTouch(*mParts[l].set, next - mParts.begin(l));
+                }
             }
+            mRead.block(sets, index, m, values);
             for (std::size_t t = 0; t < m; ++t) f(first + t, values[t]);
         }
     }
+
+    std::size_t partOf(std::size_t n) const { return mParts.size() == 1 ? 0 : mParts.partOf(n); }
 
     // Point i of part k: Read(set, i), or Read(set, i, k) for a value that depends on the part.
     Value read(std::size_t k, std::size_t i) const
@@ -205,33 +210,54 @@ inline openvdb::Vec3f vdbVec(const Vec3f& v) { return openvdb::Vec3f(v.x, v.y, v
 // pscale and Cd, from a set's columns or found from its ids a block at a time
 // (ParticleAppearance::pscales, colours: the hashes in SIMD, the ids read together). `Colour`
 // turns the colour into the written value.
+// The ids of a block's points whose sets find their appearance (all from one simulation: one
+// ParticleAppearance), the others' values read from their columns by `kept`.
+template <class Value, class Kept, class Found>
+void readAppearanceBlock(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, Value* out,
+                         Kept kept, Found found)
+{
+    std::int64_t ids[64];
+    std::uint32_t at[64];
+    std::size_t derived = 0;
+    const ParticleAppearance* appearance = nullptr;
+    for (std::size_t t = 0; t < m; ++t) {
+        const ParticleSet& s = *sets[t];
+        if (s.keepsAppearance() || (appearance && s.appearance().get() != appearance)) {
+            out[t] = kept(s, index[t]);
+            continue;
+        }
+        appearance = s.appearance().get();
+        ids[derived] = s.id[index[t]], at[derived++] = static_cast<std::uint32_t>(t);
+    }
+    if (derived == 0) return;
+    Value values[64];
+    found(*appearance, ids, derived, values);
+    for (std::size_t d = 0; d < derived; ++d) out[at[d]] = values[d];
+}
+
 struct PscaleRead {
     float operator()(const ParticleSet& s, std::size_t i) const { return s.pscaleAt(i); }
-    void block(const ParticleSet& s, const std::uint32_t* index, std::size_t m, float* out) const
+    void block(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, float* out) const
     {
-        if (s.keepsAppearance()) {
-            for (std::size_t t = 0; t < m; ++t) out[t] = s.pscale[index[t]];
-            return;
-        }
-        std::int64_t ids[64];
-        for (std::size_t t = 0; t < m; ++t) ids[t] = s.id[index[t]];
-        s.appearance()->pscales(ids, m, out);
+        readAppearanceBlock(
+            sets, index, m, out, [](const ParticleSet& s, std::size_t i) { return s.pscaleAt(i); },
+            [](const ParticleAppearance& a, const std::int64_t* ids, std::size_t n, float* values) {
+                a.pscales(ids, n, values);
+            });
     }
 };
 template <class Colour>
 struct ColourRead {
     Colour colour;
     openvdb::Vec3f operator()(const ParticleSet& s, std::size_t i) const { return colour(s.colourAt(i)); }
-    void block(const ParticleSet& s, const std::uint32_t* index, std::size_t m, openvdb::Vec3f* out) const
+    void block(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, openvdb::Vec3f* out) const
     {
         Vec3f c[64];
-        if (s.keepsAppearance()) {
-            for (std::size_t t = 0; t < m; ++t) c[t] = {s.cr[index[t]], s.cg[index[t]], s.cb[index[t]]};
-        } else {
-            std::int64_t ids[64];
-            for (std::size_t t = 0; t < m; ++t) ids[t] = s.id[index[t]];
-            s.appearance()->colours(ids, m, c);
-        }
+        readAppearanceBlock(
+            sets, index, m, c, [](const ParticleSet& s, std::size_t i) { return s.colourAt(i); },
+            [](const ParticleAppearance& a, const std::int64_t* ids, std::size_t n, Vec3f* values) {
+                a.colours(ids, n, values);
+            });
         for (std::size_t t = 0; t < m; ++t) out[t] = colour(c[t]);
     }
 };
