@@ -76,6 +76,11 @@ private:
     const Emitter& emitterOf(std::int64_t id) const { return mEmitters[static_cast<std::uint64_t>(id) >> 40]; }
     static std::uint64_t indexOf(std::int64_t id) { return static_cast<std::uint64_t>(id) & kIndexMask; }
 
+    /// value(i, emitter, u) for each ids[i], u its draw number `draw` as uniformAt gives it: the
+    /// hashes a block at a time (appearance_kernels.h).
+    template <class Value>
+    void forEachDraw(const std::int64_t* ids, std::size_t n, std::uint64_t Emitter::*draw, Value value) const;
+
     std::vector<Emitter> mEmitters;
 };
 
