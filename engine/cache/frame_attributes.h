@@ -74,6 +74,9 @@ inline FrameNumbering numberingOf(const std::vector<const ParticleSet*>& sets)
 
 inline std::size_t pointCount(const FrameNumbering& parts) { return parts.empty() ? 0 : parts.back().end; }
 
+// The points a block read (Read::block, SetsAttribute::gatherBlocks) finds at once.
+constexpr std::size_t kReadBlock = 64;
+
 // Asks for the cache line of a column's element i ahead of reading it: a gather in the grid's
 // order jumps through the columns, and without this each value waits for memory in turn. An
 // asm statement on x86, as g++ 12 drops a __builtin_prefetch whose function it inlines late
@@ -162,7 +165,7 @@ private:
     template <class F>
     void gatherBlocks(const std::uint32_t* order, std::size_t n, F& f) const
     {
-        constexpr std::size_t kBlock = 64;
+        constexpr std::size_t kBlock = kReadBlock;
         const ParticleSet* sets[kBlock];
         std::uint32_t index[kBlock];
         Value values[kBlock];
@@ -216,8 +219,8 @@ template <class Value, class Kept, class Found>
 void readAppearanceBlock(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, Value* out,
                          Kept kept, Found found)
 {
-    std::int64_t ids[64];
-    std::uint32_t at[64];
+    std::int64_t ids[kReadBlock];
+    std::uint32_t at[kReadBlock];
     std::size_t derived = 0;
     const ParticleAppearance* appearance = nullptr;
     for (std::size_t t = 0; t < m; ++t) {
@@ -230,7 +233,7 @@ void readAppearanceBlock(const ParticleSet* const* sets, const std::uint32_t* in
         ids[derived] = s.id[index[t]], at[derived++] = static_cast<std::uint32_t>(t);
     }
     if (derived == 0) return;
-    Value values[64];
+    Value values[kReadBlock];
     found(*appearance, ids, derived, values);
     for (std::size_t d = 0; d < derived; ++d) out[at[d]] = values[d];
 }
@@ -252,7 +255,7 @@ struct ColourRead {
     openvdb::Vec3f operator()(const ParticleSet& s, std::size_t i) const { return colour(s.colourAt(i)); }
     void block(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, openvdb::Vec3f* out) const
     {
-        Vec3f c[64];
+        Vec3f c[kReadBlock];
         readAppearanceBlock(
             sets, index, m, c, [](const ParticleSet& s, std::size_t i) { return s.colourAt(i); },
             [](const ParticleAppearance& a, const std::int64_t* ids, std::size_t n, Vec3f* values) {
