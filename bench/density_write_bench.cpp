@@ -47,7 +47,8 @@ const ParticleSet& plumeMillion()
         const PlumePoints<float> points = plumePoints<float>(scene, 1'000'000);
         ParticleSet p;
         p.resize(points.size());
-        p.px = points.x, p.py = points.y, p.pz = points.z;
+        p.px.assign(points.x.begin(), points.x.end()), p.py.assign(points.y.begin(), points.y.end());
+        p.pz.assign(points.z.begin(), points.z.end());
         const EmitterDef& source = scene.simulation.emitters.at(0).def;
         for (std::size_t i = 0; i < p.size(); ++i) {
             CounterRng rng(/*seed=*/3, /*emitter=*/0, i);

@@ -35,7 +35,8 @@ void BM_DustStep(benchmark::State& state, SecondOrderScheme scheme)
     DustIntegrator dust(def, scene.simulation.wind);
     ParticleSet particles(dust.tracksDrift());
     particles.resize(kParticles);
-    particles.px = plume.x, particles.py = plume.y, particles.pz = plume.z;
+    particles.px.assign(plume.x.begin(), plume.x.end()), particles.py.assign(plume.y.begin(), plume.y.end());
+    particles.pz.assign(plume.z.begin(), plume.z.end());
     const double dt = 1.0 / (scene.simulation.fps * scene.simulation.substeps);  // s
 
     double t = kStartTime;

@@ -165,8 +165,10 @@ void replicateGridBuild(const ParticleSet& set, double voxelSize)
     }
     step("  v's gathered copy freed");
     vdbp::appendAttribute<std::int64_t, vdbp::NullCodec>(grid->tree(), "id");
-    vdbp::populateAttribute(grid->tree(), index->tree(), "id", vdbp::PointAttributeVector<std::int64_t>(set.id));
-    std::vector<float> pscale;  // the set's column, or found from the ids as the writer finds it
+    vdbp::populateAttribute(
+        grid->tree(), index->tree(), "id",
+        vdbp::PointAttributeVector<std::int64_t>(std::vector<std::int64_t>(set.id.begin(), set.id.end())));
+    Column<float> pscale;  // the set's column, or found from the ids as the writer finds it
     if (set.keepsAppearance()) {
         pscale = set.pscale;
     } else {
@@ -174,9 +176,10 @@ void replicateGridBuild(const ParticleSet& set, double voxelSize)
         for (std::size_t i = 0; i < n; ++i) pscale[i] = set.pscaleAt(i);
     }
     for (const auto& [name, column] : {std::pair{"age", &set.age}, std::pair{"life", &set.life},
-                                       std::pair{"pscale", static_cast<const std::vector<float>*>(&pscale)}}) {
+                                       std::pair{"pscale", static_cast<const Column<float>*>(&pscale)}}) {
         vdbp::appendAttribute<float, vdbp::NullCodec>(grid->tree(), name);
-        vdbp::populateAttribute(grid->tree(), index->tree(), name, vdbp::PointAttributeVector<float>(*column));
+        vdbp::populateAttribute(grid->tree(), index->tree(), name,
+                                vdbp::PointAttributeVector<float>(std::vector<float>(column->begin(), column->end())));
     }
     step("+ id, age, life, pscale");
     {

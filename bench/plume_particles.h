@@ -32,7 +32,8 @@ inline ParticleSet plumeParticles(const SceneDef& scene, std::size_t n, double t
     {
         const PlumePoints<float> points = plumePoints<float>(scene, n);
         particles.resize(n);
-        particles.px = points.x, particles.py = points.y, particles.pz = points.z;
+        particles.px.assign(points.x.begin(), points.x.end()), particles.py.assign(points.y.begin(), points.y.end());
+        particles.pz.assign(points.z.begin(), points.z.end());
         const EmitterDef& source = scene.simulation.emitters.at(0).def;
         const double oldest = source.lifetime * (1.0 + source.lifetimeSpread);  // s
         for (std::size_t i = 0; i < n; ++i) {

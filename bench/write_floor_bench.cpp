@@ -112,7 +112,8 @@ FloorInput floorInputOf(const ParticleSet& p, double voxelSize)
         const Vec3f c = p.colourAt(i);
         in.Cd[i] = {c.x, c.y, c.z};
     }
-    in.id = p.id, in.age = p.age, in.life = p.life;
+    in.id.assign(p.id.begin(), p.id.end()), in.age.assign(p.age.begin(), p.age.end());
+    in.life.assign(p.life.begin(), p.life.end());
     in.pscale.resize(n);
     for (std::size_t i = 0; i < n; ++i) in.pscale[i] = p.pscaleAt(i);
     in.member.assign(n, 1);

@@ -1,6 +1,6 @@
 # windfx_core: what every folder shares — errors, the small vector type, the parallel-loop
-# idiom, the validating preset-table reader, keyframed rigid motion, files written atomically and
-# .vdb files checked before OpenVDB reads them. It depends on nothing of ours.
+# idiom, the allocator of long-lived arrays, the validating preset-table reader, keyframed rigid
+# motion, files written atomically and .vdb files checked before OpenVDB reads them. It depends on nothing of ours.
 configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/core/version.h @ONLY)
 
 add_library(windfx_core STATIC
@@ -12,6 +12,7 @@ add_library(windfx_core STATIC
   frame_pattern.cpp
   simd_dispatch.cpp
   parallel.cpp
+  mapped_allocator.cpp
 )
 target_include_directories(windfx_core PUBLIC ${PROJECT_SOURCE_DIR}
                            ${CMAKE_CURRENT_BINARY_DIR}/generated)

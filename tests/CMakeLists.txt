@@ -14,6 +14,7 @@ windfx_test(core_tests
   core/preset_table_test.cpp
   core/motion_track_test.cpp
   core/parallel_test.cpp
+  core/mapped_allocator_test.cpp
   core/vdb_file_check_test.cpp
 )
 # OpenVDB writes the files the pre-read check is tested on.

@@ -82,7 +82,7 @@ constexpr std::size_t kReadBlock = 64;
 // asm statement on x86, as g++ 12 drops a __builtin_prefetch whose function it inlines late
 // (it takes such a function for one without effects).
 template <class T>
-void touch(const std::vector<T>& column, std::size_t i)
+void touch(const Column<T>& column, std::size_t i)
 {
     if (i >= column.size()) return;
 #if defined(__x86_64__) || defined(__i386__)
@@ -386,7 +386,7 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
             parts, [](const ParticleSet& s, std::size_t i) { return s.id[i]; },
             [](const ParticleSet& s, std::size_t i) { touch(s.id, i); }),
         derived ? Read() : Read(FrameColumns::Ids));
-    auto floats = [&](const char* name, std::vector<float> ParticleSet::*column, Read read) {
+    auto floats = [&](const char* name, Column<float> ParticleSet::*column, Read read) {
         floatOrHalf(name, halfScalars,
                     setsAttribute<float>(
                         parts, [column](const ParticleSet& s, std::size_t i) { return (s.*column)[i]; },
@@ -468,8 +468,8 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
         // Houdini's hit attributes, in the written frame like P and v; a point that met nothing in
         // the frame (or of a set that keeps no hits) has hittime −1 and zeros. hitpos and hittime
         // are always float: half a float's bits would lose centimetres and frames.
-        auto hitVector = [&](std::vector<float> ParticleSet::*x, std::vector<float> ParticleSet::*y,
-                             std::vector<float> ParticleSet::*z) {
+        auto hitVector = [&](Column<float> ParticleSet::*x, Column<float> ParticleSet::*y,
+                             Column<float> ParticleSet::*z) {
             return setsAttribute<VdbVec3f>(
                 parts,
                 [axis, x, y, z](const ParticleSet& s, std::size_t i) {

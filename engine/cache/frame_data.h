@@ -6,18 +6,19 @@
 #include <string>
 #include <vector>
 
+#include "core/mapped_allocator.h"
 #include "engine/cache/frame_contract.h"
 
 namespace windfx {
 
 struct FrameAttribute {
-    std::string name;                    // "v", "id", "Cd", …
-    std::string type;                    // OpenVDB's value type: "float", "vec3s", "int64", "quats", …
-    std::string codec;                   // "null", "fxpt16", "trnc", "ufxpt8", …
-    int width = 1;                       // values per point
-    std::vector<float> values;           // float, vec3s and quats, `width` per point
-    std::vector<double> doubles;         // double and vec3d
-    std::vector<std::int64_t> integers;  // the integer types and bool
+    std::string name;               // "v", "id", "Cd", …
+    std::string type;               // OpenVDB's value type: "float", "vec3s", "int64", "quats", …
+    std::string codec;              // "null", "fxpt16", "trnc", "ufxpt8", …
+    int width = 1;                  // values per point
+    Column<float> values;           // float, vec3s and quats, `width` per point
+    std::vector<double> doubles;    // double and vec3d
+    Column<std::int64_t> integers;  // the integer types and bool
 };
 
 struct FrameGroup {
@@ -35,7 +36,7 @@ struct FrameData {
     std::string fileUpAxis = "z";  // the up_axis metadata, "z" when absent
     double voxelSize = 0.0;        // of the points grid, m
     std::size_t count = 0;
-    std::vector<float> x, y, z;              // P, world, z up
+    Column<float> x, y, z;                   // P, world, z up
     std::vector<FrameAttribute> attributes;  // in the grid's descriptor order
     std::vector<FrameGroup> groups;          // by name
     std::vector<std::string> skipped;        // attributes of types not read

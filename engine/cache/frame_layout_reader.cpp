@@ -22,19 +22,19 @@ namespace vdbp = openvdb::points;
 using Layout = PointGridLayout;
 
 // Where an attribute's values go: the columns of frame_reader.h.
-enum class Column { Float, Vec3, Quat, Int64, Group, None };
+enum class ValueKind { Float, Vec3, Quat, Int64, Group, None };
 
-Column columnOf(const Layout::Attribute& a)
+ValueKind columnOf(const Layout::Attribute& a)
 {
     const std::string& c = a.codec;
-    if (a.type == "float" && (c == "null" || c == "trnc" || c == "ufxpt8" || c == "ufxpt16")) return Column::Float;
+    if (a.type == "float" && (c == "null" || c == "trnc" || c == "ufxpt8" || c == "ufxpt16")) return ValueKind::Float;
     if (a.type == "vec3s" &&
         (c == "null" || c == "trnc" || c == "fxpt8" || c == "fxpt16" || c == "ufxpt8" || c == "ufxpt16" || c == "uvec"))
-        return Column::Vec3;
-    if (a.type == "quats" && c == "null") return Column::Quat;
-    if (a.type == "int64" && c == "null") return Column::Int64;
-    if (a.type == "uint8" && c == "grp") return Column::Group;
-    return Column::None;
+        return ValueKind::Vec3;
+    if (a.type == "quats" && c == "null") return ValueKind::Quat;
+    if (a.type == "int64" && c == "null") return ValueKind::Int64;
+    if (a.type == "uint8" && c == "grp") return ValueKind::Group;
+    return ValueKind::None;
 }
 
 bool wanted(const std::vector<std::string>* only, const std::string& name)
@@ -166,13 +166,13 @@ bool canDecodeFromLayout(const PointGridLayout& layout, const std::vector<std::s
     if (!layout.complete) return false;
     bool hasP = false;
     for (const Layout::Attribute& a : layout.attributes) {
-        const Column column = columnOf(a);
+        const ValueKind column = columnOf(a);
         if (a.name == "P") {
             hasP = true;
             if (a.type != "vec3s" || (a.codec != "null" && a.codec != "fxpt8" && a.codec != "fxpt16")) return false;
         } else if (a.codec == "grp") {
-            if (column != Column::Group) return false;
-        } else if (valuesPerPoint(a.type) > 0 && wanted(only, a.name) && column == Column::None) {
+            if (column != ValueKind::Group) return false;
+        } else if (valuesPerPoint(a.type) > 0 && wanted(only, a.name) && column == ValueKind::None) {
             return false;
         }
     }
@@ -194,14 +194,14 @@ void decodeFromLayout(const CheckedVdbFile& file, const PointGridLayout& layout,
     std::size_t position = layout.attributes.size();
     for (std::size_t pos = 0; pos < layout.attributes.size(); ++pos) {
         const Layout::Attribute& a = layout.attributes[pos];
-        const Column column = columnOf(a);
-        const int width = column == Column::Vec3 ? 3 : column == Column::Quat ? 4 : 1;
+        const ValueKind column = columnOf(a);
+        const int width = column == ValueKind::Vec3 ? 3 : column == ValueKind::Quat ? 4 : 1;
         FrameAttribute attribute{a.name, a.type, a.codec, width, {}, {}, {}};
         const bool values = a.name != "P" && a.codec != "grp";
         if (a.name == "P") position = pos;
         if (values && valuesPerPoint(a.type) == 0) out.skipped.push_back(a.name);
-        if (values && column != Column::None && wanted(only, a.name)) {
-            if (column == Column::Int64)
+        if (values && column != ValueKind::None && wanted(only, a.name)) {
+            if (column == ValueKind::Int64)
                 attribute.integers.resize(out.count);
             else
                 attribute.values.resize(out.count * static_cast<std::size_t>(width));
@@ -215,7 +215,7 @@ void decodeFromLayout(const CheckedVdbFile& file, const PointGridLayout& layout,
     // array in position order (AttributeSet::Descriptor::groupIndex).
     std::vector<std::size_t> groupArrays;
     for (std::size_t pos = 0; pos < layout.attributes.size(); ++pos)
-        if (columnOf(layout.attributes[pos]) == Column::Group) groupArrays.push_back(pos);
+        if (columnOf(layout.attributes[pos]) == ValueKind::Group) groupArrays.push_back(pos);
     std::map<std::string, std::uint64_t> groupOffsets(layout.groups.begin(), layout.groups.end());
     struct GroupBit {
         std::size_t group, array;
@@ -266,7 +266,7 @@ void decodeFromLayout(const CheckedVdbFile& file, const PointGridLayout& layout,
             if (columnOfPosition[pos] >= 0) {
                 FrameAttribute& column = out.attributes[std::size_t(columnOfPosition[pos])];
                 switch (columnOf(attribute)) {
-                    case Column::Float:
+                    case ValueKind::Float:
                         withCodec(attribute.codec, [&](auto codec) {
                             using Codec = decltype(codec);
                             if constexpr (std::is_same_v<Codec, vdbp::UnitVecCodec>)
@@ -275,14 +275,14 @@ void decodeFromLayout(const CheckedVdbFile& file, const PointGridLayout& layout,
                                 decodeFloats<Codec>(a, column);
                         });
                         break;
-                    case Column::Vec3:
+                    case ValueKind::Vec3:
                         withCodec(attribute.codec,
                                   [&](auto codec) { decodeVectors<decltype(codec)>(a, axis, column); });
                         break;
-                    case Column::Quat:
+                    case ValueKind::Quat:
                         decodeQuats(a, axis, column);
                         break;
-                    case Column::Int64:
+                    case ValueKind::Int64:
                         decodeIntegers(a, column);
                         break;
                     default:

@@ -44,21 +44,21 @@ namespace {
 using Leaf = vdbp::PointDataTree::LeafNodeType;
 
 // How an attribute's values land in its column, by its value type; nullopt for types not read.
-enum class Column { Float, Vec3, Quat, Double, Vec3d, Integer };
+enum class ValueKind { Float, Vec3, Quat, Double, Vec3d, Integer };
 
-std::optional<Column> columnOf(const std::string& type)
+std::optional<ValueKind> columnOf(const std::string& type)
 {
-    if (type == "float") return Column::Float;
-    if (type == "vec3s") return Column::Vec3;
-    if (type == "quats") return Column::Quat;
-    if (type == "double") return Column::Double;
-    if (type == "vec3d") return Column::Vec3d;
+    if (type == "float") return ValueKind::Float;
+    if (type == "vec3s") return ValueKind::Vec3;
+    if (type == "quats") return ValueKind::Quat;
+    if (type == "double") return ValueKind::Double;
+    if (type == "vec3d") return ValueKind::Vec3d;
     for (const char* t : {"bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32", "uint64"})
-        if (type == t) return Column::Integer;
+        if (type == t) return ValueKind::Integer;
     return std::nullopt;
 }
 
-int widthOf(Column c) { return c == Column::Vec3 || c == Column::Vec3d ? 3 : c == Column::Quat ? 4 : 1; }
+int widthOf(ValueKind c) { return c == ValueKind::Vec3 || c == ValueKind::Vec3d ? 3 : c == ValueKind::Quat ? 4 : 1; }
 
 // The attribute of one leaf appended at point n onwards: n is the frame's index of the leaf's first
 // point. Vectors are turned back from the file's up axis (a colour is not a direction).
@@ -83,20 +83,20 @@ const Value* storedValues(const vdbp::AttributeArray& array, bool allOn)
     return reinterpret_cast<const Value*>(array.constDataAsByteArray());
 }
 
-void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column column, UpAxis axis, std::size_t n,
+void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, ValueKind column, UpAxis axis, std::size_t n,
                        FrameAttribute& out)
 {
     const bool turn = out.name != "Cd";
     const vdbp::AttributeArray& array = leaf.constAttributeArray(pos);
     const std::size_t count = static_cast<std::size_t>(leaf.pointCount());
     switch (column) {
-        case Column::Float:
+        case ValueKind::Float:
             if (const float* v = storedValues<float>(array, allOn)) {
                 std::copy(v, v + count, out.values.begin() + static_cast<std::ptrdiff_t>(n));
                 return;
             }
             break;
-        case Column::Vec3:
+        case ValueKind::Vec3:
             if (const float* v = reinterpret_cast<const float*>(storedValues<openvdb::Vec3f>(array, allOn))) {
                 float* to = out.values.data() + 3 * n;
                 if (!turn || axis == UpAxis::Z) {
@@ -110,7 +110,7 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
                 return;
             }
             break;
-        case Column::Quat:
+        case ValueKind::Quat:
             if (const float* v =
                     reinterpret_cast<const float*>(storedValues<openvdb::math::Quat<float>>(array, allOn))) {
                 float* to = out.values.data() + 4 * n;
@@ -122,7 +122,7 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
                 return;
             }
             break;
-        case Column::Integer:
+        case ValueKind::Integer:
             if (out.type == "int64") {
                 if (const std::int64_t* v = storedValues<std::int64_t>(array, allOn)) {
                     std::copy(v, v + count, out.integers.begin() + static_cast<std::ptrdiff_t>(n));
@@ -134,12 +134,12 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
             break;
     }
     switch (column) {
-        case Column::Float: {
+        case ValueKind::Float: {
             const vdbp::AttributeHandle<float> h(leaf.constAttributeArray(pos));
             for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.values[n++] = h.get(*idx);
             return;
         }
-        case Column::Vec3: {
+        case ValueKind::Vec3: {
             const vdbp::AttributeHandle<openvdb::Vec3f> h(leaf.constAttributeArray(pos));
             for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
                 const openvdb::Vec3f s = h.get(*idx);
@@ -148,7 +148,7 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
             }
             return;
         }
-        case Column::Quat: {
+        case ValueKind::Quat: {
             const vdbp::AttributeHandle<openvdb::math::Quat<float>> h(leaf.constAttributeArray(pos));
             for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
                 const openvdb::math::Quat<float> s = h.get(*idx);
@@ -158,12 +158,12 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
             }
             return;
         }
-        case Column::Double: {
+        case ValueKind::Double: {
             const vdbp::AttributeHandle<double> h(leaf.constAttributeArray(pos));
             for (auto idx = leaf.beginIndexOn(); idx; ++idx) out.doubles[n++] = h.get(*idx);
             return;
         }
-        case Column::Vec3d: {
+        case ValueKind::Vec3d: {
             const vdbp::AttributeHandle<openvdb::Vec3d> h(leaf.constAttributeArray(pos));
             for (auto idx = leaf.beginIndexOn(); idx; ++idx, ++n) {
                 const openvdb::Vec3d s = h.get(*idx);
@@ -172,7 +172,7 @@ void readLeafAttribute(const Leaf& leaf, bool allOn, std::size_t pos, Column col
             }
             return;
         }
-        case Column::Integer: {
+        case ValueKind::Integer: {
             const std::string& type = out.type;
             if (type == "bool") return readIntegers<bool>(leaf, pos, n, out);
             if (type == "int8") return readIntegers<std::int8_t>(leaf, pos, n, out);
@@ -240,13 +240,13 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
     std::sort(byPosition.begin(), byPosition.end());
     struct Read {
         std::size_t pos;
-        Column column;
+        ValueKind column;
         std::size_t index;  // in out.attributes
     };
     std::vector<Read> reads;
     for (const auto& [pos, name] : byPosition) {
         const openvdb::NamePair& type = d.type(pos);
-        const std::optional<Column> column = columnOf(type.first);
+        const std::optional<ValueKind> column = columnOf(type.first);
         FrameAttribute a{name, type.first, type.second, column ? widthOf(*column) : 1, {}, {}, {}};
         // P's values are the columns x, y, z; the groups' storage is read as groups below.
         const bool values = name != "P" && type.second != "grp";
@@ -254,9 +254,9 @@ void readPoints(const vdbp::PointDataGrid& grid, UpAxis axis, const std::vector<
         if (values && !column) out.skipped.push_back(name);
         if (values && column && wanted) {
             const std::size_t n = out.count * static_cast<std::size_t>(a.width);
-            if (*column == Column::Double || *column == Column::Vec3d)
+            if (*column == ValueKind::Double || *column == ValueKind::Vec3d)
                 a.doubles.resize(n);
-            else if (*column == Column::Integer)
+            else if (*column == ValueKind::Integer)
                 a.integers.resize(n);
             else
                 a.values.resize(n);
@@ -386,7 +386,7 @@ FrameData readFrameFile(const std::filesystem::path& path, const std::vector<std
 
 int valuesPerPoint(const std::string& type)
 {
-    const std::optional<Column> column = columnOf(type);
+    const std::optional<ValueKind> column = columnOf(type);
     return column ? widthOf(*column) : 0;
 }
 

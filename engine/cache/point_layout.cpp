@@ -43,7 +43,7 @@ thread_local ChunkVoxels tChunk;
 
 // Every point's cell: leaf << 9 | voxel, its leaf numbered by its rank by origin, or kDropped.
 struct Cells {
-    std::vector<std::uint32_t> cell;
+    Column<std::uint32_t> cell;
     std::vector<openvdb::Coord> origins;  // the occupied leaves, sorted
 };
 
@@ -220,7 +220,7 @@ PointLayout layoutPoints(std::size_t count, const VoxelsOf& voxelsOf, const open
     // The points by leaf, in index order within each (a stable scatter per group), with their
     // voxels beside them ...
     layout.order.resize(next);
-    std::vector<std::uint16_t> voxelOf(next);
+    Column<std::uint16_t> voxelOf(next);
     forEachChunk(count, groupPoints, [&](std::size_t groupBegin, std::size_t groupEnd) {
         std::uint32_t* slot = starts.data() + (groupBegin / groupPoints) * leaves;
         for (std::size_t i = groupBegin; i < groupEnd; ++i) {

@@ -10,6 +10,8 @@
 #include <functional>
 #include <vector>
 
+#include "core/mapped_allocator.h"
+
 namespace windfx {
 
 struct PointLayout {
@@ -18,8 +20,8 @@ struct PointLayout {
         openvdb::Coord origin;
         std::uint32_t begin = 0, end = 0;  // the leaf's points are order[begin, end)
     };
-    std::vector<std::uint32_t> order;  // frame indices, leaf after leaf in `leaves`' order
-    std::vector<Leaf> leaves;          // sorted by origin
+    Column<std::uint32_t> order;  // frame indices, leaf after leaf in `leaves`' order
+    std::vector<Leaf> leaves;     // sorted by origin
     /// kVoxelsPerLeaf per leaf: each voxel's one-past-last point relative to the leaf's begin, in
     /// OpenVDB's voxel order (x major): a PointDataLeafNode's values.
     std::vector<std::uint32_t> voxelEnds;

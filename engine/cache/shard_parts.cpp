@@ -170,10 +170,10 @@ Part readPart(const std::filesystem::path& path)
 }
 
 // Frees a column once merged: the merge holds little more than one copy of the frame.
-template <class T>
-void release(std::vector<T>& column)
+template <class Vector>
+void release(Vector& column)
 {
-    std::vector<T>().swap(column);
+    Vector().swap(column);
 }
 
 FrameAttribute& attributeOf(FrameData& frame, const char* name)
@@ -200,7 +200,7 @@ ParticleSet setOfKind(Part& part, int k, bool hits)
             if (part.kindOf[i] == k) picked.push_back(static_cast<std::uint32_t>(i));
     }
     auto from = [&](std::size_t i) { return whole ? i : std::size_t(picked[i]); };
-    auto scalar = [&](std::vector<float>& to, std::vector<float>& column) {
+    auto scalar = [&](Column<float>& to, Column<float>& column) {
         if (whole) {
             to = std::move(column);
             return;
@@ -210,8 +210,8 @@ ParticleSet setOfKind(Part& part, int k, bool hits)
             for (std::size_t i = b; i < e; ++i) to[i] = column[picked[i]];
         });
     };
-    auto vector = [&](std::vector<float>& x, std::vector<float>& y, std::vector<float>& z, const char* name) {
-        std::vector<float>& column = attributeOf(f, name).values;
+    auto vector = [&](Column<float>& x, Column<float>& y, Column<float>& z, const char* name) {
+        Column<float>& column = attributeOf(f, name).values;
         x.resize(n), y.resize(n), z.resize(n);
         forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {
@@ -227,7 +227,7 @@ ParticleSet setOfKind(Part& part, int k, bool hits)
     scalar(set.age, attributeOf(f, "age").values);
     scalar(set.life, attributeOf(f, "life").values);
     scalar(set.pscale, attributeOf(f, "pscale").values);
-    std::vector<std::int64_t>& ids = attributeOf(f, "id").integers;
+    Column<std::int64_t>& ids = attributeOf(f, "id").integers;
     if (whole) {
         set.id = std::move(ids);
     } else {
@@ -240,7 +240,7 @@ ParticleSet setOfKind(Part& part, int k, bool hits)
             set.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(set.id[i]) >> 40);
     });
     if (leaves) {
-        std::vector<float>& orient = attributeOf(f, "orient").values;  // x y z w
+        Column<float>& orient = attributeOf(f, "orient").values;  // x y z w
         set.qw.resize(n), set.qx.resize(n), set.qy.resize(n), set.qz.resize(n);
         forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
             for (std::size_t i = b; i < e; ++i) {

@@ -32,8 +32,8 @@ public:
     {
         bytes(&v, sizeof(T));
     }
-    template <class T>
-    void column(const std::vector<T>& values)
+    template <class T, class A>
+    void column(const std::vector<T, A>& values)
     {
         if (!values.empty()) bytes(values.data(), values.size() * sizeof(T));
     }
@@ -73,8 +73,8 @@ public:
         if (itemBytes > 0 && n > (mSize - mAt) / itemBytes) fail("truncated");
         return n;
     }
-    template <class T>
-    void column(std::vector<T>& values)
+    template <class T, class A>
+    void column(std::vector<T, A>& values)
     {
         if (!values.empty()) bytes(values.data(), values.size() * sizeof(T));
     }

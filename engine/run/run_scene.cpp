@@ -137,6 +137,7 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     bool lastStateSaved = true;  // the state of the last frame written is saved
     // --low-memory gives each frame's memory back; the default keeps it for the next frame.
     BackgroundWriter writer(/*giveMemoryBack=*/settings.lowMemory);
+    auto copy = std::make_shared<SimulationState>();  // the default mode's frame in flight
     // A write error surfaces at the next frame (or the end) and stops the run; the frames before
     // it, and the resume state that names them, are whole.
     auto waitForWriter = [&](bool released = false) {
@@ -181,17 +182,16 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
             if (failed) std::rethrow_exception(failed);
         } else if (f >= scene.firstFrame) {
             // At most one frame's copy in flight, the only extra memory: the last one has been read
-            // (its files may still be finishing). The copy is made in parallel and freed column by
-            // column as the writer reads it, so it shrinks while the next frame simulates: reusing
-            // its memory instead saves its page faults (4-6 % of the run) but keeps it whole beside
-            // the simulation's own peak (+20 bytes a particle at 4·10⁶).
+            // (its files may still be finishing), so its columns take this one. Made in parallel
+            // into the same mapped columns every frame, the copy faults in no new pages; freed and
+            // mapped again every frame, it made `run smoke --particle-scale 160` 17 % slower.
             waitForWriter(/*released=*/true);
             StateSchedule* saveState = saveStateOf();
-            auto state = std::make_shared<SimulationState>();
-            simulation.captureState(*state);
-            const FrameMetadata meta = frameMetadata(f, state->time, scene, steps, settings.shard, settings.density);
-            writer.submit([state, meta, &outputs, &scene, saveState, &writer] {
-                writeFrameOutputs(outputs, std::move(*state), meta, scene, saveState, [&writer] { writer.release(); });
+            simulation.captureState(*copy);
+            const FrameMetadata meta = frameMetadata(f, copy->time, scene, steps, settings.shard, settings.density);
+            writer.submit([state = copy, meta, &outputs, &scene, saveState, &writer] {
+                writeFrameOutputs(outputs, std::as_const(*state), meta, scene, saveState,
+                                  [&writer] { writer.release(); });
             });
         }
         if (f >= scene.firstFrame) {

@@ -98,8 +98,8 @@ void ForceSnapshot::capture(const ParticleSet& p, bool partners)
             mPartner[i] = j, mPartner[static_cast<std::size_t>(j)] = static_cast<std::int64_t>(i);
         }
     }
-    const std::vector<float>* columns[6] = {&p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz};
-    for (int k = 0; k < 6; ++k) mState[k] = *columns[k];
+    const Column<float>* columns[6] = {&p.px, &p.py, &p.pz, &p.vx, &p.vy, &p.vz};
+    for (int k = 0; k < 6; ++k) mState[k].assign(columns[k]->begin(), columns[k]->end());
     mInputs.partner = mPartner.data();
     mInputs.partnerX = {mState[0].data(), mState[1].data(), mState[2].data(), n};
     mInputs.partnerV = {mState[3].data(), mState[4].data(), mState[5].data(), n};

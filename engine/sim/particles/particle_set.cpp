@@ -46,7 +46,7 @@ void ParticleSet::deriveAppearance(std::shared_ptr<const ParticleAppearance> app
     if (!appearance) throw std::logic_error("ParticleSet::deriveAppearance: no appearance");
     mKeepsAppearance = false;
     mAppearance = std::move(appearance);
-    for (std::vector<float>* column : {&pscale, &cr, &cg, &cb}) std::vector<float>().swap(*column);
+    for (Column<float>* column : {&pscale, &cr, &cg, &cb}) Column<float>().swap(*column);
 }
 
 void ParticleSet::reserve(std::size_t n)

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/mapped_allocator.h"
 #include "core/vec3.h"
 #include "emitters/particle_appearance.h"
 
@@ -20,33 +21,33 @@ namespace windfx {
 class ParticleSet {
 public:
     // Hot: integrated state.
-    std::vector<float> px, py, pz;  // m, position P
+    Column<float> px, py, pz;  // m, position P
     // Velocity v (m/s): for smoke the wind at P (sampled when needed, output at frame times);
     // for second-order kinds integrated state, at half steps between frames when staggered.
-    std::vector<float> vx, vy, vz;
+    Column<float> vx, vy, vz;
     // Staggered schemes only (see tracksDrift): each particle's last position step, s.
-    std::vector<float> drift;
+    Column<float> drift;
     // Kinds with an orientation only (see tracksRotation): the unit quaternion `orient` that turns
     // the body frame (the leaf's normal is its z axis) into the world, and the angular velocity
     // `w` (rad/s, world frame).
-    std::vector<float> qw, qx, qy, qz;
-    std::vector<float> wx, wy, wz;
+    Column<float> qw, qx, qy, qz;
+    Column<float> wx, wy, wz;
     // Hits only (see tracksHits): where, on what surface and when the particle last met an
     // obstacle in the current frame (Houdini's hitpos, hitnml, hitv, hittime; CollisionHit).
     // hittime = kNoHit and zeros for one that met none; reset at the start of every frame.
-    std::vector<float> hitpx, hitpy, hitpz;  // m, hitpos
-    std::vector<float> hitnx, hitny, hitnz;  // unit outward normal, hitnml
-    std::vector<float> hitvx, hitvy, hitvz;  // m/s, the surface's velocity there and then, hitv
-    std::vector<float> hittime;              // s
+    Column<float> hitpx, hitpy, hitpz;  // m, hitpos
+    Column<float> hitnx, hitny, hitnz;  // unit outward normal, hitnml
+    Column<float> hitvx, hitvy, hitvz;  // m/s, the surface's velocity there and then, hitv
+    Column<float> hittime;              // s
     // Cold: read and written once per step or per frame.
-    std::vector<float> age;   // s since birth
-    std::vector<float> life;  // s, dies when age >= life
+    Column<float> age;   // s since birth
+    Column<float> life;  // s, dies when age >= life
     // Kept only when the set does not derive them from the ids (see keepsAppearance): read them
     // through pscaleAt and colourAt.
-    std::vector<float> pscale;      // m
-    std::vector<float> cr, cg, cb;  // colour Cd, linear RGB
-    std::vector<std::int64_t> id;   // unique, stable for a particle's life
-    std::vector<std::uint16_t> emitter;
+    Column<float> pscale;      // m
+    Column<float> cr, cg, cb;  // colour Cd, linear RGB
+    Column<std::int64_t> id;   // unique, stable for a particle's life
+    Column<std::uint16_t> emitter;
 
     /// hittime of a particle that met no obstacle in the frame.
     static constexpr float kNoHit = -1.0f;

@@ -245,7 +245,7 @@ TEST(DensityGrid, TheAutomaticVoxelSizeFollowsPscaleOrTheExtent)
     EXPECT_NEAR(densityVoxelSize({{&spread, ParticleKind::Smoke}}, CacheOptions{}), 0.98 * 10.0 / 256.0, 0.002);
     // Big particles in a small box: the median pscale decides.
     const ParticleSet big = particlesInBox(4001, {0, 0, 0}, {1, 1, 1}, 0.05f, 0.15f, 4);
-    std::vector<float> sorted = big.pscale;
+    std::vector<float> sorted(big.pscale.begin(), big.pscale.end());
     std::nth_element(sorted.begin(), sorted.begin() + 2000, sorted.end());
     EXPECT_DOUBLE_EQ(densityVoxelSize({{&big, ParticleKind::Smoke}}, CacheOptions{}), sorted[2000]);
     // A given size wins; nothing to rasterise gives 1 m.

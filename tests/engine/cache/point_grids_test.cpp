@@ -284,7 +284,7 @@ TEST(PointLayout, OrdersPointsByLeafThenVoxelThenIndex)
     // Leaf (0,0,0): voxel 0 = (0,0,0) point 6; voxel 1 = (0,0,1) points 1 and 3; voxel 8 = (0,1,0)
     // point 5; voxel 64 = (1,0,0) point 8. Leaf (8,0,0): voxel 8 = (8,1,0) point 2, voxel 64 =
     // (9,0,0) points 0 and 7.
-    EXPECT_EQ(layout.order, (std::vector<std::uint32_t>{4, 6, 1, 3, 5, 8, 2, 0, 7}));
+    EXPECT_EQ(layout.order, (Column<std::uint32_t>{4, 6, 1, 3, 5, 8, 2, 0, 7}));
     EXPECT_EQ(layout.leaves[1].begin, 1u);
     EXPECT_EQ(layout.leaves[1].end, 6u);
     const std::uint32_t* ends = layout.voxelEnds.data() + PointLayout::kVoxelsPerLeaf;
@@ -336,7 +336,8 @@ TEST(PointLayout, MatchesAStableSortOverManyChunksAndGroups)
         for (std::size_t groupCounts : {std::size_t(1) << 22, 4 * leaves, std::size_t(1000)}) {
             const PointLayout layout = layoutPoints(n, voxelsOf, nullptr, groupCounts);
             ASSERT_EQ(layout.order.size(), expected.size());
-            EXPECT_TRUE(layout.order == expected) << "group counts " << groupCounts << (wide ? ", wide" : "");
+            EXPECT_TRUE(std::equal(layout.order.begin(), layout.order.end(), expected.begin(), expected.end()))
+                << "group counts " << groupCounts << (wide ? ", wide" : "");
             for (std::size_t l = 0; l < layout.leaves.size(); ++l) {
                 const PointLayout::Leaf& leaf = layout.leaves[l];
                 ASSERT_LT(leaf.begin, leaf.end);
@@ -360,7 +361,8 @@ TEST(PointLayout, MatchesAStableSortOverManyChunksAndGroups)
         for (std::size_t i = 0; i < n; ++i)
             if (kept[i]) box.expand(voxels[i]);
         const PointLayout boxed = layoutPoints(n, voxelsOf, &box);
-        EXPECT_TRUE(boxed.order == expected) << (wide ? "wide" : "dense");
+        EXPECT_TRUE(std::equal(boxed.order.begin(), boxed.order.end(), expected.begin(), expected.end()))
+            << (wide ? "wide" : "dense");
         openvdb::CoordBBox smaller = box;
         smaller.min().z() += 8;  // one leaf row short
         if (!wide) {

@@ -24,9 +24,10 @@ SceneDef smallStorm()
 }
 
 template <class T>
-bool sameBits(const std::vector<T>& a, const std::vector<T>& b)
+bool sameBits(const T& a, const T& b)
 {
-    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+    return a.size() == b.size() &&
+           (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(typename T::value_type)) == 0);
 }
 
 // Each column's raw bytes, in forEachColumn order.

@@ -404,7 +404,8 @@ TEST(Simulation, TheParticleCapDropsBirthsAndCountsThem)
         for (std::int64_t n = 0; n < keep; ++n) expected.push_back(2 * (c + 64 * (n / 2)) + n % 2);
     }
     std::sort(expected.begin(), expected.end());
-    std::vector<std::int64_t> ids = sim.particles(ParticleKind::Smoke).id;
+    const Column<std::int64_t> column = sim.particles(ParticleKind::Smoke).id;
+    std::vector<std::int64_t> ids(column.begin(), column.end());
     std::sort(ids.begin(), ids.end());
     EXPECT_EQ(ids, expected);
 }
@@ -451,7 +452,7 @@ TEST(Simulation, AgeIsTimeSinceBirthAndIdsAreUnique)
         const double birth = static_cast<double>(p.id[i] + 1) / 3000.0;
         ASSERT_NEAR(p.age[i], sim.time() - birth, 1e-5) << "id " << p.id[i];
     }
-    std::vector<std::int64_t> ids = p.id;
+    Column<std::int64_t> ids = p.id;
     std::sort(ids.begin(), ids.end());
     EXPECT_EQ(std::adjacent_find(ids.begin(), ids.end()), ids.end()) << "a repeated id";
 }

@@ -93,13 +93,13 @@ TEST(DustKind, ARecordedStepGivesThePositionsBeforeIt)
     DustIntegrator a(def, still, 5), b(def, still, 5);
     ParticleSet plain = particlesAt(3000, a.tracksDrift()), recorded = particlesAt(3000, b.tracksDrift());
     for (std::size_t i = 0; i < plain.size(); ++i) plain.vx[i] = recorded.vx[i] = 0.5f + 0.001f * float(i);
-    const std::vector<float> x0 = plain.px, z0 = plain.pz;
+    const Column<float> x0 = plain.px, z0 = plain.pz;
     const Step step{0.0, 0.04, false};
     a.beginStep(plain, step.t0);
     b.beginStep(recorded, step.t0);
     a.step(plain, step);
     const std::size_t n = recorded.size();
-    std::vector<float> sx(n, -1.0f), sy(n, -1.0f), sz(n, -1.0f);
+    Column<float> sx(n, -1.0f), sy(n, -1.0f), sz(n, -1.0f);
     b.stepRecordingStart(recorded, step, Vec3Span<float>{sx.data(), sy.data(), sz.data(), n});
     EXPECT_EQ(sx, x0);
     EXPECT_EQ(sz, z0);

@@ -162,7 +162,7 @@ TEST(SmokeKind, ARecordedStepGivesThePositionsBeforeIt)
     EXPECT_EQ(sz, before.z);
     EXPECT_EQ(recorded.px, plain.px);
     EXPECT_EQ(recorded.pz, plain.pz);
-    EXPECT_NE(plain.px, before.x);  // it moved
+    EXPECT_FALSE(std::equal(plain.px.begin(), plain.px.end(), before.x.begin(), before.x.end()));  // it moved
 }
 
 TEST(SmokeKind, SampleWindMatchesTheField)

@@ -22,7 +22,7 @@ std::vector<Obstacle> groundAndBall()
 std::uint64_t resolveInPlace(const std::vector<Obstacle>& obstacles, const CollisionDef& def, bool hasVelocity,
                              ParticleSet& p, std::vector<std::uint8_t>& killed)
 {
-    const std::vector<float> x = p.px, y = p.py, z = p.pz;
+    const Column<float> x = p.px, y = p.py, z = p.pz;
     const ObstacleStep step{obstacles, obstacles, 0.0, 0.1,
                             Vec3Span<const float>{x.data(), y.data(), z.data(), x.size()}};
     std::vector<std::uint64_t> hits;
