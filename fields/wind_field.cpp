@@ -656,16 +656,24 @@ void WindField::sampleVelocity(double time, Vec3Span<const float> x, Vec3Span<fl
         }
         float* const velocity[3] = {u.x + begin, u.y + begin, u.z + begin};
         kernels.finishFirst(finish, firstJetBlock(block, jet), velocity);
-        if (at.rigid.empty() || rigidInKernel) continue;
-        // The moving solids' rigid motion, near them only (addRigidMotion), by its own curl.
-        rigid.clear(n, JetOrder::First);
-        if (!addRigidMotion(at, block, JetOrder::First, rigid)) continue;
-        curlOfJet(rigid, Vec3Span<float>{rigidWind[0], rigidWind[1], rigidWind[2], n},
-                  static_cast<float* const*>(nullptr));
-        for (std::size_t p = 0; p < n; ++p) {
-            if (mGround && block.z[p] < float(mGround->height)) continue;  // the kernel's floor
-            for (int a = 0; a < 3; ++a) velocity[a][p] += rigidWind[a][p];
+        if (!at.rigid.empty() && !rigidInKernel) {
+            // The moving solids' rigid motion, near them only (addRigidMotion), by its own curl.
+            rigid.clear(n, JetOrder::First);
+            if (addRigidMotion(at, block, JetOrder::First, rigid)) {
+                curlOfJet(rigid, Vec3Span<float>{rigidWind[0], rigidWind[1], rigidWind[2], n},
+                          static_cast<float* const*>(nullptr));
+                for (std::size_t p = 0; p < n; ++p) {
+                    if (mGround && block.z[p] < float(mGround->height)) continue;  // the kernel's floor
+                    for (int a = 0; a < 3; ++a) velocity[a][p] += rigidWind[a][p];
+                }
+            }
         }
+        // Zeros with one sign: a still point's −0 became +0 only in the blocks where the rigid
+        // motion was added, so its bits depended on its neighbours. With every zero +0, each point
+        // gets the same bits in any batch (SmokeVelocity.EveryPresetsWindGivesEachPointTheSameBitsInAnyBatch),
+        // which is what lets the frame's writer find a smoke particle's v again from its position.
+        for (int a = 0; a < 3; ++a)
+            for (std::size_t p = 0; p < n; ++p) velocity[a][p] += 0.0f;
     }
 }
 

@@ -161,7 +161,7 @@ void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vec
     forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
         auto& column = this->*member;
         bool appearance = false;
-        if constexpr (std::is_same_v<decltype(member), std::vector<float> ParticleSet::*>)
+        if constexpr (std::is_same_v<decltype(member), Column<float> ParticleSet::*>)
             appearance = member == &ParticleSet::pscale || member == &ParticleSet::cr || member == &ParticleSet::cg ||
                          member == &ParticleSet::cb;
         std::size_t at = 0;

@@ -237,6 +237,13 @@ TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
     SimulationState read = readStateFile(path, 1).state;
     ASSERT_TRUE(read.populations.at(0).particles.keepsAppearance());
     resumed.restoreState(std::move(read));
+    {
+        // The stored columns went to no one: the cohorts find them from the ids.
+        SimulationState lent = resumed.lendState();
+        for (const ParticleSet* set : lent.particleSets())
+            EXPECT_TRUE(set->pscale.empty() && set->cr.empty() && set->cg.empty() && set->cb.empty());
+        resumed.takeBackState(std::move(lent));
+    }
     while (resumed.frame() < 24) resumed.advanceFrame();
     const SimulationState a = straight.captureState(), c = resumed.captureState();
     EXPECT_GT(a.particleCount(), 50u);

@@ -2,10 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <string>
 #include <vector>
 
 #include "emitters/counter_rng.h"
+#include "engine/scene/builtin_presets.h"
+#include "engine/scene/scene.h"
 
 namespace windfx {
 namespace {
@@ -175,6 +180,51 @@ TEST(SmokeKind, SampleWindMatchesTheField)
         const Eigen::Vector3d exact = wind.sampleAt({p.x[i], p.y[i], p.z[i]}, 0.0).velocity;
         ASSERT_NEAR(u[i], exact.x(), 1e-5) << i;
         ASSERT_NEAR(w[i], exact.z(), 1e-5) << i;
+    }
+}
+
+}  // namespace
+}  // namespace windfx
+
+namespace windfx {
+namespace {
+
+// What finds a smoke particle's v from its position after the frame (the writer, a block of
+// points at a time across the cohorts' sets) gives what the simulation's sampling gave (each set in
+// chunks of 512) only if the wind gives every point the same bits in any batch. Every preset's
+// wind, at two times, over its domain, batches of every size at every offset.
+TEST(SmokeVelocity, EveryPresetsWindGivesEachPointTheSameBitsInAnyBatch)
+{
+    for (const BuiltinPreset& preset : builtinPresets()) {
+        const SceneDef scene = loadScene(std::string(preset.name));
+        const SimulationDef& sim = scene.simulation;
+        const std::size_t n = 1500;
+        std::vector<float> x(n), y(n), z(n);
+        CounterRng rng(11, 0, 0);
+        for (std::size_t i = 0; i < n; ++i) {
+            x[i] = float(rng.uniform(sim.domainMin.x, sim.domainMax.x));
+            y[i] = float(rng.uniform(sim.domainMin.y, sim.domainMax.y));
+            z[i] = float(rng.uniform(sim.domainMin.z, sim.domainMax.z));
+        }
+        const Vec3Span<const float> p{x.data(), y.data(), z.data(), n};
+        for (double t : {0.37, 2.9}) {
+            std::vector<float> ux(n), uy(n), uz(n);
+            sampleWind(sim.wind, p, Vec3Span<float>{ux.data(), uy.data(), uz.data(), n}, t);
+            std::size_t differ = 0;
+            for (std::size_t batch : {1, 5, 16, 63, 64, 100, 777}) {
+                for (std::size_t first = 0; first < n; first += batch) {
+                    const std::size_t m = std::min(batch, n - first);
+                    float vx[777], vy[777], vz[777];
+                    sim.wind.sample<float>(t, p.subspan(first, m), Vec3Span<float>{vx, vy, vz, m});
+                    for (std::size_t i = 0; i < m; ++i) {
+                        const std::size_t j = first + i;
+                        differ += std::memcmp(&vx[i], &ux[j], 4) != 0 || std::memcmp(&vy[i], &uy[j], 4) != 0 ||
+                                  std::memcmp(&vz[i], &uz[j], 4) != 0;
+                    }
+                }
+            }
+            EXPECT_EQ(differ, 0u) << preset.name << " at t = " << t;
+        }
     }
 }
 
