@@ -181,6 +181,9 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
                                                                : Vec3d{0.0, 0.0, 0.0};
 
     ParticleSet& p = population.particles;
+    // With velocity columns (a state as written before smoke kept none between frames): the
+    // restore drops them for smoke, whose v is the wind at P.
+    p = ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance());
     p.resize(n);
     const double lo = def.lifetime * (1.0 - def.lifetimeSpread), hi = def.lifetime * (1.0 + def.lifetimeSpread);
     for (std::size_t i = 0; i < n; ++i) {
@@ -213,8 +216,7 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
             ParticleSet& part = parts[c];
             const std::size_t j = part.size();
             part.resize(j + 1);
-            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance(),
-                                             [&](auto member) { (part.*member)[j] = (p.*member)[i]; });
+            ParticleSet::forEachColumnMember(p.columns(), [&](auto member) { (part.*member)[j] = (p.*member)[i]; });
         }
     }
     p = ParticleSet(p.tracksDrift(), p.tracksRotation(), p.tracksHits(), p.keepsAppearance());

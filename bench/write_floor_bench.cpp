@@ -51,6 +51,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -187,7 +188,7 @@ void floorWrite(const FloorInput& in, const fs::path& path, bool sync, Steps* st
 }
 
 struct Frame {
-    SceneDef scene;
+    std::shared_ptr<const SceneDef> scene;  // where it is stays put: the cohorts' v is its wind at P
     ParticleSet particles;
     FloorInput floor;
     CacheOptions runOptions, fixedOptions;
@@ -195,7 +196,8 @@ struct Frame {
     FrameMetadata metadata;
     std::string windfxBytes;  // the windfx file's bytes, for the disk variant
     // The same particles dealt into 64 cohorts as a run deals its births (pairs round the
-    // cohorts): the sets a --low-memory frame is written from.
+    // cohorts), v found from the wind as a run's smoke finds it: the sets a --low-memory frame is
+    // written from.
     std::vector<ParticleSet> cohorts;
     FrameGroups cohortGroups;
 };
@@ -205,7 +207,7 @@ constexpr std::size_t kCohorts = 64;
 Frame makeFrame(const SceneDef& scene, std::size_t n)
 {
     Frame f;
-    f.scene = scene;
+    f.scene = std::make_shared<const SceneDef>(scene);
     f.particles = bench::plumeParticles(scene, n, kTime);
     f.runOptions = scene.cache;
     const double voxel = chooseVoxelSize(f.particles, scene.cache);
@@ -220,13 +222,14 @@ Frame makeFrame(const SceneDef& scene, std::size_t n)
         f.cohorts[c].deriveAppearance(f.particles.appearance());
         f.cohorts[c].resize(sizes[c]);
     }
-    ParticleSet::forEachColumnMember(false, false, false, false, [&](auto member) {
+    ParticleSet::forEachColumnMember(f.particles.columns(), [&](auto member) {
         std::vector<std::size_t> next(kCohorts, 0);
         for (std::size_t i = 0; i < n; ++i) {
             const std::size_t c = (i / 2) % kCohorts;
             (f.cohorts[c].*member)[next[c]++] = (f.particles.*member)[i];
         }
     });
+    for (ParticleSet& c : f.cohorts) c.findVelocityFromWind({&f.scene->simulation.wind, {0.0f, 0.0f, 0.0f}, kTime});
     f.cohortGroups = {std::vector<std::string>(kCohorts, "smoke"), {"chimney"}};
     return f;
 }

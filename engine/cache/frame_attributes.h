@@ -74,8 +74,17 @@ inline FrameNumbering numberingOf(const std::vector<const ParticleSet*>& sets)
 
 inline std::size_t pointCount(const FrameNumbering& parts) { return parts.empty() ? 0 : parts.back().end; }
 
-// The points a block read (Read::block, SetsAttribute::gatherBlocks) finds at once.
+// The points a block read (Read::block, SetsAttribute::gatherBlocks) finds at once, unless the
+// Read names its own (Read::kBlock).
 constexpr std::size_t kReadBlock = 64;
+template <class Read>
+constexpr std::size_t readBlockOf()
+{
+    if constexpr (requires { Read::kBlock; })
+        return Read::kBlock;
+    else
+        return kReadBlock;
+}
 
 // Asks for the cache line of a column's element i ahead of reading it: a gather in the grid's
 // order jumps through the columns, and without this each value waits for memory in turn. An
@@ -165,7 +174,7 @@ private:
     template <class F>
     void gatherBlocks(const std::uint32_t* order, std::size_t n, F& f) const
     {
-        constexpr std::size_t kBlock = kReadBlock;
+        constexpr std::size_t kBlock = readBlockOf<Read>();
         const ParticleSet* sets[kBlock];
         std::uint32_t index[kBlock];
         Value values[kBlock];
@@ -269,6 +278,41 @@ ColourRead<Colour> colourRead(Colour colour)
 {
     return {std::move(colour)};
 }
+
+// v, from a set's columns or, for one whose v is the wind at P (smoke, wind_velocity.h), sampled
+// a block at a time: the block's positions read together, the wind sampled over them once. The
+// wind gives every point the same bits in any batch, so these are the values the steps sampled.
+struct VelocityRead {
+    // The wind's own work per call (the obstacles at the time, the uniform flows' sums) spread over
+    // more points than the other reads' blocks.
+    static constexpr std::size_t kBlock = 512;
+    UpAxis axis;
+    openvdb::Vec3f operator()(const ParticleSet& s, std::size_t i) const
+    {
+        return vdbVec(toUpAxis(axis, s.velocityAt(i)));
+    }
+    void block(const ParticleSet* const* sets, const std::uint32_t* index, std::size_t m, openvdb::Vec3f* out) const
+    {
+        float x[kBlock], y[kBlock], z[kBlock];
+        std::uint32_t at[kBlock];
+        std::size_t found = 0;
+        const WindVelocity* wind = nullptr;
+        for (std::size_t t = 0; t < m; ++t) {
+            const ParticleSet& s = *sets[t];
+            if (s.keepsVelocity() || (wind && !(s.windVelocity() == *wind))) {
+                out[t] = (*this)(s, index[t]);
+                continue;
+            }
+            wind = &s.windVelocity();
+            const std::size_t i = index[t];
+            x[found] = s.px[i], y[found] = s.py[i], z[found] = s.pz[i], at[found++] = static_cast<std::uint32_t>(t);
+        }
+        if (found == 0) return;
+        float ux[kBlock], uy[kBlock], uz[kBlock];
+        wind->sample({x, y, z, found}, {ux, uy, uz, found});
+        for (std::size_t d = 0; d < found; ++d) out[at[d]] = vdbVec(toUpAxis(axis, Vec3f{ux[d], uy[d], uz[d]}));
+    }
+};
 
 // P in the written frame (a permutation and a sign change: exact in float).
 inline auto positionsOf(const FrameNumbering& sets, UpAxis axis)
@@ -374,12 +418,13 @@ void forEachFrameAttribute(const FrameNumbering& parts, const CacheOptions& opti
         }
     };
     floatOrHalf("v", halfVectors,
-                setsAttribute<VdbVec3f>(
-                    parts,
-                    [axis](const ParticleSet& s, std::size_t i) {
-                        return vdbVec(toUpAxis(axis, Vec3f{s.vx[i], s.vy[i], s.vz[i]}));
-                    },
-                    [](const ParticleSet& s, std::size_t i) { touch(s.vx, i), touch(s.vy, i), touch(s.vz, i); }),
+                setsAttribute<VdbVec3f>(parts, VelocityRead{axis},
+                                        [](const ParticleSet& s, std::size_t i) {
+                                            if (s.keepsVelocity())
+                                                touch(s.vx, i), touch(s.vy, i), touch(s.vz, i);
+                                            else
+                                                touch(s.px, i), touch(s.py, i), touch(s.pz, i);
+                                        }),
                 FrameColumns::Velocities);
     add("id", static_cast<vdbp::TypedAttributeArray<std::int64_t, vdbp::NullCodec>*>(nullptr),
         setsAttribute<std::int64_t>(

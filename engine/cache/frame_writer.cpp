@@ -133,10 +133,11 @@ void releaseFrameColumns(ParticleSet& p, FrameColumns written)
 {
     switch (written) {
         case FrameColumns::Positions:
-            release(p.px, p.py, p.pz);
+            if (p.keepsVelocity()) release(p.px, p.py, p.pz);  // else v is found from them, next
             return;
         case FrameColumns::Velocities:
             release(p.vx, p.vy, p.vz, p.drift);
+            if (!p.keepsVelocity()) release(p.px, p.py, p.pz);
             return;
         case FrameColumns::Ids:
             release(p.id);

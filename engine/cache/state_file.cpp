@@ -135,9 +135,11 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
             w.value(static_cast<std::uint32_t>(p.kind));
             w.value(std::uint8_t(p.tracksDrift()));
             w.value(std::uint8_t(p.tracksRotation()));
-            // 1: the pscale and colour columns are not stored, the simulation finds them from the
-            // ids (ParticleAppearance); 0 (every state before): they follow `life`.
-            w.value(std::uint16_t(p.keepsAppearance() ? 0 : 1));
+            // Bit 0: the pscale and colour columns are not stored, the simulation finds them from
+            // the ids (ParticleAppearance); clear (every state before): they follow `life`.
+            // Bit 1: the velocity columns are not stored, v is the wind at P (smoke, wind_velocity.h);
+            // clear (every state before): they follow P.
+            w.value(std::uint16_t((p.keepsAppearance() ? 0 : 1) | (p.keepsVelocity() ? 0 : 2)));
             w.value(static_cast<std::uint64_t>(p.cohorts.size()));
             for (const CohortState& c : p.cohorts) {
                 w.value(c.cohort);
@@ -152,10 +154,11 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
             // Not the hit columns: they are the frame's, cleared before the next (Simulation::advance).
             // A column is every set's, one after the other (a lent state's are the cohorts').
             const std::vector<const ParticleSet*> sets = p.sets();
-            ParticleSet::forEachColumnMember(p.tracksDrift(), p.tracksRotation(), false, p.keepsAppearance(),
-                                             [&](auto member) {
-                                                 for (const ParticleSet* s : sets) w.column(s->*member);
-                                             });
+            ParticleSet::Columns columns = sets.front()->columns();
+            columns.hits = false;
+            ParticleSet::forEachColumnMember(columns, [&](auto member) {
+                for (const ParticleSet* s : sets) w.column(s->*member);
+            });
         }
         w.finish();
     });
@@ -210,8 +213,8 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
         const auto kind = r.value<std::uint32_t>();
         if (kind > static_cast<std::uint32_t>(ParticleKind::Leaves)) r.fail("bad particle kind");
         const bool drift = r.value<std::uint8_t>() != 0, rotation = r.value<std::uint8_t>() != 0;
-        const auto appearance = r.value<std::uint16_t>();
-        if (appearance > 1) r.fail("bad particle columns");
+        const auto columns = r.value<std::uint16_t>();
+        if (columns > 3) r.fail("bad particle columns");
         PopulationState& p = state.populations.emplace_back();
         p.kind = static_cast<ParticleKind>(kind);
         const std::uint64_t cohorts = r.value<std::uint64_t>();
@@ -226,7 +229,8 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
             part.integrator.resize(r.count(sizeof(std::uint64_t)));
             r.column(part.integrator);
         }
-        p.particles = ParticleSet(drift, rotation, false, appearance == 0);
+        p.particles = ParticleSet(drift, rotation, false, (columns & 1) == 0);
+        if (columns & 2) p.particles.findVelocityFromWind({});  // the simulation knows its wind
         p.particles.resize(r.count(sizeof(float)));
         p.particles.forEachColumn([&](auto& column) { r.column(column); });
     }

@@ -125,6 +125,10 @@ RunResult runScene(RunSettings settings, const RunObserver& observer)
     const auto start = std::chrono::steady_clock::now();
 
     Simulation simulation(scene.simulation, settings.shard);
+    // The default mode writes from a copy while the next frame simulates: smoke's v kept, so the
+    // writer samples no wind. --low-memory writes from the particles themselves: v found from the
+    // wind, 12 bytes a smoke particle less.
+    if (!settings.lowMemory) simulation.keepSmokeVelocity();
     removeStaleTemporaries(outputs, scene.firstFrame, scene.lastFrame);
     result.resumedAfter = startFrom(simulation, outputs, saved, settings, observer);
     result.alreadyComplete = result.resumedAfter >= scene.lastFrame;

@@ -99,10 +99,19 @@ Simulation::Simulation(SimulationDef def, Shard shard)
             StepController controller(mDef.timeStep, integrator->schemeLimits(), maxStep, mDef.wind.smallestFeature());
             ParticleSet particles(integrator->tracksDrift(), integrator->tracksRotation(), mDef.recordHits);
             particles.deriveAppearance(mAppearance);
+            if (kind == ParticleKind::Smoke) particles.findVelocityFromWind(smokeVelocityAt(mClock.frameTime(0)));
             cohort.populations.push_back(Population{kind, std::move(particles), std::move(emitters),
                                                     std::move(integrator), controller, collisionOf(kind, mDef), 0});
         }
     }
+}
+
+void Simulation::keepSmokeVelocity()
+{
+    mSmokeKeepsVelocity = true;
+    for (Cohort& c : mCohorts)
+        for (Population& p : c.populations)
+            if (p.kind == ParticleKind::Smoke) p.particles.keepVelocityOfTheWind();
 }
 
 ParticleSet Simulation::particles(ParticleKind kind) const
@@ -113,6 +122,7 @@ ParticleSet Simulation::particles(ParticleKind kind) const
             if (p.kind == kind) parts.push_back(&p.particles);
     ParticleSet all;
     all.assignConcatenation(parts);
+    if (!all.keepsVelocity()) all.keepVelocityOfTheWind();
     return all;
 }
 
@@ -286,7 +296,17 @@ void Simulation::restoreState(SimulationState state)
             parts.push_back(&p.particles);
             counts.push_back(part.count);
         }
+        const bool smoke = mKinds[k] == ParticleKind::Smoke;
+        // A state without smoke's velocity columns restored into a simulation that keeps them:
+        // sampled again (the same bits the steps' sampling gives).
+        const bool sample = smoke && mSmokeKeepsVelocity && !s.particles.keepsVelocity();
+        if (sample)
+            for (ParticleSet* part : parts) part->findVelocityFromWind(smokeVelocityAt(state.time));
         s.particles.scatter(parts, counts);
+        if (smoke && !mSmokeKeepsVelocity)
+            for (ParticleSet* part : parts) part->findVelocityFromWind(smokeVelocityAt(state.time));
+        if (sample)
+            for (ParticleSet* part : parts) part->keepVelocityOfTheWind();
     }
     for (Cohort& c : mCohorts) c.collisions = 0, c.hitsPerObstacle.clear(), c.deaths = {};
     mFrame = state.frame, mCollisionsBefore = state.collisions, mDeathsBefore = state.deaths;
@@ -357,6 +377,10 @@ void Simulation::advanceFrame()
 void Simulation::advance(Cohort& cohort, Population& p, StepScratch& scratch, double t0, double tFrame)
 {
     p.particles.clearHits();  // a frame's hits are its own
+    // Smoke's v is the wind at P: the steps sample it into lent columns, and whoever reads the
+    // frame samples it again (wind_velocity.h).
+    const bool lendsVelocity = !p.particles.keepsVelocity();
+    if (lendsVelocity) p.particles.borrowVelocityColumns(scratch.vx, scratch.vy, scratch.vz);
     double t = t0;
     for (bool landed = false; !landed;) {
         const StepLimits limits = p.integrator->beginStep(p.particles, t);
@@ -376,8 +400,15 @@ void Simulation::advance(Cohort& cohort, Population& p, StepScratch& scratch, do
         reap(cohort, p, scratch);
         t = step.t1, landed = step.landsOnFrame;
     }
+    if (lendsVelocity) p.particles.returnVelocityColumns(scratch.vx, scratch.vy, scratch.vz, smokeVelocityAt(tFrame));
     p.integrator->finishFrame(p.particles, tFrame);
     p.stepsLastFrame = p.controller.takeStepCount();
+}
+
+WindVelocity Simulation::smokeVelocityAt(double time) const
+{
+    const Vec3d& b = mDef.smoke.buoyancy;
+    return WindVelocity{&mDef.wind, Vec3f{float(b.x), float(b.y), float(b.z)}, time};
 }
 
 void Simulation::emit(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1)

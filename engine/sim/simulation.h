@@ -53,6 +53,7 @@ struct PopulationState {
     bool tracksDrift() const { return sets().front()->tracksDrift(); }
     bool tracksRotation() const { return sets().front()->tracksRotation(); }
     bool keepsAppearance() const { return sets().front()->keepsAppearance(); }
+    bool keepsVelocity() const { return sets().front()->keepsVelocity(); }
 };
 
 /// Everything a simulation carries from one frame to the next, copied out at a frame: what the
@@ -98,14 +99,21 @@ public:
     const std::vector<ParticleKind>& kinds() const { return mKinds; }
     /// The cohorts simulated, in cohort order.
     const std::vector<Cohort>& cohorts() const { return mCohorts; }
-    /// A copy of one kind's particles, cohort after cohort (empty when no emitter has that kind).
+    /// Smoke keeps its velocity columns between frames, sampled at each frame's end, instead of
+    /// finding v from the wind whenever it is read (wind_velocity.h): 12 bytes a particle more in
+    /// the simulation and in a copy of it, one wind sample a particle and frame fewer for whoever
+    /// writes the frame. The same frames either way. Call before the first frame.
+    void keepSmokeVelocity();
+    /// A copy of one kind's particles, cohort after cohort (empty when no emitter has that kind),
+    /// with velocity columns of its own: it may outlive the simulation.
     ParticleSet particles(ParticleKind kind) const;
     std::size_t particleCount() const;
     FrameStats lastFrameStats() const;
     /// "smoke:4 dust:6": the substeps each kind took in the last frame (the most of any cohort).
     std::string describeSteps() const;
 
-    /// A copy of the state at the current frame.
+    /// A copy of the state at the current frame. Its smoke finds v through this simulation's wind
+    /// (ParticleSet::windVelocity): it must not be read after the simulation is gone.
     SimulationState captureState() const;
     /// The same into `into`, whose particle columns are reused where they are large enough: for a
     /// copy made every frame (the run's frame in flight).
@@ -138,6 +146,9 @@ private:
     void inheritWind(Population& population, std::size_t first, double time) const;
     void collide(Cohort& cohort, Population& population, StepScratch& scratch, double t0, double t1);
     void reap(Cohort& cohort, Population& population, StepScratch& scratch);
+    /// How smoke, which keeps no v between frames, finds it at `time` (wind_velocity.h).
+    WindVelocity smokeVelocityAt(double time) const;
+    bool mSmokeKeepsVelocity = false;
 
     SimulationDef mDef;
     FrameClock mClock;

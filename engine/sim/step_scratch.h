@@ -1,5 +1,6 @@
 #pragma once
-// The buffers a cohort's steps work in (births, the step's start positions, the death marks),
+// The buffers a cohort's steps work in (births, the step's start positions, the death marks, the
+// velocities of smoke, which keeps none between frames),
 // lent from a pool for the length of one cohort's frame. Held per cohort they cost 14 bytes per
 // particle for the whole run; lent, the pool holds only as many as cohorts run at once (about
 // one per thread), each the size of a cohort. Every step overwrites what it reads, so which
@@ -21,6 +22,8 @@ struct StepScratch {
     // collisions' swept test; kept only when the wind has obstacles.
     std::vector<float> fromX, fromY, fromZ;
     std::vector<CollisionHit> hits;  // the step's, when the particles keep hits
+    // The velocity columns of a set that holds none between frames (smoke: ParticleSet::keepsVelocity).
+    Column<float> vx, vy, vz;
 };
 
 class StepScratchPool {

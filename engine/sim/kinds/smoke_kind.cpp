@@ -170,6 +170,8 @@ void SmokeIntegrator::sampleVelocity(ParticleSet& particles, double t)
 
 void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)
 {
+    mVelocityCurrent = false;
+    if (!particles.keepsVelocity()) return;  // found from P when read (ParticleSet::velocityAt)
     sampleVelocity(particles, t);
     mVelocityCurrent = true, mVelocityTime = t;
 }
@@ -183,7 +185,10 @@ void SmokeIntegrator::saveKindState(std::vector<std::uint64_t>& words) const
 bool SmokeIntegrator::restoreKindState(std::span<const std::uint64_t> words)
 {
     if (words.size() != 2 || words[0] > 1) return false;
-    mVelocityCurrent = words[0] == 1;
+    // Sampled again rather than trusted: a state written before smoke kept no v between frames
+    // says v is current, but the restored set holds no velocity columns. The wind gives the same
+    // bits again.
+    mVelocityCurrent = false;
     mVelocityTime = std::bit_cast<double>(words[1]);
     return true;
 }

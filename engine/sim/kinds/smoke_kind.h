@@ -41,8 +41,9 @@ void sampleWind(const WindField& wind, Vec3Span<const float> positions, Vec3Span
 
 /// Smoke in the simulation loop. Its limit is the wind's CFL: the first stage of every scheme,
 /// u(x, t₀), does not depend on Δt, so beginStep() samples it into v, takes the fastest
-/// particle's speed from it, and step() reuses it. At a frame time v is sampled for output,
-/// which is also the next frame's first stage.
+/// particle's speed from it, and step() reuses it. At a frame time v is sampled for output
+/// only in a set that keeps its velocity columns; a simulation's smoke keeps none between frames
+/// (wind_velocity.h), so its next frame samples its first stage afresh.
 class SmokeIntegrator final : public KindIntegrator {
 public:
     SmokeIntegrator(FirstOrderScheme scheme, const WindField& wind, Vec3f buoyancy = {})

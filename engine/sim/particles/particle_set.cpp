@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 #include "core/parallel.h"
 
@@ -49,6 +50,49 @@ void ParticleSet::deriveAppearance(std::shared_ptr<const ParticleAppearance> app
     for (Column<float>* column : {&pscale, &cr, &cg, &cb}) Column<float>().swap(*column);
 }
 
+void ParticleSet::findVelocityFromWind(const WindVelocity& velocity)
+{
+    mKeepsVelocity = false;
+    mWindVelocity = velocity;
+    for (Column<float>* column : {&vx, &vy, &vz}) Column<float>().swap(*column);
+}
+
+void ParticleSet::keepVelocityOfTheWind()
+{
+    if (mKeepsVelocity) return;
+    for (Column<float>* column : {&vx, &vy, &vz}) column->resize(size());
+    forEachChunk(size(), 4096, [&](std::size_t begin, std::size_t end) {
+        mWindVelocity.sample(std::as_const(*this).positions().subspan(begin, end - begin),
+                             velocities().subspan(begin, end - begin));
+    });
+    mKeepsVelocity = true;
+}
+
+void ParticleSet::borrowVelocityColumns(Column<float>& x, Column<float>& y, Column<float>& z)
+{
+    if (mKeepsVelocity) throw std::logic_error("ParticleSet::borrowVelocityColumns: the set keeps its own");
+    vx.swap(x), vy.swap(y), vz.swap(z);
+    mKeepsVelocity = true;
+    for (Column<float>* column : {&vx, &vy, &vz}) column->resize(size());
+}
+
+void ParticleSet::returnVelocityColumns(Column<float>& x, Column<float>& y, Column<float>& z,
+                                        const WindVelocity& velocity)
+{
+    vx.swap(x), vy.swap(y), vz.swap(z);
+    for (Column<float>* column : {&vx, &vy, &vz}) column->clear();
+    mKeepsVelocity = false;
+    mWindVelocity = velocity;
+}
+
+Vec3f ParticleSet::velocityAt(std::size_t i) const
+{
+    if (mKeepsVelocity) return {vx[i], vy[i], vz[i]};
+    Vec3f v;
+    mWindVelocity.sample({&px[i], &py[i], &pz[i], 1}, {&v.x, &v.y, &v.z, 1});
+    return v;
+}
+
 void ParticleSet::reserve(std::size_t n)
 {
     forEachColumn([n](auto& column) { column.reserve(n); });
@@ -85,9 +129,9 @@ std::size_t ParticleSet::removeIf(const std::vector<std::uint8_t>& dead)
 
 void ParticleSet::append(const ParticleSet& other)
 {
-    if (other.mKeepsAppearance != mKeepsAppearance)
-        throw std::logic_error("ParticleSet::append: one set keeps its appearance, the other does not");
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
+    if (other.mKeepsAppearance != mKeepsAppearance || other.mKeepsVelocity != mKeepsVelocity)
+        throw std::logic_error("ParticleSet::append: the sets keep other columns");
+    forEachColumnMember(columns(), [&](auto member) {
         auto& column = this->*member;
         const auto& from = other.*member;
         column.insert(column.end(), from.begin(), from.end());
@@ -102,17 +146,21 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
     }
     const ParticleSet& first = *parts.front();
     if (first.mTracksDrift != mTracksDrift || first.mTracksRotation != mTracksRotation ||
-        first.mTracksHits != mTracksHits || first.mKeepsAppearance != mKeepsAppearance)
+        first.mTracksHits != mTracksHits || first.mKeepsAppearance != mKeepsAppearance ||
+        first.mKeepsVelocity != mKeepsVelocity) {
         *this = ParticleSet(first.mTracksDrift, first.mTracksRotation, first.mTracksHits, first.mKeepsAppearance);
+        mKeepsVelocity = first.mKeepsVelocity;
+    }
     mAppearance = first.mAppearance;
+    mWindVelocity = first.mWindVelocity;
     std::vector<std::size_t> starts;
     std::size_t n = 0;
     for (const ParticleSet* part : parts) starts.push_back(n), n += part->size();
     // A column reused and too small grows with room to spare, so a growing run reallocates every few
     // frames, not every frame; it is emptied first, so reallocating copies nothing. A new column
     // gets exactly its size.
-    std::vector<std::function<void(std::size_t)>> columns;
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
+    std::vector<std::function<void(std::size_t)>> copies;
+    forEachColumnMember(columns(), [&](auto member) {
         auto& column = this->*member;
         if (column.capacity() < n) {
             const bool reused = column.capacity() > 0;
@@ -120,12 +168,12 @@ void ParticleSet::assignConcatenation(const std::vector<const ParticleSet*>& par
             column.reserve(reused ? n + n / 8 : n);
         }
         column.resize(n);
-        columns.push_back([this, member, &parts, &starts](std::size_t i) {
+        copies.push_back([this, member, &parts, &starts](std::size_t i) {
             const auto& from = parts[i]->*member;
             std::copy(from.begin(), from.end(), (this->*member).begin() + static_cast<std::ptrdiff_t>(starts[i]));
         });
     });
-    forEachIndex(0, columns.size() * parts.size(), [&](std::size_t k) { columns[k / parts.size()](k % parts.size()); });
+    forEachIndex(0, copies.size() * parts.size(), [&](std::size_t k) { copies[k / parts.size()](k % parts.size()); });
 }
 
 ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
@@ -133,10 +181,12 @@ ParticleSet ParticleSet::gather(const std::vector<ParticleSet*>& parts)
     if (parts.empty()) return ParticleSet();
     const ParticleSet& first = *parts.front();
     ParticleSet all(first.mTracksDrift, first.mTracksRotation, first.mTracksHits, first.mKeepsAppearance);
+    all.mKeepsVelocity = first.mKeepsVelocity;
     all.mAppearance = first.mAppearance;
+    all.mWindVelocity = first.mWindVelocity;
     std::size_t n = 0;
     for (const ParticleSet* part : parts) n += part->size();
-    forEachColumnMember(all.mTracksDrift, all.mTracksRotation, all.mTracksHits, all.mKeepsAppearance, [&](auto member) {
+    forEachColumnMember(all.columns(), [&](auto member) {
         auto& column = all.*member;
         column.reserve(n);
         for (ParticleSet* part : parts) {
@@ -154,19 +204,25 @@ void ParticleSet::scatter(const std::vector<ParticleSet*>& parts, const std::vec
     for (std::size_t c : counts) n += c;
     if (parts.size() != counts.size() || n != size())
         throw std::logic_error("ParticleSet::scatter: counts do not add up");
-    for (const ParticleSet* part : parts)
+    for (const ParticleSet* part : parts) {
         if (part->mKeepsAppearance && !mKeepsAppearance)
             throw std::logic_error("ParticleSet::scatter: a part keeps the appearance this set does not");
-    // A part that finds its appearance from the ids takes no pscale or colour columns.
-    forEachColumnMember(mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, [&](auto member) {
+        if (part->mKeepsVelocity && !mKeepsVelocity)
+            throw std::logic_error("ParticleSet::scatter: a part keeps the velocities this set does not");
+    }
+    // A part that finds its appearance from the ids takes no pscale or colour columns, one that
+    // finds v from the wind no velocity columns.
+    forEachColumnMember(columns(), [&](auto member) {
         auto& column = this->*member;
-        bool appearance = false;
-        if constexpr (std::is_same_v<decltype(member), Column<float> ParticleSet::*>)
+        bool appearance = false, velocity = false;
+        if constexpr (std::is_same_v<decltype(member), Column<float> ParticleSet::*>) {
             appearance = member == &ParticleSet::pscale || member == &ParticleSet::cr || member == &ParticleSet::cg ||
                          member == &ParticleSet::cb;
+            velocity = member == &ParticleSet::vx || member == &ParticleSet::vy || member == &ParticleSet::vz;
+        }
         std::size_t at = 0;
         for (std::size_t i = 0; i < parts.size(); ++i) {
-            if (appearance && !parts[i]->mKeepsAppearance) {
+            if ((appearance && !parts[i]->mKeepsAppearance) || (velocity && !parts[i]->mKeepsVelocity)) {
                 at += counts[i];
                 continue;
             }
@@ -184,8 +240,9 @@ std::string ParticleSet::describe(std::size_t maxParticles) const
     std::ostringstream os;
     os << size() << " particle(s)";
     for (std::size_t i = 0; i < size() && i < maxParticles; ++i) {
-        os << "\n  id=" << id[i] << " P=(" << px[i] << ", " << py[i] << ", " << pz[i] << ") v=(" << vx[i] << ", "
-           << vy[i] << ", " << vz[i] << ") age=" << age[i] << " life=" << life[i];
+        const Vec3f v = mKeepsVelocity || mWindVelocity.wind ? velocityAt(i) : Vec3f{0.0f, 0.0f, 0.0f};
+        os << "\n  id=" << id[i] << " P=(" << px[i] << ", " << py[i] << ", " << pz[i] << ") v=(" << v.x << ", " << v.y
+           << ", " << v.z << ") age=" << age[i] << " life=" << life[i];
         if (mKeepsAppearance || mAppearance) os << " pscale=" << pscaleAt(i);
     }
     return os.str();

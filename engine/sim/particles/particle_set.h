@@ -15,6 +15,7 @@
 #include "core/mapped_allocator.h"
 #include "core/vec3.h"
 #include "emitters/particle_appearance.h"
+#include "engine/sim/particles/wind_velocity.h"
 
 namespace windfx {
 
@@ -22,8 +23,8 @@ class ParticleSet {
 public:
     // Hot: integrated state.
     Column<float> px, py, pz;  // m, position P
-    // Velocity v (m/s): for smoke the wind at P (sampled when needed, output at frame times);
-    // for second-order kinds integrated state, at half steps between frames when staggered.
+    // Velocity v (m/s): for second-order kinds integrated state, at half steps between frames when
+    // staggered; for smoke the wind at P, held only within a frame (see keepsVelocity).
     Column<float> vx, vy, vz;
     // Staggered schemes only (see tracksDrift): each particle's last position step, s.
     Column<float> drift;
@@ -64,10 +65,29 @@ public:
           mKeepsAppearance(keepsAppearance)
     {
     }
+    /// Which columns a set keeps, for operations on the same columns of several sets.
+    struct Columns {
+        bool drift = false, rotation = false, hits = false, appearance = true, velocity = true;
+    };
+    Columns columns() const { return {mTracksDrift, mTracksRotation, mTracksHits, mKeepsAppearance, mKeepsVelocity}; }
     bool tracksDrift() const { return mTracksDrift; }
     bool tracksRotation() const { return mTracksRotation; }
     bool tracksHits() const { return mTracksHits; }
     bool keepsAppearance() const { return mKeepsAppearance; }
+    /// False for a set whose v is the wind at P (smoke between frames): it holds no velocity
+    /// columns and finds v through windVelocity() (wind_velocity.h).
+    bool keepsVelocity() const { return mKeepsVelocity; }
+    const WindVelocity& windVelocity() const { return mWindVelocity; }
+    /// Drops the velocity columns: from now on v is found from P by `velocity`.
+    void findVelocityFromWind(const WindVelocity& velocity);
+    /// The reverse: samples v into velocity columns of its own and keeps them (a copy that must
+    /// not depend on its simulation's wind).
+    void keepVelocityOfTheWind();
+    /// For the length of a frame: a set that finds v from the wind takes `x`, `y`, `z` (a lent
+    /// scratch's) as its velocity columns, sized to its particles, their values unspecified...
+    void borrowVelocityColumns(Column<float>& x, Column<float>& y, Column<float>& z);
+    /// ... and gives them back at the frame's end, v from then on found from P by `velocity`.
+    void returnVelocityColumns(Column<float>& x, Column<float>& y, Column<float>& z, const WindVelocity& velocity);
     /// Drops the pscale and colour columns: from now on they are found from the ids (a
     /// simulation's particles, whose emitters drew them at known places).
     void deriveAppearance(std::shared_ptr<const ParticleAppearance> appearance);
@@ -80,6 +100,8 @@ public:
     {
         return mKeepsAppearance ? Vec3f{cr[i], cg[i], cb[i]} : mAppearance->colour(id[i]);
     }
+    /// Particle i's velocity (m/s), from the columns or from the wind at its position.
+    Vec3f velocityAt(std::size_t i) const;
     /// Starts or stops keeping the hit columns: started, every particle has no hit.
     void setTracksHits(bool tracksHits);
     /// Every particle back to no hit (the start of a frame); nothing when hits are not kept.
@@ -123,7 +145,9 @@ public:
     template <class F>
     void forEachColumn(F&& f)
     {
-        f(px), f(py), f(pz), f(vx), f(vy), f(vz), f(age), f(life);
+        f(px), f(py), f(pz);
+        if (mKeepsVelocity) f(vx), f(vy), f(vz);
+        f(age), f(life);
         if (mKeepsAppearance) f(pscale), f(cr), f(cg), f(cb);
         f(id), f(emitter);
         if (mTracksDrift) f(drift);
@@ -136,18 +160,20 @@ public:
         const_cast<ParticleSet*>(this)->forEachColumn([&](const auto& column) { f(column); });
     }
 
-    /// Calls f(&ParticleSet::column) for every column a set with these flags keeps, in
+    /// Calls f(&ParticleSet::column) for every column a set with these columns keeps, in
     /// forEachColumn's order: for operations on the same column of several sets.
     template <class F>
-    static void forEachColumnMember(bool tracksDrift, bool tracksRotation, bool tracksHits, bool keepsAppearance, F&& f)
+    static void forEachColumnMember(Columns c, F&& f)
     {
         using S = ParticleSet;
-        f(&S::px), f(&S::py), f(&S::pz), f(&S::vx), f(&S::vy), f(&S::vz), f(&S::age), f(&S::life);
-        if (keepsAppearance) f(&S::pscale), f(&S::cr), f(&S::cg), f(&S::cb);
+        f(&S::px), f(&S::py), f(&S::pz);
+        if (c.velocity) f(&S::vx), f(&S::vy), f(&S::vz);
+        f(&S::age), f(&S::life);
+        if (c.appearance) f(&S::pscale), f(&S::cr), f(&S::cg), f(&S::cb);
         f(&S::id), f(&S::emitter);
-        if (tracksDrift) f(&S::drift);
-        if (tracksRotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
-        if (tracksHits) forEachHitColumnMember(f);
+        if (c.drift) f(&S::drift);
+        if (c.rotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
+        if (c.hits) forEachHitColumnMember(f);
     }
     /// The same for the hit columns alone, hittime last.
     template <class F>
@@ -163,7 +189,9 @@ private:
     bool mTracksRotation = false;
     bool mTracksHits = false;
     bool mKeepsAppearance = true;
+    bool mKeepsVelocity = true;
     std::shared_ptr<const ParticleAppearance> mAppearance;
+    WindVelocity mWindVelocity;
 };
 
 }  // namespace windfx

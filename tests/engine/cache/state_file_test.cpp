@@ -1,7 +1,9 @@
 #include "engine/cache/state_file.h"
 
 #include <gtest/gtest.h>
+
 #include <unistd.h>
+#include <bit>
 
 #include <cstring>
 #include <filesystem>
@@ -75,6 +77,17 @@ void expectSameState(const SimulationState& a, const SimulationState& b)
         ASSERT_EQ(columnsA.size(), columnsB.size());
         for (std::size_t k = 0; k < columnsA.size(); ++k)
             EXPECT_TRUE(columnsA[k] == columnsB[k]) << "population " << i << " column " << k;
+        // v: columns, or the wind at P (a state read from a file knows its wind once restored).
+        EXPECT_EQ(p.particles.keepsVelocity(), q.particles.keepsVelocity());
+        auto moves = [](const ParticleSet& s) { return s.keepsVelocity() || s.windVelocity().wind != nullptr; };
+        if (moves(p.particles) && moves(q.particles)) {
+            std::size_t differ = 0;
+            for (std::size_t k = 0; k < p.particles.size(); ++k) {
+                const Vec3f x = p.particles.velocityAt(k), y = q.particles.velocityAt(k);
+                differ += std::memcmp(&x, &y, sizeof x) != 0;
+            }
+            EXPECT_EQ(differ, 0u) << "population " << i << ": v";
+        }
         // pscale and Cd: columns, or found from the ids (a state read from a file finds them once
         // restored into its simulation).
         EXPECT_EQ(p.particles.keepsAppearance(), q.particles.keepsAppearance());
@@ -224,9 +237,9 @@ TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
         const ParticleSet& derived = p.particles;
         ASSERT_FALSE(derived.keepsAppearance());
         ParticleSet kept(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), true);
+        if (!derived.keepsVelocity()) kept.findVelocityFromWind(derived.windVelocity());
         kept.resize(derived.size());
-        ParticleSet::forEachColumnMember(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), false,
-                                         [&](auto member) { kept.*member = derived.*member; });
+        ParticleSet::forEachColumnMember(derived.columns(), [&](auto member) { kept.*member = derived.*member; });
         for (std::size_t i = 0; i < derived.size(); ++i) {
             const Vec3f c = derived.colourAt(i);
             kept.pscale[i] = derived.pscaleAt(i), kept.cr[i] = c.x, kept.cg[i] = c.y, kept.cb[i] = c.z;
@@ -247,6 +260,69 @@ TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
     while (resumed.frame() < 24) resumed.advanceFrame();
     const SimulationState a = straight.captureState(), c = resumed.captureState();
     EXPECT_GT(a.particleCount(), 50u);
+    expectSameState(c, a);
+    fs::remove(path);
+}
+
+// A state written before smoke kept no v between frames holds its velocity columns (and its
+// integrator says v is current): the restore drops them, and the run samples the wind again, the
+// same bits, so it goes on as if never stopped.
+TEST(SimulationResume, AStateWithSmokeVelocityColumnsResumesTheSameRun)
+{
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_velocity_" + std::to_string(::getpid()));
+    SceneDef scene = smallStorm();
+    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    for (int f = 0; f < 24; ++f) straight.advanceFrame();
+    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
+    SimulationState state = interrupted.captureState();
+    bool hadSmoke = false;
+    for (std::size_t k = 0; k < state.populations.size(); ++k) {
+        PopulationState& p = state.populations[k];
+        if (p.kind != ParticleKind::Smoke) continue;
+        hadSmoke = p.particles.size() > 50;
+        ASSERT_FALSE(p.particles.keepsVelocity());
+        p.particles.keepVelocityOfTheWind();
+        // The old smoke integrator's words: v current at this frame's time.
+        for (CohortState& c : p.cohorts)
+            c.integrator.at(3) = 1, c.integrator.at(4) = std::bit_cast<std::uint64_t>(state.time);
+    }
+    ASSERT_TRUE(hadSmoke);
+    writeStateFile(path, state, 1, 1);
+    SimulationState read = readStateFile(path, 1).state;
+    resumed.restoreState(std::move(read));
+    {
+        SimulationState lent = resumed.lendState();
+        for (std::size_t k = 0; k < lent.populations.size(); ++k) {
+            if (lent.populations[k].kind != ParticleKind::Smoke) continue;
+            for (const ParticleSet* set : lent.populations[k].sets())
+                EXPECT_TRUE(!set->keepsVelocity() && set->vx.empty()) << "the stored velocities went to no one";
+        }
+        resumed.takeBackState(std::move(lent));
+    }
+    while (resumed.frame() < 24) resumed.advanceFrame();
+    const SimulationState a = straight.captureState(), c = resumed.captureState();
+    EXPECT_GT(a.particleCount(), 50u);
+    expectSameState(c, a);
+    fs::remove(path);
+}
+
+// The other way: a state of a simulation that finds smoke's v from the wind (--low-memory) resumed
+// by one that keeps it (the default mode): v sampled again at the restore, the same run.
+TEST(SimulationResume, AStateWithoutSmokeVelocityResumesASimulationThatKeepsIt)
+{
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_keeps_" + std::to_string(::getpid()));
+    SceneDef scene = smallStorm();
+    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    straight.keepSmokeVelocity(), resumed.keepSmokeVelocity();
+    for (int f = 0; f < 24; ++f) straight.advanceFrame();
+    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
+    const SimulationState state = interrupted.captureState();
+    writeStateFile(path, state, 1, 1);
+    resumed.restoreState(readStateFile(path, 1).state);
+    while (resumed.frame() < 24) resumed.advanceFrame();
+    const SimulationState a = straight.captureState(), c = resumed.captureState();
+    EXPECT_GT(a.particleCount(), 50u);
+    for (const PopulationState& p : c.populations) EXPECT_TRUE(p.particles.keepsVelocity());
     expectSameState(c, a);
     fs::remove(path);
 }

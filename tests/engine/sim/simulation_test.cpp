@@ -17,6 +17,7 @@
 
 #include "emitters/counter_rng.h"
 #include "engine/scene/scene.h"
+#include "engine/sim/kinds/smoke_kind.h"
 
 namespace windfx {
 namespace {
@@ -470,6 +471,45 @@ TEST(Simulation, OutputVelocityIsTheWindPlusBuoyancyAtTheFrameTime)
         ASSERT_NEAR(p.vy[i], u.y() + b.y, 1e-5);
         ASSERT_NEAR(p.vz[i], u.z() + b.z, 1e-5);
     }
+}
+
+// Smoke keeps no velocity columns between frames (12 bytes a particle less): whoever reads the
+// frame finds v as the wind at P plus the buoyancy, bit for bit what sampling the set gives,
+// while dust and leaves, whose v is their own state, keep theirs.
+TEST(Simulation, SmokeKeepsNoVelocityBetweenFramesAndFindsItFromTheWind)
+{
+    SceneDef scene = loadScene("storm");
+    scaleParticleCount(scene, 0.1);
+    Simulation sim(scene.simulation);
+    for (int f = 0; f < 24; ++f) sim.advanceFrame();
+    SimulationState lent = sim.lendState();
+    std::size_t smoke = 0, others = 0, differ = 0;
+    for (const PopulationState& population : lent.populations) {
+        for (const ParticleSet* set : population.sets()) {
+            const std::size_t n = set->size();
+            if (population.kind != ParticleKind::Smoke) {
+                EXPECT_TRUE(set->keepsVelocity() && set->vx.size() == n);
+                others += n;
+                continue;
+            }
+            EXPECT_FALSE(set->keepsVelocity());
+            EXPECT_TRUE(set->vx.empty() && set->vy.empty() && set->vz.empty());
+            std::vector<float> ux(n), uy(n), uz(n);
+            sampleWind(sim.def().wind, set->positions(), Vec3Span<float>{ux.data(), uy.data(), uz.data(), n},
+                       sim.time());
+            const Vec3d b = sim.def().smoke.buoyancy;
+            for (std::size_t i = 0; i < n; ++i) {
+                const Vec3f v = set->velocityAt(i);
+                const Vec3f expected{ux[i] + float(b.x), uy[i] + float(b.y), uz[i] + float(b.z)};
+                differ += std::memcmp(&v, &expected, sizeof v) != 0;
+            }
+            smoke += n;
+        }
+    }
+    sim.takeBackState(std::move(lent));
+    EXPECT_GT(smoke, 100u);
+    EXPECT_GT(others, 100u);
+    EXPECT_EQ(differ, 0u);
 }
 
 // Pearson's χ² of counts against equal expected counts.
