@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 #include <bit>
+#include <functional>
 
 #include <cstring>
 #include <filesystem>
@@ -223,45 +224,64 @@ TEST(SimulationResume, ContinuesBitForBitFromASavedState)
     fs::remove(path);
 }
 
-// A state that keeps the pscale and colour columns, as every state did before the simulation
-// found them from the ids, resumes the same run: the columns it stores are what the emitters drew.
-TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
+// Runs smallStorm 24 frames straight, and 10 frames, its state (changed by `alter`) through a
+// state file and 14 more frames, and expects the same state at the end. `restored` looks at the
+// resumed simulation right after its restore; `keepSmokeVelocity` runs both as the default mode.
+void expectTheSameRunAfterAResume(const std::string& name, const std::function<void(SimulationState&)>& alter,
+                                  const std::function<void(const SimulationState&)>& restored,
+                                  bool keepSmokeVelocity = false)
 {
-    const fs::path path = fs::temp_directory_path() / ("windfx_resume_columns_" + std::to_string(::getpid()));
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_" + name + "_" + std::to_string(::getpid()));
     SceneDef scene = smallStorm();
     Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    if (keepSmokeVelocity) straight.keepSmokeVelocity(), resumed.keepSmokeVelocity();
     for (int f = 0; f < 24; ++f) straight.advanceFrame();
     for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
     SimulationState state = interrupted.captureState();
-    for (PopulationState& p : state.populations) {
-        const ParticleSet& derived = p.particles;
-        ASSERT_FALSE(derived.keepsAppearance());
-        ParticleSet kept(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), true);
-        if (!derived.keepsVelocity()) kept.findVelocityFromWind(derived.windVelocity());
-        kept.resize(derived.size());
-        ParticleSet::forEachColumnMember(derived.columns(), [&](auto member) { kept.*member = derived.*member; });
-        for (std::size_t i = 0; i < derived.size(); ++i) {
-            const Vec3f c = derived.colourAt(i);
-            kept.pscale[i] = derived.pscaleAt(i), kept.cr[i] = c.x, kept.cg[i] = c.y, kept.cb[i] = c.z;
-        }
-        p.particles = std::move(kept);
-    }
+    alter(state);
     writeStateFile(path, state, 1, 1);
     SimulationState read = readStateFile(path, 1).state;
-    ASSERT_TRUE(read.populations.at(0).particles.keepsAppearance());
-    resumed.restoreState(std::move(read));
-    {
-        // The stored columns went to no one: the cohorts find them from the ids.
-        SimulationState lent = resumed.lendState();
-        for (const ParticleSet* set : lent.particleSets())
-            EXPECT_TRUE(set->pscale.empty() && set->cr.empty() && set->cg.empty() && set->cb.empty());
-        resumed.takeBackState(std::move(lent));
+    ASSERT_EQ(read.populations.size(), state.populations.size());
+    for (std::size_t k = 0; k < read.populations.size(); ++k) {
+        EXPECT_EQ(read.populations[k].keepsAppearance(), state.populations[k].keepsAppearance());
+        EXPECT_EQ(read.populations[k].keepsVelocity(), state.populations[k].keepsVelocity());
     }
+    resumed.restoreState(std::move(read));
+    SimulationState lent = resumed.lendState();
+    restored(lent);
+    resumed.takeBackState(std::move(lent));
     while (resumed.frame() < 24) resumed.advanceFrame();
     const SimulationState a = straight.captureState(), c = resumed.captureState();
     EXPECT_GT(a.particleCount(), 50u);
     expectSameState(c, a);
     fs::remove(path);
+}
+
+// A state that keeps the pscale and colour columns, as every state did before the simulation
+// found them from the ids, resumes the same run: the columns it stores are what the emitters drew.
+TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
+{
+    auto keepColumns = [](SimulationState& state) {
+        for (PopulationState& p : state.populations) {
+            const ParticleSet& derived = p.particles;
+            ASSERT_FALSE(derived.keepsAppearance());
+            ParticleSet kept(derived.tracksDrift(), derived.tracksRotation(), derived.tracksHits(), true);
+            if (!derived.keepsVelocity()) kept.findVelocityFromWind(derived.windVelocity());
+            kept.resize(derived.size());
+            ParticleSet::forEachColumnMember(derived.columns(), [&](auto member) { kept.*member = derived.*member; });
+            for (std::size_t i = 0; i < derived.size(); ++i) {
+                const Vec3f c = derived.colourAt(i);
+                kept.pscale[i] = derived.pscaleAt(i), kept.cr[i] = c.x, kept.cg[i] = c.y, kept.cb[i] = c.z;
+            }
+            p.particles = std::move(kept);
+        }
+    };
+    // The stored columns went to no one: the cohorts find them from the ids.
+    auto noColumns = [](const SimulationState& lent) {
+        for (const ParticleSet* set : lent.particleSets())
+            EXPECT_TRUE(set->pscale.empty() && set->cr.empty() && set->cg.empty() && set->cb.empty());
+    };
+    expectTheSameRunAfterAResume("appearance", keepColumns, noColumns);
 }
 
 // A state written before smoke kept no v between frames holds its velocity columns (and its
@@ -269,62 +289,38 @@ TEST(SimulationResume, AStateWithPscaleAndColourColumnsResumesTheSameRun)
 // same bits, so it goes on as if never stopped.
 TEST(SimulationResume, AStateWithSmokeVelocityColumnsResumesTheSameRun)
 {
-    const fs::path path = fs::temp_directory_path() / ("windfx_resume_velocity_" + std::to_string(::getpid()));
-    SceneDef scene = smallStorm();
-    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
-    for (int f = 0; f < 24; ++f) straight.advanceFrame();
-    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
-    SimulationState state = interrupted.captureState();
-    bool hadSmoke = false;
-    for (std::size_t k = 0; k < state.populations.size(); ++k) {
-        PopulationState& p = state.populations[k];
-        if (p.kind != ParticleKind::Smoke) continue;
-        hadSmoke = p.particles.size() > 50;
-        ASSERT_FALSE(p.particles.keepsVelocity());
-        p.particles.keepVelocityOfTheWind();
-        // The old smoke integrator's words: v current at this frame's time.
-        for (CohortState& c : p.cohorts)
-            c.integrator.at(3) = 1, c.integrator.at(4) = std::bit_cast<std::uint64_t>(state.time);
-    }
-    ASSERT_TRUE(hadSmoke);
-    writeStateFile(path, state, 1, 1);
-    SimulationState read = readStateFile(path, 1).state;
-    resumed.restoreState(std::move(read));
-    {
-        SimulationState lent = resumed.lendState();
-        for (std::size_t k = 0; k < lent.populations.size(); ++k) {
-            if (lent.populations[k].kind != ParticleKind::Smoke) continue;
-            for (const ParticleSet* set : lent.populations[k].sets())
+    auto keepVelocity = [](SimulationState& state) {
+        bool hadSmoke = false;
+        for (PopulationState& p : state.populations) {
+            if (p.kind != ParticleKind::Smoke) continue;
+            hadSmoke = p.particles.size() > 50;
+            ASSERT_FALSE(p.particles.keepsVelocity());
+            p.particles.keepVelocityOfTheWind();
+            // The old smoke integrator's words: v current at this frame's time.
+            for (CohortState& c : p.cohorts)
+                c.integrator.at(3) = 1, c.integrator.at(4) = std::bit_cast<std::uint64_t>(state.time);
+        }
+        ASSERT_TRUE(hadSmoke);
+    };
+    auto noVelocity = [](const SimulationState& lent) {
+        for (const PopulationState& p : lent.populations) {
+            if (p.kind != ParticleKind::Smoke) continue;
+            for (const ParticleSet* set : p.sets())
                 EXPECT_TRUE(!set->keepsVelocity() && set->vx.empty()) << "the stored velocities went to no one";
         }
-        resumed.takeBackState(std::move(lent));
-    }
-    while (resumed.frame() < 24) resumed.advanceFrame();
-    const SimulationState a = straight.captureState(), c = resumed.captureState();
-    EXPECT_GT(a.particleCount(), 50u);
-    expectSameState(c, a);
-    fs::remove(path);
+    };
+    expectTheSameRunAfterAResume("velocity", keepVelocity, noVelocity);
 }
 
 // The other way: a state of a simulation that finds smoke's v from the wind (--low-memory) resumed
 // by one that keeps it (the default mode): v sampled again at the restore, the same run.
 TEST(SimulationResume, AStateWithoutSmokeVelocityResumesASimulationThatKeepsIt)
 {
-    const fs::path path = fs::temp_directory_path() / ("windfx_resume_keeps_" + std::to_string(::getpid()));
-    SceneDef scene = smallStorm();
-    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
-    straight.keepSmokeVelocity(), resumed.keepSmokeVelocity();
-    for (int f = 0; f < 24; ++f) straight.advanceFrame();
-    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
-    const SimulationState state = interrupted.captureState();
-    writeStateFile(path, state, 1, 1);
-    resumed.restoreState(readStateFile(path, 1).state);
-    while (resumed.frame() < 24) resumed.advanceFrame();
-    const SimulationState a = straight.captureState(), c = resumed.captureState();
-    EXPECT_GT(a.particleCount(), 50u);
-    for (const PopulationState& p : c.populations) EXPECT_TRUE(p.particles.keepsVelocity());
-    expectSameState(c, a);
-    fs::remove(path);
+    auto keepsVelocity = [](const SimulationState& lent) {
+        for (const ParticleSet* set : lent.particleSets()) EXPECT_TRUE(set->keepsVelocity());
+    };
+    expectTheSameRunAfterAResume(
+        "keeps", [](SimulationState&) {}, keepsVelocity, /*keepSmokeVelocity=*/true);
 }
 
 // The comparison above has teeth: losing one counter (the dust's Brownian step number, which keys
