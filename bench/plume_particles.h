@@ -42,7 +42,6 @@ inline ParticleSet plumeParticles(const SceneDef& scene, std::size_t n, double t
             particles.id[i] = static_cast<std::int64_t>(i);
             particles.life[i] = static_cast<float>(life);
             particles.age[i] = static_cast<float>(ageFraction * points.age[i] / oldest * life);
-            particles.emitter[i] = 0;
         }
     }
     sampleWind(scene.simulation.wind, particles.positions(), particles.velocities(), time);

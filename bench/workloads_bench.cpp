@@ -202,7 +202,6 @@ SimulationState seededState(const Simulation& simulation, const bench::PlumePoin
             p.cb[i] = float(def.color.z * brightness);
         }
         p.id[i] = particleId(0, born - n + i);
-        p.emitter[i] = 0;
         if (p.tracksDrift()) p.drift[i] = 0.0f;  // x and v in step at a frame time
     }
     // Each particle goes to the cohort its birth index belongs to, cohort after cohort.

@@ -496,7 +496,7 @@ int phases(int rounds)
                     std::fill(membership.begin(), membership.end(), short(1));
                     vdbp::appendGroup(grid->tree(), "smoke");
                     vdbp::setGroup(grid->tree(), index->tree(), membership, "smoke");
-                    for (std::size_t i = 0; i < n; ++i) membership[i] = f.particles.emitter[i] == 0 ? 1 : 0;
+                    for (std::size_t i = 0; i < n; ++i) membership[i] = f.particles.emitterAt(i) == 0 ? 1 : 0;
                     vdbp::appendGroup(grid->tree(), "chimney");
                     vdbp::setGroup(grid->tree(), index->tree(), membership, "chimney");
                 });

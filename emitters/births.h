@@ -32,4 +32,10 @@ constexpr std::int64_t particleId(std::uint32_t emitter, std::uint64_t index)
     return static_cast<std::int64_t>((static_cast<std::uint64_t>(emitter) << 40) | index);
 }
 
+/// The emitter named by an id: particles keep no emitter column of their own.
+constexpr std::uint32_t emitterOfId(std::int64_t id)
+{
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(id) >> 40);
+}
+
 }  // namespace windfx

@@ -75,7 +75,7 @@ std::string addGroups(vdbp::PointDataGrid& grid, const openvdb::tools::PointInde
     for (std::size_t e = 0; e < groups.emitterNames.size(); ++e) {
         std::size_t at = 0;
         for (const FramePart& part : parts)
-            for (std::uint16_t owner : part.set->emitter) membership[at++] = owner == e ? 1 : 0;
+            for (std::int64_t id : part.set->id) membership[at++] = emitterOfId(id) == e ? 1 : 0;
         add(groups.emitterNames[e], membership);
     }
     return names;

@@ -40,12 +40,12 @@ struct FrameGroups {
 enum class FrameColumns {
     Positions,   // px py pz
     Velocities,  // vx vy vz
-    Ids,         // id
+    Ids,         // id (released with the emitters, which are found from it)
     Scalars,     // age life pscale
     Colours,     // cr cg cb
     Rotations,   // qw qx qy qz wx wy wz
     Hits,        // hitpx … hittime
-    Emitters,    // emitter (read last, by the groups)
+    Emitters,    // the emitters of the ids (read last, by the groups)
 };
 using ColumnsWritten = std::function<void(FrameColumns)>;
 

@@ -140,8 +140,7 @@ void releaseFrameColumns(ParticleSet& p, FrameColumns written)
             if (!p.keepsVelocity()) release(p.px, p.py, p.pz);
             return;
         case FrameColumns::Ids:
-            release(p.id);
-            return;
+            return;  // the groups read the emitters from the ids, last
         case FrameColumns::Scalars:
             release(p.age, p.life, p.pscale);
             return;
@@ -155,7 +154,7 @@ void releaseFrameColumns(ParticleSet& p, FrameColumns written)
             release(p.hitpx, p.hitpy, p.hitpz, p.hitnx, p.hitny, p.hitnz, p.hitvx, p.hitvy, p.hitvz, p.hittime);
             return;
         case FrameColumns::Emitters:
-            release(p.emitter);
+            release(p.id);
             return;
     }
 }

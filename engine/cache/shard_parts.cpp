@@ -234,11 +234,6 @@ ParticleSet setOfKind(Part& part, int k, bool hits)
         set.id.resize(n);
         for (std::size_t i = 0; i < n; ++i) set.id[i] = ids[picked[i]];
     }
-    set.emitter.resize(n);
-    forEachChunk(n, kChunk, [&](std::size_t b, std::size_t e) {
-        for (std::size_t i = b; i < e; ++i)
-            set.emitter[i] = static_cast<std::uint16_t>(static_cast<std::uint64_t>(set.id[i]) >> 40);
-    });
     if (leaves) {
         Column<float>& orient = attributeOf(f, "orient").values;  // x y z w
         set.qw.resize(n), set.qx.resize(n), set.qy.resize(n), set.qz.resize(n);

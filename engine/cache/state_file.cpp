@@ -3,6 +3,7 @@
 #include <bit>
 #include <cstring>
 #include <fstream>
+#include <type_traits>
 #include <vector>
 
 #include "core/atomic_file.h"
@@ -16,7 +17,8 @@ static_assert(std::endian::native == std::endian::little, "the state file layout
 namespace {
 
 constexpr char kMagic[8] = {'W', 'F', 'X', 'S', 'T', 'A', 'T', 'E'};
-constexpr std::uint32_t kVersion = 3;  // 2: cohorts; 3: hits per obstacle
+constexpr std::uint32_t kVersion = 3;          // 2: cohorts; 3: hits per obstacle
+constexpr std::uint16_t kNoEmitterColumn = 4;  // a population's column flags, bit 2
 
 // Everything written goes through the digest too.
 class StateWriter {
@@ -139,7 +141,9 @@ std::unique_ptr<StagedFile> stageStateFile(const std::filesystem::path& path, co
             // the ids (ParticleAppearance); clear (every state before): they follow `life`.
             // Bit 1: the velocity columns are not stored, v is the wind at P (smoke, wind_velocity.h);
             // clear (every state before): they follow P.
-            w.value(std::uint16_t((p.keepsAppearance() ? 0 : 1) | (p.keepsVelocity() ? 0 : 2)));
+            // Bit 2: no emitter column, the ids name the emitters (always set now); clear (every
+            // state before): a column of each particle's emitter follows `id`.
+            w.value(std::uint16_t((p.keepsAppearance() ? 0 : 1) | (p.keepsVelocity() ? 0 : 2) | kNoEmitterColumn));
             w.value(static_cast<std::uint64_t>(p.cohorts.size()));
             for (const CohortState& c : p.cohorts) {
                 w.value(c.cohort);
@@ -214,7 +218,7 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
         if (kind > static_cast<std::uint32_t>(ParticleKind::Leaves)) r.fail("bad particle kind");
         const bool drift = r.value<std::uint8_t>() != 0, rotation = r.value<std::uint8_t>() != 0;
         const auto columns = r.value<std::uint16_t>();
-        if (columns > 3) r.fail("bad particle columns");
+        if (columns > 7) r.fail("bad particle columns");
         PopulationState& p = state.populations.emplace_back();
         p.kind = static_cast<ParticleKind>(kind);
         const std::uint64_t cohorts = r.value<std::uint64_t>();
@@ -232,7 +236,18 @@ SavedRun readStateFile(const std::filesystem::path& path, std::uint64_t fingerpr
         p.particles = ParticleSet(drift, rotation, false, (columns & 1) == 0);
         if (columns & 2) p.particles.findVelocityFromWind({});  // the simulation knows its wind
         p.particles.resize(r.count(sizeof(float)));
-        p.particles.forEachColumn([&](auto& column) { r.column(column); });
+        ParticleSet& set = p.particles;
+        set.forEachColumn([&](auto& column) {
+            r.column(column);
+            if constexpr (std::is_same_v<std::decay_t<decltype(column)>, Column<std::int64_t>>) {
+                if ((columns & kNoEmitterColumn) != 0) return;
+                // An older state's emitter column: the ids say the same, or the state is damaged.
+                Column<std::uint16_t> emitters(set.size());
+                r.column(emitters);
+                for (std::size_t k = 0; k < emitters.size(); ++k)
+                    if (emitters[k] != set.emitterAt(k)) r.fail("an emitter column that does not match its ids");
+            }
+        });
     }
     if (!r.atEnd()) r.fail("unexpected bytes at the end");
     if (saved.firstFrame > state.frame) r.fail("its first frame is after its last");

@@ -274,11 +274,11 @@ vdbp::PointDataGrid::Ptr streamedPointGrid(const FrameNumbering& parts, const Ca
             auto membership = setsAttribute<std::uint8_t>(
                 parts,
                 [m](const ParticleSet& s, std::size_t i, std::size_t k) {
-                    const std::uint16_t e = s.emitter[i];
+                    const std::uint32_t e = s.emitterAt(i);
                     return std::uint8_t((k < m.ofSet.size() ? m.ofSet[k] : 0) |
                                         (e < m.ofEmitter.size() ? m.ofEmitter[e] : 0));
                 },
-                [](const ParticleSet& s, std::size_t i) { touch(s.emitter, i); });
+                [](const ParticleSet& s, std::size_t i) { touch(s.id, i); });
             arrays.at(position) = streamedArrays<vdbp::GroupAttributeArray>(
                 leafPoints, layout, announce, pageHeaders, readAt(position, std::nullopt), /*compact=*/true,
                 [membership](const std::uint32_t* order, std::size_t n, vdbp::GroupType* out) {

@@ -437,7 +437,6 @@ void Simulation::emit(Cohort& cohort, Population& population, StepScratch& scrat
         particles.age[p] = duration[i];
         particles.life[p] = births.life[i];
         particles.id[p] = births.id[i];
-        particles.emitter[p] = births.emitter[i];
     }
     if (!mDef.wind.obstacles().empty()) {
         // A newborn's path starts where it was born.
@@ -462,7 +461,7 @@ void Simulation::inheritWind(Population& population, std::size_t first, double t
                time);
     for (std::size_t i = 0; i < n; ++i) {
         const std::size_t p = first + i;
-        const auto fraction = static_cast<float>(mDef.emitters[particles.emitter[p]].def.inheritWind);
+        const auto fraction = static_cast<float>(mDef.emitters[particles.emitterAt(p)].def.inheritWind);
         particles.vx[p] += fraction * ux[i], particles.vy[p] += fraction * uy[i], particles.vz[p] += fraction * uz[i];
     }
 }

@@ -51,7 +51,7 @@ Frame readFrame(const fs::path& path)
             p.vx[i] = v.get(*index).x(), p.vy[i] = v.get(*index).y(), p.vz[i] = v.get(*index).z();
             p.cr[i] = Cd.get(*index).x(), p.cg[i] = Cd.get(*index).y(), p.cb[i] = Cd.get(*index).z();
             p.id[i] = id.get(*index), p.age[i] = age.get(*index), p.life[i] = life.get(*index);
-            p.pscale[i] = pscale.get(*index), p.emitter[i] = 0;
+            p.pscale[i] = pscale.get(*index);
         }
     }
     return f;

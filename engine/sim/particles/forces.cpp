@@ -77,7 +77,7 @@ double criticalDamping(double stiffness) { return 2.0 * std::sqrt(std::max(stiff
 void ForceSnapshot::capture(const ParticleSet& p, bool partners)
 {
     mInputs = ForceInputs{};
-    mInputs.emitter = p.emitter.data();
+    mInputs.id = p.id.data();
     if (!partners) return;
     // Births 2k and 2k + 1 of an emitter share id >> 1 (ids are (emitter, birth index)), so a
     // hash table keyed by it meets each pair's second member at its first. A key has at most two

@@ -53,6 +53,7 @@
 #include <vector>
 
 #include "core/vec3.h"
+#include "emitters/births.h"
 #include "engine/sim/schemes/acceleration_model.h"
 
 namespace windfx {
@@ -91,7 +92,8 @@ double criticalDamping(double stiffness);
 /// What the forces read besides x and v, per particle of the population (indexed by population
 /// index, `first + i` in a batch).
 struct ForceInputs {
-    const std::uint16_t* emitter = nullptr;    // the emitter column; null: every force acts on every particle
+    const std::int64_t* id =
+        nullptr;  // the id column, which names the emitter; null: every force acts on every particle
     const std::int64_t* partner = nullptr;     // population index of the partner, −1 for none
     Vec3Span<const float> partnerX, partnerV;  // the snapshot the partner's state is read from
 };
@@ -101,7 +103,7 @@ struct ForceInputs {
 class ForceSnapshot {
 public:
     /// Pairs the particles (serially, in population order: deterministic) and copies x and v.
-    /// `partners` false only records the emitter column.
+    /// `partners` false only records the id column.
     void capture(const ParticleSet& particles, bool partners);
     const ForceInputs& inputs() const { return mInputs; }
 
@@ -134,8 +136,8 @@ public:
 private:
     bool acts(const std::vector<std::uint8_t>& mask, const ForceInputs& in, std::size_t p) const
     {
-        if (!in.emitter) return true;
-        const std::uint16_t e = in.emitter[p];
+        if (!in.id) return true;
+        const std::uint32_t e = emitterOfId(in.id[p]);
         return e < mask.size() && mask[e];
     }
 

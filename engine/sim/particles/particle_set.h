@@ -14,6 +14,7 @@
 
 #include "core/mapped_allocator.h"
 #include "core/vec3.h"
+#include "emitters/births.h"
 #include "emitters/particle_appearance.h"
 #include "engine/sim/particles/wind_velocity.h"
 
@@ -47,8 +48,7 @@ public:
     // through pscaleAt and colourAt.
     Column<float> pscale;      // m
     Column<float> cr, cg, cb;  // colour Cd, linear RGB
-    Column<std::int64_t> id;   // unique, stable for a particle's life
-    Column<std::uint16_t> emitter;
+    Column<std::int64_t> id;   // unique, stable for a particle's life; names the emitter (emitterAt)
 
     /// hittime of a particle that met no obstacle in the frame.
     static constexpr float kNoHit = -1.0f;
@@ -107,6 +107,10 @@ public:
     /// Every particle back to no hit (the start of a frame); nothing when hits are not kept.
     void clearHits();
 
+    /// The scene index of particle i's emitter, from its id (births.h): 2 bytes a particle less,
+    /// in the simulation and in every copy of a frame.
+    std::uint32_t emitterAt(std::size_t i) const { return emitterOfId(id[i]); }
+
     std::size_t size() const { return id.size(); }
     bool empty() const { return id.empty(); }
     /// New particles have no hit.
@@ -149,7 +153,7 @@ public:
         if (mKeepsVelocity) f(vx), f(vy), f(vz);
         f(age), f(life);
         if (mKeepsAppearance) f(pscale), f(cr), f(cg), f(cb);
-        f(id), f(emitter);
+        f(id);
         if (mTracksDrift) f(drift);
         if (mTracksRotation) f(qw), f(qx), f(qy), f(qz), f(wx), f(wy), f(wz);
         if (mTracksHits) forEachHitColumnMember([&](auto member) { f(this->*member); });
@@ -170,7 +174,7 @@ public:
         if (c.velocity) f(&S::vx), f(&S::vy), f(&S::vz);
         f(&S::age), f(&S::life);
         if (c.appearance) f(&S::pscale), f(&S::cr), f(&S::cg), f(&S::cb);
-        f(&S::id), f(&S::emitter);
+        f(&S::id);
         if (c.drift) f(&S::drift);
         if (c.rotation) f(&S::qw), f(&S::qx), f(&S::qy), f(&S::qz), f(&S::wx), f(&S::wy), f(&S::wz);
         if (c.hits) forEachHitColumnMember(f);

@@ -50,7 +50,6 @@ ParticleSet syntheticParticles(std::int64_t frame, bool turning = false)
         p.life[i] = dies ? float(0.02 + 1.0 / kFps) : 10.0f;
         p.pscale[i] = 0.05f, p.cr[i] = p.cg[i] = p.cb[i] = 1.0f;
         p.id[i] = particleId(0, std::uint64_t(k));
-        p.emitter[i] = 0;
         if (turning) p.qw[i] = 1.0f, p.qx[i] = p.qy[i] = p.qz[i] = 0.0f, p.wx[i] = p.wy[i] = p.wz[i] = 0.0f;
     }
     return p;

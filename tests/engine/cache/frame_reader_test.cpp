@@ -52,7 +52,6 @@ ParticleSet madeUp(std::size_t n, std::uint16_t emitter, bool turns, std::uint64
         p.px[i] = u(-5, 5), p.py[i] = u(-5, 5), p.pz[i] = u(0, 8);
         p.vx[i] = u(-3, 3), p.vy[i] = u(-3, 3), p.vz[i] = u(-3, 3);
         p.id[i] = static_cast<std::int64_t>((std::uint64_t(emitter) << 40) | i);
-        p.emitter[i] = emitter;
         p.age[i] = u(0, 2), p.life[i] = u(2, 4), p.pscale[i] = u(0.01, 0.1);
         p.cr[i] = u(0, 1), p.cg[i] = u(0, 1), p.cb[i] = u(0, 1);
         if (turns) {

@@ -435,7 +435,6 @@ ParticleSet codecParticles(std::size_t n, bool turns, std::uint32_t stream)
         set.age[i] = float(rng.uniform(0.0, set.life[i]));
         set.pscale[i] = float(rng.uniform(0.002, 0.1));
         set.id[i] = std::int64_t(stream) << 40 | std::int64_t(i);
-        set.emitter[i] = static_cast<std::uint16_t>(stream);
         if (turns) {
             const Quatf q = uniformOrientation(rng.uniform(), rng.uniform(), rng.uniform());
             set.qw[i] = q.w, set.qx[i] = q.x, set.qy[i] = q.y, set.qz[i] = q.z;
@@ -691,7 +690,7 @@ TEST_F(VdbCache, FreeingColumnsAsTheyAreWrittenGivesTheSameFrame)
         announced.push_back(c);
         for (ParticleSet& p : copies) releaseFrameColumns(p, c);
     });
-    EXPECT_TRUE(copies[0].px.empty() && copies[1].qw.empty() && copies[1].emitter.empty()) << "really freed";
+    EXPECT_TRUE(copies[0].px.empty() && copies[1].qw.empty() && copies[1].id.empty()) << "really freed";
     EXPECT_EQ(announced.size(), 8u) << "every group of columns, once";
     EXPECT_EQ(announced.back(), FrameColumns::Emitters);
     const ReadFrame a = readFrame(whole), b = readFrame(freed);

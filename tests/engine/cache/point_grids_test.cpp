@@ -143,8 +143,7 @@ ParticleSet someParticles(std::size_t n, bool turns, std::uint32_t stream, bool 
         set.life[i] = clustered ? 4.0f : float(rng.uniform(1.0, 8.0));
         set.age[i] = float(rng.uniform(0.0, set.life[i]));
         set.pscale[i] = float(rng.uniform(0.002, 0.1));
-        set.id[i] = std::int64_t(stream) << 40 | std::int64_t(i);
-        set.emitter[i] = static_cast<std::uint16_t>(stream + i % 2);
+        set.id[i] = particleId(static_cast<std::uint32_t>(stream + i % 2), i);  // two emitters a set
         if (turns) {
             const Quatf q = uniformOrientation(rng.uniform(), rng.uniform(), rng.uniform());
             set.qw[i] = q.w, set.qx[i] = q.x, set.qy[i] = q.y, set.qz[i] = q.z;

@@ -9,7 +9,11 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
+#include <type_traits>
 
+#include "core/digest.h"
 #include "core/errors.h"
 #include "engine/scene/scene.h"
 
@@ -321,6 +325,97 @@ TEST(SimulationResume, AStateWithoutSmokeVelocityResumesASimulationThatKeepsIt)
     };
     expectTheSameRunAfterAResume(
         "keeps", [](SimulationState&) {}, keepsVelocity, /*keepSmokeVelocity=*/true);
+}
+
+// The bytes of `state`'s file as windfx wrote them before the ids named the emitters: every
+// population's column flags without bit 2, and a column of each particle's emitter after `id`
+// (`emitter(set, i)` gives it). Walks the file with the state in hand.
+std::string withEmitterColumns(const std::string& file, const SimulationState& state,
+                               const std::function<std::uint16_t(const ParticleSet&, std::size_t)>& emitter)
+{
+    std::size_t at = 8 + 4 + 4 + 8 + 8 + 8 + 8 + 8;  // magic … collisions
+    at += 4 + 8 * state.hitsPerObstacle.size() + 5 * 8 + 4 + 4 + 4 + 4;
+    std::string out = file.substr(0, at);
+    for (const PopulationState& p : state.populations) {
+        std::size_t flags = at + 4 + 1 + 1;
+        out += file.substr(at, flags - at);
+        std::uint16_t bits;
+        std::memcpy(&bits, file.data() + flags, 2);
+        EXPECT_EQ(bits & 4, 4) << "a state written now says it has no emitter column";
+        bits = std::uint16_t(bits & ~4);
+        out.append(reinterpret_cast<const char*>(&bits), 2);
+        std::size_t next = flags + 2 + 8;
+        for (const CohortState& c : p.cohorts) next += 4 + 8 + 8 + 8 * c.born.size() + 8 + 8 + 8 * c.integrator.size();
+        next += 8;
+        const std::vector<const ParticleSet*> sets = p.sets();
+        ParticleSet::Columns columns = sets.front()->columns();
+        columns.hits = false;
+        std::size_t throughId = 0, rest = 0;
+        bool pastId = false;
+        ParticleSet::forEachColumnMember(columns, [&](auto member) {
+            std::size_t bytes = 0;
+            for (const ParticleSet* set : sets) bytes += (set->*member).size() * sizeof((set->*member)[0]);
+            (pastId ? rest : throughId) += bytes;
+            if constexpr (std::is_same_v<std::decay_t<decltype(sets.front()->*member)>, Column<std::int64_t>>)
+                pastId = true;
+        });
+        out += file.substr(flags + 2, next + throughId - (flags + 2));
+        for (const ParticleSet* set : sets)
+            for (std::size_t i = 0; i < set->size(); ++i) {
+                const std::uint16_t e = emitter(*set, i);
+                out.append(reinterpret_cast<const char*>(&e), 2);
+            }
+        out += file.substr(next + throughId, rest);
+        at = next + throughId + rest;
+    }
+    EXPECT_EQ(at + 8, file.size()) << "walked the whole state";
+    const std::uint64_t digest = Digest().add(out.data(), out.size()).value();
+    out.append(reinterpret_cast<const char*>(&digest), 8);
+    return out;
+}
+
+std::string fileBytes(const fs::path& path)
+{
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// A state written while every particle kept a column of its emitter resumes the same run; one
+// whose emitter column contradicts its ids is refused as damaged, in one line.
+TEST(SimulationResume, AStateWithAnEmitterColumnResumesTheSameRun)
+{
+    const fs::path path = fs::temp_directory_path() / ("windfx_resume_emitters_" + std::to_string(::getpid()));
+    SceneDef scene = loadScene("storm");  // several kinds and emitters
+    scaleParticleCount(scene, 0.05);
+    Simulation straight(scene.simulation), interrupted(scene.simulation), resumed(scene.simulation);
+    for (int f = 0; f < 24; ++f) straight.advanceFrame();
+    for (int f = 0; f < 10; ++f) interrupted.advanceFrame();
+    const SimulationState state = interrupted.captureState();
+    writeStateFile(path, state, 1, 1);
+    const std::string now = fileBytes(path);
+    auto ofId = [](const ParticleSet& s, std::size_t i) { return std::uint16_t(s.emitterAt(i)); };
+    const std::string old = withEmitterColumns(now, state, ofId);
+    EXPECT_EQ(old.size(), now.size() + 2 * state.particleCount());
+    std::set<std::uint16_t> emitters;
+    for (const ParticleSet* set : state.particleSets())
+        for (std::size_t i = 0; i < set->size(); ++i) emitters.insert(ofId(*set, i));
+    EXPECT_GE(emitters.size(), 2u) << "particles of two emitters at frame 10, so the column says something";
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(old.data(), std::streamsize(old.size()));
+    resumed.restoreState(readStateFile(path, 1).state);
+    while (resumed.frame() < 24) resumed.advanceFrame();
+    expectSameState(resumed.captureState(), straight.captureState());
+
+    const std::string damaged = withEmitterColumns(
+        now, state, [&](const ParticleSet& s, std::size_t i) { return std::uint16_t(ofId(s, i) + (i == 7 ? 1 : 0)); });
+    std::ofstream(path, std::ios::binary | std::ios::trunc).write(damaged.data(), std::streamsize(damaged.size()));
+    try {
+        readStateFile(path, 1);
+        ADD_FAILURE() << "a state whose emitters contradict its ids was read";
+    } catch (const InputError& e) {
+        EXPECT_EQ(std::string(e.what()),
+                  path.string() + ": not a usable windfx resume state (an emitter column that does not match its ids)");
+    }
+    fs::remove(path);
 }
 
 // The comparison above has teeth: losing one counter (the dust's Brownian step number, which keys

@@ -36,7 +36,6 @@ ParticleSet particles(std::size_t n, float x0, float colour, float pscale)
         set.cr[i] = colour, set.cg[i] = 0.5f, set.cb[i] = 0.25f;
         set.pscale[i] = pscale;
         set.id[i] = static_cast<std::int64_t>(i);
-        set.emitter[i] = 0;
     }
     return set;
 }

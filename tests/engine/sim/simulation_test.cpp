@@ -684,7 +684,7 @@ void expectIdenticalParticles(const ParticleSet& a, const ParticleSet& b, const 
     EXPECT_TRUE(same(a.vx, b.vx) && same(a.vy, b.vy) && same(a.vz, b.vz)) << kind << " v";
     EXPECT_TRUE(same(a.age, b.age) && same(a.life, b.life) && same(a.pscale, b.pscale)) << kind << " age/life/pscale";
     EXPECT_TRUE(same(a.cr, b.cr) && same(a.cg, b.cg) && same(a.cb, b.cb)) << kind << " Cd";
-    EXPECT_TRUE(same(a.id, b.id) && same(a.emitter, b.emitter) && same(a.drift, b.drift)) << kind << " id/emitter";
+    EXPECT_TRUE(same(a.id, b.id) && same(a.drift, b.drift)) << kind << " id/drift";
 }
 
 TEST(Simulation, EveryBirthAttributeIsIdenticalWithOneAndTwoThreads)

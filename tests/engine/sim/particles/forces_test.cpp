@@ -565,7 +565,6 @@ ParticleSet pairParticles(bool drift)
         p.px[i] = x[i][0], p.py[i] = x[i][1], p.pz[i] = x[i][2];
         p.vx[i] = v[i][0], p.vy[i] = v[i][1], p.vz[i] = v[i][2];
         p.id[i] = particleId(0, i);  // births 0 and 1 pair up; birth 2's partner is not yet born
-        p.emitter[i] = 0;
     }
     return p;
 }
@@ -628,7 +627,7 @@ TEST(Forces, PartnerMapPairsBirthOrderWithinEachEmitter)
     const std::pair<std::uint32_t, std::uint64_t> births[] = {{0, 0}, {0, 1}, {1, 0}, {0, 3}, {1, 1}, {1, 2}};
     p.resize(std::size(births));
     for (std::size_t i = 0; i < std::size(births); ++i) {
-        p.id[i] = particleId(births[i].first, births[i].second), p.emitter[i] = std::uint16_t(births[i].first);
+        p.id[i] = particleId(births[i].first, births[i].second);
     }
     ForceSnapshot snapshot;
     snapshot.capture(p, true);

@@ -10,18 +10,18 @@ TEST(ParticleSet, RemoveIfFillsHolesWithTheLastSurvivorsInEveryColumn)
     ParticleSet set;
     set.resize(6);
     for (std::size_t i = 0; i < 6; ++i) {
-        set.px[i] = float(i), set.vz[i] = float(10 * i), set.id[i] = std::int64_t(100 + i), set.life[i] = float(i);
-        set.emitter[i] = std::uint16_t(i);
+        set.px[i] = float(i), set.vz[i] = float(10 * i), set.id[i] = particleId(std::uint32_t(i), 100 + i);
+        set.life[i] = float(i);
     }
     const std::vector<std::uint8_t> dead = {1, 0, 0, 1, 0, 1};
     EXPECT_EQ(set.removeIf(dead), 3u);
     ASSERT_EQ(set.size(), 3u);
-    const std::int64_t ids[] = {104, 101, 102};  // the front hole takes the last survivor
+    const std::uint32_t kept[] = {4, 1, 2};  // the front hole takes the last survivor
     for (std::size_t i = 0; i < 3; ++i) {
-        EXPECT_EQ(set.id[i], ids[i]);
-        EXPECT_EQ(set.px[i], float(ids[i] - 100));
-        EXPECT_EQ(set.vz[i], float(10 * (ids[i] - 100)));
-        EXPECT_EQ(set.emitter[i], std::uint16_t(ids[i] - 100));
+        EXPECT_EQ(set.id[i], particleId(kept[i], 100 + kept[i]));
+        EXPECT_EQ(set.px[i], float(kept[i]));
+        EXPECT_EQ(set.vz[i], float(10 * kept[i]));
+        EXPECT_EQ(set.emitterAt(i), kept[i]);
         EXPECT_EQ(set.pz.size(), 3u);
     }
 }
@@ -68,13 +68,13 @@ TEST(ParticleSet, HitColumnsFollowTheirParticlesAndStartWithNoHit)
     EXPECT_TRUE(set.hittime.empty() && set.hitpx.empty());
     std::size_t columns = 0;
     set.forEachColumn([&](const auto&) { ++columns; });
-    EXPECT_EQ(columns, 14u);
+    EXPECT_EQ(columns, 13u);
     set.setTracksHits(true);
     ASSERT_EQ(set.hittime.size(), set.size());
     EXPECT_EQ(set.hittime[0], ParticleSet::kNoHit);
     columns = 0;
     set.forEachColumn([&](const auto&) { ++columns; });
-    EXPECT_EQ(columns, 24u);
+    EXPECT_EQ(columns, 23u);
 }
 
 TEST(ParticleSet, DescribesItself)
