@@ -96,7 +96,7 @@ int main(int argc, char** argv)
     runCmd->add_flag("--low-memory", run.lowMemory,
                      "write each frame from the simulation's own particles while it waits, instead of from a copy "
                      "while the next frame simulates, and give each frame's memory back: no second copy of the "
-                     "particles (about 60 instead of 126 bytes per smoke particle at the peak, 4e6 particles), the "
+                     "particles (about 58 instead of 126 bytes per smoke particle at the peak, 4e6 particles), the "
                      "writing no longer hidden; the same frames");
     runCmd->add_flag("--json", run.json,
                      "print a summary on stdout at the end: frames, particles, births and deaths, steps, timings, "

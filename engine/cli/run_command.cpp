@@ -174,7 +174,9 @@ void mergeAsRanks(const MpiRanks& ranks, const RunOptions& options, RunResult& r
 
 int runCommand(const RunOptions& given)
 {
-    keepLargeBlocksInTheHeap();
+    // --low-memory trades time for memory: the writer's page buffers are mapped and unmapped by
+    // glibc, not kept in the heap, 2 bytes a particle less at the peak (docs/PERFORMANCE.md).
+    if (!given.lowMemory) keepLargeBlocksInTheHeap();
     RunOptions options = given;
     const MpiRanks& ranks = mpiRanks();
     if (ranks.active() && ranks.rank() != 0) options.quiet = true, options.json = false;  // rank 0 speaks for the job
