@@ -6,6 +6,7 @@
 
 #include "core/largest_length.h"
 #include "core/parallel.h"
+#include "engine/sim/particles/wind_velocity.h"
 #include "engine/sim/schemes/butcher_tableau.h"
 
 namespace windfx {
@@ -19,12 +20,6 @@ struct Stage {
     float x[kChunk], y[kChunk], z[kChunk];
     Vec3Span<float> span(std::size_t n) { return {x, y, z, n}; }
 };
-
-void addBuoyancy(Vec3f b, Vec3Span<float> u)
-{
-    if (b.x == 0.0f && b.y == 0.0f && b.z == 0.0f) return;
-    for (std::size_t i = 0; i < u.size; ++i) u.x[i] += b.x, u.y[i] += b.y, u.z[i] += b.z;
-}
 
 template <FirstOrderScheme S>
 constexpr const auto& tableau()
@@ -64,8 +59,7 @@ void stepChunk(const WindField& wind, Vec3f buoyancy, Vec3Span<float> p, Duratio
             }
             y.x[i] = p.x[i] + h(i) * dx, y.y[i] = p.y[i] + h(i) * dy, y.z[i] = p.z[i] + h(i) * dz;
         }
-        wind.sample<float>(stageTime(tab.c[s]), y.span(n), k[s].span(n));
-        addBuoyancy(buoyancy, k[s].span(n));
+        WindVelocity{&wind, buoyancy, stageTime(tab.c[s])}.sample(y.span(n), k[s].span(n));
     }
     for (std::size_t i = 0; i < n; ++i) {
         float dx = 0, dy = 0, dz = 0;
@@ -164,8 +158,12 @@ void SmokeIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, co
 
 void SmokeIntegrator::sampleVelocity(ParticleSet& particles, double t)
 {
-    sampleWind(mWind, particles.positions(), particles.velocities(), t);
-    addBuoyancy(mBuoyancy, particles.velocities());
+    const WindVelocity velocity{&mWind, mBuoyancy, t};
+    const Vec3Span<const float> positions = particles.positions();
+    const Vec3Span<float> velocities = particles.velocities();
+    forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
+        velocity.sample(positions.subspan(begin, end - begin), velocities.subspan(begin, end - begin));
+    });
 }
 
 void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)
