@@ -13,15 +13,14 @@ struct Births {
     std::vector<float> life;        // s
     std::vector<float> pscale;      // m
     std::vector<float> cr, cg, cb;  // colour Cd
-    std::vector<std::int64_t> id;   // unique and stable, see particleId()
-    std::vector<std::uint16_t> emitter;
+    std::vector<std::int64_t> id;   // unique and stable, naming the emitter: see particleId()
 
     std::size_t size() const { return id.size(); }
     void clear()
     {
         px.clear(), py.clear(), pz.clear(), vx.clear(), vy.clear(), vz.clear();
         birthTime.clear(), life.clear(), pscale.clear(), cr.clear(), cg.clear(), cb.clear();
-        id.clear(), emitter.clear();
+        id.clear();
     }
 };
 

@@ -125,7 +125,6 @@ void Emitter::emit(double t0, double t1, Births& out)
             mDef.color, ParticleAppearance::brightnessOfDraw(mDef.colorSpread, rng.uniform()));
         out.cr.push_back(colour.x), out.cg.push_back(colour.y), out.cb.push_back(colour.z);
         out.id.push_back(particleId(mIndex, k));
-        out.emitter.push_back(static_cast<std::uint16_t>(mIndex));
     }
     mState.born = std::max(mState.born, total);
 }

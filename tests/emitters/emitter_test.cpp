@@ -79,7 +79,7 @@ TEST(Emitter, BirthsLieInTheBallWithinTheirSpreads)
         ASSERT_GE(births.pscale[i], def.pscale * 0.5 * (1 - 1e-6));
         ASSERT_LE(births.pscale[i], def.pscale * 1.5 * (1 + 1e-6));
         ASSERT_EQ(births.id[i], particleId(5, i));
-        ASSERT_EQ(births.emitter[i], 5);
+        ASSERT_EQ(emitterOfId(births.id[i]), 5u);
     }
     // Uniform in volume: the inner half-radius ball holds 1/8 of the births.
     const double fraction = static_cast<double>(inner) / births.size();
@@ -134,8 +134,7 @@ TEST(Emitter, ShardsTogetherMakeEveryBirthOfTheWholeRunBitForBit)
                             part.vx[i] == whole.vx[w] && part.vy[i] == whole.vy[w] && part.vz[i] == whole.vz[w] &&
                             part.birthTime[i] == whole.birthTime[w] && part.life[i] == whole.life[w] &&
                             part.pscale[i] == whole.pscale[w] && part.cr[i] == whole.cr[w] &&
-                            part.cg[i] == whole.cg[w] && part.cb[i] == whole.cb[w] &&
-                            part.emitter[i] == whole.emitter[w])
+                            part.cg[i] == whole.cg[w] && part.cb[i] == whole.cb[w])
                     << "id " << part.id[i] << " differs in shard " << rank << " of " << count;
             }
         }

@@ -258,7 +258,7 @@ TEST_F(LevelSetShapeTest, BirthsAreIdenticalWhateverTheThreadCount)
     EXPECT_TRUE(same(one.vx, two.vx) && same(one.vy, two.vy) && same(one.vz, two.vz));
     EXPECT_TRUE(same(one.birthTime, two.birthTime) && same(one.life, two.life) && same(one.pscale, two.pscale));
     EXPECT_TRUE(same(one.cr, two.cr) && same(one.cg, two.cg) && same(one.cb, two.cb));
-    EXPECT_TRUE(same(one.id, two.id) && same(one.emitter, two.emitter));
+    EXPECT_TRUE(same(one.id, two.id));
 }
 
 std::string errorOf(const std::string& toml, const std::string& directory = "")

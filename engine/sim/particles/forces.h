@@ -92,8 +92,8 @@ double criticalDamping(double stiffness);
 /// What the forces read besides x and v, per particle of the population (indexed by population
 /// index, `first + i` in a batch).
 struct ForceInputs {
-    const std::int64_t* id =
-        nullptr;  // the id column, which names the emitter; null: every force acts on every particle
+    // The id column, which names each particle's emitter; null: every force acts on every particle.
+    const std::int64_t* id = nullptr;
     const std::int64_t* partner = nullptr;     // population index of the partner, −1 for none
     Vec3Span<const float> partnerX, partnerV;  // the snapshot the partner's state is read from
 };
