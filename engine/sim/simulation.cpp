@@ -296,16 +296,13 @@ void Simulation::restoreState(SimulationState state)
             parts.push_back(&p.particles);
             counts.push_back(part.count);
         }
+        // Smoke's v, stored or not, is the wind at P: the cohorts take no velocity columns from the
+        // state, and a simulation that keeps them samples them again (the same bits).
         const bool smoke = mKinds[k] == ParticleKind::Smoke;
-        // A state without smoke's velocity columns restored into a simulation that keeps them:
-        // sampled again (the same bits the steps' sampling gives).
-        const bool sample = smoke && mSmokeKeepsVelocity && !s.particles.keepsVelocity();
-        if (sample)
+        if (smoke)
             for (ParticleSet* part : parts) part->findVelocityFromWind(smokeVelocityAt(state.time));
         s.particles.scatter(parts, counts);
-        if (smoke && !mSmokeKeepsVelocity)
-            for (ParticleSet* part : parts) part->findVelocityFromWind(smokeVelocityAt(state.time));
-        if (sample)
+        if (smoke && mSmokeKeepsVelocity)
             for (ParticleSet* part : parts) part->keepVelocityOfTheWind();
     }
     for (Cohort& c : mCohorts) c.collisions = 0, c.hitsPerObstacle.clear(), c.deaths = {};

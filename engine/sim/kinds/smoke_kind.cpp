@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include <bit>
+#include <utility>
 
 #include "core/largest_length.h"
 #include "core/parallel.h"
@@ -158,12 +159,7 @@ void SmokeIntegrator::stepNewborns(ParticleSet& particles, std::size_t first, co
 
 void SmokeIntegrator::sampleVelocity(ParticleSet& particles, double t)
 {
-    const WindVelocity velocity{&mWind, mBuoyancy, t};
-    const Vec3Span<const float> positions = particles.positions();
-    const Vec3Span<float> velocities = particles.velocities();
-    forEachChunk(positions.size, kChunk, [&](std::size_t begin, std::size_t end) {
-        velocity.sample(positions.subspan(begin, end - begin), velocities.subspan(begin, end - begin));
-    });
+    WindVelocity{&mWind, mBuoyancy, t}.sampleInParallel(std::as_const(particles).positions(), particles.velocities());
 }
 
 void SmokeIntegrator::finishFrame(ParticleSet& particles, double t)

@@ -61,10 +61,7 @@ void ParticleSet::keepVelocityOfTheWind()
 {
     if (mKeepsVelocity) return;
     for (Column<float>* column : {&vx, &vy, &vz}) column->resize(size());
-    forEachChunk(size(), 4096, [&](std::size_t begin, std::size_t end) {
-        mWindVelocity.sample(std::as_const(*this).positions().subspan(begin, end - begin),
-                             velocities().subspan(begin, end - begin));
-    });
+    mWindVelocity.sampleInParallel(std::as_const(*this).positions(), velocities());
     mKeepsVelocity = true;
 }
 

@@ -7,6 +7,7 @@
 // gives every point the same bits in any batch, so the v found is the one the steps sampled.
 #include <cstddef>
 
+#include "core/parallel.h"
 #include "core/vec3.h"
 #include "fields/wind_field.h"
 
@@ -24,6 +25,13 @@ struct WindVelocity {
         if (buoyancy.x == 0.0f && buoyancy.y == 0.0f && buoyancy.z == 0.0f) return;
         for (std::size_t i = 0; i < velocities.size; ++i)
             velocities.x[i] += buoyancy.x, velocities.y[i] += buoyancy.y, velocities.z[i] += buoyancy.z;
+    }
+    /// The same over a whole set's columns, in parallel, a chunk at a time.
+    void sampleInParallel(Vec3Span<const float> positions, Vec3Span<float> velocities) const
+    {
+        forEachChunk(positions.size, 512, [&](std::size_t begin, std::size_t end) {
+            sample(positions.subspan(begin, end - begin), velocities.subspan(begin, end - begin));
+        });
     }
     friend bool operator==(const WindVelocity&, const WindVelocity&) = default;
 };
